@@ -1,0 +1,170 @@
+"""The road network of a town (read with sumolib) and route planning on it."""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from pipelines.world.route import LaneSpan, PlannedControl, Route, RouteError, RoutePlan
+from pipelines.world.state import ControlKind
+
+CAR_CLASS = "passenger"
+
+
+class NetworkError(ValueError):
+    """A missing or unreadable network file."""
+
+
+def read_net(path: Path):
+    """Read a SUMO network with internal lanes and pedestrian connections."""
+    import sumolib
+
+    path = Path(path)
+    if not path.exists():
+        raise NetworkError(f"network file {path} does not exist")
+    try:
+        return sumolib.net.readNet(str(path), withInternal=True, withPedestrianConnections=True)
+    except Exception as e:  # sumolib raises xml.sax errors, ValueError, ...
+        raise NetworkError(f"network file {path} is corrupt: {type(e).__name__}: {e}") from e
+
+
+@lru_cache(maxsize=8)
+def cached_net(path: str):
+    return read_net(Path(path))
+
+
+def car_lanes(edge) -> list:
+    return [ln for ln in edge.getLanes() if ln.allows(CAR_CLASS)]
+
+
+def is_car_edge(edge) -> bool:
+    return edge.getFunction() == "" and bool(car_lanes(edge))
+
+
+def _resample(points: np.ndarray, step: float = 1.0) -> np.ndarray:
+    d = np.sqrt((np.diff(points, axis=0) ** 2).sum(1))
+    keep = np.concatenate([[True], d > 1e-6])
+    points = points[keep]
+    d = d[d > 1e-6]
+    s = np.concatenate([[0.0], np.cumsum(d)])
+    if s[-1] == 0:
+        return points[:1]
+    n = max(int(math.ceil(s[-1] / step)), 1)
+    ss = np.linspace(0.0, s[-1], n + 1)
+    return np.stack([np.interp(ss, s, points[:, 0]), np.interp(ss, s, points[:, 1])], axis=1)
+
+
+def _internal_chain(net, conn) -> list:
+    """The junction-internal lanes a connection drives through, in order."""
+    lanes = []
+    via = conn.getViaLaneID()
+    while via:
+        lane = net.getLane(via)
+        lanes.append(lane)
+        nxt = lane.getOutgoing()
+        via = nxt[0].getViaLaneID() if nxt else ""
+        if not nxt:
+            break
+        if not via and nxt[0].getToLane().getID().startswith(":"):
+            via = nxt[0].getToLane().getID()
+    return lanes
+
+
+def _control_for(conn) -> tuple[ControlKind, str] | None:
+    node = conn.getJunction()
+    if conn.getTLSID():
+        return ControlKind.SIGNAL, node.getID()
+    ntype = node.getType()
+    if ntype in ("allway_stop", "priority_stop") and conn.getState() in ("s", "="):
+        return ControlKind.STOP, node.getID()
+    if conn.getState() == "m" or ntype == "right_before_left":
+        return ControlKind.YIELD, node.getID()
+    return None
+
+
+def choose_lanes(net, edges: tuple[str, ...]) -> list:
+    """Pick one car lane per edge so that each lane connects to the next, from the goal backwards.
+
+    Where no lane of an edge connects to the lane chosen on the next edge, the
+    lane with a connection to the next edge is taken and the plan blends laterally
+    (a lane change) along that edge.
+    """
+    chosen = [None] * len(edges)
+    last = car_lanes(net.getEdge(edges[-1]))
+    chosen[-1] = last[0]
+    for i in range(len(edges) - 2, -1, -1):
+        e = net.getEdge(edges[i])
+        nxt = net.getEdge(edges[i + 1])
+        conns = [c for c in e.getOutgoing().get(nxt, []) if c.getFromLane().allows(CAR_CLASS) and c.getToLane().allows(CAR_CLASS)]
+        if not conns:
+            raise RouteError(f"route has no car connection from edge {edges[i]!r} to {edges[i + 1]!r}")
+        exact = [c for c in conns if c.getToLane() is chosen[i + 1]]
+        chosen[i] = (exact or conns)[0].getFromLane()
+    return chosen
+
+
+def plan_route(net, route: Route) -> RoutePlan:
+    """Centre line of the route through its lanes and junctions, with its stop lines."""
+    for eid in route.edges:
+        if not net.hasEdge(eid):
+            raise RouteError(f"route {route.id}: edge {eid!r} is not in the network of {route.town}")
+        if not is_car_edge(net.getEdge(eid)):
+            raise RouteError(f"route {route.id}: edge {eid!r} is not drivable by cars")
+    lanes = choose_lanes(net, route.edges)
+    pieces: list[np.ndarray] = []
+    spans: list[LaneSpan] = []
+    controls: list[PlannedControl] = []
+    s_total = 0.0
+
+    def add_piece(shape: np.ndarray, lane, junction: str = "") -> None:
+        nonlocal s_total
+        shape = _resample(shape)
+        if pieces and len(shape) > 1 and np.allclose(pieces[-1][-1], shape[0], atol=1e-3):
+            shape = shape[1:]
+        if pieces and len(shape):
+            s_total += float(np.hypot(*(shape[0] - pieces[-1][-1])))
+        seg = np.sqrt((np.diff(shape, axis=0) ** 2).sum(1)).sum() if len(shape) > 1 else 0.0
+        pieces.append(shape)
+        spans.append(LaneSpan(s_total, s_total + float(seg), lane.getID(), lane.getEdge().getID(), lane.getIndex(),
+                              lane.getWidth(), lane.getSpeed(), junction))
+        s_total += float(seg)
+
+    for i, eid in enumerate(route.edges):
+        lane = lanes[i]
+        shape = np.array(lane.getShape(), dtype=np.float64)
+        prev_to = None
+        if i > 0:
+            conns = [c for c in net.getEdge(route.edges[i - 1]).getOutgoing().get(net.getEdge(eid), [])
+                     if c.getFromLane() is lanes[i - 1]]
+            prev_to = conns[0].getToLane() if conns else None
+        if prev_to is not None and prev_to is not lane:
+            # lane change along this edge: blend from the arrival lane to the chosen one
+            a = _resample(np.array(prev_to.getShape(), dtype=np.float64))
+            b = _resample(np.array(lane.getShape(), dtype=np.float64))
+            n = min(len(a), len(b))
+            w = np.clip((np.linspace(0, 1, n) - 0.2) / 0.5, 0, 1)[:, None]
+            shape = (1 - w) * a[:n] + w * b[:n]
+        add_piece(shape, lane)
+        if i + 1 < len(route.edges):
+            nxt = net.getEdge(route.edges[i + 1])
+            conn = next(c for c in lane.getOutgoing() if c.getTo() is nxt)
+            ctrl = _control_for(conn)
+            if ctrl is not None:
+                end = np.array(lane.getShape()[-1])
+                before = np.array(lane.getShape()[-2])
+                yaw = math.atan2(end[1] - before[1], end[0] - before[0])
+                controls.append(PlannedControl(ctrl[0], s_total, float(end[0]), float(end[1]), yaw, ctrl[1],
+                                               conn.getTLSID(), int(conn.getTLLinkIndex()), lane.getWidth()))
+            for ilane in _internal_chain(net, conn):
+                add_piece(np.array(ilane.getShape(), dtype=np.float64), ilane, conn.getJunction().getID())
+
+    points = np.concatenate(pieces, axis=0)
+    s = np.concatenate([[0.0], np.cumsum(np.sqrt((np.diff(points, axis=0) ** 2).sum(1)))])
+    # span boundaries were accumulated piecewise; rescale to the exact polyline length
+    scale = s[-1] / max(s_total, 1e-9)
+    spans = [LaneSpan(sp.s0 * scale, sp.s1 * scale, sp.lane, sp.edge, sp.lane_index, sp.width, sp.speed_limit, sp.junction) for sp in spans]
+    controls = [PlannedControl(c.kind, c.s * scale, c.x, c.y, c.yaw, c.junction, c.tls_id, c.link_index, c.lane_width) for c in controls]
+    return RoutePlan(route=route, points=points, s=s, spans=spans, controls=controls)

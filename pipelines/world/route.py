@@ -1,0 +1,181 @@
+"""Routes: the stored record (a sequence of edges) and the derived driving plan.
+
+Route file format (``routes.json`` of a town, one file per town)::
+
+    {"town": "Town01", "format": "cfd-routes/1",
+     "routes": [{"id": "Town01_long_000", "town": "Town01", "kind": "long",
+                 "edges": ["e1", "e2", ...], "length_m": 1734.2,
+                 "start": [x, y], "goal": [x, y]}, ...]}
+
+``kind`` is ``long`` (>= 1.5 km), ``short`` (300-600 m) or ``tiny`` (< 150 m), like
+the leaderboard's route sets. The :class:`RoutePlan` is the geometry the ego drives:
+the centre line through the chosen lanes and junction-internal lanes, with the stop
+lines (signals, stop signs, yields) found on it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pipelines.world.state import ControlKind, wrap_angle
+
+ROUTE_FORMAT = "cfd-routes/1"
+ROUTE_KINDS = ("long", "short", "tiny")
+
+
+class RouteError(ValueError):
+    """A route that does not fit its network."""
+
+
+@dataclass(frozen=True)
+class Route:
+    id: str
+    town: str
+    kind: str
+    edges: tuple[str, ...]
+    length_m: float
+    start: tuple[float, float]
+    goal: tuple[float, float]
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["edges"] = list(self.edges)
+        d["start"] = list(self.start)
+        d["goal"] = list(self.goal)
+        return d
+
+    @classmethod
+    def from_json(cls, d: dict) -> Route:
+        return cls(d["id"], d["town"], d["kind"], tuple(d["edges"]), float(d["length_m"]),
+                   tuple(d["start"]), tuple(d["goal"]))
+
+
+def write_routes(path: Path, town: str, routes: list[Route]) -> None:
+    doc = {"town": town, "format": ROUTE_FORMAT, "routes": [r.to_json() for r in routes]}
+    tmp = Path(str(path) + ".tmp")
+    tmp.write_text(json.dumps(doc, indent=1))
+    os.replace(tmp, path)
+
+
+def read_routes(path: Path) -> list[Route]:
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"route file {path} does not exist")
+    try:
+        doc = json.loads(path.read_text())
+        if doc.get("format") != ROUTE_FORMAT:
+            raise ValueError(f"format is {doc.get('format')!r}, expected {ROUTE_FORMAT!r}")
+        return [Route.from_json(r) for r in doc["routes"]]
+    except (ValueError, KeyError, TypeError) as e:
+        raise RouteError(f"route file {path} is corrupt: {e}") from e
+
+
+@dataclass(frozen=True)
+class PlannedControl:
+    """A stop line on the route (static part of :class:`~pipelines.world.state.TrafficControl`)."""
+
+    kind: ControlKind
+    s: float
+    x: float
+    y: float
+    yaw: float
+    junction: str
+    tls_id: str
+    link_index: int
+    lane_width: float
+
+
+@dataclass(frozen=True)
+class LaneSpan:
+    """A stretch of the route polyline driven on one SUMO lane."""
+
+    s0: float
+    s1: float
+    lane: str  # SUMO lane id (internal junction lanes start with ':')
+    edge: str
+    lane_index: int
+    width: float
+    speed_limit: float
+    junction: str = ""  # junction id when the lane is inside a junction
+
+
+@dataclass
+class RoutePlan:
+    route: Route
+    points: np.ndarray  # (N, 2) polyline, ~1 m spacing
+    s: np.ndarray  # (N,) cumulative distance
+    spans: list[LaneSpan]
+    controls: list[PlannedControl] = field(default_factory=list)
+
+    @property
+    def length(self) -> float:
+        return float(self.s[-1])
+
+    def heading(self) -> np.ndarray:
+        d = np.diff(self.points, axis=0)
+        h = np.arctan2(d[:, 1], d[:, 0])
+        return np.concatenate([h, h[-1:]])
+
+    def point_at(self, s: float) -> tuple[float, float, float]:
+        """(x, y, heading) at arc length ``s`` (clamped to the route)."""
+        s = min(max(s, 0.0), self.length)
+        i = int(np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, len(self.s) - 2))
+        seg = self.s[i + 1] - self.s[i]
+        t = 0.0 if seg <= 0 else (s - self.s[i]) / seg
+        p = self.points[i] + t * (self.points[i + 1] - self.points[i])
+        d = self.points[i + 1] - self.points[i]
+        return float(p[0]), float(p[1]), math.atan2(d[1], d[0])
+
+    def points_at(self, s_values: np.ndarray) -> np.ndarray:
+        s_values = np.clip(np.asarray(s_values, dtype=np.float64), 0.0, self.length)
+        return np.stack([np.interp(s_values, self.s, self.points[:, 0]),
+                         np.interp(s_values, self.s, self.points[:, 1])], axis=1)
+
+    def span_at(self, s: float) -> LaneSpan:
+        for sp in self.spans:
+            if s < sp.s1:
+                return sp
+        return self.spans[-1]
+
+    def project(self, x: float, y: float, s_hint: float | None = None, window: float = 30.0) -> tuple[float, float]:
+        """Arc length and signed lateral offset (left positive) of the nearest point on the route.
+
+        With ``s_hint`` only the part of the polyline within ``window`` metres of the
+        hint is searched, so a route that passes the same place twice is tracked
+        without jumping.
+        """
+        if s_hint is None:
+            lo, hi = 0, len(self.s) - 1
+        else:
+            lo = max(int(np.searchsorted(self.s, s_hint - window)) - 1, 0)
+            hi = min(int(np.searchsorted(self.s, s_hint + window)) + 1, len(self.s) - 1)
+        a = self.points[lo:hi]
+        b = self.points[lo + 1:hi + 1]
+        ab = b - a
+        l2 = np.maximum((ab ** 2).sum(1), 1e-12)
+        p = np.array([x, y])
+        t = np.clip(((p - a) * ab).sum(1) / l2, 0.0, 1.0)
+        proj = a + t[:, None] * ab
+        d2 = ((proj - p) ** 2).sum(1)
+        k = int(np.argmin(d2))
+        s = float(self.s[lo + k] + t[k] * math.sqrt(l2[k]))
+        cross = ab[k, 0] * (p[1] - a[k, 1]) - ab[k, 1] * (p[0] - a[k, 0])
+        lat = math.sqrt(d2[k]) * (1.0 if cross >= 0 else -1.0)
+        return s, lat
+
+    def curvature_ahead(self, s: float, horizon: float) -> float:
+        """Total absolute heading change (rad) over the next ``horizon`` metres."""
+        ss = np.linspace(s, min(s + horizon, self.length), 12)
+        pts = self.points_at(ss)
+        d = np.diff(pts, axis=0)
+        keep = (np.abs(d).sum(1) > 1e-6)
+        if keep.sum() < 2:
+            return 0.0
+        h = np.arctan2(d[keep, 1], d[keep, 0])
+        return float(np.abs(wrap_angle(np.diff(h))).sum())

@@ -1,0 +1,157 @@
+"""The static map of a town: lanes, junctions, drivable area, buildings, poles, parked cars, signal heads.
+
+Built from the town's network and its layout file (a SUMO additional file of
+``<poly>`` elements typed ``building``, ``pole`` or ``parked_car``, each with a
+``height`` param; parked cars also carry ``yaw``, ``length`` and ``width``).
+Everything here is read-only truth shared by the criteria, the expert and the renderers.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from pipelines.world.network import CAR_CLASS, NetworkError, read_net
+from pipelines.world.state import ActorKind, Actors
+
+SIGNAL_HEAD_HEIGHT = 3.0  # m, bottom of the lit lamp
+
+
+@dataclass(frozen=True)
+class LaneGeom:
+    id: str
+    edge: str
+    kind: str  # road | internal | sidewalk | crossing | walkingarea
+    shape: np.ndarray  # (N, 2) centre line
+    width: float
+
+
+@dataclass(frozen=True)
+class SignalHead:
+    tls_id: str
+    link_index: int
+    x: float
+    y: float
+    z: float
+    yaw: float  # direction the lamp faces (towards approaching traffic)
+
+
+@dataclass
+class StaticMap:
+    town: str
+    lanes: list[LaneGeom]
+    junctions: dict[str, np.ndarray]  # junction id -> polygon (N, 2)
+    buildings: list[np.ndarray]  # polygons (N, 2)
+    building_heights: np.ndarray
+    poles: np.ndarray  # (N, 4): x, y, radius, height
+    parked: np.ndarray  # (N, 6): x, y, yaw, length, width, height
+    signal_heads: list[SignalHead]
+    bounds: tuple[float, float, float, float]  # xmin, ymin, xmax, ymax
+    lane_index: dict[str, LaneGeom] = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.lane_index = {ln.id: ln for ln in self.lanes}
+
+    @cached_property
+    def drivable(self):
+        """Union of car lanes (normal and internal) and junction areas, as a prepared shapely geometry."""
+        import shapely
+        from shapely.geometry import LineString, Polygon
+
+        parts = [LineString(ln.shape).buffer(ln.width / 2.0, cap_style="flat") for ln in self.lanes
+                 if ln.kind in ("road", "internal") and len(ln.shape) > 1]
+        parts += [Polygon(p) for p in self.junctions.values() if len(p) >= 3]
+        geom = shapely.union_all([p.buffer(0) for p in parts])
+        shapely.prepare(geom)
+        return geom
+
+    @cached_property
+    def static_obstacles(self) -> list[tuple[str, np.ndarray]]:
+        """(kind, polygon) of everything a car can hit that is not an actor: buildings and poles."""
+        out = [("building", b) for b in self.buildings]
+        for x, y, r, _ in self.poles:
+            a = np.linspace(0, 2 * np.pi, 8, endpoint=False)
+            out.append(("pole", np.stack([x + r * np.cos(a), y + r * np.sin(a)], 1)))
+        return out
+
+    def parked_actors(self) -> Actors:
+        """Parked cars as (static) vehicle actors, so observation, criteria and sensors see them."""
+        n = len(self.parked)
+        if n == 0:
+            return Actors.empty()
+        p = self.parked
+        return Actors(
+            ids=tuple(f"parked_{i}" for i in range(n)), kind=np.full(n, int(ActorKind.VEHICLE), np.int8),
+            x=p[:, 0].copy(), y=p[:, 1].copy(), yaw=p[:, 2].copy(), speed=np.zeros(n), length=p[:, 3].copy(),
+            width=p[:, 4].copy(), height=p[:, 5].copy(), lane=("",) * n, parked=np.ones(n, bool),
+        )
+
+
+def _lane_kind(lane) -> str:
+    eid = lane.getEdge().getID()
+    func = lane.getEdge().getFunction()
+    if func == "crossing":
+        return "crossing"
+    if func == "walkingarea":
+        return "walkingarea"
+    if lane.allows(CAR_CLASS):
+        return "internal" if eid.startswith(":") else "road"
+    return "sidewalk"
+
+
+def _read_layout(path: Path):
+    buildings, heights, poles, parked = [], [], [], []
+    if not path.exists():
+        raise NetworkError(f"layout file {path} does not exist")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        raise NetworkError(f"layout file {path} is corrupt: {e}") from e
+    for poly in root.iter("poly"):
+        params = {p.get("key"): p.get("value") for p in poly.iter("param")}
+        shape = np.array([[float(v) for v in xy.split(",")] for xy in poly.get("shape").split()])
+        kind = poly.get("type")
+        h = float(params.get("height", 3.0))
+        if kind == "building":
+            buildings.append(shape)
+            heights.append(h)
+        elif kind == "pole":
+            c = shape.mean(0)
+            poles.append([c[0], c[1], float(params.get("radius", 0.15)), h])
+        elif kind == "parked_car":
+            c = shape.mean(0)
+            parked.append([c[0], c[1], float(params["yaw"]), float(params["length"]), float(params["width"]), h])
+    return buildings, np.array(heights), np.array(poles).reshape(-1, 4), np.array(parked).reshape(-1, 6)
+
+
+def signal_heads_of(net) -> list[SignalHead]:
+    """One lamp per controlled car link, on the right of the stop line, facing the approaching traffic."""
+    heads = []
+    for tls in net.getTrafficLights():
+        for in_lane, _out_lane, index in tls.getConnections():
+            if not in_lane.allows(CAR_CLASS):
+                continue
+            shape = in_lane.getShape()
+            (x0, y0), (x1, y1) = shape[-2], shape[-1]
+            yaw = math.atan2(y1 - y0, x1 - x0)
+            off = in_lane.getWidth() / 2.0 + 0.3
+            heads.append(SignalHead(tls.getID(), int(index), x1 + off * math.sin(yaw), y1 - off * math.cos(yaw),
+                                    SIGNAL_HEAD_HEIGHT, yaw + math.pi))
+    return heads
+
+
+def load_static_map(town: str, net_path: Path, layout_path: Path, net=None) -> StaticMap:
+    net = net or read_net(net_path)
+    lanes = []
+    for edge in net.getEdges(withInternal=True):
+        for lane in edge.getLanes():
+            lanes.append(LaneGeom(lane.getID(), edge.getID(), _lane_kind(lane), np.array(lane.getShape(), dtype=np.float64), lane.getWidth()))
+    junctions = {n.getID(): np.array(n.getShape(), dtype=np.float64) for n in net.getNodes() if len(n.getShape()) >= 3}
+    buildings, heights, poles, parked = _read_layout(Path(layout_path))
+    (xmin, ymin), (xmax, ymax) = net.getBBoxXY()
+    return StaticMap(town, lanes, junctions, buildings, heights, poles, parked, signal_heads_of(net), (xmin, ymin, xmax, ymax))
