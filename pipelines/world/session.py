@@ -1,0 +1,271 @@
+"""The libsumo session: one SUMO world per process, the ego driven by our own vehicle model.
+
+SUMO simulates everybody else; the ego is placed with ``moveToXY(keepRoute=2)``
+every step from :class:`~pipelines.world.kinematics.VehicleModel`, so other traffic
+reacts to it as to a SUMO car while it can still leave its lane or the road.
+The route and its stop lines are kept in our own state (the :class:`RoutePlan`),
+not read back from SUMO's view of the ego (DESIGN section 7).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from pipelines.world.kinematics import VehicleModel
+from pipelines.world.route import RoutePlan
+from pipelines.world.state import (
+    ActorKind, Actors, Control, ControlKind, EgoState, TrafficControl, WorldState, sumo_angle_from_yaw,
+    yaw_from_sumo_angle,
+)
+from pipelines.world.static_map import StaticMap, load_static_map
+
+EGO_ID = "ego"
+EGO_TYPE = "ego_type"
+CONTROLS_BEHIND_M = 10.0  # keep just-passed stop lines: the red-light criterion needs them
+CONTROLS_AHEAD_M = 120.0
+
+_KIND_OF_VCLASS = {"motorcycle": ActorKind.MOTORCYCLE, "moped": ActorKind.MOTORCYCLE, "bicycle": ActorKind.BICYCLE}
+
+
+class SimulationError(RuntimeError):
+    """SUMO refused or failed an operation of the session."""
+
+
+@dataclass(frozen=True)
+class WorldSnapshot:
+    """Everything needed to put the world back exactly: SUMO's saved state plus ours."""
+
+    sumo_state: Path
+    ego: EgoState
+    step: int
+    sim_time: float
+
+
+def _libsumo():
+    import libsumo
+
+    return libsumo
+
+
+class World:
+    """A SUMO town with an ego vehicle. Use as a context manager; one per process."""
+
+    _active: World | None = None
+
+    def __init__(self, town, params, seed: int, static_map: StaticMap | None = None,
+                 vehicle_model: VehicleModel | None = None):
+        if isinstance(town, (str, Path)):
+            from pipelines.world.town import TownFiles
+
+            town = TownFiles.at(Path(town))
+        self.town = town  # a TownFiles: name, net, layout, vehicles, persons, validate()
+        self.town.validate()
+        self.params = params
+        self.seed = int(seed)
+        self.vehicle_model = vehicle_model or VehicleModel()
+        self._static_map = static_map
+        self.plan: RoutePlan | None = None
+        self.ego: EgoState | None = None
+        self.step_index = 0
+        self._t0 = 0.0
+        self._actor_static: dict[str, tuple[int, float, float, float]] = {}
+        self._tls_ids: tuple[str, ...] = ()
+        self._running = False
+
+    # -- lifecycle ---------------------------------------------------------
+    @property
+    def static_map(self) -> StaticMap:
+        if self._static_map is None:
+            self._static_map = load_static_map(self.town.name, self.town.net, self.town.layout)
+        return self._static_map
+
+    def sumo_args(self) -> list[str]:
+        from pipelines.world.maps import sumo_binary
+
+        return [
+            sumo_binary("sumo"), "-n", str(self.town.net), "-r", f"{self.town.vehicles},{self.town.persons}",
+            "--step-length", f"{self.params.step_length}", "--seed", str(self.seed), "--route-steps", "0",
+            "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
+            "--collision.action", "none", "--time-to-teleport", "120", "--pedestrian.striping.dawdling", "0",
+            "--save-state.transportables", "true", "--save-state.precision", "8",
+            "--default.carfollowmodel", "Krauss", "--ignore-route-errors", "true",
+        ]
+
+    def start(self, plan: RoutePlan) -> WorldState:
+        """Start SUMO, warm the traffic up, insert the ego at the route start; the first state."""
+        if World._active is not None and World._active is not self:
+            raise SimulationError("another World is running in this process (libsumo allows one per process)")
+        ls = _libsumo()
+        try:
+            ls.start(self.sumo_args())
+        except Exception as e:
+            raise SimulationError(f"SUMO failed to start for town {self.town.name}: {e}") from e
+        World._active = self
+        self._running = True
+        self.plan = plan
+        self._tls_ids = tuple(ls.trafficlight.getIDList())
+        warm_steps = int(round(self.params.warmup_s / self.params.step_length))
+        for _ in range(warm_steps):
+            ls.simulationStep()
+        x, y, yaw = plan.point_at(0.5)
+        sp = plan.span_at(0.5)
+        ls.route.add("ego_route", list(plan.route.edges))
+        ls.vehicletype.copy("DEFAULT_VEHTYPE", EGO_TYPE)
+        ls.vehicletype.setLength(EGO_TYPE, self.params.ego_length)
+        ls.vehicletype.setWidth(EGO_TYPE, self.params.ego_width)
+        ls.vehicletype.setMinGap(EGO_TYPE, 0.5)
+        ls.vehicletype.setImperfection(EGO_TYPE, 0.0)
+        ls.vehicle.add(EGO_ID, "ego_route", typeID=EGO_TYPE, depart="now", departLane=str(sp.lane_index), departSpeed="0")
+        self.ego = EgoState(x=x, y=y, yaw=yaw, speed=0.0, length=self.params.ego_length, width=self.params.ego_width,
+                            route_s=0.5, lateral=0.0)
+        self._apply_ego_modes()
+        self._place_ego()
+        ls.simulationStep()
+        self._t0 = ls.simulation.getTime()
+        self.step_index = 0
+        return self.state()
+
+    def _apply_ego_modes(self) -> None:
+        ls = _libsumo()
+        ls.vehicle.setSpeedMode(EGO_ID, 0)
+        ls.vehicle.setLaneChangeMode(EGO_ID, 0)
+
+    def _place_ego(self) -> None:
+        ls = _libsumo()
+        sp = self.plan.span_at(self.ego.route_s)
+        edge = sp.lane.rsplit("_", 1)[0]
+        # SUMO positions a vehicle by its front bumper; our state holds the box centre
+        half = 0.5 * self.ego.length
+        fx, fy = self.ego.x + half * math.cos(self.ego.yaw), self.ego.y + half * math.sin(self.ego.yaw)
+        ls.vehicle.moveToXY(EGO_ID, edge, sp.lane_index, fx, fy, sumo_angle_from_yaw(self.ego.yaw), keepRoute=2)
+        ls.vehicle.setSpeed(EGO_ID, self.ego.speed)
+
+    def close(self) -> None:
+        if self._running:
+            try:
+                _libsumo().close()
+            finally:
+                self._running = False
+                World._active = None
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- stepping ----------------------------------------------------------
+    def step(self, control: Control) -> WorldState:
+        """Apply ``control`` for one step of ``step_length`` seconds and return the new state."""
+        if not self._running:
+            raise SimulationError("World.step called before start() or after close()")
+        control = control.validated()
+        dt = self.params.step_length
+        ego = self.vehicle_model.step(self.ego, control, dt)
+        s, lat = self.plan.project(ego.x, ego.y, s_hint=self.ego.route_s)
+        self.ego = replace(ego, route_s=s, lateral=lat)
+        self._place_ego()
+        _libsumo().simulationStep()
+        self.step_index += 1
+        return self.state()
+
+    # -- reading -----------------------------------------------------------
+    def _static_of(self, vid: str, person: bool) -> tuple[int, float, float, float]:
+        cached = self._actor_static.get(vid)
+        if cached is None:
+            ls = _libsumo()
+            if person:
+                tid = ls.person.getTypeID(vid)
+                cached = (int(ActorKind.PEDESTRIAN), ls.person.getLength(vid), ls.person.getWidth(vid),
+                          ls.vehicletype.getHeight(tid))
+            else:
+                tid = ls.vehicle.getTypeID(vid)
+                kind = _KIND_OF_VCLASS.get(ls.vehicletype.getVehicleClass(tid), ActorKind.VEHICLE)
+                cached = (int(kind), ls.vehicle.getLength(vid), ls.vehicle.getWidth(vid), ls.vehicletype.getHeight(tid))
+            self._actor_static[vid] = cached
+        return cached
+
+    def read_actors(self) -> Actors:
+        """Every SUMO vehicle and person except the ego (SUMO positions are the front bumper: shifted to the centre)."""
+        ls = _libsumo()
+        veh = [v for v in ls.vehicle.getIDList() if v != EGO_ID]
+        per = list(ls.person.getIDList())
+        n = len(veh) + len(per)
+        ids: list[str] = []
+        lanes: list[str] = []
+        arr = np.empty((n, 8), dtype=np.float64)
+        for i, vid in enumerate(veh):
+            kind, length, width, height = self._static_of(vid, False)
+            x, y = ls.vehicle.getPosition(vid)
+            ang = ls.vehicle.getAngle(vid)
+            yaw = math.radians(90.0 - ang)
+            arr[i] = (kind, x - 0.5 * length * math.cos(yaw), y - 0.5 * length * math.sin(yaw), yaw,
+                      ls.vehicle.getSpeed(vid), length, width, height)
+            ids.append(vid)
+            lanes.append(ls.vehicle.getLaneID(vid))
+        off = len(veh)
+        for j, pid in enumerate(per):
+            kind, length, width, height = self._static_of(pid, True)
+            x, y = ls.person.getPosition(pid)
+            ang = ls.person.getAngle(pid)
+            yaw = math.radians(90.0 - ang)
+            arr[off + j] = (kind, x - 0.5 * length * math.cos(yaw), y - 0.5 * length * math.sin(yaw), yaw,
+                            ls.person.getSpeed(pid), length, width, height)
+            ids.append(pid)
+            lanes.append(ls.person.getRoadID(pid))
+        yaw = np.pi - np.mod(np.pi - arr[:, 3], 2.0 * np.pi)
+        live = Actors(ids=tuple(ids), kind=arr[:, 0].astype(np.int8), x=arr[:, 1], y=arr[:, 2], yaw=yaw,
+                      speed=arr[:, 4], length=arr[:, 5], width=arr[:, 6], height=arr[:, 7], lane=tuple(lanes),
+                      parked=np.zeros(n, bool))
+        return live.concat(self.static_map.parked_actors())
+
+    def read_tls_states(self) -> dict[str, str]:
+        tl = _libsumo().trafficlight
+        return {t: tl.getRedYellowGreenState(t) for t in self._tls_ids}
+
+    def controls_ahead(self, tls_states: dict[str, str]) -> tuple[TrafficControl, ...]:
+        s = self.ego.route_s
+        out = []
+        for c in self.plan.controls:
+            if c.s < s - CONTROLS_BEHIND_M or c.s > s + CONTROLS_AHEAD_M:
+                continue
+            if c.kind == ControlKind.SIGNAL:
+                states = tls_states.get(c.tls_id, "")
+                state = states[c.link_index] if 0 <= c.link_index < len(states) else "o"
+            else:
+                state = "s" if c.kind == ControlKind.STOP else "m"
+            out.append(TrafficControl(c.kind, c.s, c.x, c.y, c.yaw, state, c.junction, c.tls_id, c.link_index, c.lane_width))
+        return tuple(out)
+
+    def state(self) -> WorldState:
+        ls = _libsumo()
+        tls = self.read_tls_states()
+        return WorldState(time=round(ls.simulation.getTime() - self._t0, 6), step=self.step_index, town=self.town.name,
+                          ego=self.ego, actors=self.read_actors(), controls=self.controls_ahead(tls), tls_states=tls)
+
+    # -- save / restore ----------------------------------------------------
+    def save_state(self, path: Path) -> WorldSnapshot:
+        path = Path(path)
+        _libsumo().simulation.saveState(str(path))
+        return WorldSnapshot(path, self.ego, self.step_index, _libsumo().simulation.getTime())
+
+    def load_state(self, snap: WorldSnapshot) -> WorldState:
+        """Put SUMO and the ego back to ``snap`` (loadState resets the ego's modes: re-applied here)."""
+        ls = _libsumo()
+        if not Path(snap.sumo_state).exists():
+            raise SimulationError(f"saved state {snap.sumo_state} does not exist")
+        ls.simulation.loadState(str(snap.sumo_state))
+        self.ego = snap.ego
+        self.step_index = snap.step
+        self._apply_ego_modes()
+        self._place_ego()
+        return self.state()
+
+
+def sumo_version() -> str:
+    return _libsumo().getVersion()[1] if hasattr(_libsumo(), "getVersion") else os.environ.get("SUMO_VERSION", "?")
