@@ -162,6 +162,11 @@ class World:
     # -- stepping ----------------------------------------------------------
     def step(self, control: Control) -> WorldState:
         """Apply ``control`` for one step of ``step_length`` seconds and return the new state."""
+        self.advance(control)
+        return self.state()
+
+    def advance(self, control: Control) -> None:
+        """Move the ego by ``control`` and step SUMO, without reading the world back."""
         if not self._running:
             raise SimulationError("World.step called before start() or after close()")
         control = control.validated()
@@ -172,7 +177,6 @@ class World:
         self._place_ego()
         _libsumo().simulationStep()
         self.step_index += 1
-        return self.state()
 
     # -- reading -----------------------------------------------------------
     def _static_of(self, vid: str, person: bool) -> tuple[int, float, float, float]:

@@ -1,0 +1,133 @@
+"""Step 1-1: the expert drives the training towns' routes; raw expert logs, one shard per route.
+
+    python -m flows.collect            # all training towns of the active profile
+    python -m flows.collect --towns Mini01
+
+A shard (``data/logs/step1/<town>/<route id>/``) appears all at once when its
+route is done; a killed run started again keeps every finished shard whose
+fingerprint (route + the params it was made with) still matches.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from flows.common import DATA, fingerprint, load, prune_shards, run_isolated, shard_complete, task_runner, write_json, write_shard
+
+LOG_ROOT = DATA / "logs" / "step1"
+TOWN_ROOT = DATA / "towns"
+
+
+def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, shard: str, fp: str, seed: int) -> dict:
+    """In a fresh process: one SUMO world, one route, one shard."""
+    from tqdm import tqdm
+
+    from pipelines.collect.drive import drive_expert
+    from pipelines.expert import make_expert
+    from pipelines.params import Params
+    from pipelines.world.network import read_net, plan_route
+    from pipelines.world.route import Route
+    from pipelines.world.session import World
+    from pipelines.world.town import TownFiles
+
+    params = Params.model_validate(params_json)
+    route = Route.from_json(route_json)
+    town = TownFiles.at(Path(town_dir))
+    plan = plan_route(read_net(town.net), route)
+    expert = make_expert(params.expert)
+    t0 = time.perf_counter()
+    with World(town, params.world, seed=seed) as world:
+        world.start(plan)
+        t_start = time.perf_counter() - t0
+        with tqdm(total=round(plan.length), desc=route.id, unit="m", leave=False, mininterval=1.0) as bar:
+            log, summary = drive_expert(world, plan, expert, params.collect.log_hz, progress=bar)
+    meta = {"fingerprint": fp, "summary": summary.to_json(), "startup_s": t_start, "wall_s": time.perf_counter() - t0}
+    write_shard(Path(shard), log.tables(), meta)
+    return meta
+
+
+def route_seed(base: int, route_id: str) -> int:
+    return (base * 1_000_003 + int(fingerprint(route_id), 16)) % (2**31 - 1)
+
+
+def plan_collection(params, towns: list[str] | None = None):
+    """(town, route, shard path, fingerprint) of every route the collection must log."""
+    from pipelines.world.route import read_routes
+
+    jobs = []
+    for town in towns or params.towns.train:
+        routes = [r for r in read_routes(TOWN_ROOT / town / "routes.json") if r.kind in params.collect.route_kinds]
+        if params.collect.max_routes_per_town:
+            routes = routes[: params.collect.max_routes_per_town]
+        for r in routes:
+            fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz)
+            jobs.append((town, r, LOG_ROOT / town / r.id, fp))
+    return jobs
+
+
+def collect(towns: list[str] | None = None, profile: str | None = None) -> dict:
+    from prefect import flow, task
+    from tqdm import tqdm
+
+    params = load(profile)
+    jobs = plan_collection(params, towns)
+    removed = prune_shards(LOG_ROOT, {str(s.relative_to(LOG_ROOT)) for _, _, s, _ in jobs})
+    todo = [j for j in jobs if not shard_complete(j[2], j[3])]
+    spec = params.collect.task_runner
+
+    @task(name="collect-route", retries=spec.retries, retry_delay_seconds=1)
+    def collect_route(town: str, route, shard: Path, fp: str) -> dict:
+        return run_isolated(collect_route_worker, str(TOWN_ROOT / town), route.to_json(), params.model_dump(mode="json"),
+                            str(shard), fp, route_seed(params.world.seed, route.id))
+
+    @flow(name="collect", task_runner=task_runner(spec))
+    def collect_flow() -> dict:
+        futures = [collect_route.submit(t, r, s, fp) for t, r, s, fp in todo]
+        done, failed = [], []
+        with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="routes", unit="route") as bar:
+            for (t, r, s, fp), fut in zip(todo, futures):
+                try:
+                    done.append(fut.result())
+                except Exception as e:  # recorded, the other routes go on
+                    failed.append({"route_id": r.id, "error": f"{type(e).__name__}: {e}"})
+                bar.update(1)
+        return {"done": done, "failed": failed}
+
+    result = collect_flow() if todo else {"done": [], "failed": []}
+    summaries = [shard_meta(s) for _, _, s, fp in jobs if shard_complete(s, fp)]
+    report = collection_report(summaries, result["failed"], removed)
+    write_json(LOG_ROOT / "collection.json", report)
+    if result["failed"]:
+        raise RuntimeError(f"{len(result['failed'])} route(s) failed: " + "; ".join(f"{f['route_id']}: {f['error']}" for f in result["failed"]))
+    return report
+
+
+def shard_meta(shard: Path) -> dict:
+    import json
+
+    return json.loads((Path(shard) / "meta.json").read_text())
+
+
+def collection_report(metas: list[dict], failed: list[dict], removed: list[str]) -> dict:
+    frames = sum(m["summary"]["frames"] for m in metas)
+    sim = sum(m["summary"]["sim_seconds"] for m in metas)
+    outcomes: dict[str, int] = {}
+    for m in metas:
+        outcomes[m["summary"]["outcome"]] = outcomes.get(m["summary"]["outcome"], 0) + 1
+    return {"routes": len(metas), "frames": frames, "sim_seconds": sim, "outcomes": outcomes,
+            "failed": failed, "pruned": removed}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--towns", nargs="*", help="towns to collect (default: the profile's training towns)")
+    ap.add_argument("--profile", help="params profile (default: params.yaml's 'profile')")
+    args = ap.parse_args(argv)
+    report = collect(args.towns, args.profile)
+    print(f"collected {report['routes']} routes, {report['frames']} frames, {report['sim_seconds']:.0f} simulated s; outcomes {report['outcomes']}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,140 @@
+"""What every flow shares: environment, params, task runners, isolated SUMO workers, atomic shards, MLflow."""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import multiprocessing
+import os
+import shutil
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+DATA = REPO / "data"
+
+# offline machines: Prefect's telemetry fails noisily otherwise (DESIGN section 7)
+os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
+os.environ.setdefault("PREFECT_LOGGING_LEVEL", "WARNING")
+os.environ.setdefault("NUMBA_CACHE_DIR", str(REPO / ".numba_cache"))
+
+
+class WorkerDied(RuntimeError):
+    """The isolated process running a route (and its SUMO) died."""
+
+
+def params_path() -> Path:
+    return Path(os.environ.get("CFD_PARAMS", REPO / "params.yaml"))
+
+
+def load(profile: str | None = None):
+    from pipelines.params import load_params
+
+    return load_params(params_path(), profile=profile)
+
+
+def task_runner(spec):
+    """The Prefect task runner named in params (``collect.task_runner`` and friends).
+
+    ``process``: each task starts its own worker process (libsumo allows one world
+    per process), so the tasks themselves run on threads; ``dask``: tasks run on
+    the Dask cluster at ``dask_address`` (or a local one when it is unset).
+    """
+    if spec.kind == "dask":
+        from prefect_dask import DaskTaskRunner
+
+        if spec.dask_address:
+            return DaskTaskRunner(address=spec.dask_address)
+        return DaskTaskRunner(cluster_kwargs={"n_workers": spec.max_workers, "threads_per_worker": 1})
+    from prefect.task_runners import ThreadPoolTaskRunner
+
+    return ThreadPoolTaskRunner(max_workers=spec.max_workers)
+
+
+def run_isolated(fn, *args, **kwargs):
+    """Run ``fn(*args, **kwargs)`` in a fresh spawned process; a crash there raises :class:`WorkerDied`."""
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
+        try:
+            return pool.submit(fn, *args, **kwargs).result()
+        except BrokenProcessPool as e:
+            raise WorkerDied(f"worker process for {getattr(fn, '__name__', fn)} died: {e}") from e
+
+
+def fingerprint(*parts) -> str:
+    """Stable short hash of JSON-able parts (params sections, route records)."""
+    blob = json.dumps(parts, sort_keys=True, default=str).encode()
+    return hashlib.sha256(blob).hexdigest()[:16]
+
+
+# -- atomic shards ------------------------------------------------------------
+SHARD_META = "meta.json"
+
+
+def shard_complete(shard: Path, fp: str) -> bool:
+    meta = Path(shard) / SHARD_META
+    if not meta.exists():
+        return False
+    try:
+        return json.loads(meta.read_text()).get("fingerprint") == fp
+    except ValueError:
+        return False
+
+
+def write_shard(shard: Path, tables: dict, meta: dict) -> Path:
+    """Write tables (name -> polars DataFrame) and meta into ``shard`` all at once: tmp dir, then rename."""
+    shard = Path(shard)
+    tmp = shard.with_name(f".{shard.name}.tmp-{os.getpid()}")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir(parents=True)
+    for name, df in tables.items():
+        df.write_parquet(tmp / f"{name}.parquet", compression="zstd", statistics=False)
+    (tmp / SHARD_META).write_text(json.dumps(meta, indent=1, sort_keys=True))
+    if shard.exists():
+        shutil.rmtree(shard)
+    os.replace(tmp, shard)
+    return shard
+
+
+def prune_shards(root: Path, keep: set[str]) -> list[str]:
+    """Remove shards not in ``keep`` and leftovers of killed writes; returns what was removed."""
+    removed = []
+    if not Path(root).exists():
+        return removed
+    for p in Path(root).rglob("*"):
+        if p.is_dir() and ".tmp-" in p.name:
+            shutil.rmtree(p, ignore_errors=True)
+            removed.append(str(p))
+    for meta in list(Path(root).rglob(SHARD_META)):
+        shard = meta.parent
+        if str(shard.relative_to(root)) not in keep:
+            shutil.rmtree(shard, ignore_errors=True)
+            removed.append(str(shard))
+    return removed
+
+
+def write_json(path: Path, doc) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(doc, indent=1, sort_keys=True, default=float))
+    os.replace(tmp, path)
+
+
+# -- MLflow -------------------------------------------------------------------
+def mlflow_uri() -> str:
+    """Local store in the repo unless MLFLOW_TRACKING_URI says otherwise (absolute: survives dvc exp --temp)."""
+    return os.environ.get("MLFLOW_TRACKING_URI", f"sqlite:///{REPO / 'mlflow.db'}")
+
+
+@contextlib.contextmanager
+def mlflow_run(experiment: str, run_name: str, tags: dict | None = None):
+    import mlflow
+
+    mlflow.set_tracking_uri(mlflow_uri())
+    mlflow.set_experiment(experiment)
+    with mlflow.start_run(run_name=run_name, tags=tags or {}) as run:
+        yield run

@@ -1,0 +1,83 @@
+"""Drive the expert along one route and log it (paper Step 1-1)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from pipelines.collect.schema import LogBuilder
+
+GOAL_TOLERANCE_M = 2.0
+BLOCKED_SPEED = 0.1  # m/s, as the leaderboard
+BLOCKED_AFTER_S = 180.0
+
+
+def route_time_budget(length_m: float) -> float:
+    """The leaderboard's route timeout: 0.8 s per metre plus 5 s."""
+    return 0.8 * length_m + 5.0
+
+
+@dataclass
+class DriveSummary:
+    route_id: str
+    town: str
+    outcome: str  # goal | timeout | blocked
+    frames: int
+    steps: int
+    sim_seconds: float
+    route_length: float
+    progress_m: float
+    timings: dict = field(default_factory=dict)  # wall seconds per phase: sumo, read, expert, log
+
+    def to_json(self) -> dict:
+        return dict(self.__dict__)
+
+
+def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[LogBuilder, DriveSummary]:
+    """Run the expert closed loop from the route start until the goal, the timeout or a block.
+
+    ``world`` is a started :class:`~pipelines.world.session.World` whose first state
+    is ``world.state()``; one frame in ``1 / (log_hz * step_length)`` steps is logged.
+    """
+    dt = world.params.step_length
+    every = max(int(round(1.0 / (log_hz * dt))), 1)
+    budget = route_time_budget(plan.length)
+    log = LogBuilder(plan.route.id, plan.route.town)
+    timings = {"sumo_step": 0.0, "state_read": 0.0, "expert": 0.0, "log": 0.0}
+    memory = expert.initial_memory()
+    state = world.state()
+    frame = 0
+    still_since = 0.0
+    outcome = "timeout"
+    last_s = 0.0
+    while True:
+        t0 = time.perf_counter()
+        action, memory = expert.act(state, plan, memory)
+        t1 = time.perf_counter()
+        timings["expert"] += t1 - t0
+        if state.step % every == 0:
+            log.add(frame, state, action)
+            frame += 1
+        t2 = time.perf_counter()
+        timings["log"] += t2 - t1
+        if state.ego.route_s >= plan.length - GOAL_TOLERANCE_M:
+            outcome = "goal"
+            break
+        if state.time >= budget:
+            break
+        still_since = still_since + dt if state.ego.speed < BLOCKED_SPEED else 0.0
+        if still_since >= BLOCKED_AFTER_S:
+            outcome = "blocked"
+            break
+        world.advance(action.control)
+        t3 = time.perf_counter()
+        state = world.state()
+        t4 = time.perf_counter()
+        timings["sumo_step"] += t3 - t2
+        timings["state_read"] += t4 - t3
+        if progress is not None:
+            progress.update(max(state.ego.route_s - last_s, 0.0))
+            last_s = state.ego.route_s
+    summary = DriveSummary(plan.route.id, plan.route.town, outcome, frame, state.step, state.time, plan.length,
+                           state.ego.route_s, timings)
+    return log, summary
