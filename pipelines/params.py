@@ -15,8 +15,11 @@ from pathlib import Path
 from typing import Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
+from pipelines.base import Strict, TaskRunnerParams
+from pipelines.expert.params import ExpertParams
+from pipelines.world.params import LayoutParams, RouteGenParams
 from pipelines.world.recipes import TOWN_RECIPES
 
 DEFAULT_PARAMS = Path("params.yaml")
@@ -24,10 +27,6 @@ DEFAULT_PARAMS = Path("params.yaml")
 
 class ParamsError(ValueError):
     """A params file that does not validate: the message names the key and the file."""
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class WorldParams(Strict):
@@ -61,6 +60,8 @@ class TownsParams(Strict):
     routes: RouteSetParams
     buildings: bool = True
     poles_per_km: float = Field(8.0, ge=0)
+    layout: LayoutParams = LayoutParams()
+    route_gen: RouteGenParams = RouteGenParams()
 
     @field_validator("train")
     @classmethod
@@ -86,13 +87,6 @@ class TownsParams(Strict):
         return self
 
 
-class TaskRunnerParams(Strict):
-    kind: Literal["process", "thread", "dask"] = "process"
-    max_workers: int = Field(2, ge=1)
-    dask_address: str | None = Field(None, description="tcp://host:port of a Dask scheduler (kind=dask)")
-    retries: int = Field(1, ge=0, description="retries of a route whose SUMO process died")
-
-
 class CollectParams(Strict):
     log_hz: float = Field(2.0, gt=0, description="logging rate of the raw expert log")
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
@@ -104,6 +98,7 @@ class Params(Strict):
     profile: str = "default"
     world: WorldParams
     towns: TownsParams
+    expert: ExpertParams = ExpertParams()
     collect: CollectParams
     profiles: dict[str, dict] = {}
 

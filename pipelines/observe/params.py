@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from pipelines.params import Strict
+from pipelines.base import Strict
 
 
 class ObserveParams(Strict):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pydantic import Field, model_validator
 
-from pipelines.params import Strict
+from pipelines.base import Strict
 
 
 class LayoutParams(Strict):

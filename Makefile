@@ -1,0 +1,25 @@
+# The two commands of the README: `make pipeline` and `make test`.
+VENV := .venv/bin
+export PREFECT_SERVER_ANALYTICS_ENABLED := false
+export PYTHONDONTWRITEBYTECODE :=
+
+.PHONY: setup pipeline smoke test bench
+
+setup:
+	@bash scripts/setup.sh
+
+# the whole pipeline with the default profile (dvc repro); restores data.dvc's inputs first
+pipeline: setup
+	$(VENV)/python -m flows.inputs
+	$(VENV)/dvc repro
+
+# the same pipeline on the tiny smoke profile, without editing params.yaml
+smoke: setup
+	$(VENV)/python -m flows.inputs
+	$(VENV)/dvc exp run -S profile=smoke
+
+test: setup
+	$(VENV)/python -m pytest -q
+
+bench: setup
+	$(VENV)/python bench/collect.py

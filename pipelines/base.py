@@ -1,0 +1,16 @@
+"""The base of every params model: unknown keys are errors, values are immutable."""
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class TaskRunnerParams(Strict):
+    kind: Literal["process", "thread", "dask"] = "process"
+    max_workers: int = Field(2, ge=1)
+    dask_address: str | None = Field(None, description="tcp://host:port of a Dask scheduler (kind=dask)")
+    retries: int = Field(1, ge=0, description="retries of a route whose SUMO process died")
