@@ -1,0 +1,239 @@
+"""A drivable town directory from a map: the one entry point of the towns stage.
+
+``build_town`` turns ``data/inputs/maps/<Town>.net.xml`` into ``data/towns/<Town>/``::
+
+    net.net.xml        copy of the map
+    layout.add.xml     buildings, poles, parked cars (SUMO polys; see pipelines.world.layout)
+    vehicles.rou.xml   cars, motorcycles, bicycles with inline routes (pipelines.world.demand)
+    persons.rou.xml    pedestrians with inline walks
+    routes.json        long / short / tiny route sets (format in pipelines.world.route)
+    summary.json       counts (junction types, km of road, layout, demand, routes) and the
+                       sha256 of every other file, which ``TownFiles.validate`` checks
+
+The directory is written under a temporary name and renamed into place when complete,
+so a crash never leaves a half-built town behind. Same map, params and seed -> same bytes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+import xml.etree.ElementTree as ET
+import zlib
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pipelines.params import TownsParams
+from pipelines.world.demand import generate_demand
+from pipelines.world.layout import generate_layout, layout_xml
+from pipelines.world.network import NetworkError, is_car_edge, read_net
+from pipelines.world.params import LayoutParams, RouteGenParams
+from pipelines.world.route import ROUTE_KINDS, RouteError, read_routes, write_routes
+from pipelines.world.routes_gen import generate_routes
+
+SUMMARY_FORMAT = "cfd-town-summary/1"
+
+
+class TownError(ValueError):
+    """A town directory with a missing or corrupt file (the message names the file)."""
+
+
+@dataclass(frozen=True)
+class TownFiles:
+    """Paths of a town directory's files."""
+
+    dir: Path
+
+    @property
+    def net(self) -> Path:
+        return self.dir / "net.net.xml"
+
+    @property
+    def layout(self) -> Path:
+        return self.dir / "layout.add.xml"
+
+    @property
+    def vehicles(self) -> Path:
+        return self.dir / "vehicles.rou.xml"
+
+    @property
+    def persons(self) -> Path:
+        return self.dir / "persons.rou.xml"
+
+    @property
+    def routes(self) -> Path:
+        return self.dir / "routes.json"
+
+    @property
+    def summary(self) -> Path:
+        return self.dir / "summary.json"
+
+    def hashed(self) -> dict[str, Path]:
+        return {"net": self.net, "layout": self.layout, "vehicles": self.vehicles, "persons": self.persons, "routes": self.routes}
+
+    def validate(self, check_hashes: bool = True) -> None:
+        """Raise TownError naming the first missing or corrupt file (XML that does not parse, wrong root,
+        a routes file that does not read, or, with ``check_hashes``, bytes that differ from the summary's hash)."""
+        if not self.dir.is_dir():
+            raise TownError(f"town directory {self.dir} does not exist")
+        roots = {"net": "net", "layout": "additional", "vehicles": "routes", "persons": "routes"}
+        for key, path in {**self.hashed(), "summary": self.summary}.items():
+            if not path.exists():
+                raise TownError(f"town file {path} is missing")
+            if path.stat().st_size == 0:
+                raise TownError(f"town file {path} is corrupt: empty")
+        try:
+            summary = json.loads(self.summary.read_text())
+            if summary.get("format") != SUMMARY_FORMAT:
+                raise ValueError(f"format is {summary.get('format')!r}, expected {SUMMARY_FORMAT!r}")
+            hashes = summary["sha256"]
+        except (ValueError, KeyError, TypeError) as e:
+            raise TownError(f"town file {self.summary} is corrupt: {e}") from None
+        for key, path in self.hashed().items():
+            if check_hashes and sha256(path) != hashes.get(key):
+                raise TownError(f"town file {path} is corrupt: its sha256 differs from the one in {self.summary.name}")
+            if key in roots:
+                try:
+                    root = ET.parse(path).getroot()
+                except ET.ParseError as e:
+                    raise TownError(f"town file {path} is corrupt: {e}") from None
+                if root.tag != roots[key]:
+                    raise TownError(f"town file {path} is corrupt: root element <{root.tag}>, expected <{roots[key]}>")
+        try:
+            read_routes(self.routes)
+        except RouteError as e:
+            raise TownError(str(e)) from None
+
+
+@dataclass
+class TownSummary:
+    town: str
+    seed: int
+    junctions: dict[str, int]  # control type -> count, over junctions where >= 3 roads meet
+    road_km: float  # roads counted once whatever their direction and lanes
+    car_edge_km: float  # directed car edges (a two-way street counts twice)
+    layout: dict[str, int]  # buildings, poles, parked_cars
+    demand: dict  # vehicles per vType, persons
+    routes: dict[str, dict]  # kind -> count, requested, min/mean/max length (m)
+    sha256: dict[str, str]
+    build_s: float = field(default=0.0, compare=False)  # wall time, not written (files stay byte-identical)
+
+    def to_json(self) -> dict:
+        return {"format": SUMMARY_FORMAT, "town": self.town, "seed": self.seed, "junctions": self.junctions,
+                "road_km": self.road_km, "car_edge_km": self.car_edge_km, "layout": self.layout, "demand": self.demand,
+                "routes": self.routes, "sha256": self.sha256}
+
+
+def town_seed(base_seed: int, town: str) -> int:
+    """A seed per town from the stage seed (stable across processes and Python versions)."""
+    return zlib.crc32(f"{base_seed}/{town}".encode()) & 0x7FFFFFFF
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def junction_counts(net) -> dict[str, int]:
+    """Control types of the junctions where at least three car roads meet (as maps.junction_plan counts them)."""
+    counts: Counter = Counter()
+    for node in net.getNodes():
+        roads = ({e.getFromNode().getID() for e in node.getIncoming() if is_car_edge(e)}
+                 | {e.getToNode().getID() for e in node.getOutgoing() if is_car_edge(e)})
+        if len(roads) >= 3:
+            t = node.getType()
+            counts["signal" if t.startswith("traffic_light") else t] += 1
+    return {k: counts.get(k, 0) for k in ("signal", "allway_stop", "priority_stop", "priority")} | {
+        k: v for k, v in sorted(counts.items()) if k not in ("signal", "allway_stop", "priority_stop", "priority")}
+
+
+def road_lengths(net) -> tuple[float, float]:
+    """(road km counting each street once, directed car-edge km)."""
+    streets: dict[frozenset, float] = {}
+    directed = 0.0
+    for e in net.getEdges():
+        if not is_car_edge(e):
+            continue
+        directed += e.getLength()
+        key = frozenset((e.getFromNode().getID(), e.getToNode().getID()))
+        streets[key] = max(streets.get(key, 0.0), e.getLength())
+    return round(sum(streets.values()) / 1000, 3), round(directed / 1000, 3)
+
+
+def _route_stats(routes, counts: dict[str, int]) -> dict[str, dict]:
+    out = {}
+    for kind in ROUTE_KINDS:
+        lengths = [r.length_m for r in routes if r.kind == kind]
+        out[kind] = {"count": len(lengths), "requested": int(counts.get(kind, 0)),
+                     "min_m": min(lengths) if lengths else None,
+                     "mean_m": round(sum(lengths) / len(lengths), 1) if lengths else None,
+                     "max_m": max(lengths) if lengths else None}
+    return out
+
+
+def build_town(name: str, net_path: Path, towns_params: TownsParams, out_dir: Path) -> TownSummary:
+    """Build the town directory ``out_dir`` from the map at ``net_path`` (atomically)."""
+    t0 = time.perf_counter()
+    net_path, out_dir = Path(net_path), Path(out_dir)
+    net = read_net(net_path)  # NetworkError on a missing or corrupt map
+    layout_params: LayoutParams = getattr(towns_params, "layout", None) or LayoutParams()
+    route_params: RouteGenParams = getattr(towns_params, "route_gen", None) or RouteGenParams()
+    seed = town_seed(towns_params.seed, name)
+    demand = towns_params.demand
+
+    layout = generate_layout(net, seed, towns_params.poles_per_km, demand.parked_cars_per_km, towns_params.buildings, layout_params)
+    counts = {k: getattr(towns_params.routes, k) for k in ROUTE_KINDS}
+    routes, _shortfall = generate_routes(net, name, counts, seed, route_params)
+    vehicles_xml, persons_xml, demand_counts = generate_demand(net_path, demand, seed % 1_000_000)
+
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out_dir.parent / f".{out_dir.name}.tmp-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir()
+    try:
+        files = TownFiles(tmp)
+        shutil.copyfile(net_path, files.net)
+        files.layout.write_text(layout_xml(layout))
+        files.vehicles.write_text(vehicles_xml)
+        files.persons.write_text(persons_xml)
+        write_routes(files.routes, name, routes)
+        road_km, edge_km = road_lengths(net)
+        summary = TownSummary(
+            town=name, seed=seed, junctions=junction_counts(net), road_km=road_km, car_edge_km=edge_km,
+            layout=layout.counts(), demand=demand_counts.to_json(), routes=_route_stats(routes, counts),
+            sha256={k: sha256(p) for k, p in files.hashed().items()})
+        files.summary.write_text(json.dumps(summary.to_json(), indent=1) + "\n")
+        files.validate()
+        _swap_into_place(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    summary.build_s = time.perf_counter() - t0
+    return summary
+
+
+def _swap_into_place(tmp: Path, out_dir: Path) -> None:
+    """Rename ``tmp`` to ``out_dir``; an existing ``out_dir`` is moved aside first and removed after."""
+    old = None
+    if out_dir.exists():
+        old = out_dir.parent / f".{out_dir.name}.old-{os.getpid()}"
+        if old.exists():
+            shutil.rmtree(old)
+        os.replace(out_dir, old)
+    os.replace(tmp, out_dir)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def read_summary(files: TownFiles) -> dict:
+    try:
+        return json.loads(files.summary.read_text())
+    except (OSError, ValueError) as e:
+        raise TownError(f"town file {files.summary} is missing or corrupt: {e}") from None
+
+
+__all__ = ["TownFiles", "TownSummary", "TownError", "NetworkError", "build_town", "town_seed", "read_summary"]
