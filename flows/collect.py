@@ -14,7 +14,9 @@ import argparse
 import time
 from pathlib import Path
 
-from flows.common import DATA, fingerprint, load, prune_shards, run_isolated, shard_complete, task_runner, write_json, write_shard
+from prefect import flow, task
+
+from flows.common import run_cli, DATA, fingerprint, load, prune_shards, run_isolated, shard_complete, task_runner, write_json, write_shard
 
 LOG_ROOT = DATA / "logs" / "step1"
 TOWN_ROOT = DATA / "towns"
@@ -34,7 +36,7 @@ def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, sha
 
     params = Params.model_validate(params_json)
     route = Route.from_json(route_json)
-    town = TownFiles.at(Path(town_dir))
+    town = TownFiles(Path(town_dir))
     plan = plan_route(read_net(town.net), route)
     expert = make_expert(params.expert)
     t0 = time.perf_counter()
@@ -67,41 +69,45 @@ def plan_collection(params, towns: list[str] | None = None):
     return jobs
 
 
-def collect(towns: list[str] | None = None, profile: str | None = None) -> dict:
-    from prefect import flow, task
+@task(name="collect-route", retry_delay_seconds=1)
+def collect_route(town: str, route_json: dict, params_json: dict, shard: str, fp: str, seed: int) -> dict:
+    """One route in its own process (a crashed SUMO takes only that process down)."""
+    return run_isolated(collect_route_worker, str(TOWN_ROOT / town), route_json, params_json, shard, fp, seed)
+
+
+@flow(name="collect")
+def collect_flow(profile: str | None = None, towns: list[str] | None = None) -> dict:
+    """Step 1-1: the expert's raw logs for every route of the training towns."""
     from tqdm import tqdm
 
     params = load(profile)
     jobs = plan_collection(params, towns)
     removed = prune_shards(LOG_ROOT, {str(s.relative_to(LOG_ROOT)) for _, _, s, _ in jobs})
     todo = [j for j in jobs if not shard_complete(j[2], j[3])]
-    spec = params.collect.task_runner
-
-    @task(name="collect-route", retries=spec.retries, retry_delay_seconds=1)
-    def collect_route(town: str, route, shard: Path, fp: str) -> dict:
-        return run_isolated(collect_route_worker, str(TOWN_ROOT / town), route.to_json(), params.model_dump(mode="json"),
-                            str(shard), fp, route_seed(params.world.seed, route.id))
-
-    @flow(name="collect", task_runner=task_runner(spec))
-    def collect_flow() -> dict:
-        futures = [collect_route.submit(t, r, s, fp) for t, r, s, fp in todo]
-        done, failed = [], []
-        with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="routes", unit="route") as bar:
-            for (t, r, s, fp), fut in zip(todo, futures):
-                try:
-                    done.append(fut.result())
-                except Exception as e:  # recorded, the other routes go on
-                    failed.append({"route_id": r.id, "error": f"{type(e).__name__}: {e}"})
-                bar.update(1)
-        return {"done": done, "failed": failed}
-
-    result = collect_flow() if todo else {"done": [], "failed": []}
-    summaries = [shard_meta(s) for _, _, s, fp in jobs if shard_complete(s, fp)]
-    report = collection_report(summaries, result["failed"], removed)
+    run_route = collect_route.with_options(retries=params.collect.task_runner.retries)
+    params_json = params.model_dump(mode="json")
+    futures = [run_route.submit(t, r.to_json(), params_json, str(s), fp, route_seed(params.world.seed, r.id))
+               for t, r, s, fp in todo]
+    failed = []
+    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="routes", unit="route") as bar:
+        for (t, r, s, fp), fut in zip(todo, futures):
+            try:
+                fut.result()
+            except Exception as e:  # recorded; the other routes go on
+                failed.append({"route_id": r.id, "error": f"{type(e).__name__}: {e}"})
+            bar.update(1)
+    metas = [shard_meta(s) for _, _, s, fp in jobs if shard_complete(s, fp)]
+    report = collection_report(metas, failed, removed)
     write_json(LOG_ROOT / "collection.json", report)
-    if result["failed"]:
-        raise RuntimeError(f"{len(result['failed'])} route(s) failed: " + "; ".join(f"{f['route_id']}: {f['error']}" for f in result["failed"]))
+    if failed:
+        raise RuntimeError(f"{len(failed)} route(s) failed: " + "; ".join(f"{f['route_id']}: {f['error']}" for f in failed))
     return report
+
+
+def collect(towns: list[str] | None = None, profile: str | None = None) -> dict:
+    """Run the flow on the task runner named in params."""
+    params = load(profile)
+    return collect_flow.with_options(task_runner=task_runner(params.collect.task_runner))(profile=profile, towns=towns)
 
 
 def shard_meta(shard: Path) -> dict:
@@ -130,4 +136,4 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_cli(main)

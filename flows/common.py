@@ -138,3 +138,19 @@ def mlflow_run(experiment: str, run_name: str, tags: dict | None = None):
     mlflow.set_experiment(experiment)
     with mlflow.start_run(run_name=run_name, tags=tags or {}) as run:
         yield run
+
+
+def run_cli(main, argv=None) -> None:
+    """Run a flow's ``main``; bad input (params, towns, routes, tables) ends with one clear line, exit 2."""
+    import sys
+
+    from pipelines.collect.schema import SchemaError
+    from pipelines.params import ParamsError
+    from pipelines.world.network import NetworkError
+    from pipelines.world.route import RouteError
+
+    try:
+        main(argv)
+    except (ParamsError, NetworkError, RouteError, SchemaError, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        sys.exit(2)

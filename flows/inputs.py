@@ -16,7 +16,7 @@ import sys
 
 import yaml
 
-from flows.common import DATA, REPO
+from flows.common import run_cli, DATA, REPO
 
 INPUTS = DATA / "inputs"
 DVC_FILE = REPO / "data.dvc"
@@ -72,4 +72,4 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_cli(main)

@@ -62,8 +62,9 @@ class World:
         if isinstance(town, (str, Path)):
             from pipelines.world.town import TownFiles
 
-            town = TownFiles.at(Path(town))
-        self.town = town  # a TownFiles: name, net, layout, vehicles, persons, validate()
+            town = TownFiles(Path(town))
+        self.town = town  # a TownFiles: dir, net, layout, vehicles, persons, validate()
+        self.town_name = town.dir.name
         self.town.validate()
         self.params = params
         self.seed = int(seed)
@@ -81,7 +82,7 @@ class World:
     @property
     def static_map(self) -> StaticMap:
         if self._static_map is None:
-            self._static_map = load_static_map(self.town.name, self.town.net, self.town.layout)
+            self._static_map = load_static_map(self.town_name, self.town.net, self.town.layout)
         return self._static_map
 
     def sumo_args(self) -> list[str]:
@@ -104,7 +105,7 @@ class World:
         try:
             ls.start(self.sumo_args())
         except Exception as e:
-            raise SimulationError(f"SUMO failed to start for town {self.town.name}: {e}") from e
+            raise SimulationError(f"SUMO failed to start for town {self.town_name}: {e}") from e
         World._active = self
         self._running = True
         self.plan = plan
@@ -249,7 +250,7 @@ class World:
     def state(self) -> WorldState:
         ls = _libsumo()
         tls = self.read_tls_states()
-        return WorldState(time=round(ls.simulation.getTime() - self._t0, 6), step=self.step_index, town=self.town.name,
+        return WorldState(time=round(ls.simulation.getTime() - self._t0, 6), step=self.step_index, town=self.town_name,
                           ego=self.ego, actors=self.read_actors(), controls=self.controls_ahead(tls), tls_states=tls)
 
     # -- save / restore ----------------------------------------------------
@@ -257,6 +258,13 @@ class World:
         path = Path(path)
         _libsumo().simulation.saveState(str(path))
         return WorldSnapshot(path, self.ego, self.step_index, _libsumo().simulation.getTime())
+
+    def checkpoint(self, path: Path) -> WorldSnapshot:
+        """Save and at once reload the state, so the factual branch too continues from a loaded state:
+        only then is a later ``load_state(snap)`` replay bit-exact (saved values are rounded to 8 digits)."""
+        snap = self.save_state(path)
+        self.load_state(snap)
+        return snap
 
     def load_state(self, snap: WorldSnapshot) -> WorldState:
         """Put SUMO and the ego back to ``snap`` (loadState resets the ego's modes: re-applied here)."""

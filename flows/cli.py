@@ -1,0 +1,37 @@
+"""The project CLI: ``cfd <stage> [options]`` runs one stage's flow (the same as ``python -m flows.<stage>``)."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+
+STAGES = {
+    "inputs": "flows.inputs",
+    "towns": "flows.towns",
+    "collect": "flows.collect",
+    "serve": "flows.serve",
+}
+OPTIONAL = {  # stages whose flows exist once their issue has landed
+    "observe": "flows.observe",
+    "student": "flows.student",
+    "counterfactuals": "flows.counterfactuals",
+    "render": "flows.render",
+    "evaluate": "flows.evaluate",
+}
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    known = {**STAGES, **{k: v for k, v in OPTIONAL.items() if importlib.util.find_spec(v) is not None}}
+    if not argv or argv[0] in ("-h", "--help") or argv[0] not in known:
+        print("usage: cfd <stage> [options]\nstages: " + ", ".join(known), file=sys.stderr)
+        return 0 if argv and argv[0] in ("-h", "--help") else 2
+    from flows.common import run_cli
+
+    run_cli(importlib.import_module(known[argv[0]]).main, argv[1:])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
