@@ -1,0 +1,35 @@
+"""Shared fixtures: a real tiny town (Mini01) built once per test session from its recipe."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def smoke_params():
+    from pipelines.params import load_params
+
+    return load_params(REPO / "params.yaml", profile="smoke")
+
+
+@pytest.fixture(scope="session")
+def mini_town(tmp_path_factory, smoke_params):
+    """data/towns/Mini01 equivalent in a temporary directory: (TownFiles, StaticMap, net)."""
+    from pipelines.world.maps import build_map
+    from pipelines.world.network import read_net
+    from pipelines.world.recipes import TOWN_RECIPES
+    from pipelines.world.static_map import load_static_map
+    from pipelines.world.town import TownFiles, build_town
+
+    root = tmp_path_factory.mktemp("towns")
+    net_path = build_map(TOWN_RECIPES["Mini01"], root / "maps" / "Mini01.net.xml")
+    build_town("Mini01", net_path, smoke_params.towns, root / "Mini01")
+    files = TownFiles(root / "Mini01")
+    net = read_net(files.net)
+    return files, load_static_map("Mini01", files.net, files.layout, net=net), net

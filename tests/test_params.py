@@ -1,0 +1,65 @@
+"""params.yaml validation: every bad value stops the run with a message naming the key and the file."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from pipelines.params import ParamsError, load_params
+
+from .conftest import REPO
+
+
+def write(tmp_path, mutate):
+    doc = yaml.safe_load((REPO / "params.yaml").read_text())
+    mutate(doc)
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_repo_params_and_every_profile_validate():
+    doc = yaml.safe_load((REPO / "params.yaml").read_text())
+    assert load_params(REPO / "params.yaml").profile == "default"
+    for name in doc["profiles"]:
+        assert load_params(REPO / "params.yaml", profile=name).profile == name
+
+
+def test_smoke_profile_overlays_only_what_it_names():
+    default = load_params(REPO / "params.yaml")
+    smoke = load_params(REPO / "params.yaml", profile="smoke")
+    assert smoke.towns.train == ["Mini01", "Mini02"] and smoke.towns.test == "Mini03"
+    assert smoke.towns.demand.cars_per_hour < default.towns.demand.cars_per_hour
+    assert smoke.world.step_length == default.world.step_length  # not overlaid: inherited
+    assert smoke.expert == default.expert
+
+
+@pytest.mark.parametrize("mutate, key, words", [
+    (lambda d: d["collect"].__setitem__("log_hzz", 2), "collect.log_hzz", "unknown key"),
+    (lambda d: d["world"].__setitem__("step_length", "fast"), "world.step_length", "number"),
+    (lambda d: d["towns"]["demand"].__setitem__("cars_per_hour", -5), "towns.demand.cars_per_hour", "greater than or equal"),
+    (lambda d: d["towns"].__setitem__("train", ["Town01", "Atlantis"]), "towns.train", "Atlantis"),
+    (lambda d: d["towns"].__setitem__("test", "Town01"), "towns", "held out"),
+    (lambda d: d["collect"]["task_runner"].__setitem__("kind", "slurm"), "collect.task_runner.kind", "process"),
+])
+def test_bad_values_name_key_and_file(tmp_path, mutate, key, words):
+    path = write(tmp_path, mutate)
+    with pytest.raises(ParamsError) as e:
+        load_params(path)
+    msg = str(e.value)
+    assert str(path) in msg and key in msg and words in msg
+    assert "\n" not in msg
+
+
+def test_unknown_profile_and_missing_file(tmp_path):
+    with pytest.raises(ParamsError, match="profile: 'nope' is not defined"):
+        load_params(REPO / "params.yaml", profile="nope")
+    with pytest.raises(ParamsError, match="does not exist"):
+        load_params(tmp_path / "absent.yaml")
+
+
+def test_bad_value_inside_a_profile_is_caught(tmp_path):
+    path = write(tmp_path, lambda d: d["profiles"]["smoke"]["towns"]["demand"].__setitem__("pedestrians_per_hour", -1))
+    load_params(path)  # the default profile does not read the overlay
+    with pytest.raises(ParamsError, match="towns.demand.pedestrians_per_hour"):
+        load_params(path, profile="smoke")
