@@ -27,7 +27,7 @@ def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, sha
     from tqdm import tqdm
 
     from pipelines.collect.drive import drive_expert
-    from pipelines.expert import make_expert
+    from pipelines.expert import Expert
     from pipelines.params import Params
     from pipelines.world.network import read_net, plan_route
     from pipelines.world.route import Route
@@ -38,7 +38,7 @@ def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, sha
     route = Route.from_json(route_json)
     town = TownFiles(Path(town_dir))
     plan = plan_route(read_net(town.net), route)
-    expert = make_expert(params.expert)
+    expert = Expert(params.expert)
     t0 = time.perf_counter()
     with World(town, params.world, seed=seed) as world:
         world.start(plan)
