@@ -1,0 +1,228 @@
+"""The agent interface of the closed-loop evaluation, what each agent may see, and the reference agents.
+
+An agent is set up once per route with a :class:`RouteInfo` and then called at the
+control rate with an observation; it returns a :class:`~pipelines.world.state.Control`.
+``Agent.track`` says which observation it gets:
+
+* ``privileged`` (the expert, the reference agents): :class:`PrivilegedObservation`, the
+  whole WorldState, the RoutePlan and the StaticMap;
+* ``sensors`` (the learner): :class:`SensorObservation`, only what a leaderboard
+  SENSORS-track agent gets: its rendered sensors (filled by the sensor suite the runner
+  is given), GNSS, IMU, speedometer, and the route as sparse target points with
+  high-level commands (CARLA's RoadOption values).
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+
+from pipelines.world.kinematics import VehicleModel
+from pipelines.world.route import RoutePlan
+from pipelines.world.state import Control, WorldState, wrap_angle
+from pipelines.world.static_map import StaticMap
+
+
+class RoadOption(IntEnum):
+    """CARLA's high-level commands (agents.navigation.local_planner.RoadOption)."""
+
+    VOID = -1
+    LEFT = 1
+    RIGHT = 2
+    STRAIGHT = 3
+    LANEFOLLOW = 4
+    CHANGELANELEFT = 5
+    CHANGELANERIGHT = 6
+
+
+@dataclass(frozen=True)
+class RouteInfo:
+    """What every agent gets at setup. ``plan`` is given to privileged agents only."""
+
+    route_id: str
+    town: str
+    kind: str
+    length_m: float
+    target_points: np.ndarray  # (K, 2) world coordinates, sparse (junctions + every ~50 m), last = goal
+    commands: tuple[RoadOption, ...]  # command to follow while heading to each target point
+    step_length: float
+    control_hz: float
+    plan: RoutePlan | None = None
+
+
+@dataclass(frozen=True)
+class PrivilegedObservation:
+    state: WorldState
+    plan: RoutePlan
+    static_map: StaticMap
+
+
+@dataclass
+class SensorObservation:
+    """A SENSORS-track observation. ``sensors`` maps sensor names to arrays (camera images, LiDAR points...)."""
+
+    time: float
+    step: int
+    gnss: np.ndarray  # (2,) world x, y (no noise)
+    compass: float  # yaw, rad
+    speed: float  # m/s
+    imu_accel: float  # longitudinal, m/s^2
+    imu_yaw_rate: float  # rad/s
+    target_point: np.ndarray  # (2,) next route target in the ego frame (x forward, y left)
+    command: RoadOption
+    next_target_point: np.ndarray  # (2,) the one after, ego frame
+    sensors: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+class Agent(ABC):
+    """A driving policy under evaluation."""
+
+    name: str = "agent"
+    track: str = "privileged"  # or "sensors"
+
+    def setup(self, route: RouteInfo) -> None:
+        self.route = route
+
+    @abstractmethod
+    def run_step(self, observation) -> Control:
+        """One control decision."""
+
+    def destroy(self) -> None:
+        """Free what the agent holds (called after every route, even a failed one)."""
+
+
+# --------------------------------------------------------------------------- route for sensor agents
+def route_targets(plan: RoutePlan, spacing_m: float = 50.0, turn_deg: float = 30.0) -> tuple[np.ndarray, tuple[RoadOption, ...]]:
+    """Sparse target points and the high-level command towards each, like the leaderboard's downsampled route.
+
+    A junction gives two targets (its entry and exit) with LEFT/RIGHT/STRAIGHT by the
+    heading change across it; between junctions a LANEFOLLOW target every ``spacing_m``.
+    """
+    pts, cmds = [], []
+    last_s = 0.0
+    for sp in plan.spans:
+        if sp.junction:
+            x0, y0, h0 = plan.point_at(max(sp.s0 - 0.5, 0.0))
+            x1, y1, h1 = plan.point_at(min(sp.s1 + 0.5, plan.length))
+            dh = math.degrees(wrap_angle(h1 - h0))
+            cmd = RoadOption.LEFT if dh > turn_deg else RoadOption.RIGHT if dh < -turn_deg else RoadOption.STRAIGHT
+            pts += [(x0, y0), (x1, y1)]
+            cmds += [cmd, cmd]
+            last_s = sp.s1
+        else:
+            s = last_s + spacing_m
+            while s < sp.s1:
+                x, y, _ = plan.point_at(s)
+                pts.append((x, y))
+                cmds.append(RoadOption.LANEFOLLOW)
+                last_s = s
+                s += spacing_m
+    gx, gy, _ = plan.point_at(plan.length)
+    pts.append((gx, gy))
+    cmds.append(RoadOption.LANEFOLLOW)
+    return np.asarray(pts, dtype=np.float64), tuple(cmds)
+
+
+class TargetTracker:
+    """Which target point is next: the first not yet within ``reached_m`` (InterFuser's RoutePlanner, min distance 4 m)."""
+
+    def __init__(self, points: np.ndarray, commands, reached_m: float = 4.0):
+        self.points, self.commands, self.reached_m, self.index = points, commands, reached_m, 0
+
+    def update(self, x: float, y: float) -> int:
+        while self.index < len(self.points) - 1 and math.hypot(*(self.points[self.index] - (x, y))) < self.reached_m:
+            self.index += 1
+        return self.index
+
+
+def sensor_observation(state: WorldState, tracker: TargetTracker, sensors: dict | None = None) -> SensorObservation:
+    """The measurements a SENSORS-track agent may read, from the privileged state (sensors rendered elsewhere)."""
+    ego = state.ego
+    i = tracker.update(ego.x, ego.y)
+    j = min(i + 1, len(tracker.points) - 1)
+    tx, ty = ego.to_ego(tracker.points[[i, j], 0], tracker.points[[i, j], 1])
+    return SensorObservation(
+        time=state.time, step=state.step, gnss=np.array([ego.x, ego.y]), compass=ego.yaw, speed=ego.speed,
+        imu_accel=ego.accel, imu_yaw_rate=ego.yaw_rate, target_point=np.array([tx[0], ty[0]]),
+        command=tracker.commands[i], next_target_point=np.array([tx[1], ty[1]]), sensors=dict(sensors or {}),
+    )
+
+
+# --------------------------------------------------------------------------- reference agents
+def pure_pursuit_steer(state: WorldState, plan: RoutePlan, model: VehicleModel, s_hint: float) -> tuple[float, float]:
+    """Steer command towards the route point a speed-dependent distance ahead; returns (steer, route s)."""
+    ego = state.ego
+    s, _ = plan.project(ego.x, ego.y, s_hint=s_hint)
+    look = max(4.0, 3.0 + 0.8 * ego.speed)
+    tx, ty, _ = plan.point_at(s + look)
+    ex, ey = ego.to_ego(tx, ty)
+    d2 = max(float(ex * ex + ey * ey), 1e-6)
+    wheel = math.atan(model.wheelbase * 2.0 * float(ey) / d2)
+    return float(np.clip(wheel / model.max_steer, -1.0, 1.0)), s
+
+
+class ConstantSpeedAgent(Agent):
+    """Follows the route at a constant speed, blind to traffic, signals and stop signs."""
+
+    name = "constant_speed"
+
+    def __init__(self, speed: float = 8.0, model: VehicleModel | None = None, gain: float = 0.5):
+        self.speed, self.model, self.gain = float(speed), model or VehicleModel(), gain
+        self._s = None
+
+    def setup(self, route: RouteInfo) -> None:
+        super().setup(route)
+        self._s = None
+
+    def run_step(self, obs: PrivilegedObservation) -> Control:
+        steer, self._s = pure_pursuit_steer(obs.state, obs.plan, self.model, self._s)
+        err = self.speed - obs.state.ego.speed
+        if err >= 0:
+            return Control(steer=steer, throttle=float(min(1.0, self.gain * err + 0.05)), brake=0.0)
+        return Control(steer=steer, throttle=0.0, brake=float(min(1.0, -0.3 * err)))
+
+
+class StandStillAgent(Agent):
+    """Never moves: full brake every step."""
+
+    name = "standstill"
+
+    def run_step(self, obs) -> Control:
+        return Control(steer=0.0, throttle=0.0, brake=1.0)
+
+
+class ExpertAgent(Agent):
+    """The privileged rule-based expert (pipelines.expert) behind the agent interface."""
+
+    name = "expert"
+
+    def __init__(self, expert_params=None, expert=None):
+        if expert is None:
+            from pipelines.expert import make_expert
+
+            expert = make_expert(expert_params) if expert_params is not None else make_expert()
+        self.expert = expert
+        self.memory = None
+
+    def setup(self, route: RouteInfo) -> None:
+        super().setup(route)
+        self.memory = self.expert.initial_memory()
+
+    def run_step(self, obs: PrivilegedObservation) -> Control:
+        action, self.memory = self.expert.act(obs.state, obs.plan, self.memory)
+        return action.control
+
+
+def make_agent(name: str, eval_params, expert_params=None) -> Agent:
+    """The agents the evaluate stage knows by name (the learner registers itself later)."""
+    if name == "expert":
+        return ExpertAgent(expert_params)
+    if name == "constant_speed":
+        return ConstantSpeedAgent(speed=eval_params.constant_speed_mps)
+    if name == "standstill":
+        return StandStillAgent()
+    raise ValueError(f"unknown agent {name!r} (known: expert, constant_speed, standstill)")

@@ -1,0 +1,74 @@
+"""Parameters of the closed-loop evaluation (section ``evaluate`` of params.yaml).
+
+The criteria defaults are the CARLA leaderboard 1.0 constants (DESIGN section 3):
+change them only to study sensitivity, never for a reported score.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from pipelines.base import Strict, TaskRunnerParams
+
+AGENT_NAMES = ("expert", "constant_speed", "standstill")
+
+
+class CriteriaParams(Strict):
+    # collisions (CollisionTest)
+    collision_same_actor_s: float = Field(5.0, ge=0, description="a repeated hit of the last actor within this time counts once")
+    collision_min_area_m: float = Field(3.0, ge=0, description="a hit within this distance of a registered one counts once")
+    collision_forget_area_m: float = Field(5.0, ge=0, description="registered hits farther than this are forgotten")
+    # outside route lanes (OutsideRouteLanesTest)
+    outside_lane_allowance_m: float = Field(1.3, ge=0, description="allowed distance beyond half a lane width")
+    wrong_lane_vehicle_angle_deg: float = Field(120.0, gt=0, le=180)
+    wrong_lane_waypoint_angle_deg: float = Field(150.0, gt=0, le=180)
+    # route deviation (InRouteTest)
+    route_deviation_max_m: float = Field(30.0, gt=0, description="farther than this from the route: deviation at once")
+    route_deviation_min_m: float = Field(15.0, gt=0, description="progress made farther than this counts as off route")
+    route_deviation_max_pct: float = Field(30.0, gt=0, le=100, description="off-route progress share that ends the route")
+    # agent blocked (ActorSpeedAboveThresholdTest)
+    blocked_speed: float = Field(0.1, ge=0, description="m/s")
+    blocked_s: float = Field(180.0, gt=0)
+    # timeout (route_scenario._estimate_route_timeout)
+    timeout_s_per_m: float = Field(0.8, gt=0)
+    timeout_initial_s: float = Field(5.0, ge=0)
+    # route completion (RouteCompletionTest)
+    completion_pct: float = Field(99.0, gt=0, le=100)
+    completion_goal_m: float = Field(10.0, gt=0)
+    # red light (RunningRedLightTest)
+    red_light_distance_m: float = Field(15.0, gt=0, description="only stop lines this close to the ego are checked")
+    # stop sign (RunningStopTest)
+    stop_speed: float = Field(0.1, ge=0, description="m/s under which the ego has stopped")
+    stop_zone_m: float = Field(5.0, gt=0, description="length of the stop zone (CARLA's trigger volume) before the line")
+    stop_lookahead_m: float = Field(20.0, ge=0, description="the stop is tracked once the zone is this close ahead (CARLA: 20 waypoints of 1 m)")
+    # CARLA runs its criteria at 20 Hz and tracks route progress in windows of waypoints
+    # (2, 3 and 5 of 1 m); at our step length the windows are scaled to the same m/s capacity
+    reference_step_s: float = Field(0.05, gt=0)
+
+
+class EvaluateParams(Strict):
+    town: str | None = Field(None, description="town to evaluate; None = towns.test (the held-out town)")
+    net_path: Path | None = Field(None, description="a SUMO network of your own (with routes_path)")
+    routes_path: Path | None = Field(None, description="routes.json (cfd-routes/1) or a SUMO route file (.rou.xml) for net_path")
+    layout_path: Path | None = Field(None, description="layout additional file for net_path (buildings, poles, parked cars); optional")
+    route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
+    max_routes_per_kind: int | None = Field(None, ge=1)
+    agents: list[Literal["expert", "constant_speed", "standstill"]] = ["expert", "constant_speed", "standstill"]
+    control_hz: float = Field(10.0, gt=0, description="agent calls per simulated second; must divide the world step rate")
+    constant_speed_mps: float = Field(8.0, gt=0, description="speed of the constant-speed reference agent")
+    seed: int = 5
+    replay: bool = True
+    replay_fps: float = Field(5.0, gt=0, description="frames per simulated second in the replay GIFs")
+    replay_max_frames: int = Field(400, ge=10)
+    trace_every_steps: int = Field(1, ge=1, description="trace one step in N (1 = every step)")
+    task_runner: TaskRunnerParams = TaskRunnerParams()
+    criteria: CriteriaParams = CriteriaParams()
+
+    @model_validator(mode="after")
+    def _custom_town(self):
+        if (self.net_path is None) != (self.routes_path is None):
+            raise ValueError("net_path and routes_path go together: give both for a network of your own, or neither")
+        return self

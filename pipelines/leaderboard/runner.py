@@ -1,0 +1,170 @@
+"""Run one agent over one route in a World, closed loop, under the leaderboard criteria.
+
+The world steps at its own step length; the agent is asked for a control every
+``1 / control_hz`` seconds and the control is held in between. The criteria see
+every step. The route ends on completion, deviation, block or timeout; an agent
+that raises or returns a control that is not finite and in range ends it as
+"Agent crashed" with the reason, and the scores so far are kept (as the
+leaderboard does). Errors of the simulator itself are not caught here: the flow
+retries the route in a fresh process.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pipelines.leaderboard.agents import (
+    Agent, PrivilegedObservation, RouteInfo, TargetTracker, route_targets, sensor_observation,
+)
+from pipelines.leaderboard.criteria import END_AGENT_ERROR, LaneLocator, RouteCriteria, RouteOutcome
+from pipelines.leaderboard.params import EvaluateParams
+from pipelines.world.route import RoutePlan
+from pipelines.world.state import Control, WorldState
+
+TRACE_ACTOR_RADIUS_M = 45.0  # actors kept in the trace for replays
+TRACE_SIGNAL_RADIUS_M = 60.0
+
+
+class AgentError(RuntimeError):
+    """The agent raised or returned an unusable control."""
+
+
+def control_period_steps(control_hz: float, step_length: float) -> int:
+    k = 1.0 / (control_hz * step_length)
+    if k < 1.0 - 1e-9 or abs(k - round(k)) > 1e-6:
+        raise ValueError(f"control_hz={control_hz} does not divide the world's step rate {1.0 / step_length:g} Hz")
+    return int(round(k))
+
+
+def checked_control(control) -> Control:
+    if not isinstance(control, Control):
+        raise AgentError(f"run_step returned {type(control).__name__}, not a Control")
+    try:
+        return control.validated()
+    except ValueError as e:
+        raise AgentError(str(e)) from None
+
+
+@dataclass
+class Trace:
+    """Per-step record of a route for replays: ego, control, infractions, nearby actors and signals."""
+
+    every: int = 1
+    ego: dict[str, list] = field(default_factory=lambda: {k: [] for k in (
+        "step", "time", "x", "y", "yaw", "speed", "length", "width", "steer", "throttle", "brake", "infractions")})
+    actors: dict[str, list] = field(default_factory=lambda: {k: [] for k in (
+        "step", "id", "kind", "parked", "x", "y", "yaw", "length", "width")})
+    signals: dict[str, list] = field(default_factory=lambda: {k: [] for k in ("step", "x", "y", "yaw", "state", "kind")})
+
+    def record(self, state: WorldState, control: Control, new_infractions, plan: RoutePlan, force: bool = False) -> None:
+        if not force and state.step % self.every and not new_infractions:
+            return
+        e = state.ego
+        for k, v in (("step", state.step), ("time", state.time), ("x", e.x), ("y", e.y), ("yaw", e.yaw), ("speed", e.speed),
+                     ("length", e.length), ("width", e.width), ("steer", control.steer), ("throttle", control.throttle),
+                     ("brake", control.brake), ("infractions", ",".join(i.kind for i in new_infractions))):
+            self.ego[k].append(v)
+        a = state.actors
+        if len(a):
+            near = np.flatnonzero((a.x - e.x) ** 2 + (a.y - e.y) ** 2 <= TRACE_ACTOR_RADIUS_M ** 2)
+            n = len(near)
+            self.actors["step"] += [state.step] * n
+            self.actors["id"] += [a.ids[i] for i in near]
+            self.actors["kind"] += a.kind[near].astype(int).tolist()
+            self.actors["parked"] += a.parked[near].tolist()
+            for k in ("x", "y", "yaw", "length", "width"):
+                self.actors[k] += getattr(a, k)[near].tolist()
+        for c in plan.controls:
+            if math.hypot(c.x - e.x, c.y - e.y) > TRACE_SIGNAL_RADIUS_M:
+                continue
+            if c.tls_id:
+                st = state.tls_states.get(c.tls_id, "")
+                ch = st[c.link_index] if 0 <= c.link_index < len(st) else "o"
+            else:
+                ch = "s" if int(c.kind) == 1 else "m"
+            for k, v in (("step", state.step), ("x", c.x), ("y", c.y), ("yaw", c.yaw), ("state", ch), ("kind", int(c.kind))):
+                self.signals[k].append(v)
+
+    def tables(self) -> dict:
+        import polars as pl
+
+        return {
+            "trace": pl.DataFrame(self.ego, schema={"step": pl.Int64, "time": pl.Float64, "x": pl.Float64, "y": pl.Float64,
+                                                     "yaw": pl.Float64, "speed": pl.Float64, "length": pl.Float64,
+                                                     "width": pl.Float64, "steer": pl.Float64, "throttle": pl.Float64,
+                                                     "brake": pl.Float64, "infractions": pl.String}),
+            "trace_actors": pl.DataFrame(self.actors, schema={"step": pl.Int64, "id": pl.String, "kind": pl.Int8,
+                                                               "parked": pl.Boolean, "x": pl.Float64, "y": pl.Float64,
+                                                               "yaw": pl.Float64, "length": pl.Float64, "width": pl.Float64}),
+            "trace_signals": pl.DataFrame(self.signals, schema={"step": pl.Int64, "x": pl.Float64, "y": pl.Float64,
+                                                                 "yaw": pl.Float64, "state": pl.String, "kind": pl.Int8}),
+        }
+
+
+def route_info(plan: RoutePlan, step_length: float, control_hz: float, privileged: bool) -> RouteInfo:
+    pts, cmds = route_targets(plan)
+    r = plan.route
+    return RouteInfo(r.id, r.town, r.kind, float(plan.length), pts, cmds, step_length, control_hz,
+                     plan if privileged else None)
+
+
+def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step_length: float,
+              sensor_suite=None, locator: LaneLocator | None = None, progress=None) -> tuple[RouteOutcome, Trace]:
+    """Drive ``agent`` over ``plan`` in ``world`` (not yet started) until the route ends.
+
+    ``sensor_suite(state) -> dict[str, ndarray]`` renders the sensors of a
+    ``track = "sensors"`` agent. ``world`` is left running: the caller closes it.
+    """
+    every = control_period_steps(params.control_hz, step_length)
+    t_wall = time.perf_counter()
+    state = world.start(plan)
+    static_map = world.static_map
+    criteria = RouteCriteria(plan, static_map, params.criteria, step_length, locator=locator)
+    trace = Trace(every=params.trace_every_steps)
+    privileged = agent.track == "privileged"
+    if not privileged and agent.track != "sensors":
+        raise ValueError(f"agent {agent.name!r} has track {agent.track!r}: expected 'privileged' or 'sensors'")
+    info = route_info(plan, step_length, params.control_hz, privileged)
+    tracker = TargetTracker(info.target_points, info.commands)
+    control = Control(0.0, 0.0, 1.0)
+    new = criteria.update(state)
+    trace.record(state, control, new, plan, force=True)
+    failure = ""
+    try:
+        agent.setup(info)
+    except Exception as e:  # noqa: BLE001 - any agent failure is recorded, the evaluation goes on
+        failure = f"agent setup failed: {type(e).__name__}: {e}"
+    last_s = 0.0
+    while not criteria.ended and not failure:
+        if state.step % every == 0:
+            try:
+                if privileged:
+                    obs = PrivilegedObservation(state, plan, static_map)
+                else:
+                    obs = sensor_observation(state, tracker, sensor_suite(state) if sensor_suite else None)
+                control = checked_control(agent.run_step(obs))
+            except Exception as e:  # noqa: BLE001
+                failure = f"agent failed at t={state.time:.1f} s: {type(e).__name__}: {e}"
+                break
+        state = world.step(control)
+        new = criteria.update(state)
+        trace.record(state, control, new, plan)
+        if progress is not None:
+            s = criteria.completion.percentage * plan.length / 100.0
+            progress.update(max(s - last_s, 0.0))
+            last_s = s
+    try:
+        agent.destroy()
+    except Exception:  # noqa: BLE001 - a failing cleanup does not change the score
+        pass
+    if trace.ego["step"][-1] != state.step:
+        trace.record(state, control, [], plan, force=True)
+    outcome = criteria.finish(end=END_AGENT_ERROR if failure else None, failure_reason=failure,
+                              duration_system=time.perf_counter() - t_wall)
+    outcome.meta["agent"] = agent.name
+    outcome.meta["steps"] = state.step
+    return outcome, trace

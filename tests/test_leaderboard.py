@@ -1,0 +1,388 @@
+"""Every leaderboard rule on hand-built traces, then the runner in a real SUMO world."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipelines.leaderboard.criteria import (
+    END_AGENT_ERROR, END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction, LaneLocator, RouteCriteria,
+    RouteOutcome, route_timeout_s,
+)
+from pipelines.leaderboard.params import CriteriaParams, EvaluateParams
+from pipelines.leaderboard.scoring import (
+    global_record, infraction_penalty, per_km_lb1_formula, per_km_pooled, results_document, route_record, routes_table,
+)
+from pipelines.world.route import LaneSpan, PlannedControl, Route, RoutePlan
+from pipelines.world.state import ActorKind, Actors, ControlKind, EgoState, WorldState
+from pipelines.world.static_map import LaneGeom, StaticMap
+
+DT = 0.1
+P = CriteriaParams()
+
+
+# --------------------------------------------------------------------------- hand-built world
+def straight_plan(length=200.0, controls=()) -> RoutePlan:
+    """A route along +x on lane e0_0 (y = 0); the opposite lane -e0_0 runs along y = 3.2."""
+    n = int(length) + 1
+    pts = np.stack([np.linspace(0.0, length, n), np.zeros(n)], axis=1)
+    route = Route("R0", "T", "short", ("e0",), length, (0.0, 0.0), (length, 0.0))
+    spans = [LaneSpan(0.0, length, "e0_0", "e0", 0, 3.2, 13.9)]
+    return RoutePlan(route, pts, np.linspace(0.0, length, n), spans, list(controls))
+
+
+def road_map(length=200.0, buildings=(), poles=None) -> StaticMap:
+    lanes = [LaneGeom("e0_0", "e0", "road", np.array([[-20.0, 0.0], [length + 20.0, 0.0]]), 3.2),
+             LaneGeom("-e0_0", "-e0", "road", np.array([[length + 20.0, 3.2], [-20.0, 3.2]]), 3.2)]
+    return StaticMap("T", lanes, {}, list(buildings), np.full(len(buildings), 5.0),
+                     np.zeros((0, 4)) if poles is None else np.asarray(poles, float), np.zeros((0, 6)), [],
+                     (-20, -20, length + 20, 20))
+
+
+def ws(t, x, y=0.0, yaw=0.0, speed=5.0, actors=None, tls=None) -> WorldState:
+    return WorldState(time=round(t, 6), step=int(round(t / DT)), town="T",
+                      ego=EgoState(x=x, y=y, yaw=yaw, speed=speed), actors=actors or Actors.empty(), tls_states=tls or {})
+
+
+def car(id_, x, y, yaw=0.0, kind=ActorKind.VEHICLE, length=4.5, width=1.8):
+    return Actors.from_records([{"id": id_, "kind": int(kind), "x": x, "y": y, "yaw": yaw, "speed": 0.0,
+                                 "length": length, "width": width, "height": 1.5}])
+
+
+def at(plan, smap, x0: float, tls=None) -> RouteCriteria:
+    """Criteria of a route whose ego has driven from the start to ``x0`` (2 m per step, ending at t = -0.1 s),
+    so that a test can begin mid-route (the ego always starts at the route start)."""
+    c = RouteCriteria(plan, smap, P, DT)
+    xs = np.arange(0.0, x0, 2.0)
+    for i, x in enumerate(xs):
+        c.update(ws(-(len(xs) - i) * DT, float(x), speed=20.0, tls=tls))
+    assert not c.ended and c.infractions == []
+    return c
+
+
+def drive(criteria: RouteCriteria, states) -> list[Infraction]:
+    out = []
+    for s in states:
+        out += criteria.update(s)
+        if criteria.ended:
+            break
+    return out
+
+
+def cruise(x0=0.0, speed=5.0, t0=0.0, duration=10.0, **kw):
+    n = int(round(duration / DT))
+    return [ws(t0 + i * DT, x0 + speed * i * DT, speed=speed, **kw) for i in range(n + 1)]
+
+
+def outcome(infractions=(), rc=100.0, reached=True, length=1000.0, end=END_COMPLETED, rid="r") -> RouteOutcome:
+    return RouteOutcome(rid, "T", "long", length, list(infractions), rc, reached, end, 100.0)
+
+
+def inf(kind, value=0.0):
+    return Infraction(kind, 0.0, 0, 0.0, 0.0, kind, value=value)
+
+
+# --------------------------------------------------------------------------- scoring rules
+def test_multipliers_compose_by_product():
+    o = outcome([inf("collisions_pedestrian"), inf("collisions_vehicle"), inf("collisions_vehicle"),
+                 inf("collisions_layout"), inf("red_light"), inf("stop_infraction"), inf("outside_route_lanes", 10.0),
+                 inf("route_dev"), inf("route_timeout"), inf("vehicle_blocked")])
+    expected = 0.5 * 0.6 * 0.6 * 0.65 * 0.7 * 0.8 * 0.9  # the last three carry no multiplier
+    assert infraction_penalty(o) == pytest.approx(expected)
+    rec = route_record(o, 0)
+    assert rec["scores"]["score_penalty"] == pytest.approx(expected)
+    assert rec["scores"]["score_composed"] == pytest.approx(100.0 * expected)
+    assert len(rec["infractions"]["collisions_vehicle"]) == 2
+    assert infraction_penalty(outcome()) == 1.0
+
+
+def test_route_record_status_and_ds():
+    rec = route_record(outcome([inf("red_light")], rc=40.0, reached=False, end=END_TIMEOUT), 3)
+    assert rec["status"] == "Failed - Agent timed out"
+    assert rec["scores"]["score_route"] == 40.0
+    assert rec["scores"]["score_composed"] == pytest.approx(28.0)
+    assert route_record(outcome(rc=5.0, reached=False, end=END_BLOCKED), 0)["status"] == "Failed - Agent got blocked"
+    assert route_record(outcome(rc=5.0, reached=False, end=END_ROUTE_DEVIATION), 0)["status"] == "Failed - Agent deviated from the route"
+    assert route_record(outcome(), 0)["status"] == "Completed"
+
+
+def test_per_km_pooled_and_lb1_formula():
+    # route A: 2 km, RC 50 %, 1 vehicle collision; route B: 1 km, RC 100 %, 2 red lights
+    a = route_record(outcome([inf("collisions_vehicle")], rc=50.0, reached=False, length=2000.0, end=END_TIMEOUT, rid="a"), 0)
+    b = route_record(outcome([inf("red_light"), inf("red_light")], length=1000.0, rid="b"), 1)
+    pooled = per_km_pooled([a, b])
+    km = 0.5 * 2.0 + 1.0 * 1.0
+    assert pooled["collisions_vehicle"] == pytest.approx(1 / km)
+    assert pooled["red_light"] == pytest.approx(2 / km)
+    assert pooled["collisions_pedestrian"] == 0.0
+    lb1 = per_km_lb1_formula([a, b])  # sum of count / (RC[%] * km): 100x smaller here
+    assert lb1["collisions_vehicle"] == pytest.approx(1 / (50.0 * 2.0))
+    assert lb1["red_light"] == pytest.approx(2 / (100.0 * 1.0))
+    g = global_record([a, b])
+    assert g["scores"]["score_route"] == pytest.approx(75.0)
+    assert g["scores"]["score_composed"] == pytest.approx((50 * 0.6 + 100 * 0.49) / 2)
+    assert g["scores_std_dev"]["score_route"] == pytest.approx(np.std([50, 100], ddof=1))
+    assert g["meta"]["km_driven"] == pytest.approx(2.0)
+    assert g["status"] == "Failed" and g["meta"]["exceptions"] == [("a", 0, "Failed - Agent timed out")]
+
+
+def test_per_km_with_nothing_driven_is_floored():
+    r = route_record(outcome([inf("vehicle_blocked")], rc=0.0, reached=False, end=END_BLOCKED), 0)
+    assert per_km_pooled([r])["vehicle_blocked"] == pytest.approx(1 / 0.001)
+
+
+def test_results_document_layout():
+    recs = [route_record(outcome(rid="a"), 0), route_record(outcome(rc=20.0, reached=False, end=END_AGENT_ERROR, rid="b"), 1)]
+    doc = results_document(recs, total_routes=2, agent="x", town="T", route_set="long")
+    cp = doc["_checkpoint"]
+    assert cp["progress"] == [2, 2] and len(cp["records"]) == 2
+    assert set(cp["global_record"]) >= {"route_id", "status", "infractions", "scores", "meta"}
+    assert doc["entry_status"] == "Finished with agent errors" and doc["eligible"] is True
+    assert len(doc["values"]) == len(doc["labels"]) == 12
+    assert float(doc["values"][1]) == pytest.approx(60.0)
+    partial = results_document(recs[:1], total_routes=2)
+    assert partial["entry_status"] == "Finished with missing data" and partial["eligible"] is False
+    df = routes_table(recs, "x")
+    assert df.height == 2 and df["RC"].to_list() == [100.0, 20.0]
+
+
+# --------------------------------------------------------------------------- criteria on traces
+def test_route_completion_counts_100_only_past_99_pct_within_10m():
+    plan = straight_plan(200.0)
+    c = RouteCriteria(plan, road_map(), P, DT)
+    # stop at 197.5 m: 98.75 %, not over 99 %, although within 10 m of the goal
+    states = cruise(speed=5.0, duration=39.5)
+    drive(c, states + [ws(states[-1].time + DT * i, 197.5, speed=0.0) for i in range(1, 5)])
+    assert not c.ended and c.completion.percentage == pytest.approx(98.5, abs=0.6)
+    # waypoint 198 passed: exactly 99 %, not over it
+    c.update(ws(40.0, 198.5, speed=1.0))
+    assert not c.ended and c.completion.percentage == pytest.approx(99.0)
+    # waypoint 199 passed (99.5 %) within 10 m of the goal: 100 % and the route ends
+    c.update(ws(40.1, 199.5, speed=1.0))
+    assert c.ended and c.end == END_COMPLETED and c.completion.percentage == 100.0
+    assert route_record(c.finish(), 0)["scores"]["score_route"] == 100.0
+
+
+def test_route_completion_needs_the_goal_not_only_the_share():
+    # a 2 km route: 99.5 % passed but 10 m short of the goal stays at 99.5 %
+    plan = straight_plan(2000.0)
+    c = RouteCriteria(plan, road_map(2000.0), P, DT)
+    drive(c, cruise(speed=10.0, duration=198.9))
+    assert c.completion.percentage > 99.0 and not c.ended
+    c.update(ws(199.2, 1991.5, speed=10.0))
+    assert c.ended and c.end == END_COMPLETED
+
+
+def test_repeated_collision_with_one_actor_counts_once():
+    plan = straight_plan(200.0)
+    c = at(plan, road_map(), 50.0)
+    # the ego pushes against a car ahead for 8 s (same actor, within 3 m): one collision
+    other = car("v1", 54.0, 0.0)
+    events = drive(c, [ws(i * DT, 50.0 + 0.01 * i, speed=0.1, actors=other) for i in range(80)])
+    assert [e.kind for e in events] == ["collisions_vehicle"]
+    # a pedestrian pushed along for 1 s: one collision too
+    ped = car("p1", 100.0, 0.5, kind=ActorKind.PEDESTRIAN, length=0.3, width=0.5)
+    c = at(plan, road_map(), 99.0)
+    events = drive(c, [ws(8.0 + i * DT, 99.0 + 0.1 * i, speed=1.0, actors=ped) for i in range(10)])
+    assert [e.kind for e in events] == ["collisions_pedestrian"]
+
+
+def test_same_actor_hit_again_after_5s_and_3m_counts_again():
+    plan = straight_plan(200.0)
+    c = at(plan, road_map(), 50.0)
+    c.update(ws(0.0, 50.0, actors=car("v1", 54.0, 0.0)))
+    c.update(ws(1.0, 51.0, actors=car("v1", 55.0, 0.0)))  # within 5 s: same actor ignored
+    c.update(ws(6.0, 60.0, actors=car("v1", 64.0, 0.0)))  # 6 s later, 10 m away: counts again
+    kinds = [i.kind for i in c.infractions]
+    assert kinds == ["collisions_vehicle", "collisions_vehicle"]
+
+
+def test_another_actor_within_3m_counts_once():
+    plan = straight_plan(200.0)
+    c = at(plan, road_map(), 50.0)
+    c.update(ws(0.0, 50.0, actors=car("v1", 54.0, 0.0)))
+    c.update(ws(0.5, 51.0, actors=car("v2", 48.0, 0.0)))  # rear-ended by v2, 1 m from the first hit
+    assert [i.kind for i in c.infractions] == ["collisions_vehicle"]
+
+
+def test_two_wheelers_parked_cars_and_layout():
+    plan = straight_plan(200.0)
+    bld = np.array([[170.0, 0.5], [180.0, 0.5], [180.0, 10.0], [170.0, 10.0]])
+    smap = road_map(buildings=[bld], poles=[[120.0, 1.2, 0.15, 6.0]])
+
+    def first_hit(x, y=0.0, actors=None):
+        c = at(plan, smap, x)
+        c.update(ws(0.0, x, y=y, actors=actors))
+        return [(i.kind, i.message.split(" and id")[0].split("type=")[1]) for i in c.infractions]
+
+    assert first_hit(28.5, actors=car("b1", 30.0, 0.0, kind=ActorKind.BICYCLE, length=1.6, width=0.6)) == \
+        [("collisions_vehicle", "vehicle.bicycle")]
+    assert first_hit(28.5, actors=car("m1", 30.0, 0.0, kind=ActorKind.MOTORCYCLE, length=2.0, width=0.8)) == \
+        [("collisions_vehicle", "vehicle.motorcycle")]
+    parked = Actors.from_records([{"id": "parked_0", "kind": 0, "x": 80.0, "y": 1.5, "yaw": 0.0, "speed": 0.0,
+                                   "length": 4.5, "width": 1.8, "height": 1.5, "parked": True}])
+    assert first_hit(79.0, actors=parked) == [("collisions_vehicle", "vehicle.parked")]
+    assert first_hit(120.0) == []  # the pole 1.2 m off the centre line: 0.95 m half width + 0.15 m radius miss it
+    assert first_hit(120.0, y=0.2) == [("collisions_layout", "static.pole")]
+    assert first_hit(168.0) == [("collisions_layout", "static.building")]  # the building front at y = 0.5
+
+
+def signal_plan():
+    line = PlannedControl(ControlKind.SIGNAL, 100.0, 100.0, 0.0, 0.0, "J1", "J1", 0, 3.2)
+    return straight_plan(200.0, [line])
+
+
+def test_red_light_crossed_at_green_is_not_an_infraction():
+    c = at(signal_plan(), road_map(), 80.0)
+    drive(c, cruise(x0=80.0, speed=10.0, duration=4.0, tls={"J1": "Gr"}))
+    assert [i.kind for i in c.infractions] == []
+
+
+def test_red_light_crossed_at_red_counts_once():
+    c = at(signal_plan(), road_map(), 80.0)
+    drive(c, cruise(x0=80.0, speed=10.0, duration=4.0, tls={"J1": "rG"}))
+    assert [i.kind for i in c.infractions] == ["red_light"]
+    # fast (18 m/s: the tail jumps 1.8 m per step, more than CARLA's tail segment) is still caught
+    c = at(signal_plan(), road_map(), 80.0)
+    drive(c, cruise(x0=80.0, speed=18.0, duration=3.0, tls={"J1": "r"}))
+    assert [i.kind for i in c.infractions] == ["red_light"]
+
+
+def test_red_light_turning_red_after_the_tail_passed_is_not_an_infraction():
+    c = at(signal_plan(), road_map(), 90.0)
+    # green until the ego's tail (centre - 3.3 m) is past the line at x=100, then red
+    states = [ws(i * DT, 90.0 + 1.0 * i, speed=10.0, tls={"J1": "G" if 90.0 + i < 104.5 else "r"}) for i in range(30)]
+    drive(c, states)
+    assert c.infractions == []
+
+
+def stop_plan():
+    return straight_plan(200.0, [PlannedControl(ControlKind.STOP, 100.0, 100.0, 0.0, 0.0, "J2", "", -1, 3.2)])
+
+
+def test_stop_sign_run_without_stopping():
+    c = at(stop_plan(), road_map(), 70.0)
+    drive(c, cruise(x0=70.0, speed=5.0, duration=10.0))
+    assert [i.kind for i in c.infractions] == ["stop_infraction"]
+
+
+def test_stop_sign_respected():
+    c = at(stop_plan(), road_map(), 60.0)
+    before = cruise(x0=80.0, speed=5.0, duration=3.0)  # to x = 95 (in the zone: 95..100)
+    stop = [ws(3.0 + i * DT, 96.0, speed=0.0) for i in range(1, 20)]
+    after = cruise(x0=96.0, speed=5.0, t0=5.0, duration=4.0)[1:]
+    drive(c, before + stop + after)
+    assert c.infractions == []
+
+
+def test_stop_at_0_1_is_not_a_stop():
+    c = at(stop_plan(), road_map(), 60.0)
+    drive(c, cruise(x0=60.0, speed=10.0, duration=3.0)[:-1] + cruise(x0=90.0, speed=0.1, duration=3.0) + cruise(x0=90.3, speed=5.0, t0=3.1, duration=4.0))
+    assert [i.kind for i in c.infractions] == ["stop_infraction"]
+
+
+def test_timeout_ends_the_route_at_the_right_time():
+    plan = straight_plan(200.0)
+    assert route_timeout_s(200.0, P) == 165  # int(0.8 * 200 + 5)
+    assert route_timeout_s(201.7, P) == 166  # int(166.36): the leaderboard truncates
+    c = RouteCriteria(plan, road_map(), P, DT)
+    t_end = None
+    for i in range(2000):
+        t = i * DT
+        c.update(ws(t, 0.1 * t, speed=0.1))  # creeping at exactly 0.1 m/s: never blocked
+        if c.ended:
+            t_end = t
+            break
+    assert c.end == END_TIMEOUT and t_end == pytest.approx(165.0)
+    rec = route_record(c.finish(), 0)
+    assert rec["infractions"]["route_timeout"] == ["Route timeout."]
+    assert rec["status"] == "Failed - Agent timed out"
+    assert 0 < rec["scores"]["score_route"] < 10
+
+
+def test_blocked_ends_the_route_after_180s():
+    plan = straight_plan(1000.0)
+    c = RouteCriteria(plan, road_map(1000.0), P, DT)
+    drive(c, cruise(speed=5.0, duration=10.0))  # last moving at t = 10 s
+    t_end = None
+    for i in range(1, 3000):
+        t = 10.0 + i * DT
+        c.update(ws(t, 50.0, speed=0.05))
+        if c.ended:
+            t_end = t
+            break
+    assert c.end == END_BLOCKED and t_end == pytest.approx(190.1)  # strictly more than 180 s after t = 10 s
+    rec = route_record(c.finish(), 0)
+    assert len(rec["infractions"]["vehicle_blocked"]) == 1 and rec["status"] == "Failed - Agent got blocked"
+
+
+def test_outside_route_lanes_share_and_factor():
+    plan = straight_plan(200.0)
+    c = RouteCriteria(plan, road_map(), P, DT)
+    # 100 m on the lane, then 50 m 4.5 m to the right (beyond 1.6 + 1.3 from any lane), then back
+    states = []
+    t = 0.0
+    for x in np.arange(0.0, 200.0, 0.5):
+        y = -4.5 if 100.0 <= x < 150.0 else 0.0
+        states.append(ws(t, float(x), y=y, speed=5.0))
+        t += DT
+    drive(c, states)
+    o = c.finish()
+    assert o.outside_lanes_pct == pytest.approx(25.0, abs=1.0)
+    rec = route_record(o, 0)
+    assert len(rec["infractions"]["outside_route_lanes"]) == 1
+    assert rec["scores"]["score_penalty"] == pytest.approx(1 - o.outside_lanes_pct / 100)
+
+
+def test_within_the_allowance_is_not_outside():
+    c = RouteCriteria(straight_plan(200.0), road_map(), P, DT)
+    drive(c, [ws(i * DT, 0.5 * i, y=-2.8, speed=5.0) for i in range(300)])  # 2.8 < 1.6 + 1.3
+    assert c.finish().outside_lanes_pct == 0.0
+
+
+def test_wrong_way_lane_counts_as_outside():
+    c = RouteCriteria(straight_plan(200.0), road_map(), P, DT)
+    # drive 100 m on the route lane, then 60 m in the opposite lane (y = 3.2, heading the other way), back
+    states = [ws(i * DT, 0.5 * i, y=(3.2 if 100 <= 0.5 * i < 160 else 0.0), speed=5.0) for i in range(400)]
+    drive(c, states)
+    assert c.finish().outside_lanes_pct == pytest.approx(30.0, abs=1.5)
+
+
+def test_route_deviation_over_30_pct_beyond_15m():
+    plan = straight_plan(200.0)
+    c = RouteCriteria(plan, road_map(), P, DT)
+    # a parallel road 20 m to the left: progress made there is off route; > 60 m of it ends the route
+    t_end_x = None
+    for i in range(600):
+        x = 0.5 * i
+        c.update(ws(i * DT, x, y=(20.0 if x >= 10.0 else 0.0), speed=5.0))
+        if c.ended:
+            t_end_x = x
+            break
+    assert c.end == END_ROUTE_DEVIATION
+    assert 70.0 <= t_end_x <= 72.0  # 10 m + just over 60 m (30 % of 200 m) off route
+    assert route_record(c.finish(), 0)["status"] == "Failed - Agent deviated from the route"
+
+
+def test_route_deviation_at_once_beyond_30m():
+    c = RouteCriteria(straight_plan(200.0), road_map(), P, DT)
+    c.update(ws(0.0, 0.0))
+    c.update(ws(0.1, 5.0, y=31.0))
+    assert c.end == END_ROUTE_DEVIATION
+
+
+def test_lane_locator_finds_the_nearest_lane():
+    loc = LaneLocator(road_map())
+    hit = loc.nearest(50.0, 2.9)
+    assert hit.lane == "-e0_0" and hit.distance == pytest.approx(0.3) and abs(hit.heading) == pytest.approx(math.pi)
+    assert loc.nearest(50.0, 0.4).lane == "e0_0"
+    assert loc.nearest(50.0, 500.0) is None
+
+
+def test_params_validation():
+    with pytest.raises(ValueError, match="net_path and routes_path"):
+        EvaluateParams(net_path="x.net.xml")
+    with pytest.raises(ValueError):
+        CriteriaParams(route_deviation_max_pct=0)
