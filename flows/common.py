@@ -13,7 +13,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-DATA = REPO / "data"
+DATA = Path(os.environ.get("CFD_DATA", REPO / "data"))  # tests point it at a temporary directory
 
 # offline machines: Prefect's telemetry fails noisily otherwise (DESIGN section 7)
 os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
