@@ -106,3 +106,44 @@ def draw_town_map(static_map: StaticMap, junctions: dict[str, tuple[str, float, 
     plt.close(fig)
     os.replace(tmp, out_path)
     return out_path
+
+
+def controlled_junctions(net) -> dict[str, tuple[str, float, float]]:
+    """Junctions where at least three car roads meet: id -> (SUMO node type, x, y)."""
+    from pipelines.world.network import is_car_edge
+
+    out = {}
+    for node in net.getNodes():
+        roads = ({e.getFromNode().getID() for e in node.getIncoming() if is_car_edge(e)}
+                 | {e.getToNode().getID() for e in node.getOutgoing() if is_car_edge(e)})
+        if len(roads) >= 3:
+            x, y = node.getCoord()[:2]
+            out[node.getID()] = (node.getType(), float(x), float(y))
+    return out
+
+
+def render_town_picture(town_dir: Path, out_path: Path, route_ids: dict[str, str] | None = None) -> Path:
+    """Picture of a built town directory with one route of each kind (the first, or ``route_ids[kind]``)."""
+    from pipelines.world.network import plan_route, read_net
+    from pipelines.world.route import ROUTE_KINDS, read_routes
+    from pipelines.world.static_map import load_static_map
+    from pipelines.world.town import TownFiles, read_summary
+
+    files = TownFiles(Path(town_dir))
+    files.validate(check_hashes=False)
+    net = read_net(files.net)
+    summary = read_summary(files)
+    town = summary["town"]
+    static_map = load_static_map(town, files.net, files.layout, net=net)
+    routes = read_routes(files.routes)
+    plans = []
+    for kind in ROUTE_KINDS:
+        pick = [r for r in routes if r.kind == kind and (not route_ids or route_ids.get(kind) in (None, r.id))]
+        if pick:
+            plans.append(plan_route(net, pick[0]))
+    j = summary["junctions"]
+    lay = summary["layout"]
+    title = (f"{town}: {summary['road_km']:.1f} km of road; junctions: {j.get('signal', 0)} signal, "
+             f"{j.get('allway_stop', 0)} all-way stop, {j.get('priority_stop', 0)} priority stop, {j.get('priority', 0)} priority; "
+             f"{lay['buildings']} buildings, {lay['poles']} poles, {lay['parked_cars']} parked cars")
+    return draw_town_map(static_map, controlled_junctions(net), plans, out_path, title=title)
