@@ -1,0 +1,488 @@
+"""Scene geometry shared by the renderers: the town's static mesh and the per-frame dynamic boxes.
+
+Everything the camera draws is a list of flat-coloured triangles (world coordinates,
+metres, z up from the ground) with a semantic class per triangle; the LiDAR casts rays
+against the same content in analytic form (oriented boxes, building walls and roofs,
+the ground plane), which is exact and much faster than ray-triangle tests.
+
+The static part of a town is built once per :class:`StaticMap` and cut into square
+tiles, so a frame only touches the tiles within the sensor's range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from pipelines.world.state import ActorKind, Actors, WorldState
+from pipelines.world.static_map import StaticMap
+
+
+class Sem(IntEnum):
+    """Semantic classes of the camera's semantic image and of LiDAR points."""
+
+    NONE = 0  # sky / no hit
+    TERRAIN = 1
+    ROAD = 2
+    LANE_MARKING = 3
+    SIDEWALK = 4
+    BUILDING = 5
+    POLE = 6
+    TRAFFIC_LIGHT = 7
+    VEHICLE = 8
+    MOTORCYCLE = 9
+    BICYCLE = 10
+    PEDESTRIAN = 11
+
+
+SEM_OF_KIND = {ActorKind.VEHICLE: Sem.VEHICLE, ActorKind.MOTORCYCLE: Sem.MOTORCYCLE,
+               ActorKind.BICYCLE: Sem.BICYCLE, ActorKind.PEDESTRIAN: Sem.PEDESTRIAN}
+
+# RGB colours (before shading). Actors are coloured by kind so the learner can tell kinds apart.
+SKY_RGB = (135, 175, 215)
+COLOUR = {
+    "terrain": (86, 110, 62), "road": (68, 68, 72), "marking": (225, 225, 225), "centre_line": (220, 180, 40),
+    "sidewalk": (150, 148, 140), "kerb": (185, 183, 175), "crossing": (230, 230, 230), "pole": (120, 120, 125),
+    "housing": (35, 35, 35), "lamp_off": (55, 55, 55),
+}
+KIND_RGB = {ActorKind.VEHICLE: (40, 80, 175), ActorKind.MOTORCYCLE: (160, 50, 160),
+            ActorKind.BICYCLE: (30, 165, 165), ActorKind.PEDESTRIAN: (225, 120, 40)}
+LAMP_RGB = {"red": (255, 0, 0), "yellow": (255, 200, 0), "green": (0, 230, 0)}
+BUILDING_RGB = np.array([(170, 150, 125), (140, 130, 120), (185, 175, 160), (120, 105, 95), (160, 160, 168)])
+# Semantic palette for pictures of the semantic image (CityScapes-like).
+SEM_PALETTE = np.array([
+    (70, 130, 180), (152, 251, 152), (128, 64, 128), (157, 234, 50), (244, 35, 232), (70, 70, 70),
+    (153, 153, 153), (250, 170, 30), (0, 0, 142), (0, 0, 230), (119, 11, 32), (220, 20, 60)], np.uint8)
+
+SIDEWALK_HEIGHT = 0.15
+MARKING_WIDTH = 0.15
+MARKING_Z = 0.02
+GROUND_Z = -0.03
+TILE_M = 64.0
+_LIGHT = np.array([0.35, 0.25, 0.90]) / np.linalg.norm([0.35, 0.25, 0.90])
+
+# Signal head geometry: housing from SIGNAL_HEAD_HEIGHT up, three lamps red/yellow/green top to bottom.
+HOUSING_DEPTH, HOUSING_WIDTH, HOUSING_HEIGHT = 0.35, 0.45, 1.05
+LAMP_SIZE, LAMP_DEPTH = 0.32, 0.06
+LAMP_OFFSETS = {"red": 0.87, "yellow": 0.525, "green": 0.18}  # lamp centre above the housing bottom
+
+
+def lamp_of_state(ch: str) -> str | None:
+    """SUMO link state -> which lamp is lit (None = dark)."""
+    if ch in ("r", "u"):
+        return "red"
+    if ch in ("y", "Y"):
+        return "yellow"
+    if ch in ("g", "G", "s"):
+        return "green"
+    return None
+
+
+@dataclass
+class Mesh:
+    """Flat-coloured triangles: ``tris`` (M, 3, 3) float64 world coordinates, ``rgb`` (M, 3) uint8 shaded, ``sem`` (M,) uint8."""
+
+    tris: np.ndarray
+    rgb: np.ndarray
+    sem: np.ndarray
+
+    @classmethod
+    def empty(cls) -> Mesh:
+        return cls(np.zeros((0, 3, 3)), np.zeros((0, 3), np.uint8), np.zeros(0, np.uint8))
+
+    @classmethod
+    def concat(cls, meshes: list[Mesh]) -> Mesh:
+        meshes = [m for m in meshes if len(m.tris)]
+        if not meshes:
+            return cls.empty()
+        return cls(np.concatenate([m.tris for m in meshes]), np.concatenate([m.rgb for m in meshes]),
+                   np.concatenate([m.sem for m in meshes]))
+
+    def __len__(self) -> int:
+        return len(self.tris)
+
+
+def shade(tris: np.ndarray, rgb) -> np.ndarray:
+    """Bake a fixed sun into each triangle's colour (lambert on |normal|, so winding does not matter)."""
+    n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    k = 0.55 + 0.45 * np.abs(n @ _LIGHT)
+    rgb = np.broadcast_to(np.asarray(rgb, np.float64).reshape(-1, 3), (len(tris), 3))
+    return np.clip(np.rint(rgb * k[:, None]), 0, 255).astype(np.uint8)
+
+
+def _mesh(tris, rgb, sem, shaded=True) -> Mesh:
+    tris = np.asarray(tris, np.float64).reshape(-1, 3, 3)
+    col = shade(tris, rgb) if shaded else np.broadcast_to(np.asarray(rgb, np.uint8).reshape(-1, 3), (len(tris), 3)).copy()
+    return Mesh(tris, col, np.broadcast_to(np.asarray(sem, np.uint8), (len(tris),)).copy())
+
+
+# ---------------------------------------------------------------------- primitives
+# unit box [-0.5, 0.5]^2 x [0, 1]: 12 triangles
+_C = np.array([[-.5, -.5, 0], [.5, -.5, 0], [.5, .5, 0], [-.5, .5, 0], [-.5, -.5, 1], [.5, -.5, 1], [.5, .5, 1], [-.5, .5, 1]])
+_BOX_FACES = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4], [1, 2, 6], [1, 6, 5],
+                       [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]])
+UNIT_BOX_TRIS = _C[_BOX_FACES]  # (12, 3, 3)
+
+
+def box_triangles(cx, cy, yaw, length, width, z0, z1) -> np.ndarray:
+    """Oriented boxes (arrays of n) -> (n*12, 3, 3) triangles."""
+    cx, cy, yaw, length, width, z0, z1 = (np.atleast_1d(np.asarray(a, np.float64)) for a in (cx, cy, yaw, length, width, z0, z1))
+    u = UNIT_BOX_TRIS[None]  # (1, 12, 3, 3)
+    lx = u[..., 0] * length[:, None, None]
+    ly = u[..., 1] * width[:, None, None]
+    c, s = np.cos(yaw)[:, None, None], np.sin(yaw)[:, None, None]
+    x = cx[:, None, None] + c * lx - s * ly
+    y = cy[:, None, None] + s * lx + c * ly
+    z = z0[:, None, None] + u[..., 2] * (z1 - z0)[:, None, None]
+    return np.stack([x, y, z], -1).reshape(-1, 3, 3)
+
+
+def box_mesh(cx, cy, yaw, length, width, z0, z1, rgb, sem) -> Mesh:
+    """``rgb`` (n, 3) or (3,), ``sem`` (n,) or scalar: per box."""
+    n = len(np.atleast_1d(cx))
+    tris = box_triangles(cx, cy, yaw, length, width, z0, z1)
+    rgb = np.repeat(np.broadcast_to(np.asarray(rgb, np.float64).reshape(-1, 3), (n, 3)), 12, axis=0)
+    sem = np.repeat(np.broadcast_to(np.asarray(sem, np.uint8), (n,)), 12)
+    return Mesh(tris, shade(tris, rgb), sem.copy())
+
+
+def _vertex_normals(shape: np.ndarray) -> np.ndarray:
+    d = np.diff(shape, axis=0)
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    t = np.concatenate([d[:1], d[:-1] + d[1:], d[-1:]])
+    t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
+    return np.stack([-t[:, 1], t[:, 0]], 1)  # left normal
+
+
+def strip_triangles(shape: np.ndarray, left: float, right: float, z: float) -> np.ndarray:
+    """A flat band along a polyline from ``right`` to ``left`` metres off its centre (left positive)."""
+    shape = _dedupe(shape)
+    if len(shape) < 2:
+        return np.zeros((0, 3, 3))
+    nrm = _vertex_normals(shape)
+    a, b = shape + nrm * left, shape + nrm * right
+    za = np.full((len(shape), 1), z)
+    a3, b3 = np.hstack([a, za]), np.hstack([b, za])
+    t1 = np.stack([a3[:-1], b3[:-1], b3[1:]], 1)
+    t2 = np.stack([a3[:-1], b3[1:], a3[1:]], 1)
+    return np.concatenate([t1, t2])
+
+
+def wall_triangles(line: np.ndarray, z0: float, z1: float) -> np.ndarray:
+    """Vertical quads along a polyline from z0 to z1."""
+    line = np.asarray(line, np.float64)
+    if len(line) < 2:
+        return np.zeros((0, 3, 3))
+    p, q = line[:-1], line[1:]
+    n = len(p)
+    lo_p, hi_p = np.hstack([p, np.full((n, 1), z0)]), np.hstack([p, np.full((n, 1), z1)])
+    lo_q, hi_q = np.hstack([q, np.full((n, 1), z0)]), np.hstack([q, np.full((n, 1), z1)])
+    return np.concatenate([np.stack([lo_p, lo_q, hi_q], 1), np.stack([lo_p, hi_q, hi_p], 1)])
+
+
+def _dedupe(shape: np.ndarray) -> np.ndarray:
+    shape = np.asarray(shape, np.float64)
+    if len(shape) < 2:
+        return shape
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(shape, axis=0), axis=1) > 1e-6])
+    return shape[keep]
+
+
+def triangulate_polygon(poly: np.ndarray, z: float) -> np.ndarray:
+    """Triangles covering a (possibly concave) polygon at height z."""
+    import shapely
+    from shapely.geometry import Polygon
+
+    poly = _dedupe(poly)
+    if len(poly) < 3:
+        return np.zeros((0, 3, 3))
+    geom = Polygon(poly).buffer(0)
+    if geom.is_empty or geom.area < 1e-6:
+        return np.zeros((0, 3, 3))
+    out = []
+    for tri in shapely.get_parts(shapely.constrained_delaunay_triangles(geom)):
+        xy = np.asarray(tri.exterior.coords)[:3]
+        out.append(np.hstack([xy, np.full((3, 1), z)]))
+    return np.array(out).reshape(-1, 3, 3)
+
+
+def dashed(shape: np.ndarray, on: float = 3.0, off: float = 4.5) -> list[np.ndarray]:
+    """Cut a polyline into dashes of ``on`` metres every ``on + off`` metres."""
+    shape = _dedupe(shape)
+    if len(shape) < 2:
+        return []
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(shape, axis=0), axis=1))])
+    out = []
+    t = 0.0
+    while t + 0.5 < s[-1]:
+        ts = np.linspace(t, min(t + on, s[-1]), 3)
+        out.append(np.stack([np.interp(ts, s, shape[:, 0]), np.interp(ts, s, shape[:, 1])], 1))
+        t += on + off
+    return out
+
+
+def _offset_line(shape: np.ndarray, off: float) -> np.ndarray:
+    shape = _dedupe(shape)
+    return shape + _vertex_normals(shape) * off if len(shape) >= 2 else shape
+
+
+# ---------------------------------------------------------------------- static mesh
+@dataclass
+class TiledMesh:
+    """The static mesh, triangles sorted by square tile; ``select`` picks the tiles near a point."""
+
+    mesh: Mesh
+    tile_xy: np.ndarray  # (T, 2) tile centres
+    starts: np.ndarray  # (T,) first triangle of each tile
+    counts: np.ndarray  # (T,)
+
+    @classmethod
+    def build(cls, mesh: Mesh, tile: float = TILE_M) -> TiledMesh:
+        if len(mesh) == 0:
+            return cls(mesh, np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64))
+        cen = mesh.tris[:, :, :2].mean(1)
+        ij = np.floor(cen / tile).astype(np.int64)
+        key = (ij[:, 0] + (1 << 20)) * (1 << 21) + (ij[:, 1] + (1 << 20))
+        order = np.argsort(key, kind="stable")
+        key = key[order]
+        sorted_mesh = Mesh(mesh.tris[order], mesh.rgb[order], mesh.sem[order])
+        uniq, starts, counts = np.unique(key, return_index=True, return_counts=True)
+        ti = uniq // (1 << 21) - (1 << 20)
+        tj = uniq % (1 << 21) - (1 << 20)
+        tile_xy = np.stack([(ti + 0.5) * tile, (tj + 0.5) * tile], 1)
+        return cls(sorted_mesh, tile_xy, starts, counts)
+
+    def ranges_near(self, x: float, y: float, radius: float) -> list[tuple[int, int]]:
+        """(first, count) runs of triangles in tiles within ``radius`` of (x, y), merged where contiguous."""
+        if len(self.starts) == 0:
+            return []
+        d = np.hypot(self.tile_xy[:, 0] - x, self.tile_xy[:, 1] - y)
+        sel = np.flatnonzero(d <= radius + TILE_M * 0.7072)
+        runs: list[tuple[int, int]] = []
+        for t in sel:
+            s, c = int(self.starts[t]), int(self.counts[t])
+            if runs and runs[-1][0] + runs[-1][1] == s:
+                runs[-1] = (runs[-1][0], runs[-1][1] + c)
+            else:
+                runs.append((s, c))
+        return runs
+
+    def select(self, x: float, y: float, radius: float) -> Mesh:
+        runs = self.ranges_near(x, y, radius)
+        if not runs:
+            return Mesh.empty()
+        idx = np.concatenate([np.arange(s, s + c) for s, c in runs])
+        return Mesh(self.mesh.tris[idx], self.mesh.rgb[idx], self.mesh.sem[idx])
+
+
+def spread_signal_heads(static_map: StaticMap) -> np.ndarray:
+    """(H, 4) x, y, z, yaw of each signal head; heads of one stop line sharing a spot are put side by side."""
+    heads = static_map.signal_heads
+    if not heads:
+        return np.zeros((0, 4))
+    out = np.array([[h.x, h.y, h.z, h.yaw] for h in heads], np.float64)
+    seen: dict[tuple[int, int], int] = {}
+    for i, h in enumerate(heads):
+        key = (round(h.x * 2), round(h.y * 2))
+        k = seen.get(key, 0)
+        seen[key] = k + 1
+        if k:
+            # the head faces the traffic (yaw); its right as seen by the driver is the head's left: move outwards
+            out[i, 0] += -math.sin(h.yaw) * 0.5 * k
+            out[i, 1] += math.cos(h.yaw) * 0.5 * k
+    return out
+
+
+def static_boxes(static_map: StaticMap) -> np.ndarray:
+    """Static obstacles as oriented boxes (K, 8): cx, cy, yaw, length, width, z0, z1, sem. Poles and signal heads."""
+    rows = []
+    for x, y, r, h in static_map.poles:
+        side = max(2 * r, 0.2)
+        rows.append([x, y, 0.0, side, side, 0.0, h, Sem.POLE])
+    for x, y, z, yaw in spread_signal_heads(static_map):
+        rows.append([x, y, yaw, 0.2, 0.2, 0.0, z, Sem.POLE])
+        rows.append([x, y, yaw, HOUSING_DEPTH, HOUSING_WIDTH, z, z + HOUSING_HEIGHT, Sem.TRAFFIC_LIGHT])
+    return np.array(rows, np.float64).reshape(-1, 8)
+
+
+def build_static_mesh(static_map: StaticMap) -> Mesh:
+    parts: list[Mesh] = []
+    xmin, ymin, xmax, ymax = static_map.bounds
+    # ground: tiled so culling works and no triangle is huge
+    m = 100.0
+    xs = np.arange(xmin - m, xmax + m + TILE_M, TILE_M)
+    ys = np.arange(ymin - m, ymax + m + TILE_M, TILE_M)
+    g = []
+    for x0, x1 in zip(xs[:-1], xs[1:]):
+        for y0, y1 in zip(ys[:-1], ys[1:]):
+            a, b, c, d = (x0, y0, GROUND_Z), (x1, y0, GROUND_Z), (x1, y1, GROUND_Z), (x0, y1, GROUND_Z)
+            g += [[a, b, c], [a, c, d]]
+    parts.append(_mesh(g, COLOUR["terrain"], Sem.TERRAIN))
+
+    by_edge: dict[str, list] = {}
+    road, sidewalk, marking, centre, crossing = [], [], [], [], []
+    kerb = []
+    for ln in static_map.lanes:
+        if len(ln.shape) < 2 and ln.kind != "walkingarea":
+            continue
+        if ln.kind in ("road", "internal"):
+            road.append(strip_triangles(ln.shape, ln.width / 2, -ln.width / 2, 0.0))
+            if ln.kind == "road":
+                by_edge.setdefault(ln.edge, []).append(ln)
+        elif ln.kind == "sidewalk":
+            sidewalk.append(strip_triangles(ln.shape, ln.width / 2, -ln.width / 2, SIDEWALK_HEIGHT))
+            for off in (ln.width / 2, -ln.width / 2):
+                kerb.append(wall_triangles(_offset_line(ln.shape, off), 0.0, SIDEWALK_HEIGHT))
+        elif ln.kind == "walkingarea":
+            sidewalk.append(triangulate_polygon(ln.shape, SIDEWALK_HEIGHT))
+        elif ln.kind == "crossing":
+            for dash in dashed(ln.shape, on=0.5, off=0.5):
+                crossing.append(strip_triangles(dash, ln.width / 2 - 0.2, -ln.width / 2 + 0.2, MARKING_Z))
+    for junction_poly in static_map.junctions.values():
+        road.append(triangulate_polygon(junction_poly, 0.0))
+    for lanes in by_edge.values():
+        lanes = sorted(lanes, key=lambda ln: int(ln.id.rsplit("_", 1)[1]) if ln.id.rsplit("_", 1)[-1].isdigit() else 0)
+        for k, ln in enumerate(lanes):
+            if k == 0:  # outer edge line
+                marking.append(strip_triangles(_offset_line(ln.shape, -ln.width / 2 + 0.25), MARKING_WIDTH / 2, -MARKING_WIDTH / 2, MARKING_Z))
+            if k == len(lanes) - 1:  # the centre line towards the opposite direction
+                centre.append(strip_triangles(_offset_line(ln.shape, ln.width / 2 - 0.1), MARKING_WIDTH / 2, -MARKING_WIDTH / 2, MARKING_Z))
+            else:
+                for dash in dashed(_offset_line(ln.shape, ln.width / 2)):
+                    marking.append(strip_triangles(dash, MARKING_WIDTH / 2, -MARKING_WIDTH / 2, MARKING_Z))
+
+    def cat(lst):
+        return np.concatenate(lst) if lst else np.zeros((0, 3, 3))
+
+    parts.append(_mesh(cat(road), COLOUR["road"], Sem.ROAD, shaded=False))
+    parts.append(_mesh(cat(sidewalk), COLOUR["sidewalk"], Sem.SIDEWALK, shaded=False))
+    parts.append(_mesh(cat(kerb), COLOUR["kerb"], Sem.SIDEWALK))
+    parts.append(_mesh(cat(marking), COLOUR["marking"], Sem.LANE_MARKING, shaded=False))
+    parts.append(_mesh(cat(centre), COLOUR["centre_line"], Sem.LANE_MARKING, shaded=False))
+    parts.append(_mesh(cat(crossing), COLOUR["crossing"], Sem.LANE_MARKING, shaded=False))
+    for i, (poly, h) in enumerate(zip(static_map.buildings, static_map.building_heights)):
+        ring = _dedupe(np.asarray(poly, np.float64))
+        if len(ring) < 3:
+            continue
+        if np.linalg.norm(ring[0] - ring[-1]) > 1e-6:
+            ring = np.vstack([ring, ring[:1]])
+        tris = np.concatenate([wall_triangles(ring, 0.0, float(h)), triangulate_polygon(ring, float(h))])
+        parts.append(_mesh(tris, BUILDING_RGB[i % len(BUILDING_RGB)], Sem.BUILDING))
+    sb = static_boxes(static_map)
+    if len(sb):
+        rgb = np.where((sb[:, 7] == Sem.TRAFFIC_LIGHT)[:, None], COLOUR["housing"], COLOUR["pole"])
+        parts.append(box_mesh(sb[:, 0], sb[:, 1], sb[:, 2], sb[:, 3], sb[:, 4], sb[:, 5], sb[:, 6], rgb, sb[:, 7].astype(np.uint8)))
+    return Mesh.concat(parts)
+
+
+# ---------------------------------------------------------------------- per frame
+def scene_actors(state: WorldState, static_map: StaticMap) -> Actors:
+    """The state's actors plus the map's parked cars that the state does not already hold (matched by id)."""
+    parked = static_map.parked_actors()
+    if len(parked) == 0:
+        return state.actors
+    have = set(state.actors.ids)
+    missing = np.array([i not in have for i in parked.ids])
+    return state.actors.concat(parked.select(missing)) if missing.any() else state.actors
+
+
+def actor_rgb(kind: np.ndarray) -> np.ndarray:
+    table = np.array([KIND_RGB[ActorKind(k)] for k in range(len(ActorKind))], np.float64)
+    return table[kind.astype(np.int64)]
+
+
+def actor_sem(kind: np.ndarray) -> np.ndarray:
+    table = np.array([SEM_OF_KIND[ActorKind(k)] for k in range(len(ActorKind))], np.uint8)
+    return table[kind.astype(np.int64)]
+
+
+def lamp_boxes(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarray, near_xy, radius: float) -> np.ndarray:
+    """Lit lamps of the signal heads within ``radius``: (L, 10) cx, cy, yaw, l, w, z0, z1, r, g, b."""
+    if len(heads_xyzyaw) == 0:
+        return np.zeros((0, 10))
+    d = np.hypot(heads_xyzyaw[:, 0] - near_xy[0], heads_xyzyaw[:, 1] - near_xy[1])
+    rows = []
+    for i in np.flatnonzero(d <= radius):
+        head = static_map.signal_heads[i]
+        states = state.tls_states.get(head.tls_id, "")
+        ch = states[head.link_index] if 0 <= head.link_index < len(states) else "o"
+        lamp = lamp_of_state(ch)
+        if lamp is None:
+            continue
+        x, y, z, yaw = heads_xyzyaw[i]
+        off = HOUSING_DEPTH / 2 + LAMP_DEPTH / 2
+        zc = z + LAMP_OFFSETS[lamp]
+        rows.append([x + off * math.cos(yaw), y + off * math.sin(yaw), yaw, LAMP_DEPTH, LAMP_SIZE,
+                     zc - LAMP_SIZE / 2, zc + LAMP_SIZE / 2, *LAMP_RGB[lamp]])
+    return np.array(rows, np.float64).reshape(-1, 10)
+
+
+def dynamic_mesh(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarray, near_xy, radius: float) -> Mesh:
+    """Actors (3-D boxes of their real size, coloured by kind) and lit signal lamps near ``near_xy``."""
+    act = scene_actors(state, static_map)
+    parts = []
+    if len(act):
+        keep = np.hypot(act.x - near_xy[0], act.y - near_xy[1]) <= radius + 10.0
+        if keep.any():
+            a = act.select(keep)
+            parts.append(box_mesh(a.x, a.y, a.yaw, a.length, a.width, np.zeros(len(a)), a.height,
+                                  actor_rgb(a.kind), actor_sem(a.kind)))
+    lamps = lamp_boxes(state, static_map, heads_xyzyaw, near_xy, radius)
+    if len(lamps):
+        tris = box_triangles(lamps[:, 0], lamps[:, 1], lamps[:, 2], lamps[:, 3], lamps[:, 4], lamps[:, 5], lamps[:, 6])
+        # lamps are emissive: no shading, so a lit head shows its pure colour
+        rgb = np.repeat(lamps[:, 7:10], 12, axis=0).astype(np.uint8)
+        parts.append(Mesh(tris, rgb, np.full(len(tris), Sem.TRAFFIC_LIGHT, np.uint8)))
+    return Mesh.concat(parts)
+
+
+# ---------------------------------------------------------------------- per-town cache
+class TownGeometry:
+    """Everything static the renderers need for one town, built once."""
+
+    def __init__(self, static_map: StaticMap):
+        self.static_map = static_map
+        self.mesh = TiledMesh.build(build_static_mesh(static_map))
+        self.heads = spread_signal_heads(static_map)
+        self.boxes = static_boxes(static_map)  # (K, 8)
+        walls, polys, offs, heights = [], [], [0], []
+        for poly, h in zip(static_map.buildings, static_map.building_heights):
+            ring = _dedupe(np.asarray(poly, np.float64))
+            if len(ring) < 3:
+                continue
+            if np.linalg.norm(ring[0] - ring[-1]) > 1e-6:
+                ring = np.vstack([ring, ring[:1]])
+            b = len(heights)
+            for p, q in zip(ring[:-1], ring[1:]):
+                walls.append([p[0], p[1], q[0], q[1], float(h), b])
+            polys.append(ring)
+            offs.append(offs[-1] + len(ring))
+            heights.append(float(h))
+        self.walls = np.array(walls, np.float64).reshape(-1, 6)  # x0, y0, x1, y1, height, building index
+        self.roof_xy = np.concatenate(polys) if polys else np.zeros((0, 2))
+        self.roof_offsets = np.array(offs, np.int64)
+        self.roof_heights = np.array(heights, np.float64)
+        if len(polys):
+            self.roof_centre = np.array([p.mean(0) for p in polys])
+            self.roof_radius = np.array([np.linalg.norm(p - p.mean(0), axis=1).max() for p in polys])
+        else:
+            self.roof_centre, self.roof_radius = np.zeros((0, 2)), np.zeros(0)
+
+
+_GEOMETRY: dict[int, TownGeometry] = {}
+
+
+def town_geometry(static_map: StaticMap) -> TownGeometry:
+    """Cached per StaticMap object (the cache holds the map, so its id cannot be reused)."""
+    if static_map is None:
+        raise ValueError("no static map: the frame's town map is missing")
+    g = _GEOMETRY.get(id(static_map))
+    if g is None or g.static_map is not static_map:
+        if len(_GEOMETRY) >= 8:
+            _GEOMETRY.pop(next(iter(_GEOMETRY)))
+        g = _GEOMETRY[id(static_map)] = TownGeometry(static_map)
+    return g

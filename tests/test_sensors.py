@@ -1,0 +1,238 @@
+"""Sensors and targets against hand-built scenes with known answers; the dataset's shards and loader."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipelines.learner.dataset import SensorDataset
+from pipelines.sensors.base import SensorError
+from pipelines.sensors.camera import Camera, gl_available, intrinsics
+from pipelines.sensors.dataset import ShardError, open_shard, shard_schema, write_shard
+from pipelines.sensors.lidar import Lidar
+from pipelines.sensors.params import CameraParams, LidarParams, SensorsParams, TargetsParams
+from pipelines.sensors.scene import KIND_RGB, LAMP_OFFSETS, LAMP_DEPTH, HOUSING_DEPTH, Sem
+from pipelines.sensors.suite import FrameMeta, SensorSuite
+from pipelines.sensors.targets import LEFT, LIGHT_RED, density_map, route_keypoints, route_target, traffic_info
+from pipelines.world.route import LaneSpan, PlannedControl, Route, RoutePlan
+from pipelines.world.state import ActorKind, Actors, ControlKind, EgoState, TrafficControl, WorldState
+from pipelines.world.static_map import LaneGeom, SignalHead, StaticMap
+
+BACKENDS = ["numba"] + (["gl"] if gl_available() else [])
+
+
+def straight_town(heads=()) -> StaticMap:
+    lanes = [LaneGeom("e_0", "e", "sidewalk", np.array([[-60.0, -5.2], [160.0, -5.2]]), 2.0),
+             LaneGeom("e_1", "e", "road", np.array([[-60.0, -1.6], [160.0, -1.6]]), 3.2),
+             LaneGeom("e_2", "e", "road", np.array([[-60.0, 1.6], [160.0, 1.6]]), 3.2)]
+    return StaticMap("Straight", lanes, {}, [np.array([[30.0, 12], [50, 12], [50, 25], [30, 25]])], np.array([10.0]),
+                     np.zeros((0, 4)), np.zeros((0, 6)), list(heads), (-60.0, -40.0, 160.0, 40.0))
+
+
+def actor(i, kind, x, y, yaw=0.0, length=4.6, width=1.9, height=1.5, speed=0.0):
+    return dict(id=f"a{i}", kind=int(kind), x=x, y=y, yaw=yaw, speed=speed, length=length, width=width, height=height)
+
+
+def frame(records, ego=EgoState(0.0, 0.0, 0.0, 0.0), tls=None, controls=(), step=7) -> WorldState:
+    return WorldState(time=step * 0.5, step=step, town="Straight", ego=ego, actors=Actors.from_records(records),
+                      controls=tuple(controls), tls_states=tls or {})
+
+
+CAM = CameraParams(semantic=True)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_box_ahead_at_expected_pixels(backend):
+    sm = straight_town()
+    out = Camera(CAM, backend).render(frame([actor(0, ActorKind.VEHICLE, 10.0, 0.0)]), sm)
+    sem, rgb = out["front_semantic"], out["front_rgb"]
+    fx, fy, cx, cy = intrinsics(CAM)
+    depth = 10.0 - 2.3 - CAM.x  # rear face of the box from the camera
+    u0, u1 = cx - fx * 0.95 / depth, cx + fx * 0.95 / depth
+    v_top, v_bottom = cy + fy * (CAM.z - 1.5) / depth, cy + fy * CAM.z / depth
+    assert (u0, u1) == pytest.approx((140.07, 179.93), abs=0.01)
+    inner = sem[int(v_top) + 2:int(v_bottom) - 1, int(u0) + 2:int(u1) - 1]
+    assert (inner == Sem.VEHICLE).all()
+    # the rear face is a vertical plane facing the camera: one flat shade of the vehicle colour
+    face = rgb[int(v_top) + 2:int(v_bottom) - 1, int(u0) + 2:int(u1) - 1].reshape(-1, 3)
+    assert len(np.unique(face, axis=0)) == 1 and face[0, 2] > face[0, 0]
+    rows = slice(int(v_top) + 2, int(v_bottom) - 1)
+    assert not (sem[rows, :int(u0) - 1] == Sem.VEHICLE).any()
+    assert not (sem[rows, int(u1) + 2:] == Sem.VEHICLE).any()
+    assert not (sem[int(v_bottom) + 2:] == Sem.VEHICLE).any()
+    assert (sem[0] == Sem.NONE).all()  # sky on the top row
+
+
+def test_box_ahead_lidar_range():
+    lp = LidarParams()
+    li = Lidar(lp)
+    ranges, labels = li.scan(frame([actor(0, ActorKind.VEHICLE, 10.0, 0.0)]), straight_town())
+    horiz = 10.0 - 2.3 - lp.x
+    face = np.flatnonzero((li.elev > math.atan2(-lp.z, horiz) + 1e-3) & (li.elev < math.atan2(1.5 - lp.z, horiz) - 1e-3))
+    assert len(face) >= 8
+    np.testing.assert_allclose(ranges[face, 0], horiz / np.cos(li.elev[face]), rtol=0, atol=1e-9)
+    assert (labels[face, 0] == Sem.VEHICLE).all()
+    # the ray straight back sees no box: the lowest channels reach the ground at z/tan
+    assert labels[0, len(li.az) // 2] == Sem.ROAD
+    np.testing.assert_allclose(ranges[0, len(li.az) // 2], lp.z / math.sin(-li.elev[0]))
+    pts = li.points(frame([actor(0, ActorKind.VEHICLE, 10.0, 0.0)]), straight_town())
+    veh = pts[pts[:, 3] == Sem.VEHICLE]
+    assert veh[:, 0].min() == pytest.approx(7.7, abs=1e-4) and np.abs(veh[:, 1]).max() <= 0.95 + 1e-4
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_box_behind_another_is_hidden(backend):
+    sm = straight_town()
+    truck = actor(0, ActorKind.VEHICLE, 10.0, 0.0, length=6.0, width=2.5, height=3.2)
+    walker = actor(1, ActorKind.PEDESTRIAN, 20.0, 0.0, length=0.6, width=0.6, height=1.8)
+    cam, li = Camera(CAM, backend), Lidar(LidarParams())
+    hidden = frame([truck, walker])
+    assert not (cam.render(hidden, sm)["front_semantic"] == Sem.PEDESTRIAN).any()
+    assert not (li.scan(hidden, sm)[1] == Sem.PEDESTRIAN).any()
+    seen = frame([walker])  # the control: without the truck both sensors see the walker
+    assert (cam.render(seen, sm)["front_semantic"] == Sem.PEDESTRIAN).sum() > 50
+    assert (li.scan(seen, sm)[1] == Sem.PEDESTRIAN).sum() > 10
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_signal_head_lit_in_its_state(backend):
+    head = SignalHead("J", 2, 20.0, -3.5, 3.0, math.pi)  # faces the ego
+    sm = straight_town([head])
+    cam = Camera(CAM, backend)
+    fx, fy, cx, cy = intrinsics(CAM)
+
+    def pixel(lamp):
+        x = head.x - (HOUSING_DEPTH / 2 + LAMP_DEPTH) - CAM.x
+        u = cx + fx * -head.y / x
+        v = cy + fy * (CAM.z - head.z - LAMP_OFFSETS[lamp]) / x
+        return int(v), int(u)
+
+    red = cam.render(frame([], tls={"J": "GGrG"}), sm)["front_rgb"]
+    assert tuple(red[pixel("red")]) == (255, 0, 0)
+    assert tuple(red[pixel("green")]) != (0, 230, 0)
+    green = cam.render(frame([], tls={"J": "rrGr"}), sm)["front_rgb"]
+    assert tuple(green[pixel("green")]) == (0, 230, 0)
+    assert tuple(green[pixel("red")]) != (255, 0, 0)
+    assert ((red == (255, 0, 0)).all(-1)).sum() >= 4  # a few pixels, not one stray
+
+
+def test_renders_deterministic_and_backends_agree():
+    sm = straight_town([SignalHead("J", 0, 25.0, -3.5, 3.0, math.pi)])
+    rng = np.random.default_rng(0)
+    recs = [actor(i, rng.integers(0, 4), rng.uniform(-20, 60), rng.uniform(-6, 6), rng.uniform(-3, 3),
+                  rng.uniform(0.6, 5), rng.uniform(0.6, 2), rng.uniform(1, 2)) for i in range(40)]
+    st = frame(recs, tls={"J": "r"})
+    a = SensorSuite(SensorsParams(camera_backend="numba")).render(st, sm)
+    b = SensorSuite(SensorsParams(camera_backend="numba")).render(st, sm)
+    assert a.keys() == b.keys()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    if gl_available():
+        g1 = SensorSuite(SensorsParams(camera_backend="gl")).render(st, sm)
+        g2 = SensorSuite(SensorsParams(camera_backend="gl")).render(st, sm)
+        np.testing.assert_array_equal(g1["front_rgb"], g2["front_rgb"])
+        assert (g1["front_rgb"] == a["front_rgb"]).all(-1).mean() > 0.99
+
+
+def test_density_map_cell_and_channels():
+    p = TargetsParams()
+    ego = EgoState(100.0, 50.0, 0.7, 3.0)
+    wx, wy = ego.to_world(8.7, 2.3)  # cell (row 9, col 7) has its centre at (8.5, 2.5)
+    px, py = ego.to_world(-1.5, -9.5)  # centre of the last cell (row 19, col 19)
+    recs = [actor(0, ActorKind.VEHICLE, float(wx), float(wy), yaw=0.7 + 0.3, length=4.0, width=1.8, speed=5.0),
+            actor(1, ActorKind.PEDESTRIAN, float(px), float(py), length=0.5, width=0.5, height=1.8, speed=1.2),
+            actor(2, ActorKind.VEHICLE, *map(float, ego.to_world(40.0, 0.0)))]  # outside the grid
+    m = density_map(WorldState(0, 0, "Straight", ego, Actors.from_records(recs)), None, p)
+    assert m.shape == (20, 20, 7)
+    np.testing.assert_allclose(m[9, 7], [1.0, 0.2, -0.2, 0.3, 4.0, 1.8, 5.0], atol=1e-5)
+    np.testing.assert_allclose(m[19, 19], [1.0, 0.0, 0.0, -0.7, 0.5, 0.5, 1.2], atol=1e-5)
+    # the car's box (4 m long, turned 0.3 rad) also covers cells ahead and behind, with lower prob
+    assert 0 < m[7, 7, 0] < 1 and m[7, 7, 4] == pytest.approx(4.0)
+    occupied = m[..., 0] > 0
+    assert occupied.sum() < 20 and not occupied[:3].any()
+    assert (m[~occupied] == 0).all()
+
+
+def l_route() -> RoutePlan:
+    a = np.stack([np.arange(0, 50.0), np.zeros(50)], 1)
+    b = np.stack([np.full(51, 50.0), np.arange(0, 51.0)], 1)
+    pts = np.vstack([a, b])
+    s = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    spans = [LaneSpan(0, 48, "e_1", "e", 1, 3.2, 13.9), LaneSpan(48, 52, ":J_0_0", ":J_0", 0, 3.2, 8.0, junction="J"),
+             LaneSpan(52, s[-1], "f_1", "f", 1, 3.2, 13.9)]
+    route = Route("r", "Straight", "tiny", ("e", "f"), float(s[-1]), (0, 0), (50, 50))
+    return RoutePlan(route, pts, s, spans, [PlannedControl(ControlKind.SIGNAL, 47.5, 47.5, 0, 0, "J", "J", 0, 3.2)])
+
+
+def test_route_target_command_and_traffic_info():
+    plan, p = l_route(), TargetsParams()
+    ego = EgoState(20.0, 0.0, 0.0, 5.0, route_s=20.0)
+    ctl = TrafficControl(ControlKind.SIGNAL, 47.5, 47.5, 0.0, 0.0, "r", "J", "J", 0)
+    st = WorldState(0, 0, "Straight", ego, Actors.empty(), controls=(ctl,))
+    tp, cmd = route_target(st, route_keypoints(plan, p), p)
+    assert cmd == LEFT and tp == pytest.approx([28.0, 0.0])
+    info = traffic_info(st, plan, p)
+    assert info == {"light_state": LIGHT_RED, "is_red_light": 1, "stop_sign": 0, "at_junction": 0}
+    inside = WorldState(0, 0, "Straight", EgoState(50.0, 0.0, math.pi / 2, 3.0, route_s=50.0), Actors.empty())
+    assert traffic_info(inside, plan, p)["at_junction"] == 1
+    assert traffic_info(inside, plan, p)["light_state"] == 0  # the passed signal no longer counts
+
+
+def test_bad_inputs_give_clear_errors():
+    with pytest.raises(ValueError, match="actor 'a0' has no valid length"):
+        Actors.from_records([actor(0, ActorKind.VEHICLE, 5, 0, length=float("nan"))])
+    st = frame([])
+    with pytest.raises(SensorError, match=r"Straight step 7.*town map of 'Straight' is missing"):
+        Lidar(LidarParams()).render(st, None)
+    other = straight_town()
+    other.town = "Town09"
+    with pytest.raises(SensorError, match="static map is of town 'Town09'"):
+        Camera(CAM, "numba").render(st, other)
+    with pytest.raises(SensorError, match="expert waypoints have shape"):
+        small_suite().row(st, straight_town(), l_route(), np.zeros((3, 2)), FrameMeta("step1", "r", 0))
+
+
+def small_suite() -> SensorSuite:
+    return SensorSuite(SensorsParams(cameras=[CameraParams(width=64, height=48, semantic=True)], camera_backend="numba",
+                                     lidar=LidarParams(channels=8, points_per_second=8 * 256 * 10)))
+
+
+def write_rows(path, suite, n, origin="original"):
+    sm, plan = straight_town(), l_route()
+    rows = []
+    for k in range(n):
+        ego = EgoState(float(k), -1.6, 0.0, 4.0, route_s=float(k))
+        st = frame([actor(0, ActorKind.VEHICLE, k + 12.0, -1.6, speed=3.0)], ego=ego, step=k)
+        wp = np.stack([k + np.arange(1, 11.0), np.full(10, -1.6)], 1)
+        meta = FrameMeta("step2", "r", k, origin, anchor_frame=k if origin == "cf" else -1, cf_id="c0" if origin == "cf" else "")
+        rows.append(suite.row(st, sm, plan, wp, meta))
+    schema = shard_schema(suite.spec())
+    assert write_shard(path, rows, schema, batch_rows=3) == n
+    return rows
+
+
+def test_shards_round_trip_and_corruption(tmp_path):
+    suite = small_suite()
+    rows_a = write_rows(tmp_path / "a.arrow", suite, 5)
+    write_rows(tmp_path / "b.arrow", suite, 4, origin="cf")
+    ds = SensorDataset(tmp_path)
+    assert len(ds) == 9
+    item = ds[2]
+    np.testing.assert_array_equal(item["front_rgb"].numpy(), rows_a[2]["front_rgb"])
+    np.testing.assert_array_equal(item["density_map"].numpy(), rows_a[2]["density_map"])
+    np.testing.assert_allclose(item["waypoints"].numpy()[:, 0], np.arange(1, 11.0))
+    assert item["origin"] == "original" and ds[6]["origin"] == "cf" and ds[6]["anchor_frame"] == 1
+    assert len(SensorDataset(tmp_path, origins=["cf"])) == 4
+    # corrupt one shard: a clear error naming it; the other stays usable
+    data = (tmp_path / "a.arrow").read_bytes()
+    (tmp_path / "a.arrow").write_bytes(data[: len(data) // 2])
+    with pytest.raises(ShardError, match=r"a\.arrow is corrupt or truncated"):
+        SensorDataset(tmp_path)
+    with pytest.warns(UserWarning, match="a.arrow"):
+        ds = SensorDataset(tmp_path, on_corrupt="skip")
+    assert len(ds) == 4 and ds[0]["sample_id"] == "step2/r/0/cf/c0" and len(ds.skipped) == 1
+    (tmp_path / "junk.arrow").write_bytes(b"not arrow at all")
+    with pytest.raises(ShardError, match="junk.arrow"):
+        open_shard(tmp_path / "junk.arrow")
