@@ -1,0 +1,318 @@
+"""The expert's decisions in hand-built situations, closed loop through the ego's kinematic model.
+
+Each scenario builds a RoutePlan straight from a polyline (no SUMO), a WorldState by hand,
+and steps the ego with VehicleModel at 10 Hz like the World session does.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pipelines.expert import ActionClass, Expert, ExpertMemory, ExpertParams, Hazard
+from pipelines.params import ParamsError  # noqa: F401  (the params module must import cleanly)
+from pipelines.world.kinematics import VehicleModel
+from pipelines.world.route import LaneSpan, Route, RoutePlan
+from pipelines.world.state import ActorKind, Actors, ControlKind, EgoState, TrafficControl, WorldState
+
+DT = 0.1
+VM = VehicleModel()
+
+
+def plan_from_polyline(points, spans=None, route_id="test") -> RoutePlan:
+    """A RoutePlan from a polyline resampled at ~1 m (one lane, no junction unless ``spans`` given)."""
+    pts = np.asarray(points, dtype=np.float64)
+    seg = np.hypot(*np.diff(pts, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    ss = np.linspace(0.0, s[-1], int(math.ceil(s[-1])) + 1)
+    dense = np.stack([np.interp(ss, s, pts[:, 0]), np.interp(ss, s, pts[:, 1])], axis=1)
+    route = Route(route_id, "Test", "short", ("e0",), float(ss[-1]), tuple(dense[0]), tuple(dense[-1]))
+    spans = spans or [LaneSpan(0.0, float(ss[-1]), "e0_0", "e0", 0, 3.2, 13.89)]
+    return RoutePlan(route, dense, ss, spans)
+
+
+def straight_plan(length=400.0) -> RoutePlan:
+    return plan_from_polyline([[0.0, 0.0], [length, 0.0]])
+
+
+def l_plan(leg=60.0, radius=8.0) -> RoutePlan:
+    """East for ``leg`` m, a left quarter circle of ``radius`` (a junction), then north."""
+    a = np.linspace(-math.pi / 2, 0.0, 20)
+    arc = np.stack([leg + radius * np.cos(a), radius + radius * np.sin(a)], axis=1)
+    pts = np.concatenate([[[0.0, 0.0]], arc, [[leg + radius, radius + leg]]])
+    plan = plan_from_polyline(pts)
+    turn_len = 0.5 * math.pi * radius
+    L = plan.length
+    plan.spans = [LaneSpan(0.0, leg, "e0_0", "e0", 0, 3.2, 13.89),
+                  LaneSpan(leg, leg + turn_len, ":J_0_0", ":J_0", 0, 3.2, 13.89, junction="J"),
+                  LaneSpan(leg + turn_len, L, "e1_0", "e1", 0, 3.2, 13.89)]
+    return plan
+
+
+def ego_at(plan: RoutePlan, s: float, speed: float = 0.0) -> EgoState:
+    x, y, h = plan.point_at(s)
+    return EgoState(x=x, y=y, yaw=h, speed=speed, route_s=s)
+
+
+def actors(*recs) -> Actors:
+    return Actors.from_records([{"length": 4.5, "width": 1.8, "height": 1.5, "speed": 0.0, "yaw": 0.0, **r} for r in recs])
+
+
+def signal(s: float, state: str) -> TrafficControl:
+    return TrafficControl(ControlKind.SIGNAL, s, s, 0.0, 0.0, state, "J", tls_id="J", link_index=0)
+
+
+def stop_sign(s: float) -> TrafficControl:
+    return TrafficControl(ControlKind.STOP, s, s, 0.0, 0.0, "s", "J")
+
+
+def drive(expert, plan, ego, seconds, actors_fn=None, controls_fn=None, memory=None):
+    """Closed loop: expert -> VehicleModel -> project on the route, like World.step. Returns the trace."""
+    memory = memory or ExpertMemory()
+    trace = []
+    for k in range(int(round(seconds / DT))):
+        t = k * DT
+        acts = actors_fn(t) if actors_fn else Actors.empty()
+        ctrls = controls_fn(t, ego) if controls_fn else ()
+        state = WorldState(time=t, step=k, town="Test", ego=ego, actors=acts, controls=tuple(ctrls))
+        action, memory = expert.act(state, plan, memory)
+        trace.append((t, ego, action, memory))
+        nxt = VM.step(ego, action.control, DT)
+        s, lat = plan.project(nxt.x, nxt.y, s_hint=ego.route_s)
+        ego = replace(nxt, route_s=s, lateral=lat)
+    return ego, trace
+
+
+@pytest.fixture(scope="module")
+def expert():
+    return Expert(ExpertParams())
+
+
+def front(ego: EgoState) -> float:
+    return ego.route_s + 0.5 * ego.length
+
+
+# ---------------------------------------------------------------------------- basic driving
+def test_clear_road_reaches_and_holds_target_speed(expert):
+    plan = straight_plan()
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0), 25.0)
+    speeds = np.array([e.speed for _, e, _, _ in trace])
+    cruise = expert.params.cruise_speed
+    assert speeds[-100:].min() > cruise - 0.15 and speeds.max() < cruise + 0.15
+    assert abs(ego.lateral) < 0.05 and abs(ego.yaw) < 0.01
+    last = trace[-1][2]
+    assert last.action_class == ActionClass.GO and last.hazard == Hazard.NONE
+    # 10 waypoints every 0.5 s at cruise: 4 m apart, straight ahead
+    assert last.waypoints.shape == (10, 2)
+    assert np.allclose(np.diff(last.waypoints[:, 0]), 0.5 * cruise, atol=0.05)
+    assert np.allclose(last.waypoints[:, 1], 0.0, atol=0.05)
+
+
+def test_follows_an_l_shaped_route_slower_in_the_turn(expert):
+    plan = l_plan()
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0), 30.0)
+    assert ego.route_s > plan.length - 40
+    lat = np.array([abs(e.lateral) for _, e, _, _ in trace])
+    assert lat.max() < 0.6, f"left the lane in the turn: max lateral {lat.max():.2f} m"
+    in_turn = [e.speed for _, e, _, _ in trace if 62 < e.route_s < 70]
+    assert in_turn and max(in_turn) < expert.params.junction_speed + 0.1
+    assert any(a.hazard in (Hazard.TURN, Hazard.JUNCTION) and a.action_class == ActionClass.SLOW for _, _, a, _ in trace)
+    assert abs(ego.yaw - math.pi / 2) < 0.05
+
+
+# ---------------------------------------------------------------------------- signals
+def test_red_signal_stops_before_the_line(expert):
+    plan = straight_plan()
+    line = 60.0
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, speed=8.0), 20.0, controls_fn=lambda t, e: [signal(line, "r")])
+    assert front(ego) < line, f"front at {front(ego):.2f} m, line at {line} m"
+    assert front(ego) > line - 3.0
+    assert ego.speed < 0.05
+    assert max(front(e) for _, e, _, _ in trace) < line
+    last = trace[-1][2]
+    assert last.action_class == ActionClass.STOP and last.hazard == Hazard.RED_LIGHT and last.hazard_actor == "J"
+    assert last.control.brake > 0 and last.control.throttle == 0
+    assert np.all(last.waypoints[:, 0] < line - ego.route_s)
+
+
+def test_red_turning_green_goes_and_green_does_not_stop(expert):
+    plan = straight_plan()
+    line = 60.0
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, speed=8.0), 20.0,
+                       controls_fn=lambda t, e: [signal(line, "r" if t < 10 else "G")])
+    assert front(ego) > line + 20 and ego.speed > 6.0
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, speed=8.0), 12.0, controls_fn=lambda t, e: [signal(line, "G")])
+    assert min(e.speed for _, e, _, _ in trace) > 7.8
+    assert all(a.hazard != Hazard.RED_LIGHT for _, _, a, _ in trace)
+
+
+def test_yellow_stops_when_comfortable_and_goes_when_too_close(expert):
+    plan = straight_plan()
+    far = WorldState(0.0, 0, "Test", ego_at(plan, 14.0, 8.0), Actors.empty(), (signal(30.0, "y"),))
+    a, _ = expert.act(far, plan)  # 12.7 m before its stop point: ~2.5 m/s^2 stops it
+    assert a.hazard == Hazard.YELLOW_LIGHT and a.target_speed < 8.0 and a.control.brake > 0
+    close = WorldState(0.0, 0, "Test", ego_at(plan, 24.0, 8.0), Actors.empty(), (signal(30.0, "y"),))
+    a, _ = expert.act(close, plan)  # 3.7 m from the line at 8 m/s: stopping needs ~9 m/s^2
+    assert a.hazard != Hazard.YELLOW_LIGHT and a.action_class == ActionClass.GO
+
+
+def test_stop_sign_full_stop_then_go(expert):
+    plan = straight_plan()
+    line = 50.0
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, speed=8.0), 25.0, controls_fn=lambda t, e: [stop_sign(line)])
+    assert front(ego) > line + 20, "never went on after the stop"
+    before = [(e, a) for _, e, a, _ in trace if front(e) < line]
+    stopped = [e for e, _ in before if e.speed < expert.params.stop_sign_speed and front(e) > line - expert.params.stop_zone_m]
+    assert stopped, "no full stop within the stop zone"
+    assert any(a.hazard == Hazard.STOP_SIGN and a.action_class == ActionClass.STOP for e, a in before)
+    served = [m.stop_served_s for _, _, _, m in trace]
+    assert served[0] == -math.inf and served[-1] == line
+
+
+def test_stop_sign_latch_is_the_only_memory(expert):
+    plan = straight_plan()
+    state = WorldState(0.0, 0, "Test", ego_at(plan, 47.0, 0.0), Actors.empty(), (stop_sign(50.0),))
+    a_fresh, m1 = expert.act(state, plan, ExpertMemory())
+    assert m1.stop_served_s == 50.0  # standing in the zone serves it
+    a_served, m2 = expert.act(state, plan, m1)
+    assert a_served.hazard != Hazard.STOP_SIGN and a_served.control.throttle > 0
+    assert m2 == m1
+
+
+# ---------------------------------------------------------------------------- actors
+def test_pedestrian_on_the_path_yields(expert):
+    plan = straight_plan()
+    ped = {"id": "p0", "kind": int(ActorKind.PEDESTRIAN), "x": 40.0, "y": 0.5, "length": 0.5, "width": 0.6,
+           "yaw": math.pi / 2, "speed": 0.0}
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 8.0), 12.0, actors_fn=lambda t: actors(ped))
+    assert ego.speed < 0.05
+    assert front(ego) < 40.0 - 0.3 - 2.0
+    assert trace[-1][2].hazard == Hazard.PEDESTRIAN and trace[-1][2].hazard_actor == "p0"
+
+
+def test_pedestrian_about_to_cross_is_yielded_to_then_passed(expert):
+    plan = straight_plan()
+    # walks north across the road at x = 45, from the kerb at y = -6, 1.3 m/s
+    def peds(t):
+        return actors({"id": "walker", "kind": int(ActorKind.PEDESTRIAN), "x": 45.0, "y": -6.0 + 1.3 * t,
+                       "length": 0.5, "width": 0.6, "yaw": math.pi / 2, "speed": 1.3})
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 8.0), 25.0, actors_fn=peds)
+    min_clear = min(
+        math.hypot(e.x - 45.0, e.y - (-6.0 + 1.3 * t)) for t, e, _, _ in trace)
+    assert min_clear > 3.0, f"came within {min_clear:.2f} m of the pedestrian"
+    assert any(a.hazard == Hazard.PEDESTRIAN for _, _, a, _ in trace)
+    assert front(ego) > 70.0, "did not go on once the pedestrian had crossed"
+
+
+def test_slower_leader_keeps_distance_over_a_minute(expert):
+    plan = straight_plan(900.0)
+    v_lead = 4.0
+
+    def lead(t):
+        return actors({"id": "lead", "kind": int(ActorKind.VEHICLE), "x": 30.0 + v_lead * t, "y": 0.0, "speed": v_lead})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 8.0), 60.0, actors_fn=lead)
+    gaps = np.array([(30.0 + v_lead * t - 2.25) - (e.x + 0.5 * e.length) for t, e, _, _ in trace])
+    assert gaps.min() > expert.params.min_gap_vehicle_m - 0.3, f"gap fell to {gaps.min():.2f} m"
+    speeds = np.array([e.speed for _, e, _, _ in trace])
+    assert abs(speeds[-100:].mean() - v_lead) < 0.2
+    want = expert.params.min_gap_vehicle_m + expert.params.time_gap_s * v_lead
+    assert abs(gaps[-100:].mean() - want) < 1.5
+    assert trace[-1][2].hazard == Hazard.VEHICLE and trace[-1][2].action_class == ActionClass.SLOW
+
+
+def test_stops_behind_a_stopped_leader(expert):
+    plan = straight_plan()
+    car = {"id": "parked_queue", "kind": int(ActorKind.VEHICLE), "x": 50.0, "y": 0.0}
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 8.0), 20.0, actors_fn=lambda t: actors(car))
+    gap = (50.0 - 2.25) - front(ego)
+    assert ego.speed < 0.05 and expert.params.min_gap_vehicle_m - 0.3 < gap < expert.params.min_gap_vehicle_m + 1.5
+    assert trace[-1][2].action_class == ActionClass.STOP
+
+
+def test_oncoming_and_parallel_traffic_do_not_stop_it(expert):
+    plan = straight_plan()
+
+    def traffic(t):
+        return actors({"id": "oncoming", "kind": int(ActorKind.VEHICLE), "x": 120.0 - 8.0 * t, "y": 3.2,
+                       "yaw": math.pi, "speed": 8.0},
+                      {"id": "beside", "kind": int(ActorKind.VEHICLE), "x": 5.0 + 8.0 * t, "y": -3.2, "speed": 8.0},
+                      {"id": "parked", "kind": int(ActorKind.VEHICLE), "x": 40.0, "y": -2.6, "width": 1.8,
+                       "parked": True})
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 8.0), 10.0, actors_fn=traffic)
+    assert min(e.speed for _, e, _, _ in trace) > 7.8
+
+
+def test_crossing_vehicle_is_yielded_to_at_a_permissive_link(expert):
+    """Foe with priority from the right, at a yield junction: wait at the line, then go after it passed."""
+    plan = straight_plan()
+    line = 40.0
+    # foe drives north along x = 45 from y = -40 at 10 m/s: at the crossing at t = 4 s
+    def foe(t):
+        return actors({"id": "foe", "kind": int(ActorKind.VEHICLE), "x": 45.0, "y": -40.0 + 10.0 * t,
+                       "yaw": math.pi / 2, "speed": 10.0})
+    ctrl = TrafficControl(ControlKind.YIELD, line, line, 0.0, 0.0, "m", "J")
+    ego, trace = drive(expert, plan, ego_at(plan, 20.0, 6.0), 14.0, actors_fn=foe, controls_fn=lambda t, e: [ctrl])
+    boxes_min = min(max(abs(e.x - 45.0) - 0.5 * e.length - 0.9, abs(e.y - (-40.0 + 10.0 * t)) - 0.5 * e.width - 2.25)
+                    for t, e, _, _ in trace)
+    assert boxes_min > 1.0, f"boxes came within {boxes_min:.2f} m"
+    t_cross = [t for t, e, _, _ in trace if front(e) > line]
+    assert t_cross and t_cross[0] > 3.5, "entered before the foe passed"
+    assert any(a.hazard == Hazard.YIELD and a.hazard_actor == "foe" for _, _, a, _ in trace)
+    assert front(ego) > 60
+
+
+def test_does_not_enter_a_junction_with_a_blocked_exit(expert):
+    plan = l_plan()
+    # a stopped car just beyond the junction exit, on the route
+    jx, jy, _ = plan.point_at(60.0 + 0.5 * math.pi * 8.0 + 4.0)
+    car = {"id": "queue", "kind": int(ActorKind.VEHICLE), "x": jx, "y": jy, "yaw": math.pi / 2}
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 8.0), 20.0, actors_fn=lambda t: actors(car))
+    assert front(ego) < 60.0 and ego.speed < 0.05
+    assert trace[-1][2].hazard == Hazard.JUNCTION_BLOCKED and trace[-1][2].hazard_actor == "queue"
+
+
+# ---------------------------------------------------------------------------- purity, speed
+def test_act_is_pure(expert):
+    plan = l_plan()
+    acts = actors({"id": "a", "kind": int(ActorKind.VEHICLE), "x": 30.0, "y": 0.0, "speed": 3.0},
+                  {"id": "p", "kind": int(ActorKind.PEDESTRIAN), "x": 55.0, "y": -3.0, "yaw": math.pi / 2,
+                   "speed": 1.2, "length": 0.5, "width": 0.6})
+    state = WorldState(1.0, 10, "Test", ego_at(plan, 10.0, 6.0), acts, (stop_sign(58.0),))
+    before_state = copy.deepcopy(state)
+    before_points = plan.points.copy()
+    mem = ExpertMemory(12.5)
+    a1, m1 = expert.act(state, plan, mem)
+    a2, m2 = Expert(ExpertParams()).act(state, plan, mem)  # a fresh expert: no cache effects
+    a3, m3 = expert.act(state, plan, mem)
+    for a in (a2, a3):
+        assert np.array_equal(a.waypoints, a1.waypoints) and a.control == a1.control
+        assert (a.target_speed, a.action_class, a.hazard, a.hazard_actor) == (a1.target_speed, a1.action_class, a1.hazard, a1.hazard_actor)
+    assert m1 == m2 == m3 == mem
+    assert np.array_equal(plan.points, before_points)
+    for col in ("x", "y", "yaw", "speed"):
+        assert np.array_equal(getattr(state.actors, col), getattr(before_state.actors, col))
+    assert state.ego == before_state.ego and state.controls == before_state.controls
+
+
+def test_controls_are_valid_and_params_validate():
+    with pytest.raises(ValueError, match="junction_speed"):
+        ExpertParams(cruise_speed=5.0, junction_speed=6.0)
+    with pytest.raises(ValueError):
+        ExpertParams(bogus=1.0)
+    e = Expert()
+    plan = straight_plan()
+    rng = np.random.default_rng(0)
+    n = 150
+    acts = Actors(ids=tuple(f"v{i}" for i in range(n)), kind=rng.integers(0, 4, n).astype(np.int8),
+                  x=rng.uniform(-50, 150, n), y=rng.uniform(-30, 30, n), yaw=rng.uniform(-math.pi, math.pi, n),
+                  speed=rng.uniform(0, 12, n), length=np.full(n, 4.5), width=np.full(n, 1.8), height=np.full(n, 1.5),
+                  lane=("",) * n, parked=np.zeros(n, bool))
+    for s in (1.0, 30.0, 90.0):
+        a, _ = e.act(WorldState(0.0, 0, "Test", ego_at(plan, s, 5.0), acts, (signal(s + 20, "g"),)), plan)
+        a.control.validated()
+        assert np.all(np.isfinite(a.waypoints)) and math.isfinite(a.target_speed)
