@@ -41,6 +41,7 @@ alone (curvature caps, junction intervals) is cached per RoutePlan object.
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -396,19 +397,43 @@ class Expert:
         p = self.params
         A = state.actors
         ego = state.ego
-        x, y, yaw, spd = A.x[near], A.y[near], A.yaw[near], A.speed[near]
+        t = self._t if gate_s is not None else self._t[self._t <= p.prediction_horizon_s + 1e-9]
+        K = len(t)
+        # coarse prefilter: the swept segment of each actor (now -> end of horizon) must touch the
+        # corridor's bounding box grown by the widest clearance
+        spd_all = A.speed[near]
+        mov_all = spd_all > p.moving_speed
+        reach_t = np.where(mov_all, spd_all * t[-1], 0.0)
+        yaw_all = A.yaw[near]
+        x0, y0 = A.x[near], A.y[near]
+        x1, y1 = x0 + reach_t * np.cos(yaw_all), y0 + reach_t * np.sin(yaw_all)
+        grow = 0.5 * ego.width + 4.0
+        bx0, by0 = cor.min(axis=0) - grow
+        bx1, by1 = cor.max(axis=0) + grow
+        keep = (np.maximum(x0, x1) > bx0) & (np.minimum(x0, x1) < bx1) & (np.maximum(y0, y1) > by0) & (np.minimum(y0, y1) < by1)
+        if not keep.any():
+            return
+        near = near[keep]
+        x, y, yaw, spd = x0[keep], y0[keep], yaw_all[keep], spd_all[keep]
         L, W = A.length[near], A.width[near]
         kind = A.kind[near].astype(np.int64)
         parked = A.parked[near]
         is_ped = kind == int(ActorKind.PEDESTRIAN)
-        moving = spd > p.moving_speed
-        t = self._t
-        vx = np.where(moving, spd * np.cos(yaw), 0.0)
-        vy = np.where(moving, spd * np.sin(yaw), 0.0)
-        px = x[:, None] + vx[:, None] * t[None, :]  # (N, K) constant-velocity predictions
-        py = y[:, None] + vy[:, None] * t[None, :]
-        d2 = (px[..., None] - cor[:, 0]) ** 2 + (py[..., None] - cor[:, 1]) ** 2  # (N, K, M)
-        j = np.argmin(d2, axis=-1)
+        moving = mov_all[keep]
+        # constant-velocity predictions (N, K); actors standing still are projected once and repeated
+        px = np.repeat(x[:, None], K, axis=1)
+        py = np.repeat(y[:, None], K, axis=1)
+        j = np.empty((len(near), K), dtype=np.int64)
+        mv = np.flatnonzero(moving)
+        st = np.flatnonzero(~moving)
+        if mv.size:
+            px[mv] += (spd[mv] * np.cos(yaw[mv]))[:, None] * t[None, :]
+            py[mv] += (spd[mv] * np.sin(yaw[mv]))[:, None] * t[None, :]
+            d2 = (px[mv, :, None] - cor[:, 0]) ** 2 + (py[mv, :, None] - cor[:, 1]) ** 2  # (n, K, M)
+            j[mv] = np.argmin(d2, axis=-1)
+        if st.size:
+            d2 = (x[st, None] - cor[:, 0]) ** 2 + (y[st, None] - cor[:, 1]) ** 2
+            j[st] = np.argmin(d2, axis=-1)[:, None]
         tx, ty = cor_t[j, 0], cor_t[j, 1]
         rx, ry = px - cor[j, 0], py - cor[j, 1]
         along = cor_s[j] + rx * tx + ry * ty
@@ -441,7 +466,6 @@ class Expert:
         if cand.any():
             rows = np.flatnonzero(cand)
             ins = inside[rows]
-            K = len(t)
             k_in = np.argmax(ins, axis=1)
             kk = np.arange(K)[None, :]
             out_after = (kk >= k_in[:, None]) & ~ins
@@ -522,20 +546,30 @@ class Expert:
         n = p.n_waypoints
         sub = 2
         dt = p.waypoint_dt_s / sub
+        gl, el = grid.tolist(), env.tolist()
+        g1 = gl[-1]
         xs = np.empty(n)
         pos, vel = s_c, v
         first = True
-        g0, g1 = float(grid[0]), float(grid[-1])
         for k in range(n):
             for _ in range(sub):
-                cap = target if first else (float(np.interp(pos, grid, env)) if pos <= g1 else float(env[-1]))
-                first = False
+                if first:
+                    cap = target
+                    first = False
+                elif pos >= g1:
+                    cap = el[-1]
+                else:
+                    i = bisect_right(gl, pos)
+                    if i == 0:
+                        cap = el[0]
+                    else:
+                        w = (pos - gl[i - 1]) / max(gl[i] - gl[i - 1], 1e-9)
+                        cap = el[i - 1] + w * (el[i] - el[i - 1])
                 nv = min(vel + p.max_accel * dt, cap)
                 nv = max(nv, vel - p.max_decel * dt, 0.0)
                 pos += 0.5 * (vel + nv) * dt
                 vel = nv
             xs[k] = pos
-        del g0
         pts = plan.points_at(xs)
         wx, wy = ego.to_ego(pts[:, 0], pts[:, 1])
         return np.stack([wx, wy], axis=1)
