@@ -82,7 +82,10 @@ def collect_flow(profile: str | None = None, towns: list[str] | None = None) -> 
 
     params = load(profile)
     jobs = plan_collection(params, towns)
-    removed = prune_shards(LOG_ROOT, {str(s.relative_to(LOG_ROOT)) for _, _, s, _ in jobs})
+    # a full run keeps exactly the profile's shards; a run for some towns touches only theirs
+    roots = [LOG_ROOT] if towns is None else [LOG_ROOT / t for t in towns]
+    keep = {str(s) for _, _, s, _ in jobs}
+    removed = [p for root in roots for p in prune_shards(root, {str(Path(k).relative_to(root)) for k in keep if Path(k).is_relative_to(root)})]
     todo = [j for j in jobs if not shard_complete(j[2], j[3])]
     run_route = collect_route.with_options(retries=params.collect.task_runner.retries)
     params_json = params.model_dump(mode="json")

@@ -49,7 +49,6 @@ def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[Log
     frame = 0
     still_since = 0.0
     outcome = "timeout"
-    last_s = 0.0
     while True:
         t0 = time.perf_counter()
         action, memory = expert.act(state, plan, memory)
@@ -75,9 +74,8 @@ def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[Log
         t4 = time.perf_counter()
         timings["sumo_step"] += t3 - t2
         timings["state_read"] += t4 - t3
-        if progress is not None:
-            progress.update(max(state.ego.route_s - last_s, 0.0))
-            last_s = state.ego.route_s
+        if progress is not None and int(state.ego.route_s) > progress.n:
+            progress.update(int(state.ego.route_s) - progress.n)
     summary = DriveSummary(plan.route.id, plan.route.town, outcome, frame, state.step, state.time, plan.length,
                            state.ego.route_s, timings)
     return log, summary
