@@ -386,3 +386,106 @@ def test_params_validation():
         EvaluateParams(net_path="x.net.xml")
     with pytest.raises(ValueError):
         CriteriaParams(route_deviation_max_pct=0)
+
+
+# --------------------------------------------------------------------------- the runner in a real SUMO world
+class RaisingAgent:
+    name, track = "raising", "privileged"
+
+    def __init__(self, after_calls=5):
+        self.calls, self.after = 0, after_calls
+
+    def setup(self, route):
+        pass
+
+    def run_step(self, obs):
+        self.calls += 1
+        if self.calls > self.after:
+            raise RuntimeError("boom in the policy")
+        from pipelines.world.state import Control
+        return Control(0.0, 0.5, 0.0)
+
+    def destroy(self):
+        pass
+
+
+class ReturningAgent(RaisingAgent):
+    def __init__(self, control):
+        super().__init__()
+        self.control = control
+
+    def run_step(self, obs):
+        return self.control
+
+
+@pytest.fixture(scope="module")
+def tiny_route(mini_town):
+    from pipelines.world.network import plan_route
+    from pipelines.world.route import read_routes
+
+    files, static_map, net = mini_town
+    routes = [r for r in read_routes(files.routes) if r.kind == "tiny"]
+    return files, static_map, plan_route(net, routes[0])
+
+
+def run_in_world(tiny_route, smoke_params, agent, **over):
+    from pipelines.leaderboard.runner import run_route
+    from pipelines.world.session import World
+
+    files, static_map, plan = tiny_route
+    ep = EvaluateParams(**over)
+    with World(files, smoke_params.world, seed=11, static_map=static_map) as world:
+        return run_route(world, plan, agent, ep, smoke_params.world.step_length)
+
+
+@pytest.mark.parametrize("agent, reason", [
+    (RaisingAgent(after_calls=5), "RuntimeError: boom in the policy"),
+    (ReturningAgent(__import__("pipelines.world.state", fromlist=["Control"]).Control(0.0, float("nan"), 0.0)), "non-finite"),
+    (ReturningAgent(__import__("pipelines.world.state", fromlist=["Control"]).Control(1.5, 0.2, 0.0)), "out of range"),
+    (ReturningAgent((0.0, 1.0, 0.0)), "not a Control"),
+])
+def test_bad_agent_fails_the_route_with_a_clear_reason(tiny_route, smoke_params, agent, reason):
+    outcome, trace = run_in_world(tiny_route, smoke_params, agent)
+    assert outcome.end == END_AGENT_ERROR and reason in outcome.failure_reason
+    rec = route_record(outcome, 0)
+    assert rec["status"] == "Failed - Agent crashed" and reason in rec["meta"]["failure_reason"]
+    assert len(trace.ego["step"]) >= 1
+
+
+def test_reference_agents_in_a_real_world(tiny_route, smoke_params):
+    from pipelines.leaderboard.agents import ConstantSpeedAgent, StandStillAgent
+
+    outcome, trace = run_in_world(tiny_route, smoke_params, ConstantSpeedAgent(speed=6.0))
+    rec = route_record(outcome, 0)
+    assert rec["scores"]["score_route"] == 100.0 and outcome.end == END_COMPLETED, rec
+    assert max(trace.ego["speed"]) == pytest.approx(6.0, abs=0.5)
+    outcome, _ = run_in_world(tiny_route, smoke_params, StandStillAgent())
+    rec = route_record(outcome, 0)
+    # a tiny route times out (0.8 s/m) before the 180 s block rule can fire
+    assert rec["scores"]["score_route"] < 5.0 and outcome.end in (END_TIMEOUT, END_BLOCKED)
+    assert outcome.duration_game == pytest.approx(min(route_timeout_s(tiny_route[2].length, P), 180.1), abs=0.15)
+
+
+def test_control_rate_must_divide_the_step_rate():
+    from pipelines.leaderboard.runner import control_period_steps
+
+    assert control_period_steps(10.0, 0.1) == 1 and control_period_steps(5.0, 0.1) == 2
+    with pytest.raises(ValueError, match="does not divide"):
+        control_period_steps(3.0, 0.1)
+
+
+def test_route_file_with_unknown_edges_is_a_clear_error(mini_town):
+    from pipelines.leaderboard.routes import parse_sumo_routes, plan_all
+    from pipelines.world.route import RouteError
+
+    files, _, net = mini_town
+    edges = [e.getID() for e in net.getEdges() if e.getFunction() == "" and e.allows("passenger")]
+    good = f'<routes><route id="a" edges="{edges[0]}"/><vehicle id="v" depart="0"><route edges="{edges[1]}"/></vehicle></routes>'
+    routes = parse_sumo_routes(good, net, "Mini01")
+    assert [r.id for r in routes] == ["Mini01_a", "Mini01_route_1"] and len(plan_all(net, routes)) == 2
+    with pytest.raises(RouteError, match="'no_such_edge'"):
+        parse_sumo_routes(f'<routes><route id="b" edges="{edges[0]} no_such_edge"/></routes>', net, "Mini01")
+    with pytest.raises(RouteError, match="no <route"):
+        parse_sumo_routes("<routes/>", net, "Mini01")
+    with pytest.raises(RouteError, match="not valid XML"):
+        parse_sumo_routes("<routes", net, "Mini01")

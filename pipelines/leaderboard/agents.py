@@ -202,15 +202,17 @@ class ExpertAgent(Agent):
 
     def __init__(self, expert_params=None, expert=None):
         if expert is None:
-            from pipelines.expert import make_expert
+            from pipelines.expert import Expert
 
-            expert = make_expert(expert_params) if expert_params is not None else make_expert()
+            expert = Expert(expert_params)
         self.expert = expert
         self.memory = None
 
     def setup(self, route: RouteInfo) -> None:
         super().setup(route)
-        self.memory = self.expert.initial_memory()
+        from pipelines.expert import ExpertMemory
+
+        self.memory = ExpertMemory()
 
     def run_step(self, obs: PrivilegedObservation) -> Control:
         action, self.memory = self.expert.act(obs.state, obs.plan, self.memory)

@@ -52,8 +52,8 @@ class CriteriaParams(Strict):
 class EvaluateParams(Strict):
     town: str | None = Field(None, description="town to evaluate; None = towns.test (the held-out town)")
     net_path: Path | None = Field(None, description="a SUMO network of your own (with routes_path)")
-    routes_path: Path | None = Field(None, description="routes.json (cfd-routes/1) or a SUMO route file (.rou.xml) for net_path")
-    layout_path: Path | None = Field(None, description="layout additional file for net_path (buildings, poles, parked cars); optional")
+    routes_path: Path | None = Field(None, description="routes.json (cfd-routes/1) or a SUMO route file (.rou.xml) for net_path; "
+                                     "the town's layout and traffic are built for the network with the towns params")
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
     max_routes_per_kind: int | None = Field(None, ge=1)
     agents: list[Literal["expert", "constant_speed", "standstill"]] = ["expert", "constant_speed", "standstill"]

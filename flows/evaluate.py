@@ -1,0 +1,308 @@
+"""Closed-loop evaluation: agents driven over a route set under the CARLA leaderboard 1.0 rules.
+
+    python -m flows.evaluate                          # the profile's agents on the held-out town
+    python -m flows.evaluate --agents expert --kinds long
+    python -m flows.evaluate --net my_city.net.xml --routes my_routes.rou.xml
+
+Outputs, under ``data/eval/<town>/<agent>/<route set>/``: ``results.json`` in the
+leaderboard 1.0 layout, ``routes.parquet`` (one row per route), ``routes/<route id>/``
+(the route's outcome and its trace tables, written atomically) and
+``replays/<route id>.gif``; ``data/eval/<town>/<agent>/summary.png``; and
+``data/eval/<town>/leaderboard.json`` with one row per agent and route set. Every
+(agent, route set) is an MLflow run named ``<agent>/<town>/<route set>``.
+
+A killed evaluation started again skips the routes it finished (leaderboard
+``--resume``); a route whose SUMO process dies is retried once, then recorded as
+"Failed - Simulation crashed".
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from prefect import flow, task
+
+from flows.common import DATA, fingerprint, load, params_path, run_cli, run_isolated, shard_complete, task_runner, write_json, write_shard
+
+EVAL_ROOT = DATA / "eval"
+TOWN_ROOT = DATA / "towns"
+
+
+# --------------------------------------------------------------------------- params and inputs
+def evaluate_params(params, profile: str | None = None):
+    """The ``evaluate`` section: from the schema once the lead wires it, else read and validated here."""
+    from pipelines.leaderboard.params import EvaluateParams
+
+    section = getattr(params, "evaluate", None)
+    if section is not None:
+        return section
+    import yaml
+
+    from pipelines.params import ParamsError, deep_merge
+
+    raw = yaml.safe_load(params_path().read_text()) or {}
+    active = profile or raw.get("profile", "default")
+    section = raw.get("evaluate") or {}
+    if active != "default":
+        section = deep_merge(section, ((raw.get("profiles") or {}).get(active) or {}).get("evaluate") or {})
+    try:
+        return EvaluateParams.model_validate(section)
+    except Exception as e:  # pydantic ValidationError -> one clear line naming the section
+        raise ParamsError(f"{params_path()}: evaluate: {e}") from None
+
+
+def resolve_routes(params, ep):
+    """(town name, town dir, routes) of the route set to evaluate; every route planned (checked) first."""
+    from pipelines.leaderboard.routes import parse_sumo_routes, plan_all
+    from pipelines.world.network import read_net
+    from pipelines.world.route import read_routes
+    from pipelines.world.town import TownFiles, build_town
+
+    if ep.net_path is not None:
+        net_path, routes_path = Path(ep.net_path), Path(ep.routes_path)
+        for p in (net_path, routes_path):
+            if not p.exists():
+                raise FileNotFoundError(f"evaluate: {p} does not exist")
+        name = net_path.name.split(".")[0]
+        net = read_net(net_path)
+        if routes_path.suffix == ".json":
+            routes = read_routes(routes_path)
+        else:
+            routes = parse_sumo_routes(routes_path.read_text(), net, name, source=str(routes_path))
+        plan_all(net, routes)  # a route naming edges not in the network fails here, before any route runs
+        town_dir = EVAL_ROOT / "_towns" / f"{name}-{fingerprint(str(net_path.resolve()), params.towns.model_dump(mode='json'))}"
+        if not (town_dir / "summary.json").exists():
+            build_town(name, net_path, params.towns, town_dir)  # layout and traffic for the user's network
+        return name, town_dir, routes
+    name = ep.town or params.towns.test
+    files = TownFiles(TOWN_ROOT / name)
+    if not files.routes.exists():
+        raise FileNotFoundError(f"town {name}: {files.routes} does not exist (run the towns stage first)")
+    routes = read_routes(files.routes)
+    plan_all(read_net(files.net), routes)
+    return name, files.dir, routes
+
+
+def select_routes(routes, ep) -> dict[str, list]:
+    out = {}
+    for kind in ep.route_kinds:
+        rs = [r for r in routes if r.kind == kind]
+        if ep.max_routes_per_kind:
+            rs = rs[: ep.max_routes_per_kind]
+        if rs:
+            out[kind] = rs
+    return out
+
+
+def route_seed(base: int, route_id: str) -> int:
+    """The same traffic seed for every agent on a route."""
+    return (base * 1_000_003 + int(fingerprint(route_id), 16)) % (2**31 - 1)
+
+
+# --------------------------------------------------------------------------- one route
+def evaluate_route_worker(town_dir: str, route_json: dict, agent_name: str, params_json: dict, eval_json: dict,
+                          shard: str, fp: str, seed: int, replay_path: str | None) -> dict:
+    """In a fresh process: one SUMO world, one agent, one route; writes the route's shard and replay."""
+    from tqdm import tqdm
+
+    from pipelines.leaderboard.agents import make_agent
+    from pipelines.leaderboard.params import EvaluateParams
+    from pipelines.leaderboard.replay import render_replay, write_gif
+    from pipelines.leaderboard.runner import run_route
+    from pipelines.params import Params
+    from pipelines.world.network import plan_route, read_net
+    from pipelines.world.route import Route
+    from pipelines.world.session import World
+    from pipelines.world.town import TownFiles
+
+    params = Params.model_validate(params_json)
+    ep = EvaluateParams.model_validate(eval_json)
+    route = Route.from_json(route_json)
+    town = TownFiles(Path(town_dir))
+    plan = plan_route(read_net(town.net), route)
+    agent = make_agent(agent_name, ep, getattr(params, "expert", None))
+    with World(town, params.world, seed=seed) as world:
+        with tqdm(total=round(plan.length), desc=f"{agent_name} {route.id}", unit="m", leave=False, mininterval=2.0) as bar:
+            outcome, trace = run_route(world, plan, agent, ep, params.world.step_length, progress=bar)
+        static_map = world.static_map
+    tables = trace.tables()
+    meta = {"fingerprint": fp, "outcome": outcome.to_json(), "agent": agent_name, "seed": seed}
+    write_shard(Path(shard), tables, meta)
+    if replay_path:
+        t0 = time.perf_counter()
+        frames = render_replay(tables, static_map, plan, outcome.infractions, f"{agent_name} | {route.id}",
+                               fps=ep.replay_fps, step_length=params.world.step_length, max_frames=ep.replay_max_frames)
+        write_gif(frames, replay_path, ep.replay_fps)
+        meta["replay_s"] = time.perf_counter() - t0
+    return meta
+
+
+def crashed_outcome(route, reason: str):
+    from pipelines.leaderboard.criteria import END_SIMULATION_ERROR, RouteOutcome
+
+    return RouteOutcome(route.id, route.town, route.kind, float(route.length_m), [], 0.0, False, END_SIMULATION_ERROR, 0.0,
+                        failure_reason=reason)
+
+
+@task(name="evaluate-route")
+def evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_json: dict, eval_json: dict, shard: str,
+                   fp: str, seed: int, replay_path: str | None, retries: int) -> dict:
+    """One route in its own process; a dead SUMO (or worker) is retried, then recorded as failed, never lost."""
+    from pipelines.world.route import Route
+
+    errors = []
+    for _attempt in range(retries + 1):
+        try:
+            return run_isolated(evaluate_route_worker, town_dir, route_json, agent_name, params_json, eval_json,
+                                shard, fp, seed, replay_path)
+        except Exception as e:  # noqa: BLE001 - WorkerDied, SimulationError, libsumo's TraCIException...
+            errors.append(f"{type(e).__name__}: {e}")
+    route = Route.from_json(route_json)
+    outcome = crashed_outcome(route, f"simulation failed {len(errors)} time(s): " + " | ".join(errors))
+    meta = {"fingerprint": fp, "outcome": outcome.to_json(), "agent": agent_name, "seed": seed}
+    write_shard(Path(shard), {}, meta)
+    return meta
+
+
+# --------------------------------------------------------------------------- the flow
+def out_dir(town: str, agent: str, route_set: str) -> Path:
+    return EVAL_ROOT / town / agent / route_set
+
+
+def route_fingerprint(route, agent: str, params, ep) -> str:
+    scored = ep.model_dump(mode="json", include={"control_hz", "constant_speed_mps", "seed", "criteria", "trace_every_steps"})
+    expert = params.expert.model_dump(mode="json") if agent == "expert" and getattr(params, "expert", None) else None
+    return fingerprint(route.to_json(), agent, params.world.model_dump(mode="json"), scored, expert)
+
+
+def log_mlflow(doc: dict, agent: str, town: str, route_set: str, files: list[Path]) -> str:
+    from flows.common import mlflow_run
+    from pipelines.leaderboard.scoring import summary_row
+
+    with mlflow_run("evaluate", f"{agent}/{town}/{route_set}", tags={"agent": agent, "town": town, "route_set": route_set}) as run:
+        import mlflow
+
+        mlflow.log_params({"agent": agent, "town": town, "route_set": route_set,
+                           "routes": len(doc["_checkpoint"]["records"])})
+        mlflow.log_metrics(summary_row(doc))
+        for f in files:
+            if Path(f).exists():
+                mlflow.log_artifact(str(f))
+        return run.info.run_id
+
+
+@flow(name="evaluate")
+def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, kinds: list[str] | None = None,
+                  town: str | None = None, net_path: str | None = None, routes_path: str | None = None,
+                  replay: bool | None = None, max_routes_per_kind: int | None = None, mlflow: bool = True) -> dict:
+    """Evaluate every agent on every route of the route sets; returns the leaderboard rows."""
+    import polars as pl
+    from tqdm import tqdm
+
+    from pipelines.leaderboard.criteria import RouteOutcome
+    from pipelines.leaderboard.replay import summary_figure
+    from pipelines.leaderboard.scoring import results_document, route_record, routes_table, summary_row, write_json_atomic
+
+    params = load(profile)
+    ep = evaluate_params(params, profile)
+    over = {k: v for k, v in {"agents": agents, "route_kinds": kinds, "town": town, "net_path": net_path,
+                               "routes_path": routes_path, "replay": replay, "max_routes_per_kind": max_routes_per_kind}.items()
+            if v is not None}
+    if over:
+        ep = type(ep).model_validate({**ep.model_dump(), **over})
+    town_name, town_dir, routes = resolve_routes(params, ep)
+    sets = select_routes(routes, ep)
+    if not sets:
+        raise ValueError(f"town {town_name} has no routes of kinds {ep.route_kinds}")
+    params_json, eval_json = params.model_dump(mode="json"), ep.model_dump(mode="json")
+    jobs = []
+    for agent in ep.agents:
+        for kind, rs in sets.items():
+            od = out_dir(town_name, agent, kind)
+            for r in rs:
+                fp = route_fingerprint(r, agent, params, ep)
+                jobs.append((agent, kind, r, od / "routes" / r.id, fp, od / "replays" / f"{r.id}.gif"))
+    todo = [j for j in jobs if not shard_complete(j[3], j[4])]
+    futures = [evaluate_route.submit(str(town_dir), r.to_json(), agent, params_json, eval_json, str(shard), fp,
+                                     route_seed(ep.seed, r.id), str(gif) if ep.replay else None, ep.task_runner.retries)
+               for agent, kind, r, shard, fp, gif in todo]
+    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="routes", unit="route") as bar:
+        for fut in futures:
+            fut.result()
+            bar.update(1)
+
+    rows = []
+    for agent in ep.agents:
+        docs = {}
+        for kind, rs in sets.items():
+            od = out_dir(town_name, agent, kind)
+            records = []
+            for i, r in enumerate(rs):
+                meta = json.loads((od / "routes" / r.id / "meta.json").read_text())
+                records.append(route_record(RouteOutcome.from_json(meta["outcome"]), i))
+            doc = results_document(records, len(rs), agent=agent, town=town_name, route_set=kind)
+            write_json_atomic(od / "results.json", doc)
+            table = routes_table(records, agent)
+            tmp = od / "routes.parquet.tmp"
+            table.write_parquet(tmp)
+            tmp.replace(od / "routes.parquet")
+            docs[kind] = doc
+            row = {"agent": agent, "town": town_name, "route_set": kind, **summary_row(doc)}
+            if mlflow:
+                row["mlflow_run_id"] = log_mlflow(doc, agent, town_name, kind, [od / "results.json", od / "routes.parquet"])
+            rows.append(row)
+        fig = summary_figure(docs, agent)
+        png = EVAL_ROOT / town_name / agent / "summary.png"
+        fig.savefig(png.with_name("summary.tmp.png"), dpi=90)
+        png.with_name("summary.tmp.png").replace(png)
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    board = {"town": town_name, "rows": rows,
+             "per_km": "pooled over routes: sum(count) / sum(RC/100 * km) (leaderboard 2.0); lb1_formula_* is the 1.0 code's"}
+    write_json(EVAL_ROOT / town_name / "leaderboard.json", board)
+    pl.DataFrame(rows).write_csv(EVAL_ROOT / town_name / "leaderboard.csv")
+    return board
+
+
+def evaluate(profile: str | None = None, **kwargs) -> dict:
+    """Run the flow on the task runner named in ``evaluate.task_runner``."""
+    params = load(profile)
+    ep = evaluate_params(params, profile)
+    return evaluate_flow.with_options(task_runner=task_runner(ep.task_runner))(profile=profile, **kwargs)
+
+
+def print_board(board: dict) -> None:
+    print(f"town {board['town']}")
+    print(f"{'agent':<16}{'set':<7}{'routes':>7}{'DS':>8}{'RC':>8}{'IS':>7}{'km':>7}  per km: ped veh layout red stop off dev t/o blk")
+    for r in board["rows"]:
+        per = " ".join(f"{r['per_km_' + k]:.2f}" for k in ("collisions_pedestrian", "collisions_vehicle", "collisions_layout",
+                                                            "red_light", "stop_infraction", "outside_route_lanes", "route_dev",
+                                                            "route_timeout", "vehicle_blocked"))
+        print(f"{r['agent']:<16}{r['route_set']:<7}{int(r['routes']):>7}{r['DS']:>8.2f}{r['RC']:>8.2f}{r['IS']:>7.3f}"
+              f"{r['km_driven']:>7.2f}  {per}")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--profile", help="params profile (default: params.yaml's 'profile')")
+    ap.add_argument("--agents", nargs="*", help="agents to evaluate (expert, constant_speed, standstill)")
+    ap.add_argument("--kinds", nargs="*", help="route sets (long, short, tiny)")
+    ap.add_argument("--town", help="town under data/towns (default: the held-out town)")
+    ap.add_argument("--net", help="a SUMO network of your own (with --routes)")
+    ap.add_argument("--routes", help="routes.json or a SUMO route file for --net")
+    ap.add_argument("--max-routes", type=int, help="at most this many routes per route set")
+    ap.add_argument("--no-replay", action="store_true", help="skip the GIF replays")
+    ap.add_argument("--no-mlflow", action="store_true")
+    args = ap.parse_args(argv)
+    board = evaluate(args.profile, agents=args.agents, kinds=args.kinds, town=args.town, net_path=args.net,
+                     routes_path=args.routes, replay=False if args.no_replay else None,
+                     max_routes_per_kind=args.max_routes, mlflow=not args.no_mlflow)
+    print_board(board)
+
+
+if __name__ == "__main__":
+    run_cli(main)
