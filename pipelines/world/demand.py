@@ -76,7 +76,8 @@ def _random_trips(net_path: Path, out: Path, vtypes: Path, seed: int, prefix: st
     args = [sys.executable, sumo_tool("randomTrips.py"), "-n", str(net_path), "-a", str(vtypes), "-o", str(out),
             "--seed", str(seed), "--prefix", prefix, "-b", "0", "-e", f"{duration_s:.1f}",
             "--insertion-rate", f"{per_hour:.6f}", "--random-depart", *extra]
-    proc = subprocess.run(args, capture_output=True, text=True, env=_sumo_env())
+    # cwd: randomTrips leaves a by-product routes.rou.xml in its working directory
+    proc = subprocess.run(args, capture_output=True, text=True, env=_sumo_env(), cwd=str(Path(out).parent))
     if proc.returncode != 0:
         raise RuntimeError(f"randomTrips.py ({prefix}) failed (exit {proc.returncode}): {proc.stderr.strip()[-800:]}")
 
