@@ -39,8 +39,10 @@ class SensorDataset(Dataset):
     def __init__(self, shards: Sequence[Path] | Path, columns: Sequence[str] | None = None, on_corrupt: str = "raise",
                  verify: bool = False, manifest: Path | None = None, transform: Callable[[dict], dict] | None = None,
                  origins: Sequence[str] | None = None):
+        root = None
         if isinstance(shards, (str, Path)):
-            shards = find_shards(Path(shards))
+            root = Path(shards)
+            shards = find_shards(root)
         if on_corrupt not in ("raise", "skip"):
             raise ValueError("on_corrupt must be 'raise' or 'skip'")
         self.transform = transform
@@ -49,17 +51,18 @@ class SensorDataset(Dataset):
         self.skipped: list[tuple[Path, str]] = []
         digests = {}
         if verify:
-            manifest = Path(manifest) if manifest else (Path(shards[0]).parent / "manifest.json" if shards else None)
+            manifest = Path(manifest) if manifest else (root / "manifest.json" if root else None)
             if manifest is None or not manifest.exists():
-                raise ShardError(f"verify=True needs a manifest; {manifest} does not exist")
-            digests = {Path(k).name: v["sha256"] for k, v in json.loads(manifest.read_text())["shards"].items()}
+                raise ShardError(f"verify=True needs a manifest (the render flow's manifest.json); {manifest} does not exist")
+            base = manifest.parent.resolve()
+            digests = {str((base / k).resolve()): v["sha256"] for k, v in json.loads(manifest.read_text())["shards"].items()}
         self.paths: list[Path] = []
         batch_rows: list[np.ndarray] = []
         self.specs = None
         for path in map(Path, shards):
             try:
                 if verify:
-                    want = digests.get(path.name)
+                    want = digests.get(str(path.resolve()))
                     if want is None:
                         raise ShardError(f"shard {path} is not in the manifest")
                     if file_sha256(path) != want:
@@ -153,10 +156,18 @@ class SensorDataset(Dataset):
 
 
 def collate(items: list[dict]) -> dict:
-    """Stack tensors, keep the rest as lists (sample ids, origins...)."""
+    """Stack tensors, keep the rest as lists (sample ids, origins...); LiDAR points (variable) stay a list.
+
+    Stacks with numpy: torch.stack of many small tensors spent ~40 ms per batch in its thread pool
+    on this 2-core machine, numpy takes well under 1 ms.
+    """
     out = {}
     for k in items[0]:
         v = [it[k] for it in items]
-        out[k] = torch.stack(v) if isinstance(v[0], torch.Tensor) and not k == "lidar_points" else \
-            (torch.tensor(v) if isinstance(v[0], (bool, int, float)) else v)
+        if isinstance(v[0], torch.Tensor) and k != "lidar_points":
+            out[k] = torch.from_numpy(np.stack([t.numpy() for t in v]))
+        elif isinstance(v[0], (bool, int, float)):
+            out[k] = torch.tensor(v)
+        else:
+            out[k] = v
     return out

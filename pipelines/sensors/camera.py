@@ -157,7 +157,7 @@ class _GLBackend:
         self.fbo.use()
         ctx.enable(ctx.DEPTH_TEST)
         ctx.disable(ctx.CULL_FACE)
-        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        self.fbo.clear(*(c / 255.0 for c in SKY_RGB), 1.0, depth=1.0)  # both attachments get the sky value
         if vao is not None:
             for first, count in static_runs:
                 vao.render(first=3 * first, vertices=3 * count)
@@ -168,13 +168,12 @@ class _GLBackend:
             self.dyn_vbo.write(data)
             self.dyn_vao.render(vertices=3 * len(dyn))
         W, H = self.p.width, self.p.height
-        rgba = np.frombuffer(self.fbo.read(components=4, attachment=0), np.uint8).reshape(H, W, 4)[::-1]
-        rgb = np.where(rgba[:, :, 3:4] == 0, np.array(SKY_RGB, np.uint8), rgba[:, :, :3])
+        rgb = np.frombuffer(self.fbo.read(components=3, attachment=0), np.uint8).reshape(H, W, 3)[::-1].copy()
         sem = None
         if self.p.semantic:
-            sem = np.frombuffer(self.fbo.read(components=1, attachment=1, dtype="f1"), np.uint8).reshape(H, W)[::-1]
-            sem = np.where(rgba[:, :, 3] == 0, 0, sem).astype(np.uint8)
-        return np.ascontiguousarray(rgb), sem
+            sem = np.frombuffer(self.fbo.read(components=1, attachment=1, dtype="f1"), np.uint8).reshape(H, W)[::-1].copy()
+            sem[sem == SKY_RGB[0]] = 0  # the cleared (sky) value; class ids are all far below it
+        return rgb, sem
 
 
 class _NumbaBackend:

@@ -247,6 +247,10 @@ class Lidar(Sensor):
             else np.radians(np.array([p.lower_fov_deg]))
         A = p.azimuth_steps
         self.az = np.arange(A) * (TWO_PI / A)
+        ce, se = np.cos(self.elev)[:, None], np.sin(self.elev)[:, None]
+        # unit ray directions (C, A, 3), computed once: points are range * direction + mount
+        self.dirs = np.stack(np.broadcast_arrays(ce * np.cos(self.az)[None], ce * np.sin(self.az)[None], se), -1)
+        self.mount = np.array([p.x, p.y, p.z])
 
     def spec(self) -> dict[str, TensorSpec]:
         rows, cols = self.params.bev_shape
@@ -315,15 +319,11 @@ class Lidar(Sensor):
     def points(self, state: WorldState, static_map: StaticMap) -> np.ndarray:
         """(N, 4) float32: x, y, z in the ego frame (z above ground) and the semantic class of the hit."""
         ranges, labels = self.scan(state, static_map)
-        p = self.params
-        ci, ai = np.nonzero(np.isfinite(ranges))
-        t = ranges[ci, ai]
-        ce, se = np.cos(self.elev[ci]), np.sin(self.elev[ci])
-        x = p.x + t * ce * np.cos(self.az[ai])
-        y = p.y + t * ce * np.sin(self.az[ai])
-        z = p.z + t * se
-        lab = labels[ci, ai]
-        return np.stack([x, y, z, lab], 1).astype(np.float32)
+        hit = ranges <= self.params.range_m
+        out = np.empty((int(hit.sum()), 4), np.float32)
+        out[:, :3] = self.dirs[hit] * ranges[hit][:, None] + self.mount
+        out[:, 3] = labels[hit]
+        return out
 
     def render(self, state: WorldState, static_map: StaticMap) -> dict[str, np.ndarray]:
         pts = self.points(state, static_map)

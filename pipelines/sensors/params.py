@@ -11,7 +11,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from pipelines.base import Strict
+from pipelines.base import Strict, TaskRunnerParams
 
 
 class CameraParams(Strict):
@@ -103,6 +103,9 @@ class SensorsParams(Strict):
     shard_batch_rows: int = Field(32, ge=1, description="rows per Arrow record batch inside a shard")
     compression: Literal["none", "lz4", "zstd"] = Field(
         "none", description="Arrow IPC buffer compression; 'none' keeps shards zero-copy memory-mappable")
+    sources: list[Literal["step1", "step2", "cf"]] = Field(
+        ["step1", "step2", "cf"], description="which logs to render (a source whose directory is absent is skipped)")
+    task_runner: TaskRunnerParams = TaskRunnerParams()
 
     @model_validator(mode="after")
     def _unique_cameras(self):

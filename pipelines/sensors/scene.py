@@ -126,6 +126,8 @@ _C = np.array([[-.5, -.5, 0], [.5, -.5, 0], [.5, .5, 0], [-.5, .5, 0], [-.5, -.5
 _BOX_FACES = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4], [1, 2, 6], [1, 6, 5],
                        [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]])
 UNIT_BOX_TRIS = _C[_BOX_FACES]  # (12, 3, 3)
+_n = np.cross(UNIT_BOX_TRIS[:, 1] - UNIT_BOX_TRIS[:, 0], UNIT_BOX_TRIS[:, 2] - UNIT_BOX_TRIS[:, 0])
+UNIT_BOX_NORMALS = _n / np.linalg.norm(_n, axis=1, keepdims=True)  # axis-aligned: unchanged by the box's scaling
 
 
 def box_triangles(cx, cy, yaw, length, width, z0, z1) -> np.ndarray:
@@ -143,11 +145,17 @@ def box_triangles(cx, cy, yaw, length, width, z0, z1) -> np.ndarray:
 
 def box_mesh(cx, cy, yaw, length, width, z0, z1, rgb, sem) -> Mesh:
     """``rgb`` (n, 3) or (3,), ``sem`` (n,) or scalar: per box."""
-    n = len(np.atleast_1d(cx))
+    yaw = np.atleast_1d(np.asarray(yaw, np.float64))
+    n = len(yaw)
     tris = box_triangles(cx, cy, yaw, length, width, z0, z1)
-    rgb = np.repeat(np.broadcast_to(np.asarray(rgb, np.float64).reshape(-1, 3), (n, 3)), 12, axis=0)
+    # the same lambert as shade(), from the analytic face normals rotated by yaw (no cross products)
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    nx, ny, nz = UNIT_BOX_NORMALS[None, :, 0], UNIT_BOX_NORMALS[None, :, 1], UNIT_BOX_NORMALS[None, :, 2]
+    k = 0.55 + 0.45 * np.abs((c * nx - s * ny) * _LIGHT[0] + (s * nx + c * ny) * _LIGHT[1] + nz * _LIGHT[2])
+    rgb = np.broadcast_to(np.asarray(rgb, np.float64).reshape(-1, 3), (n, 3))
+    col = np.clip(np.rint(rgb[:, None, :] * k[:, :, None]), 0, 255).astype(np.uint8).reshape(-1, 3)
     sem = np.repeat(np.broadcast_to(np.asarray(sem, np.uint8), (n,)), 12)
-    return Mesh(tris, shade(tris, rgb), sem.copy())
+    return Mesh(tris, col, sem.copy())
 
 
 def _vertex_normals(shape: np.ndarray) -> np.ndarray:
@@ -404,21 +412,28 @@ def lamp_boxes(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarra
     """Lit lamps of the signal heads within ``radius``: (L, 10) cx, cy, yaw, l, w, z0, z1, r, g, b."""
     if len(heads_xyzyaw) == 0:
         return np.zeros((0, 10))
-    d = np.hypot(heads_xyzyaw[:, 0] - near_xy[0], heads_xyzyaw[:, 1] - near_xy[1])
-    rows = []
-    for i in np.flatnonzero(d <= radius):
-        head = static_map.signal_heads[i]
-        states = state.tls_states.get(head.tls_id, "")
-        ch = states[head.link_index] if 0 <= head.link_index < len(states) else "o"
-        lamp = lamp_of_state(ch)
-        if lamp is None:
-            continue
-        x, y, z, yaw = heads_xyzyaw[i]
-        off = HOUSING_DEPTH / 2 + LAMP_DEPTH / 2
-        zc = z + LAMP_OFFSETS[lamp]
-        rows.append([x + off * math.cos(yaw), y + off * math.sin(yaw), yaw, LAMP_DEPTH, LAMP_SIZE,
-                     zc - LAMP_SIZE / 2, zc + LAMP_SIZE / 2, *LAMP_RGB[lamp]])
-    return np.array(rows, np.float64).reshape(-1, 10)
+    near = np.flatnonzero(np.hypot(heads_xyzyaw[:, 0] - near_xy[0], heads_xyzyaw[:, 1] - near_xy[1]) <= radius)
+    heads, tls = static_map.signal_heads, state.tls_states
+    lamps = [lamp_of_state(_link_state(tls.get(heads[i].tls_id, ""), heads[i].link_index)) for i in near]
+    lit = [k for k, lamp in enumerate(lamps) if lamp is not None]
+    if not lit:
+        return np.zeros((0, 10))
+    h = heads_xyzyaw[near[lit]]
+    names = [lamps[k] for k in lit]
+    zc = h[:, 2] + np.array([LAMP_OFFSETS[n] for n in names])
+    off = HOUSING_DEPTH / 2 + LAMP_DEPTH / 2
+    out = np.empty((len(lit), 10))
+    out[:, 0] = h[:, 0] + off * np.cos(h[:, 3])
+    out[:, 1] = h[:, 1] + off * np.sin(h[:, 3])
+    out[:, 2] = h[:, 3]
+    out[:, 3], out[:, 4] = LAMP_DEPTH, LAMP_SIZE
+    out[:, 5], out[:, 6] = zc - LAMP_SIZE / 2, zc + LAMP_SIZE / 2
+    out[:, 7:10] = [LAMP_RGB[n] for n in names]
+    return out
+
+
+def _link_state(states: str, index: int) -> str:
+    return states[index] if 0 <= index < len(states) else "o"
 
 
 def dynamic_mesh(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarray, near_xy, radius: float) -> Mesh:

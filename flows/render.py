@@ -1,0 +1,228 @@
+"""Render stage: every logged frame of the step-1/step-2 logs and every edited world state of the CF
+samples -> sensor + target rows in Arrow IPC shards (one shard per source log shard).
+
+    python -m flows.render                 # every source of the active profile
+    python -m flows.render --sources step1
+
+Inputs (each optional: an absent directory is skipped):
+
+* ``data/logs/step1/<town>/<route>/`` and ``data/logs/step2/<town>/<route>/``: the raw expert logs
+  (``pipelines.collect.schema``: frames, actors, controls, signals + meta.json);
+* ``data/cf/<town>/<route>/``: CF samples in the same four tables, where the frames table also has
+  ``cf_id`` (String) and ``anchor_frame`` (Int32) and optionally ``valid`` (Boolean; invalid CFs are
+  not rendered); ``frame`` there is the CF's own index (unique in the shard) and the tables hold
+  the *edited* world state with the expert's relabelled action.
+
+Output ``data/sensors/<source>/<town>/<route>.arrow`` + a ``.json`` sidecar (fingerprint, rows,
+sha256), and ``data/sensors/manifest.json`` over all shards. A shard whose sidecar fingerprint
+(sensors params + the source shard's fingerprint) matches is kept, so a killed run resumes
+where it stopped; each shard renders in its own process (one GL context per process).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from prefect import flow, task
+
+from flows.common import DATA, fingerprint, load, mlflow_run, run_cli, run_isolated, task_runner, write_json
+
+RENDER_ROOT = DATA / "sensors"
+TOWN_ROOT = DATA / "towns"
+SOURCE_ROOTS = {"step1": DATA / "logs" / "step1", "step2": DATA / "logs" / "step2", "cf": DATA / "cf"}
+CF_COLUMNS = ("cf_id", "anchor_frame")
+
+
+class RenderError(RuntimeError):
+    """A source shard that cannot be rendered (names the shard and the frame)."""
+
+
+def sensors_params(params):
+    """The ``sensors`` section (defaults until it is wired into the project's params schema)."""
+    from pipelines.sensors.params import SensorsParams
+
+    return getattr(params, "sensors", None) or SensorsParams()
+
+
+def read_source(shard_dir: Path, source: str) -> dict:
+    """The four log tables of a source shard; CF frames keep their CF columns (and only valid CFs)."""
+    import polars as pl
+
+    from pipelines.collect.schema import FRAMES_SCHEMA, LOG_TABLES, SchemaError, check_schema, read_table
+
+    tables = {name: read_table(shard_dir / f"{name}.parquet", schema) for name, schema in LOG_TABLES.items() if name != "frames"}
+    path = shard_dir / "frames.parquet"
+    if source != "cf":
+        tables["frames"] = read_table(path, FRAMES_SCHEMA)
+        return tables
+    raw = pl.read_parquet(path)
+    check_schema(raw, FRAMES_SCHEMA, str(path))
+    for col in CF_COLUMNS:
+        if col not in raw.columns:
+            raise SchemaError(f"{path}: CF column {col!r} is missing")
+    if "valid" in raw.columns:
+        raw = raw.filter(pl.col("valid"))
+    tables["frames"] = raw
+    return tables
+
+
+def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp: str) -> dict:
+    """In a fresh process: one source shard -> one Arrow shard + sidecar."""
+    import numpy as np
+    from tqdm import tqdm
+
+    from pipelines.collect.schema import world_states
+    from pipelines.sensors.dataset import file_sha256, shard_schema, write_shard
+    from pipelines.sensors.params import SensorsParams
+    from pipelines.sensors.suite import FrameMeta, SensorSuite
+    from pipelines.world.network import plan_route, read_net
+    from pipelines.world.route import read_routes
+    from pipelines.world.static_map import load_static_map
+    from pipelines.world.town import TownFiles
+
+    t0 = time.perf_counter()
+    shard_dir, out = Path(shard_dir), Path(out)
+    params = SensorsParams.model_validate(sensors_json)
+    tables = read_source(shard_dir, source)
+    frames = tables["frames"]
+    if frames.height == 0:
+        raise RenderError(f"shard {shard_dir}: no frames to render")
+    town, route_id = frames["town"][0], frames["route_id"][0]
+    files = TownFiles(TOWN_ROOT / town)
+    if not files.net.exists() or not files.layout.exists():
+        raise RenderError(f"shard {shard_dir}: frame {frames['frame'][0]} is in town {town!r}, whose map "
+                          f"({files.net} / {files.layout}) is absent: build the towns stage first")
+    net = read_net(files.net)
+    static_map = load_static_map(town, files.net, files.layout, net=net)
+    routes = {r.id: r for r in read_routes(files.routes)}
+    if route_id not in routes:
+        raise RenderError(f"shard {shard_dir}: route {route_id!r} is not in {files.routes}")
+    plan = plan_route(net, routes[route_id])
+    suite = SensorSuite(params)
+    is_cf = source == "cf"
+
+    def rows():
+        for row, state in tqdm(world_states(tables), total=frames.height, desc=f"{source}/{route_id}", unit="frame",
+                               leave=False, mininterval=1.0):
+            meta = FrameMeta(source=source if not is_cf else "cf", route_id=route_id, frame=int(row["frame"]),
+                             origin="cf" if is_cf else "original",
+                             anchor_frame=int(row["anchor_frame"]) if is_cf else -1,
+                             cf_id=str(row["cf_id"]) if is_cf else "", expert_brake=float(row["brake"]),
+                             expert_target_speed=float(row["target_speed"]), action_class=int(row["action_class"]))
+            wp = np.stack([np.asarray(row["wp_x"]), np.asarray(row["wp_y"])], 1)
+            yield suite.row(state, static_map, plan, wp, meta, waypoint_frame="ego")
+
+    n = write_shard(out, rows(), shard_schema(suite.spec()), params.shard_batch_rows, params.compression)
+    wall = time.perf_counter() - t0
+    meta = {"fingerprint": fp, "rows": n, "bytes": out.stat().st_size, "sha256": file_sha256(out), "source": source,
+            "town": town, "route_id": route_id, "wall_s": wall, "fps": n / wall}
+    write_json(out.with_suffix(".json"), meta)
+    return meta
+
+
+def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Path, Path, str]]:
+    """(source, source shard dir, output shard, fingerprint) for every source shard present."""
+    sp = sensors_params(params)
+    jobs = []
+    for source in sources or sp.sources:
+        root = SOURCE_ROOTS[source]
+        if not root.exists():
+            continue
+        for meta in sorted(root.rglob("meta.json")):
+            shard = meta.parent
+            if ".tmp-" in shard.name:
+                continue
+            rel = shard.relative_to(root)
+            src_fp = json.loads(meta.read_text()).get("fingerprint", "") or fingerprint(meta.read_text())
+            fp = fingerprint(sp.model_dump(mode="json"), source, src_fp)
+            jobs.append((source, shard, RENDER_ROOT / source / f"{rel}.arrow", fp))
+    return jobs
+
+
+def rendered(out: Path, fp: str) -> bool:
+    side = out.with_suffix(".json")
+    if not (out.exists() and side.exists()):
+        return False
+    try:
+        return json.loads(side.read_text()).get("fingerprint") == fp
+    except ValueError:
+        return False
+
+
+@task(name="render-shard", retry_delay_seconds=1)
+def render_shard(source: str, shard_dir: str, out: str, sensors_json: dict, fp: str) -> dict:
+    return run_isolated(render_worker, source, shard_dir, out, sensors_json, fp)
+
+
+def write_manifest(jobs) -> dict:
+    shards, frames, size = {}, 0, 0
+    for source, _, out, fp in jobs:
+        if not rendered(out, fp):
+            continue
+        m = json.loads(out.with_suffix(".json").read_text())
+        shards[str(out.relative_to(RENDER_ROOT))] = {k: m[k] for k in ("rows", "bytes", "sha256", "source", "fingerprint")}
+        frames += m["rows"]
+        size += m["bytes"]
+    doc = {"format": "cfd-sensors/1", "shards": shards, "frames": frames, "bytes": size,
+           "mb_per_1000_frames": (size / 1e6) / frames * 1000 if frames else 0.0}
+    write_json(RENDER_ROOT / "manifest.json", doc)
+    return doc
+
+
+@flow(name="render")
+def render_flow(profile: str | None = None, sources: list[str] | None = None) -> dict:
+    """Sensors and learner targets for every logged and counterfactual frame."""
+    from tqdm import tqdm
+
+    params = load(profile)
+    sp = sensors_params(params)
+    jobs = plan_render(params, sources)
+    todo = [j for j in jobs if not rendered(j[2], j[3])]
+    run = render_shard.with_options(retries=sp.task_runner.retries)
+    sensors_json = sp.model_dump(mode="json")
+    t0 = time.perf_counter()
+    futures = [run.submit(s, str(d), str(o), sensors_json, fp) for s, d, o, fp in todo]
+    failed = []
+    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="shards", unit="shard") as bar:
+        for (s, d, o, fp), fut in zip(todo, futures):
+            try:
+                fut.result()
+            except Exception as e:  # recorded; the other shards go on
+                failed.append({"shard": str(d), "error": f"{type(e).__name__}: {e}"})
+            bar.update(1)
+    manifest = write_manifest(jobs)
+    report = {"shards": len(manifest["shards"]), "rendered_now": len(todo) - len(failed), "frames": manifest["frames"],
+              "bytes": manifest["bytes"], "mb_per_1000_frames": manifest["mb_per_1000_frames"],
+              "wall_s": time.perf_counter() - t0, "failed": failed}
+    with mlflow_run("render", "render", tags={"profile": params.profile}) as _:
+        import mlflow
+
+        mlflow.log_params({"camera": f"{sp.cameras[0].width}x{sp.cameras[0].height}", "side_cameras": sp.side_cameras,
+                           "lidar_channels": sp.lidar.channels, "compression": sp.compression})
+        mlflow.log_metrics({k: float(report[k]) for k in ("shards", "rendered_now", "frames", "bytes", "mb_per_1000_frames", "wall_s")})
+    write_json(RENDER_ROOT / "render.json", report)
+    if failed:
+        raise RuntimeError(f"{len(failed)} shard(s) failed: " + "; ".join(f"{f['shard']}: {f['error']}" for f in failed))
+    return report
+
+
+def render(sources: list[str] | None = None, profile: str | None = None) -> dict:
+    params = load(profile)
+    return render_flow.with_options(task_runner=task_runner(sensors_params(params).task_runner))(profile=profile, sources=sources)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sources", nargs="*", choices=list(SOURCE_ROOTS), help="default: the params' sensors.sources")
+    ap.add_argument("--profile", help="params profile (default: params.yaml's 'profile')")
+    args = ap.parse_args(argv)
+    r = render(args.sources, args.profile)
+    print(f"rendered {r['shards']} shards ({r['rendered_now']} now), {r['frames']} frames, "
+          f"{r['bytes'] / 1e6:.1f} MB ({r['mb_per_1000_frames']:.0f} MB per 1000 frames) in {r['wall_s']:.1f} s")
+
+
+if __name__ == "__main__":
+    run_cli(main)
