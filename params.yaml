@@ -17,7 +17,7 @@ towns:
     cars_per_hour: 3000
     motorcycles_per_hour: 300
     bicycles_per_hour: 300
-    pedestrians_per_hour: 500
+    pedestrians_per_hour: 800
     parked_cars_per_km: 12
     duration_s: 3600
   routes:

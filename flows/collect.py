@@ -16,6 +16,8 @@ from pathlib import Path
 
 from prefect import flow, task
 
+from pipelines.world.recipes import TOWN_RECIPES
+
 from flows.common import run_cli, DATA, fingerprint, load, prune_shards, run_isolated, shard_complete, task_runner, write_json, write_shard
 
 LOG_ROOT = DATA / "logs" / "step1"
@@ -55,15 +57,27 @@ def route_seed(base: int, route_id: str) -> int:
 
 
 def plan_collection(params, towns: list[str] | None = None):
-    """(town, route, shard path, fingerprint) of every route the collection must log."""
+    """(town, route, shard path, fingerprint) of every route the collection must log.
+
+    Every town file is validated and every route planned on its network here, so a
+    missing file or a route naming an unknown edge stops the stage before any route runs.
+    """
+    from pipelines.world.network import plan_route, read_net
     from pipelines.world.route import read_routes
+    from pipelines.world.town import TownFiles
 
     jobs = []
     for town in towns or params.towns.train:
-        routes = [r for r in read_routes(TOWN_ROOT / town / "routes.json") if r.kind in params.collect.route_kinds]
+        if town not in TOWN_RECIPES and not (TOWN_ROOT / town).exists():
+            raise FileNotFoundError(f"town {town!r} has no directory {TOWN_ROOT / town}")
+        files = TownFiles(TOWN_ROOT / town)
+        files.validate()
+        routes = [r for r in read_routes(files.routes) if r.kind in params.collect.route_kinds]
         if params.collect.max_routes_per_town:
             routes = routes[: params.collect.max_routes_per_town]
+        net = read_net(files.net)
         for r in routes:
+            plan_route(net, r)
             fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz)
             jobs.append((town, r, LOG_ROOT / town / r.id, fp))
     return jobs
@@ -134,6 +148,7 @@ def main(argv=None) -> None:
     ap.add_argument("--towns", nargs="*", help="towns to collect (default: the profile's training towns)")
     ap.add_argument("--profile", help="params profile (default: params.yaml's 'profile')")
     args = ap.parse_args(argv)
+    plan_collection(load(args.profile), args.towns)  # bad input stops here, before Prefect starts
     report = collect(args.towns, args.profile)
     print(f"collected {report['routes']} routes, {report['frames']} frames, {report['sim_seconds']:.0f} simulated s; outcomes {report['outcomes']}")
 

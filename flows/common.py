@@ -148,9 +148,10 @@ def run_cli(main, argv=None) -> None:
     from pipelines.params import ParamsError
     from pipelines.world.network import NetworkError
     from pipelines.world.route import RouteError
+    from pipelines.world.town import TownError
 
     try:
         main(argv)
-    except (ParamsError, NetworkError, RouteError, SchemaError, FileNotFoundError) as e:
+    except (ParamsError, NetworkError, RouteError, SchemaError, TownError, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
