@@ -160,8 +160,11 @@ class PolygonSet:
             self.cx = np.array([p[:, 0].mean() for p in self.polygons])
             self.cy = np.array([p[:, 1].mean() for p in self.polygons])
             self.r = np.array([np.sqrt(((p - p.mean(0)) ** 2).sum(1)).max() for p in self.polygons])
+            self.lo = np.array([p.min(0) for p in self.polygons])
+            self.hi = np.array([p.max(0) for p in self.polygons])
         else:
             self.cx = self.cy = self.r = np.zeros(0)
+            self.lo = self.hi = np.zeros((0, 2))
 
     def __len__(self) -> int:
         return len(self.polygons)
@@ -171,6 +174,10 @@ class PolygonSet:
         if not self.polygons:
             return np.zeros(0, dtype=np.int64)
         cand = np.flatnonzero(_near(box, self.cx, self.cy, self.r))
+        if cand.size:  # axis-aligned bounds next: long buildings have large bounding circles
+            c = box.corners()
+            blo, bhi = c.min(0), c.max(0)
+            cand = cand[np.all((self.lo[cand] <= bhi) & (self.hi[cand] >= blo), axis=1)]
         return np.array([i for i in cand if box_polygon_overlap(box, self.polygons[i])], dtype=np.int64)
 
 
