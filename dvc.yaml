@@ -39,3 +39,21 @@ stages:
     outs:
       - data/logs/step1:
           persist: true        # finished route shards survive a killed run; the flow prunes stale ones
+
+  render:
+    cmd: python -m flows.render
+    deps:
+      - data/logs/step1
+      - data/towns
+      - flows/render.py
+      - flows/common.py
+      - pipelines/sensors
+      - pipelines/collect/schema.py
+      - pipelines/world
+    params:
+      - profile
+      - sensors
+      - profiles.smoke.sensors
+    outs:
+      - data/sensors:
+          persist: true        # finished shards survive a killed run; the flow re-renders stale ones

@@ -41,6 +41,18 @@ collect:
     dask_address: null    # e.g. tcp://127.0.0.1:8786 with kind: dask
     retries: 1
 
+sensors:                  # pipelines/sensors/params.py documents every field
+  cameras:
+    - {name: front, width: 320, height: 240, fov_deg: 100.0, x: 1.3, y: 0.0, z: 2.3, yaw_deg: 0.0, pitch_deg: 0.0, max_distance: 150.0, semantic: false}
+  side_cameras: false     # InterFuser's left/right cameras (yaw +-60)
+  camera_backend: auto    # auto | gl | numba (CPU fallback without libEGL)
+  lidar: {channels: 32, upper_fov_deg: 10.0, lower_fov_deg: -30.0, range_m: 85.0, rotation_hz: 10.0, points_per_second: 327680, x: 1.3, z: 2.5, bev_cell_m: 0.25, keep_points: false}
+  targets: {light_distance_m: 30.0, stop_sign_distance_m: 20.0, target_spacing_m: 50.0, target_reached_m: 7.5}
+  shard_batch_rows: 32
+  compression: none       # none keeps shards zero-copy memory-mappable
+  sources: [step1]
+  task_runner: {kind: process, max_workers: 2, retries: 1}
+
 profiles:
   smoke:
     world:
@@ -62,3 +74,6 @@ profiles:
     expert: {}
     collect:
       max_routes_per_town: 3
+    sensors:
+      cameras: [{name: front, width: 160, height: 120}]
+      lidar: {channels: 16, points_per_second: 81920}

@@ -19,6 +19,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 
 from pipelines.base import Strict, TaskRunnerParams
 from pipelines.expert.params import ExpertParams
+from pipelines.sensors.params import SensorsParams
 from pipelines.world.params import LayoutParams, RouteGenParams
 from pipelines.world.recipes import TOWN_RECIPES
 
@@ -100,6 +101,7 @@ class Params(Strict):
     towns: TownsParams
     expert: ExpertParams = ExpertParams()
     collect: CollectParams
+    sensors: SensorsParams = SensorsParams()
     profiles: dict[str, dict] = {}
 
 
