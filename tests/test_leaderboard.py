@@ -489,3 +489,26 @@ def test_route_file_with_unknown_edges_is_a_clear_error(mini_town):
         parse_sumo_routes("<routes/>", net, "Mini01")
     with pytest.raises(RouteError, match="not valid XML"):
         parse_sumo_routes("<routes", net, "Mini01")
+
+
+def test_route_targets_and_sensor_observation():
+    from pipelines.leaderboard.agents import RoadOption, TargetTracker, route_targets, sensor_observation
+
+    # 60 m east, a left quarter turn of radius 10 m through junction J, then 60 m north
+    a = np.stack([np.linspace(0, 60, 61), np.zeros(61)], 1)
+    th = np.linspace(-np.pi / 2, 0, 17)[1:]
+    b = np.stack([60 + 10 * np.cos(th), 10 + 10 * np.sin(th)], 1)
+    c = np.stack([np.full(60, 70.0), np.linspace(11, 70, 60)], 1)
+    pts = np.concatenate([a, b, c])
+    s = np.concatenate([[0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    s_a, s_b = 60.0, 60.0 + s[76] - s[60]
+    spans = [LaneSpan(0, s_a, "e0_0", "e0", 0, 3.2, 13.9), LaneSpan(s_a, s_b, ":J_0_0", ":J_0", 0, 3.2, 13.9, "J"),
+             LaneSpan(s_b, s[-1], "e1_0", "e1", 0, 3.2, 13.9)]
+    plan = RoutePlan(Route("R", "T", "short", ("e0", "e1"), float(s[-1]), (0, 0), (70, 70)), pts, s, spans)
+    points, cmds = route_targets(plan)
+    assert cmds[0] == RoadOption.LANEFOLLOW and RoadOption.LEFT in cmds and cmds[-1] == RoadOption.LANEFOLLOW
+    np.testing.assert_allclose(points[-1], [70.0, 70.0], atol=1e-6)
+    tracker = TargetTracker(points, cmds)
+    obs = sensor_observation(ws(0.0, 59.0), tracker)
+    assert obs.command == RoadOption.LEFT and obs.target_point[0] > 0  # the junction entry, ahead
+    assert obs.sensors == {} and obs.gnss.tolist() == [59.0, 0.0]

@@ -128,14 +128,20 @@ def route_targets(plan: RoutePlan, spacing_m: float = 50.0, turn_deg: float = 30
 
 
 class TargetTracker:
-    """Which target point is next: the first not yet within ``reached_m`` (InterFuser's RoutePlanner, min distance 4 m)."""
+    """Which target point is next: targets within ``reached_m`` (InterFuser's RoutePlanner: 4 m) or already
+    passed (the ego is nearer the following target than this one is) are dropped."""
 
     def __init__(self, points: np.ndarray, commands, reached_m: float = 4.0):
         self.points, self.commands, self.reached_m, self.index = points, commands, reached_m, 0
 
     def update(self, x: float, y: float) -> int:
-        while self.index < len(self.points) - 1 and math.hypot(*(self.points[self.index] - (x, y))) < self.reached_m:
-            self.index += 1
+        p = np.array([x, y])
+        while self.index < len(self.points) - 1:
+            cur, nxt = self.points[self.index], self.points[self.index + 1]
+            if np.hypot(*(cur - p)) < self.reached_m or np.hypot(*(nxt - p)) < np.hypot(*(nxt - cur)):
+                self.index += 1
+            else:
+                break
         return self.index
 
 
