@@ -146,12 +146,13 @@ def padding_slot(p: ObserveParams) -> list[float]:
     return [float(vals[f]) for f in SLOT_FIELDS]
 
 
-def round_features(values: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
-    """Round each feature to its documented decimals (works on one row or a 2-D block)."""
+def round_features(values: np.ndarray, names: tuple[str, ...], dtype=np.float32) -> np.ndarray:
+    """Round each feature to its documented decimals (one row or a 2-D block); float32 for tables,
+    float64 where exact decimals matter (DiCE reads the data's precision from the printed values)."""
     out = np.array(values, dtype=np.float64, copy=True)
     for j, n in enumerate(names):
         out[..., j] = np.round(out[..., j], decimals_of(n))
-    return out.astype(np.float32)
+    return out.astype(dtype)
 
 
 def observe_route(states, plan: RoutePlan | None = None, params: ObserveParams | None = None) -> list[Observation]:

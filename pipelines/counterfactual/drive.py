@@ -1,0 +1,160 @@
+"""Step 2: the expert drives again; at anchor frames CFs are searched, realised in the world and relabelled.
+
+Anchor rule: a logged frame (``collect.log_hz``) is an anchor when at least
+``anchor_every_s`` simulated seconds passed since the previous anchor of the route,
+the student's class on it is in ``anchor_classes`` and its observation has at least
+``anchor_min_actors`` non-padding slots. The factual run is the step-2 raw log
+(the same schema as step 1); the edited WorldStates go to a second log of the same
+schema (``frame`` = ``cf_frame`` of the CF row), so sensors render both alike.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipelines.collect.drive import BLOCKED_AFTER_S, BLOCKED_SPEED, GOAL_TOLERANCE_M, DriveSummary, route_time_budget
+from pipelines.collect.schema import LogBuilder
+from pipelines.counterfactual.edits import edits_to_json
+from pipelines.counterfactual.params import CFParams
+from pipelines.counterfactual.quality import proximity
+from pipelines.counterfactual.realise import realise_at_anchor
+from pipelines.counterfactual.search import CFSearcher, make_query
+from pipelines.observe.observe import StopMemory, observe
+from pipelines.observe.params import ObserveParams
+from pipelines.observe.schema import PAD, feature_names, slot_col
+from pipelines.student.model import class_names
+
+
+@dataclass
+class Step2Result:
+    factual: LogBuilder
+    cf_states: LogBuilder
+    cf_rows: list[dict] = field(default_factory=list)
+    query_rows: list[dict] = field(default_factory=list)
+    summary: DriveSummary | None = None
+    n_anchors: int = 0
+    timings: dict = field(default_factory=dict)
+
+
+def is_anchor(obs_row: np.ndarray, student_class: int, t: float, last_anchor_t: float, cf: CFParams, n_slots: int) -> bool:
+    if t - last_anchor_t < cf.anchor_every_s:
+        return False
+    if class_names()[student_class] not in cf.anchor_classes:
+        return False
+    names = feature_names(n_slots)
+    n_present = sum(int(obs_row[names.index(slot_col(k, "type"))]) != PAD for k in range(n_slots))
+    return n_present >= cf.anchor_min_actors
+
+
+def _obs_cols(prefix: str, names, row) -> dict:
+    if row is None:
+        return {f"{prefix}_{n}": math.nan for n in names}
+    return {f"{prefix}_{n}": float(v) for n, v in zip(names, row)}
+
+
+def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearcher, log_hz: float,
+                               obs: ObserveParams, cf: CFParams, scale: np.ndarray, progress=None) -> Step2Result:
+    names = feature_names(obs.n_slots)
+    route_id, town = plan.route.id, plan.route.town
+    dt = world.params.step_length
+    every = max(int(round(1.0 / (log_hz * dt))), 1)
+    budget = route_time_budget(plan.length)
+    res = Step2Result(LogBuilder(route_id, town), LogBuilder(f"{route_id}#cf", town))
+    timings = {"search": 0.0, "realise": 0.0, "drive": 0.0}
+    memory = None  # the expert starts with an empty memory (ExpertMemory)
+    stop_memory = StopMemory(obs)
+    state = world.state()
+    frame, cf_frame, last_anchor = 0, 0, -math.inf
+    still, outcome, last_s = 0.0, "timeout", 0.0
+    while True:
+        t0 = time.perf_counter()
+        action, new_memory = expert.act(state, plan, memory)
+        served = stop_memory.update(state)
+        if state.step % every == 0:
+            res.factual.add(frame, state, action)
+            o = observe(state, plan, obs, served)
+            row = o.features.astype(np.float64)
+            sc = int(student.predict(pd.DataFrame(row[None, :], columns=list(names)))[0])
+            if is_anchor(row, sc, state.time, last_anchor, cf, obs.n_slots):
+                last_anchor = state.time
+                res.n_anchors += 1
+                cf_frame = _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_frame, student,
+                                   searcher, obs, cf, scale, res, timings)
+            frame += 1
+        timings["drive"] += time.perf_counter() - t0
+        if state.ego.route_s >= plan.length - GOAL_TOLERANCE_M:
+            outcome = "goal"
+            break
+        if state.time >= budget:
+            break
+        still = still + dt if state.ego.speed < BLOCKED_SPEED else 0.0
+        if still >= BLOCKED_AFTER_S:
+            outcome = "blocked"
+            break
+        memory = new_memory
+        world.advance(action.control)
+        state = world.state()
+        if progress is not None:
+            progress.update(max(state.ego.route_s - last_s, 0.0))
+            last_s = state.ego.route_s
+    res.summary = DriveSummary(route_id, town, outcome, frame, state.step, state.time, plan.length, state.ego.route_s, timings)
+    res.timings = timings
+    return res
+
+
+def _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_frame, student, searcher, obs, cf, scale,
+            res: Step2Result, timings) -> int:
+    names = feature_names(obs.n_slots)
+    route_id, town = plan.route.id, plan.route.town
+    key = f"{route_id}:{frame}"
+    t0 = time.perf_counter()
+    q = make_query(key, o.features, o.slot_ids, student, cf, obs)
+    qr = searcher.search(q)
+    t1 = time.perf_counter()
+    timings["search"] += t1 - t0
+    passing = [c for c in qr.candidates if c.passes]
+    items = [(q.row, c.raw, q.slot_ids, q.target_class) for c in passing]
+    reals = realise_at_anchor(world, plan, expert, memory, state, action.control, served, items, obs,
+                              id_prefix=f"cf{frame}") if items else []
+    timings["realise"] += time.perf_counter() - t1
+    real_of = {id(c): r for c, r in zip(passing, reals)}
+    n_valid = 0
+    for j, c in enumerate(qr.candidates):
+        r = real_of.get(id(c))
+        l1, l2, sp = proximity(q.row, c.raw, scale)
+        this_cf_frame = -1
+        if r is not None and r.edited_state is not None:
+            res.cf_states.add(cf_frame, r.edited_state, r.expert_action)
+            this_cf_frame = cf_frame
+            cf_frame += 1
+        re_row = r.observation if r is not None else None
+        s_re = -1
+        if re_row is not None:
+            s_re = int(student.predict(pd.DataFrame(re_row[None, :], columns=list(names)))[0])
+        valid = bool(r is not None and r.valid)
+        n_valid += valid
+        res.cf_rows.append({
+            "route_id": route_id, "town": town, "frame": frame, "query_key": key, "cf_index": j, "cf_frame": this_cf_frame,
+            "query_class": q.query_class, "target_class": q.target_class, "student_class": c.student_class,
+            "passes_check": c.passes, "check_reason": "; ".join(c.reasons),
+            "status": r.status if r is not None else "not_checked", "reason": r.reason if r is not None else "",
+            "edit_kind": r.edit_kind if r is not None else "", "n_edits": len(r.edits) if r is not None else 0,
+            "edits_json": json.dumps(edits_to_json(r.edits)) if r is not None else "[]",
+            "expert_class": r.expert_class if r is not None else -1, "expert_hazard": r.expert_hazard if r is not None else "",
+            "valid": valid, "realisation_error_m": r.realisation_error_m if r is not None else math.inf,
+            "student_realised": s_re, "l1": l1, "l2": l2, "sparsity": sp,
+            **_obs_cols("q", names, q.row), **_obs_cols("cf", names, c.raw), **_obs_cols("re", names, re_row),
+        })
+    res.query_rows.append({
+        "route_id": route_id, "town": town, "frame": frame, "query_key": key, "query_class": q.query_class,
+        "expert_class": int(action.action_class), "target_class": q.target_class, "status": qr.status, "reason": qr.reason,
+        "elapsed_s": qr.elapsed_s, "n_returned": len(qr.candidates), "n_passing": len(passing), "n_valid": n_valid,
+    })
+    return cf_frame

@@ -1,0 +1,46 @@
+"""Parameters of the counterfactual search and realisation (section ``counterfactual`` of params.yaml)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, field_validator
+
+from pipelines.params import Strict
+
+
+class CFParams(Strict):
+    method: Literal["random", "genetic", "kdtree"] = "random"
+    total_cfs: int = Field(4, ge=1, le=32, description="DiCE total_CFs per query")
+    # target-class rule: the student's class on the query -> the class its CFs must reach
+    target_of: dict[str, str] = {"GO": "STOP", "SLOW": "STOP", "STOP": "GO"}
+    time_budget_s: float = Field(5.0, gt=0, description="wall time per query; over it the query is 'none found'")
+    isolation: Literal["process", "inline"] = Field(
+        "process", description="process: DiCE runs in a worker process killed when a query overruns its budget")
+    sample_size: int = Field(300, ge=10, description="random method: samples per feature-count round (DiCE default 1000)")
+    posthoc_sparsity: Literal["off", "binary", "linear"] = "off"
+    posthoc_sparsity_param: float = Field(0.1, ge=0, le=1)
+    genetic_maxiterations: int = Field(100, ge=1, description="genetic method iterations (DiCE default 500)")
+    background_rows: int = Field(4000, ge=50, description="training rows DiCE gets for feature ranges and MADs")
+    seed: int = 0
+    # what a world edit can realise, and the plausible ranges (ego frame, metres, m/s)
+    allow_insert: bool = Field(True, description="padding slots may become an inserted vehicle/two-wheeler/pedestrian")
+    x_behind: float = Field(10.0, ge=0, description="actors may be placed up to this far behind the ego")
+    vehicle_lateral: float = Field(8.0, gt=0, description="|y| limit of vehicles and two-wheelers (road width)")
+    pedestrian_lateral: float = Field(12.0, gt=0, description="|y| limit of pedestrians; they keep their side (sign of y)")
+    vehicle_max_speed: float = Field(15.0, gt=0)
+    two_wheeler_max_speed: float = Field(10.0, gt=0)
+    pedestrian_max_speed: float = Field(2.5, gt=0)
+    # anchor frames of step-2 collection
+    anchor_every_s: float = Field(5.0, gt=0, description="at most one anchor frame per this many seconds of a route")
+    anchor_classes: list[str] = Field(["GO", "SLOW", "STOP"], description="student classes an anchor may have")
+    anchor_min_actors: int = Field(1, ge=0, description="an anchor frame has at least this many non-padding slots")
+    max_realisation_error: float = Field(2.0, gt=0, description="m: a realised actor farther than this from its CF position counts as unrealised")
+
+    @field_validator("target_of")
+    @classmethod
+    def _targets(cls, v):
+        for src, dst in v.items():
+            if src == dst:
+                raise ValueError(f"target_of maps {src!r} to itself: a counterfactual must change the class")
+        return v

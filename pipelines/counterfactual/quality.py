@@ -1,0 +1,106 @@
+"""CF quality: validity for the student and the expert, proximity, sparsity, diversity, realisation, yield.
+
+All metrics are computed from the CF samples table (one row per CF; see
+:mod:`pipelines.counterfactual.samples`) and the queries table (one row per query).
+
+* ``student_validity``: share of the CFs DiCE returned that pass the constraint check
+  and that the student (asked again on the canonical CF) puts in the target class;
+* ``expert_validity``: share of those passing CFs whose realisation makes the expert
+  choose the target class (refused edits count as not valid); ``expert_validity_realised``
+  the same among the CFs SUMO accepted;
+* ``proximity_l1`` / ``proximity_l2``: distance query -> CF, each feature divided by its
+  range in the training data;
+* ``sparsity``: mean number of features changed;
+* ``diversity``: mean pairwise normalised L1 distance among one query's passing CFs;
+* ``realisation_error_m``: median and 90th percentile (finite values), and the share of
+  realised CFs within ``max_realisation_error``;
+* ``valid_per_anchor``: expert-valid CFs per anchor frame (the yield);
+* everything again per edit kind (signal, vehicle_moved, pedestrian_moved, inserted, removed, mixed).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import polars as pl
+
+from pipelines.observe.schema import feature_names
+
+
+def feature_scale(train_features: np.ndarray) -> np.ndarray:
+    rng = np.nanmax(train_features, axis=0) - np.nanmin(train_features, axis=0)
+    return np.where(rng > 1e-6, rng, 1.0)
+
+
+def proximity(q: np.ndarray, cf: np.ndarray, scale: np.ndarray) -> tuple[float, float, int]:
+    d = (cf - q) / scale
+    return float(np.abs(d).sum()), float(math.sqrt(float((d ** 2).sum()))), int((np.abs(cf - q) > 1e-4).sum())
+
+
+def diversity(cfs: np.ndarray, scale: np.ndarray) -> float:
+    if len(cfs) < 2:
+        return float("nan")
+    d = [np.abs((cfs[i] - cfs[j]) / scale).sum() for i in range(len(cfs)) for j in range(i + 1, len(cfs))]
+    return float(np.mean(d))
+
+
+def _share(num: int, den: int) -> float:
+    return float(num / den) if den else float("nan")
+
+
+def _block(df: pl.DataFrame, max_err: float) -> dict:
+    n = df.height
+    passing = df.filter(pl.col("passes_check"))
+    realised = passing.filter(pl.col("status") == "realised")
+    valid = passing.filter(pl.col("valid"))
+    err = realised["realisation_error_m"].to_numpy() if realised.height else np.zeros(0)
+    fin = err[np.isfinite(err)]
+    return {
+        "n_cfs": n, "n_passing": passing.height, "n_realised": realised.height, "n_valid": valid.height,
+        "student_validity": _share(passing.height, n),
+        "expert_validity": _share(valid.height, passing.height),
+        "expert_validity_realised": _share(valid.height, realised.height),
+        "proximity_l1": float(passing["l1"].mean()) if passing.height else float("nan"),
+        "proximity_l2": float(passing["l2"].mean()) if passing.height else float("nan"),
+        "sparsity": float(passing["sparsity"].mean()) if passing.height else float("nan"),
+        "realisation_error_m_median": float(np.median(fin)) if len(fin) else float("nan"),
+        "realisation_error_m_p90": float(np.percentile(fin, 90)) if len(fin) else float("nan"),
+        "realised_within_tolerance": _share(int((err <= max_err).sum()), realised.height),
+    }
+
+
+def cf_quality(samples: pl.DataFrame, queries: pl.DataFrame, n_anchors: int, scale: np.ndarray,
+               n_slots: int, max_realisation_error: float) -> dict:
+    """The quality report (a flat-ish dict for DVC metrics and MLflow)."""
+    out = _block(samples, max_realisation_error)
+    names = feature_names(n_slots)
+    cf_cols = [f"cf_{n}" for n in names]
+    divs = []
+    passing = samples.filter(pl.col("passes_check"))
+    for _, grp in passing.group_by(["query_key"]):
+        if grp.height >= 2:
+            divs.append(diversity(grp.select(cf_cols).to_numpy(), scale))
+    out["diversity"] = float(np.mean(divs)) if divs else float("nan")
+    out["n_anchors"] = int(n_anchors)
+    out["n_queries"] = queries.height
+    out["valid_per_anchor"] = _share(out["n_valid"], n_anchors)
+    status = queries["status"].value_counts()
+    out["queries"] = {r["status"]: int(r["count"]) for r in status.iter_rows(named=True)}
+    out["query_seconds_median"] = float(queries["elapsed_s"].median()) if queries.height else float("nan")
+    out["by_edit_kind"] = {}
+    for (kind,), grp in passing.filter(pl.col("edit_kind") != "").group_by(["edit_kind"], maintain_order=True):
+        out["by_edit_kind"][kind] = _block(grp, max_realisation_error)
+    return out
+
+
+def flat_metrics(report: dict, prefix: str = "cf") -> dict[str, float]:
+    """Scalars only, dotted names: for MLflow."""
+    flat = {}
+    for k, v in report.items():
+        if isinstance(v, dict):
+            for k2, v2 in flat_metrics(v, f"{prefix}.{k}").items():
+                flat[k2] = v2
+        elif isinstance(v, (int, float)) and not (isinstance(v, float) and math.isnan(v)):
+            flat[f"{prefix}.{k}"] = float(v)
+    return flat

@@ -1,0 +1,214 @@
+"""Realise counterfactuals in the SUMO world: edit, step once, read back, relabel with the expert, restore.
+
+At an anchor frame the caller has the factual state, the expert's factual action and
+memory. :func:`realise_at_anchor` checkpoints the world (``World.checkpoint``: save and
+reload, so the factual branch too continues from a loaded state and the replay is
+bit-exact), then for every CF: applies its edits through libsumo, advances two steps
+(SUMO reports a person moved by ``moveToXY`` with its jump as speed for one step)
+with the expert's *factual* control (the ego moves exactly as in the factual run),
+reads the edited WorldState, lets the expert relabel it, measures how well the edit
+realised the CF, and restores the checkpoint. An edit SUMO refuses, or a target
+position off the network, is recorded on that CF as the reason; the run goes on and
+the factual world is restored either way.
+
+Realisation error (metres): for every moved / inserted actor, the distance between
+where it is after the detour and where the CF put it advanced by its speed for
+the detour's steps; a removed actor still present or a signal not showing the CF state counts as
+``inf``. The CF's ``valid`` flag is the paper's: the expert's class in the edited
+world equals the CF's target class.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pipelines.counterfactual.edits import (
+    Edit, EditPlanError, InsertActor, MoveActor, RemoveActor, SetSignal, edit_kind, plan_edits,
+)
+from pipelines.observe.observe import observe
+from pipelines.observe.params import ObserveParams
+from pipelines.observe.schema import PEDESTRIAN, TWO_WHEELER
+from pipelines.world.state import WorldState, sumo_angle_from_yaw
+
+NETWORK_TOLERANCE_M = {"passenger": 4.0, "bicycle": 4.0, "pedestrian": 4.0}
+DETOUR_STEPS = 2
+
+
+class EditRefused(RuntimeError):
+    """SUMO refused an edit, or its target is off the network."""
+
+
+@dataclass
+class Realisation:
+    status: str  # realised | refused | not_planned
+    reason: str = ""
+    edits: list[Edit] = field(default_factory=list)
+    edit_kind: str = "none"
+    expert_class: int = -1
+    expert_hazard: str = ""
+    valid: bool = False
+    realisation_error_m: float = math.inf
+    observation: np.ndarray | None = None  # filtered observation of the edited world
+    slot_ids: tuple[str, ...] = ()
+    edited_state: WorldState | None = None
+    expert_action: object | None = None
+
+
+def _ls():
+    import libsumo
+
+    return libsumo
+
+
+def _vclass(slot_type: int) -> str:
+    return {PEDESTRIAN: "pedestrian", TWO_WHEELER: "bicycle"}.get(slot_type, "passenger")
+
+
+def _on_network(x: float, y: float, vclass: str) -> tuple[str, float, int]:
+    """Nearest lane of ``vclass`` to (x, y); refuses when it is farther than the tolerance."""
+    ls = _ls()
+    try:
+        edge, pos, lane = ls.simulation.convertRoad(x, y, False, vclass)
+    except Exception as e:
+        raise EditRefused(f"({x:.1f}, {y:.1f}) is outside the network: no {vclass} lane found ({e})") from e
+    if not edge:
+        raise EditRefused(f"({x:.1f}, {y:.1f}) is outside the network: no {vclass} lane found")
+    px, py = ls.simulation.convert2D(edge, pos, lane)
+    d = math.hypot(px - x, py - y)
+    if d > NETWORK_TOLERANCE_M[vclass]:
+        raise EditRefused(f"({x:.1f}, {y:.1f}) is outside the network: nearest {vclass} lane {edge}_{lane} is {d:.1f} m away")
+    return edge, pos, lane
+
+
+def _front(x: float, y: float, yaw: float, length: float) -> tuple[float, float]:
+    # SUMO positions vehicles and persons by their front; our states hold box centres
+    return x + 0.5 * length * math.cos(yaw), y + 0.5 * length * math.sin(yaw)
+
+
+def apply_edit(e: Edit, factual: WorldState, tls_programs: dict[str, str]) -> None:
+    ls = _ls()
+    try:
+        if isinstance(e, SetSignal):
+            if e.tls_id not in factual.tls_states:
+                raise EditRefused(f"signal {e.tls_id!r} does not exist")
+            cur = ls.trafficlight.getRedYellowGreenState(e.tls_id)
+            if not 0 <= e.link_index < len(cur):
+                raise EditRefused(f"signal {e.tls_id!r} has no link {e.link_index}")
+            tls_programs.setdefault(e.tls_id, ls.trafficlight.getProgram(e.tls_id))
+            ls.trafficlight.setRedYellowGreenState(e.tls_id, cur[:e.link_index] + e.state + cur[e.link_index + 1:])
+        elif isinstance(e, RemoveActor):
+            if e.slot_type == PEDESTRIAN:
+                ls.person.remove(e.actor_id)
+            else:
+                ls.vehicle.remove(e.actor_id)
+        elif isinstance(e, MoveActor):
+            i = factual.actors.index(e.actor_id)
+            length = float(factual.actors.length[i])
+            _on_network(e.x, e.y, _vclass(e.slot_type))
+            fx, fy = _front(e.x, e.y, e.yaw, length)
+            if e.slot_type == PEDESTRIAN:
+                ls.person.moveToXY(e.actor_id, "", fx, fy, sumo_angle_from_yaw(e.yaw), keepRoute=2)
+                ls.person.setSpeed(e.actor_id, max(e.speed, 0.01))
+            else:
+                ls.vehicle.moveToXY(e.actor_id, "", -1, fx, fy, sumo_angle_from_yaw(e.yaw), keepRoute=2)
+                ls.vehicle.setSpeedMode(e.actor_id, 0)  # the CF speed at once, not after braking (loadState resets it)
+                ls.vehicle.setSpeed(e.actor_id, e.speed)
+        elif isinstance(e, InsertActor):
+            vclass = _vclass(e.slot_type)
+            edge, pos, lane = _on_network(e.x, e.y, vclass)
+            if edge.startswith(":"):
+                raise EditRefused(f"({e.x:.1f}, {e.y:.1f}) is inside a junction: SUMO cannot insert there")
+            if e.slot_type == PEDESTRIAN:
+                ls.person.add(e.actor_id, edge, pos, depart=-3, typeID="DEFAULT_PEDTYPE")  # -3: now
+                ls.person.appendWalkingStage(e.actor_id, [edge], ls.lane.getLength(f"{edge}_{lane}"))
+                ls.person.setSpeed(e.actor_id, max(e.speed, 0.01))
+            else:
+                rid = f"{e.actor_id}_route"
+                ls.route.add(rid, [edge])
+                vtype = "DEFAULT_BIKETYPE" if e.slot_type == TWO_WHEELER else "DEFAULT_VEHTYPE"
+                ls.vehicle.add(e.actor_id, rid, typeID=vtype, depart="now", departLane=str(lane),
+                               departPos=str(pos), departSpeed=str(e.speed))
+                ls.vehicle.moveTo(e.actor_id, f"{edge}_{lane}", pos)
+                ls.vehicle.setSpeedMode(e.actor_id, 0)
+                ls.vehicle.setSpeed(e.actor_id, e.speed)
+        else:
+            raise EditRefused(f"unknown edit {e!r}")
+    except EditRefused:
+        raise
+    except Exception as ex:  # libsumo raises TraCIException (and others) with SUMO's message
+        raise EditRefused(f"SUMO refused {e.kind} of {getattr(e, 'actor_id', getattr(e, 'tls_id', '?'))}: {ex}") from ex
+
+
+def realisation_error(edits: list[Edit], edited: WorldState, dt: float, steps: int = 1) -> float:
+    """Worst metres between where each edited actor is and where the CF put it (see module docstring)."""
+    worst = 0.0
+    a = edited.actors
+    for e in edits:
+        if isinstance(e, SetSignal):
+            st = edited.tls_states.get(e.tls_id, "")
+            if not (0 <= e.link_index < len(st)) or st[e.link_index] != e.state:
+                return math.inf
+        elif isinstance(e, RemoveActor):
+            if e.actor_id in a.ids:
+                return math.inf
+        else:
+            if e.actor_id not in a.ids:
+                return math.inf
+            i = a.index(e.actor_id)
+            ex = e.x + e.speed * dt * steps * math.cos(float(a.yaw[i]))
+            ey = e.y + e.speed * dt * steps * math.sin(float(a.yaw[i]))
+            worst = max(worst, math.hypot(float(a.x[i]) - ex, float(a.y[i]) - ey))
+    return worst
+
+
+def realise_at_anchor(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool,
+                      items: list[tuple[np.ndarray, np.ndarray, tuple[str, ...], int]], obs: ObserveParams,
+                      id_prefix: str, state_dir: Path | None = None) -> list[Realisation]:
+    """Realise every ``(query_row, cf_row, slot_ids, target_class)`` of one anchor frame; the world is
+    restored to the factual frame afterwards (the caller then advances the factual run as usual)."""
+    out: list[Realisation] = []
+    with tempfile.TemporaryDirectory(dir=state_dir) as tmp:
+        snap = world.checkpoint(Path(tmp) / "anchor.xml")
+        for j, (qrow, cfrow, slot_ids, target) in enumerate(items):
+            try:
+                edits = plan_edits(qrow, cfrow, slot_ids, factual.ego, obs, new_id_prefix=f"{id_prefix}_{j}")
+            except EditPlanError as e:
+                out.append(Realisation("not_planned", str(e)))
+                continue
+            programs: dict[str, str] = {}
+            rec = Realisation("refused", edits=edits, edit_kind=edit_kind(edits))
+            try:
+                for e in edits:
+                    apply_edit(e, factual, programs)
+                # two steps: SUMO reports a moved person's jump as its speed for one step
+                for _ in range(DETOUR_STEPS):
+                    world.advance(factual_control)
+                edited = world.state()
+                action, _ = expert.act(edited, plan, memory)
+                o = observe(edited, plan, obs, stop_served)
+                rec.status = "realised"
+                rec.expert_class = int(action.action_class)
+                rec.expert_hazard = getattr(action.hazard, "name", str(action.hazard)).lower()
+                rec.valid = rec.expert_class == int(target)
+                rec.realisation_error_m = realisation_error(edits, edited, world.params.step_length, DETOUR_STEPS)
+                rec.observation, rec.slot_ids = o.features.astype(np.float64), o.slot_ids
+                rec.edited_state, rec.expert_action = edited, action
+            except EditRefused as e:
+                rec.reason = str(e)
+            except Exception as e:  # a SUMO failure during the detour step: recorded, factual run restored
+                rec.reason = f"detour failed: {type(e).__name__}: {e}"
+            finally:
+                ls = _ls()
+                for tls, prog in programs.items():
+                    try:
+                        ls.trafficlight.setProgram(tls, prog)
+                    except Exception:
+                        pass
+                world.load_state(snap)
+            out.append(rec)
+    return out

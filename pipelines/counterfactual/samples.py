@@ -1,0 +1,51 @@
+"""CF samples and queries tables (DESIGN section 5): one row per CF / per query, one schema each.
+
+CF samples columns: keys (route_id, town, anchor frame, query_key, cf_index,
+cf_frame = frame of its edited WorldState in the CF-states log), the classes
+(query_class, target_class and student_class: the student on the canonical CF),
+the check (passes_check, check_reason), the realisation (status realised / refused /
+not_planned / not_checked, reason, edit_kind, n_edits, edits_json, expert_class,
+expert_hazard, valid, realisation_error_m, student_realised: the student on the
+observation of the edited world), distances (l1, l2, sparsity), then the
+observations: ``q_<feature>`` the query o, ``cf_<feature>`` the CF o' as DiCE gave
+it (query slot order), ``re_<feature>`` the observation of the edited world (NaN when
+not realised).
+"""
+
+from __future__ import annotations
+
+import polars as pl
+
+from pipelines.observe.schema import ObservationSchemaError, check_frame, feature_names
+
+CF_KEY_SCHEMA = {
+    "route_id": pl.String, "town": pl.String, "frame": pl.Int32, "query_key": pl.String, "cf_index": pl.Int32,
+    "cf_frame": pl.Int32, "query_class": pl.Int8, "target_class": pl.Int8, "student_class": pl.Int8,
+    "passes_check": pl.Boolean, "check_reason": pl.String, "status": pl.String, "reason": pl.String,
+    "edit_kind": pl.String, "n_edits": pl.Int32, "edits_json": pl.String, "expert_class": pl.Int8,
+    "expert_hazard": pl.String, "valid": pl.Boolean, "realisation_error_m": pl.Float64, "student_realised": pl.Int8,
+    "l1": pl.Float64, "l2": pl.Float64, "sparsity": pl.Int32,
+}
+QUERY_SCHEMA = {
+    "route_id": pl.String, "town": pl.String, "frame": pl.Int32, "query_key": pl.String, "query_class": pl.Int8,
+    "expert_class": pl.Int8, "target_class": pl.Int8, "status": pl.String, "reason": pl.String,
+    "elapsed_s": pl.Float64, "n_returned": pl.Int32, "n_passing": pl.Int32, "n_valid": pl.Int32,
+}
+
+
+def cf_samples_schema(n_slots: int) -> dict:
+    schema = dict(CF_KEY_SCHEMA)
+    for prefix in ("q", "cf", "re"):
+        schema.update({f"{prefix}_{n}": pl.Float64 for n in feature_names(n_slots)})
+    return schema
+
+
+def check_samples(df: pl.DataFrame, n_slots: int, source: str) -> pl.DataFrame:
+    return check_frame(df, cf_samples_schema(n_slots), source)
+
+
+def check_queries(df: pl.DataFrame, source: str) -> pl.DataFrame:
+    return check_frame(df, QUERY_SCHEMA, source)
+
+
+__all__ = ["CF_KEY_SCHEMA", "QUERY_SCHEMA", "ObservationSchemaError", "cf_samples_schema", "check_samples", "check_queries"]

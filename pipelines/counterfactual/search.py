@@ -1,0 +1,350 @@
+"""DiCE counterfactual search over the XGBoost student (dice-ml 0.12, sklearn backend).
+
+One :class:`Query` per anchor frame: the factual observation, the student's class on
+it and the target class given by the rule ``CFParams.target_of`` (default GO -> STOP,
+SLOW -> STOP, STOP -> GO: teach the learner hazards it did not see, and when a hazard
+is what holds it). DiCE runs in a worker process (``isolation="process"``) that is
+killed when a query overruns ``time_budget_s``: that query is recorded as
+``timeout`` (none found) and the next query gets a fresh worker, so a hanging genetic
+search never stalls the stage.
+
+Speed (DESIGN section 7; measured in bench/counterfactuals.py): one Dice object per
+worker is reused for every query, features are rounded so DiCE's precision is coarse,
+the random method draws ``sample_size`` samples per round instead of 1000, and the
+post-hoc sparsity pass is off by default (sparsity comes from the random method
+changing one feature at a time first).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+import multiprocessing as mp
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from pipelines.counterfactual.constraints import (
+    QuerySpec, canonical, canonical_block, check_counterfactual, project_to_spec, query_spec,
+)
+from pipelines.counterfactual.params import CFParams
+from pipelines.observe.observe import round_features
+from pipelines.observe.params import ObserveParams
+from pipelines.observe.schema import decimals_of, feature_names
+from pipelines.student.model import class_names
+
+OUTCOME = "action"
+
+
+@dataclass(frozen=True)
+class Query:
+    key: str  # "<route_id>:<frame>"
+    row: np.ndarray  # float64 features, feature_names order
+    slot_ids: tuple[str, ...]
+    query_class: int  # the student's class on the factual observation
+    target_class: int
+    spec: QuerySpec
+
+
+@dataclass
+class Candidate:
+    """One CF DiCE returned, after the constraint check and the student's second opinion."""
+
+    raw: np.ndarray  # as DiCE returned it (slot order of the query)
+    canonical: np.ndarray  # what the edited world should observe
+    canonical_ids: tuple[str, ...]
+    student_class: int  # student on the canonical CF
+    reasons: list[str]  # constraint violations; empty when it passes
+
+    @property
+    def passes(self) -> bool:
+        return not self.reasons
+
+
+@dataclass
+class QueryResult:
+    query: Query
+    status: str  # found | none_found | timeout | error | no_realisable_feature
+    elapsed_s: float
+    reason: str = ""
+    candidates: list[Candidate] = field(default_factory=list)
+
+    @property
+    def valid(self) -> list[Candidate]:
+        return [c for c in self.candidates if c.passes]
+
+
+def target_class_of(query_class: int, params: CFParams) -> int:
+    names = class_names()
+    src = names[query_class]
+    if src not in params.target_of:
+        raise ValueError(f"target_of has no rule for class {src!r} (rules: {params.target_of})")
+    return names.index(params.target_of[src])
+
+
+def make_query(key: str, row: np.ndarray, slot_ids: tuple[str, ...], model, cf: CFParams, obs: ObserveParams) -> Query:
+    names = feature_names(obs.n_slots)
+    row = np.asarray(row, dtype=np.float64)
+    row = round_features(row, names, np.float64)  # float32 artefacts off: DiCE reads precision from the data
+    qc = int(model.predict(pd.DataFrame(row[None, :], columns=list(names)))[0])
+    return Query(key, row, tuple(slot_ids), qc, target_class_of(qc, cf), query_spec(row, obs.n_slots, cf, obs))
+
+
+def dice_background(features: pd.DataFrame, model, rows: int, seed: int) -> pd.DataFrame:
+    """A seeded sample of training observations labelled with the student's own class (what DiCE explains)."""
+    df = features.sample(n=min(rows, len(features)), random_state=seed).reset_index(drop=True)
+    names = list(features.columns)
+    df = pd.DataFrame(round_features(df.to_numpy(np.float64), tuple(names), np.float64), columns=names)
+    df[OUTCOME] = model.predict(df[names]).astype(np.int64)
+    return df
+
+
+def tuned_generate_kwargs(p: CFParams) -> dict:
+    """Our DiCE settings per method (see the module docstring for why)."""
+    kw: dict = {"posthoc_sparsity_param": None if p.posthoc_sparsity == "off" else p.posthoc_sparsity_param}
+    if p.posthoc_sparsity != "off":
+        kw["posthoc_sparsity_algorithm"] = p.posthoc_sparsity
+    if p.method == "random":
+        kw["sample_size"] = p.sample_size
+    elif p.method == "genetic":
+        kw["maxiterations"] = p.genetic_maxiterations
+    return kw
+
+
+class CanonicalStudent:
+    """The student as DiCE should see it: student(canonical(o')), behind the sklearn interface.
+
+    DiCE edits slots in place, so a CF row can be out of distance order (an actor moved
+    from slot 3 to 5 m ahead) or hold an actor beyond the sensor range; the edited world
+    would be observed sorted and without it. Asking the student on the canonical row
+    makes DiCE search for CFs that stay valid once re-observed. It also feeds XGBoost
+    numpy (``inplace_predict``) rather than pandas, whose per-call conversion dominated
+    DiCE's ~100 predict calls per query."""
+
+    def __init__(self, model, n_slots: int, obs: ObserveParams):
+        self.model = model
+        self.booster = model.get_booster()
+        self.classes_ = np.arange(int(model.n_classes_))
+        self.n_slots, self.obs = n_slots, obs
+
+    def predict_proba(self, X) -> np.ndarray:
+        can = canonical_block(np.asarray(X, dtype=np.float64), self.n_slots, self.obs)
+        return np.asarray(self.booster.inplace_predict(np.ascontiguousarray(can, dtype=np.float32)))
+
+    def predict(self, X) -> np.ndarray:
+        return self.predict_proba(X).argmax(axis=1)
+
+
+class DiceEngine:
+    """A Dice explainer over the student, reused for every query (lives in the worker process or inline).
+
+    ``fast`` (our path) feeds DiCE the :class:`CanonicalStudent` and keeps pandas from building
+    Arrow-backed string column indexes (DiCE looks columns up by name ~10^4 times a
+    query); ``fast=False`` is dice-ml as it comes, for the benchmark's baseline."""
+
+    def __init__(self, model, background: pd.DataFrame, method: str, generate_kwargs: dict, fast: bool = True,
+                 obs: ObserveParams | None = None):
+        import dice_ml
+
+        names = [c for c in background.columns if c != OUTCOME]
+        self.names = names
+        self.method = method
+        self.fast = fast
+        self.kwargs = dict(generate_kwargs)
+        data_kw = {"continuous_features_precision": {n: decimals_of(n) for n in names}} if fast else {}
+        with self._pandas_mode():
+            background = pd.DataFrame({c: background[c].to_numpy() for c in background.columns})
+            data = dice_ml.Data(dataframe=background, continuous_features=names, outcome_name=OUTCOME, **data_kw)
+            obs = obs or ObserveParams()
+            backend_model = CanonicalStudent(model, obs.n_slots, obs) if fast else model
+            self.dice = dice_ml.Dice(data, dice_ml.Model(model=backend_model, backend="sklearn"), method=method)
+
+    def _pandas_mode(self):
+        if not self.fast:
+            return contextlib.nullcontext()
+        import warnings
+
+        warnings.filterwarnings("ignore", message=".*infer_string.*")
+        return pd.option_context("future.infer_string", False)
+
+    def run(self, row: np.ndarray, target: int, features_to_vary, permitted_range, seed: int) -> list[np.ndarray]:
+        kw = dict(self.kwargs)
+        if self.method == "kdtree":  # kdtree cannot combine continuous features with features_to_vary
+            ftv, pr = "all", None
+        else:
+            ftv, pr = list(features_to_vary), {k: list(v) for k, v in permitted_range.items()}
+        if self.method == "random":
+            kw["random_seed"] = seed
+        else:
+            np.random.seed(seed)
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()), self._pandas_mode():
+            q = pd.DataFrame(row[None, :], columns=self.names)
+            try:
+                exp = self.dice.generate_counterfactuals(q, total_CFs=kw.pop("total_CFs"), desired_class=int(target),
+                                                         features_to_vary=ftv, permitted_range=pr, verbose=False, **kw)
+            except Exception as e:  # dice raises when nothing is found for any query
+                if "no counterfactuals found" in str(e).lower():
+                    return []
+                raise
+        ex = exp.cf_examples_list[0]
+        df = ex.final_cfs_df_sparse if ex.final_cfs_df_sparse is not None else ex.final_cfs_df
+        if df is None or len(df) == 0:
+            return []
+        return [r for r in df[self.names].to_numpy(dtype=np.float64)]
+
+
+def _worker_main(conn, model_raw: bytes, background: pd.DataFrame, method: str, kwargs: dict, fast: bool,
+                 obs: ObserveParams) -> None:
+    from xgboost import XGBClassifier
+
+    model = XGBClassifier()
+    model.load_model(bytearray(model_raw))
+    try:
+        engine = DiceEngine(model, background, method, kwargs, fast, obs)
+    except Exception as e:
+        conn.send(("error", f"{type(e).__name__}: {e}"))
+        return
+    conn.send(("ready", ""))
+    while True:
+        try:
+            msg = conn.recv()
+        except EOFError:
+            return
+        if msg is None:
+            return
+        row, target, ftv, pr, seed = msg
+        try:
+            conn.send(("ok", engine.run(row, target, ftv, pr, seed)))
+        except Exception as e:
+            conn.send(("error", f"{type(e).__name__}: {e}"))
+
+
+class CFSearcher:
+    """Runs queries through DiCE under a per-query time budget and checks every CF it returns."""
+
+    def __init__(self, model, background: pd.DataFrame, cf: CFParams, obs: ObserveParams,
+                 generate_kwargs: dict | None = None, fast: bool = True):
+        self.model = model
+        self.cf, self.obs = cf, obs
+        self.kwargs = dict(tuned_generate_kwargs(cf) if generate_kwargs is None else generate_kwargs)
+        self.kwargs["total_CFs"] = cf.total_cfs
+        self.background = background
+        self.fast = fast
+        self._engine: DiceEngine | None = None
+        self._proc = None
+        self._conn = None
+        self.restarts = 0
+        self.n_queries = 0
+
+    # -- the worker ---------------------------------------------------------
+    def _start_worker(self) -> None:
+        ctx = mp.get_context("spawn")  # no fork: the parent may hold a libsumo simulation and threads
+        parent, child = ctx.Pipe()
+        raw = bytes(self.model.get_booster().save_raw("json"))
+        proc = ctx.Process(target=_worker_main, args=(child, raw, self.background, self.cf.method, self.kwargs, self.fast, self.obs),
+                           daemon=True, name="dice-worker")
+        proc.start()
+        child.close()
+        t0 = time.perf_counter()
+        while not parent.poll(0.5):
+            if not proc.is_alive() or time.perf_counter() - t0 > 300:
+                proc.kill()
+                raise RuntimeError(f"DiCE worker did not start (exit code {proc.exitcode})")
+        status, msg = parent.recv()
+        if status != "ready":
+            proc.kill()
+            raise RuntimeError(f"DiCE worker failed to start: {msg}")
+        self._proc, self._conn = proc, parent
+
+    def _kill_worker(self) -> None:
+        if self._proc is not None:
+            self._proc.kill()
+            self._proc.join(5)
+            self._conn.close()
+        self._proc = self._conn = None
+
+    def close(self) -> None:
+        if self._proc is not None:
+            try:
+                self._conn.send(None)
+                self._proc.join(2)
+            except (BrokenPipeError, OSError):
+                pass
+            self._kill_worker()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def warm_up(self) -> None:
+        """Start the worker (or build the inline engine) now, so start-up is not charged to a query."""
+        if self.cf.isolation == "process":
+            if self._proc is None:
+                self._start_worker()
+        elif self._engine is None:
+            self._engine = DiceEngine(self.model, self.background, self.cf.method, self.kwargs, self.fast, self.obs)
+
+    # -- queries ------------------------------------------------------------
+    def _run_dice(self, q: Query, seed: int) -> tuple[str, list[np.ndarray], str]:
+        budget = self.cf.time_budget_s
+        if self.cf.isolation == "inline":
+            self.warm_up()
+            t0 = time.perf_counter()
+            try:
+                rows = self._engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range, seed)
+            except Exception as e:
+                return "error", [], f"{type(e).__name__}: {e}"
+            if time.perf_counter() - t0 > budget:  # inline cannot interrupt; still honour the budget in the record
+                return "timeout", [], f"over the {budget:g} s budget (inline, not interrupted)"
+            return "ok", rows, ""
+        self.warm_up()
+        self._conn.send((q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range, seed))
+        if not self._conn.poll(budget):
+            self._kill_worker()
+            self.restarts += 1
+            return "timeout", [], f"no answer within the {budget:g} s budget: worker killed"
+        try:
+            status, payload = self._conn.recv()
+        except EOFError:
+            self._kill_worker()
+            self.restarts += 1
+            return "error", [], "DiCE worker died"
+        return ("ok", payload, "") if status == "ok" else ("error", [], payload)
+
+    def search(self, q: Query) -> QueryResult:
+        self.n_queries += 1
+        if q.spec.empty:
+            return QueryResult(q, "no_realisable_feature", 0.0, "no slot holds an editable actor, signal or padding")
+        t0 = time.perf_counter()
+        status, rows, reason = self._run_dice(q, self.cf.seed + self.n_queries)
+        elapsed = time.perf_counter() - t0
+        if status != "ok":
+            return QueryResult(q, status, elapsed, reason)
+        cands = [self.verify(q, r) for r in rows]
+        if not cands:
+            return QueryResult(q, "none_found", elapsed, "DiCE returned no counterfactual")
+        return QueryResult(q, "found", elapsed, "", cands)
+
+    def verify(self, q: Query, raw: np.ndarray) -> Candidate:
+        n = self.obs.n_slots
+        names = feature_names(n)
+        raw = round_features(raw, names, np.float64)
+        if self.cf.method == "kdtree":
+            raw = project_to_spec(q.row, raw, q.spec, n)
+        reasons = check_counterfactual(q.row, raw, q.spec, n, self.cf)
+        can, ids = canonical(raw, q.slot_ids, n, self.obs)
+        sc = int(self.model.predict(pd.DataFrame(can[None, :], columns=list(names)))[0])
+        if sc != q.target_class:
+            reasons.append(f"student predicts {class_names()[sc]} on the canonical CF, target {class_names()[q.target_class]}")
+        return Candidate(raw, can, ids, sc, reasons)
+
+
+def cf_distance(query: np.ndarray, cf_row: np.ndarray, scale: np.ndarray) -> tuple[float, float, int]:
+    """Normalised L1 and L2 distance (per-feature ``scale``, e.g. MAD or range) and sparsity (features changed)."""
+    d = (np.asarray(cf_row) - np.asarray(query)) / scale
+    return float(np.abs(d).sum()), float(math.sqrt((d ** 2).sum())), int((np.abs(cf_row - query) > 1e-4).sum())

@@ -1,0 +1,148 @@
+"""CF search constraints, DiCE under a time budget, edit planning, and realisation in a real SUMO town."""
+
+import math
+import time
+
+import numpy as np
+import pandas as pd
+import polars as pl
+import pytest
+
+from pipelines.counterfactual.constraints import canonical, check_counterfactual, query_spec
+from pipelines.counterfactual.edits import (
+    EditPlanError, InsertActor, MoveActor, RemoveActor, SetSignal, edit_kind, plan_edits,
+)
+from pipelines.counterfactual.params import CFParams
+from pipelines.counterfactual.search import CFSearcher, dice_background, make_query
+from pipelines.observe.observe import observe, padding_slot
+from pipelines.observe.params import ObserveParams
+from pipelines.observe.schema import (
+    PAD, PEDESTRIAN, SIGNAL, STATE_GREEN, STATE_RED, STOP_SIGN, VEHICLE, feature_names,
+)
+from pipelines.observe.synthetic import random_observations, rule_label
+from pipelines.student.model import train_student
+from pipelines.student.params import StudentParams
+from pipelines.world.state import EgoState
+
+OBS = ObserveParams()
+NAMES = feature_names(4)
+
+
+def row_of(slots, ego_speed=5.0, stop_kind=PAD, stop_dist=50.0):
+    vals = [ego_speed, 13.9, 50.0, 0.0, stop_kind, stop_dist, 0.0]
+    for k in range(4):
+        vals += slots[k] if k < len(slots) else padding_slot(OBS)
+    return np.array(vals, dtype=np.float64)
+
+
+SCENE = row_of([[VEHICLE, 12.0, 3.2, 3.14, 6.0, 0], [PEDESTRIAN, 15.0, -6.0, 1.57, 1.0, 0],
+                [SIGNAL, 30.0, 0.0, 0.0, 0.0, STATE_GREEN]], stop_kind=SIGNAL, stop_dist=30.0)
+IDS = ("veh1", "ped1", "tls:J3:2", "")
+
+
+def test_only_realisable_features_vary_within_plausible_ranges():
+    spec = query_spec(SCENE, 4, CFParams(), OBS)
+    assert set(spec.features_to_vary) == {"s0_x", "s0_y", "s0_speed", "s1_x", "s1_y", "s1_speed", "s2_state",
+                                          "s3_type", "s3_x", "s3_y", "s3_speed"}
+    assert spec.permitted_range["s1_y"] == (-12.0, 0.0)  # the pedestrian keeps its side of the road
+    assert spec.permitted_range["s2_state"] == (STATE_GREEN, STATE_RED)
+    assert spec.permitted_range["s0_speed"] == (0.0, 15.0)
+    stop_sign = row_of([[STOP_SIGN, 8.0, 0.0, 0.0, 0.0, 6]] * 4)
+    assert query_spec(stop_sign, 4, CFParams(), OBS).empty
+
+
+def test_check_rejects_frozen_out_of_range_and_non_integer_changes():
+    spec = query_spec(SCENE, 4, CFParams(), OBS)
+    cf = SCENE.copy()
+    cf[NAMES.index("s2_state")] = STATE_RED
+    assert check_counterfactual(SCENE, cf, spec, 4, CFParams()) == []
+    frozen = cf.copy()
+    frozen[NAMES.index("ego_speed")] = 0.0
+    assert any("frozen feature ego_speed" in r for r in check_counterfactual(SCENE, frozen, spec, 4, CFParams()))
+    heading = cf.copy()
+    heading[NAMES.index("s0_yaw")] = 0.0
+    assert any("frozen feature s0_yaw" in r for r in check_counterfactual(SCENE, heading, spec, 4, CFParams()))
+    far = cf.copy()
+    far[NAMES.index("s1_y")] = 3.0  # pedestrian jumps to the other side
+    assert any("s1_y=3 outside" in r for r in check_counterfactual(SCENE, far, spec, 4, CFParams()))
+    frac = cf.copy()
+    frac[NAMES.index("s2_state")] = 2.5
+    assert any("not an integer" in r for r in check_counterfactual(SCENE, frac, spec, 4, CFParams()))
+    assert check_counterfactual(SCENE, SCENE, spec, 4, CFParams()) == ["no feature changed"]
+
+
+def test_canonical_cf_drops_out_of_range_actors_and_resorts():
+    cf = SCENE.copy()
+    cf[NAMES.index("s0_x")] = 49.5
+    cf[NAMES.index("s0_y")] = 8.0  # 50.1 m: out of the 50 m range -> removed
+    cf[NAMES.index("s3_type")] = PEDESTRIAN
+    cf[NAMES.index("s3_x")], cf[NAMES.index("s3_y")] = 5.0, 1.0  # inserted pedestrian, nearest of all
+    can, ids = canonical(cf, IDS, 4, OBS)
+    assert ids == ("new3", "ped1", "tls:J3:2", "")
+    assert can[NAMES.index("s0_type")] == PEDESTRIAN and can[NAMES.index("s3_type")] == PAD
+
+
+def test_edit_plan_of_each_kind_and_impossible_edits():
+    ego = EgoState(100.0, 50.0, math.pi / 2, 5.0)  # heading north: ego x = world +y
+    cf = SCENE.copy()
+    cf[NAMES.index("s0_x")], cf[NAMES.index("s0_speed")] = 4.0, 0.0
+    cf[NAMES.index("s1_x")], cf[NAMES.index("s1_y")] = 60.0, -6.0
+    cf[NAMES.index("s2_state")] = STATE_RED
+    cf[NAMES.index("s3_type")], cf[NAMES.index("s3_x")], cf[NAMES.index("s3_y")] = PEDESTRIAN, 6.0, 0.5
+    edits = plan_edits(SCENE, cf, IDS, ego, OBS, "cfA")
+    mv, rm, sig, ins = edits
+    assert isinstance(mv, MoveActor) and (mv.x, mv.y, mv.speed) == (pytest.approx(100 - 3.2), pytest.approx(54.0), 0.0)
+    assert isinstance(rm, RemoveActor) and rm.actor_id == "ped1"
+    assert sig == SetSignal("J3", 2, "r")
+    assert isinstance(ins, InsertActor) and ins.actor_id == "cfA_3" and ins.slot_type == PEDESTRIAN
+    assert edit_kind(edits) == "mixed" and edit_kind([sig]) == "signal"
+    only_pad_xy = SCENE.copy()
+    only_pad_xy[NAMES.index("s3_x")] = 10.0  # an empty slot that stays empty: nothing to realise
+    with pytest.raises(EditPlanError, match="changes nothing"):
+        plan_edits(SCENE, only_pad_xy, IDS, ego, OBS)
+
+
+@pytest.fixture(scope="module")
+def student_and_background():
+    X = random_observations(2000, 0)
+    y = rule_label(X)
+    m = train_student(pl.DataFrame(X, schema=list(NAMES)), y, StudentParams(n_estimators=40, max_depth=5))
+    return m, dice_background(pd.DataFrame(X, columns=list(NAMES)), m, 1000, 0), X
+
+
+def test_search_returns_checked_cfs_of_the_target_class(student_and_background):
+    m, bg, X = student_and_background
+    cf = CFParams(isolation="inline", time_budget_s=30.0)
+    s = CFSearcher(m, bg, cf, OBS)
+    results = [s.search(make_query(f"q{i}", X[i], ("a", "b", "c", "d"), m, cf, OBS)) for i in range(6)]
+    found = [r for r in results if r.status == "found"]
+    assert len(found) >= 4
+    for r in found:
+        assert r.query.target_class != r.query.query_class
+        for c in r.valid:  # passing CFs respect the spec and reach the target on the canonical form
+            assert check_counterfactual(r.query.row, c.raw, r.query.spec, 4, cf) == []
+            assert c.student_class == r.query.target_class
+
+
+def test_query_with_no_possible_cf_is_none_found_and_overruns_are_cut(student_and_background):
+    _, _, X = student_and_background
+    y = rule_label(X)
+    keep = y != 2  # a student that never says STOP: GO -> STOP has no counterfactual at all
+    never_stop = train_student(pl.DataFrame(X[keep], schema=list(NAMES)), y[keep], StudentParams(n_estimators=20, max_depth=3))
+    bg = dice_background(pd.DataFrame(X[keep], columns=list(NAMES)), never_stop, 500, 0)
+    go_row = next(r for r, lab in zip(X[keep], y[keep]) if lab == 0)
+    cf = CFParams(time_budget_s=20.0)
+    with CFSearcher(never_stop, bg, cf, OBS) as s:
+        s.warm_up()
+        q = make_query("none", go_row, ("a", "b", "c", "d"), never_stop, cf, OBS)
+        t0 = time.perf_counter()
+        r = s.search(q)
+        assert r.status == "none_found" and not r.candidates and time.perf_counter() - t0 < 20.0
+    # genetic with a huge iteration budget on the impossible query: cut at the budget, worker replaced
+    slow = CFParams(method="genetic", genetic_maxiterations=100000, time_budget_s=1.5)
+    with CFSearcher(never_stop, bg, slow, OBS) as s:
+        s.warm_up()
+        t0 = time.perf_counter()
+        r = s.search(make_query("hang", go_row, ("a", "b", "c", "d"), never_stop, slow, OBS))
+        assert r.status == "timeout" and time.perf_counter() - t0 < 1.5 + 3.0
+        assert s.restarts == 1
