@@ -48,6 +48,8 @@ def run_route(world: World, plan, expert: Expert, max_s: float | None = None) ->
     prev_front = state.ego.route_s + 0.5 * state.ego.length
     t_expert = 0.0
     n_calls = 0
+    hazard_time: dict[str, float] = {}
+    stopped_time: dict[str, float] = {}
     wall0 = time.perf_counter()
     while True:
         t0 = time.perf_counter()
@@ -55,6 +57,10 @@ def run_route(world: World, plan, expert: Expert, max_s: float | None = None) ->
         t_expert += time.perf_counter() - t0
         n_calls += 1
         ego = state.ego
+        hz = action.hazard.name
+        hazard_time[hz] = hazard_time.get(hz, 0.0) + world.params.step_length
+        if ego.speed < 0.5:
+            stopped_time[hz] = stopped_time.get(hz, 0.0) + world.params.step_length
         box = Box.of(ego)
         a = state.actors
         hit = boxes_overlap(box, a.x, a.y, a.yaw, a.length, a.width)
@@ -112,7 +118,10 @@ def run_route(world: World, plan, expert: Expert, max_s: float | None = None) ->
             "collisions": sum(1 for i in incidents if i["type"] == "collision"),
             "layout": sum(1 for i in incidents if i["type"] == "layout"),
             "red_lights": sum(1 for i in incidents if i["type"] == "red_light"),
-            "stop_signs": sum(1 for i in incidents if i["type"] == "stop_sign"), "incidents": incidents}
+            "stop_signs": sum(1 for i in incidents if i["type"] == "stop_sign"),
+            "hazard_s": {k: round(v, 1) for k, v in sorted(hazard_time.items(), key=lambda kv: -kv[1])},
+            "stopped_s": {k: round(v, 1) for k, v in sorted(stopped_time.items(), key=lambda kv: -kv[1])},
+            "incidents": incidents}
 
 
 def main() -> None:
@@ -138,6 +147,7 @@ def main() -> None:
             print(f"{rec['route']:<22} {rec['outcome']:<8} RC {rec['rc_pct']:5.1f}%  {rec['length_m']:7.1f} m  "
                   f"v {rec['avg_speed']:4.2f} m/s  coll {rec['collisions']}  layout {rec['layout']}  red {rec['red_lights']}  "
                   f"stop {rec['stop_signs']}  wall {rec['wall_s']} s  expert {rec['expert_ms']} ms", flush=True)
+            print("     stopped by:", rec["stopped_s"], flush=True)
             for inc in rec["incidents"]:
                 print("    ", json.dumps(inc), flush=True)
     km = sum(r["rc_pct"] / 100 * r["length_m"] / 1000 for r in records)

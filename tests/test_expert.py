@@ -247,6 +247,27 @@ def test_oncoming_and_parallel_traffic_do_not_stop_it(expert):
     assert min(e.speed for _, e, _, _ in trace) > 7.8
 
 
+def test_route_lane_change_falls_in_behind_a_slower_car_beside(expert):
+    """The route blends one lane to the right (like plan_route's lane changes) past a slower car in that lane."""
+    from pipelines.world.geometry import Box, boxes_overlap
+
+    xs = np.arange(0.0, 301.0)
+    ys = -3.2 * np.clip((xs - 30.0) / 40.0, 0.0, 1.0)
+    plan = plan_from_polyline(np.stack([xs, ys], axis=1))
+    v_car = 6.0
+
+    def car(t):  # in the right lane, ahead of the ego at the start, slower: beside it just as the route drifts over
+        return actors({"id": "slow", "kind": int(ActorKind.VEHICLE), "x": 10.0 + v_car * t, "y": -3.2, "speed": v_car})
+
+    # (without the side check the ego sideswipes it: 13 frames of overlap with these numbers)
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 8.0), 25.0, actors_fn=car)
+    for t, e, _, _ in trace:
+        c = car(t)
+        assert not boxes_overlap(Box.of(e), c.x, c.y, c.yaw, c.length, c.width)[0], f"side collision at t={t:.1f}"
+    assert any(a.hazard == Hazard.VEHICLE and a.hazard_actor == "slow" for _, _, a, _ in trace)
+    assert ego.x < 10.0 + v_car * 25.0  # ended up behind it
+
+
 def test_crossing_vehicle_is_yielded_to_at_a_permissive_link(expert):
     """Foe with priority from the right, at a yield junction: wait at the line, then go after it passed."""
     plan = straight_plan()

@@ -279,6 +279,14 @@ class Expert:
             if k < len(idx.junction_s0):
                 jn = (float(idx.junction_s0[k]), float(idx.junction_s1[k]), idx.junction_id[k])
 
+        # inside a junction entered through a permissive link or a stop sign: still yielding to foes
+        yield_inside = False
+        if gate_s is None and jn is not None and jn[0] <= s_f + 0.5:
+            for c in state.controls:
+                if c.s <= s_f and c.junction == jn[2] and (
+                        c.kind in (ControlKind.STOP, ControlKind.YIELD) or c.state in ("g", "m", "o", "=", "w", "s")):
+                    yield_inside = True
+
         # ---- actors -------------------------------------------------------
         A = state.actors
         leaders: list[tuple[float, float, str]] = []  # (rear s, along-route speed, id)
@@ -289,7 +297,7 @@ class Expert:
             near = np.flatnonzero(dx * dx + dy * dy < reach * reach)
             if near.size:
                 self._actor_constraints(state, near, cor, cor_s, cor_t, cor_h, cor_end, s_c, s_f, v, gate_s, jn,
-                                        constraints, leaders)
+                                        yield_inside, idx.cap[i0:i1], constraints, leaders)
 
         # ---- blocked junction exit -----------------------------------------
         if jn is not None and jn[0] > s_f - 0.5 and jn[0] - s_f < p.corridor_length_m and leaders:
@@ -299,7 +307,7 @@ class Expert:
                 if c.junction == jn[2] and abs(c.s - jn[0]) < 15.0:
                     entry = min(entry, float(c.s))
             for rear, vl, aid in leaders:
-                if entry < rear < need and rear + vl * p.blocked_horizon_s < need:
+                if entry < rear < need and vl < p.blocked_speed and rear + vl * p.blocked_horizon_s < need:
                     constraints.append(_Constraint(entry - p.stop_line_margin_m, 0.0, Hazard.JUNCTION_BLOCKED, aid))
                     break
 
@@ -393,17 +401,18 @@ class Expert:
         return 0.0, float(min(max(-(a_des + drag) / vm.max_decel, 0.0), 1.0))
 
     def _actor_constraints(self, state, near, cor, cor_s, cor_t, cor_h, cor_end, s_c, s_f, v, gate_s, jn,
-                           constraints, leaders) -> None:
+                           yield_inside, cor_cap, constraints, leaders) -> None:
         p = self.params
+        yielding = gate_s is not None or yield_inside
         A = state.actors
         ego = state.ego
-        t = self._t if gate_s is not None else self._t[self._t <= p.prediction_horizon_s + 1e-9]
+        t = self._t if yielding else self._t[self._t <= p.prediction_horizon_s + 1e-9]
         K = len(t)
         # coarse prefilter: the swept segment of each actor (now -> end of horizon) must touch the
         # corridor's bounding box grown by the widest clearance
         spd_all = A.speed[near]
         mov_all = spd_all > p.moving_speed
-        reach_t = np.where(mov_all, spd_all * t[-1], 0.0)
+        reach_t = np.where(mov_all, np.maximum(spd_all, p.foe_max_speed if yielding else 0.0) * t[-1], 0.0)
         yaw_all = A.yaw[near]
         x0, y0 = A.x[near], A.y[near]
         x1, y1 = x0 + reach_t * np.cos(yaw_all), y0 + reach_t * np.sin(yaw_all)
@@ -427,8 +436,16 @@ class Expert:
         mv = np.flatnonzero(moving)
         st = np.flatnonzero(~moving)
         if mv.size:
-            px[mv] += (spd[mv] * np.cos(yaw[mv]))[:, None] * t[None, :]
-            py[mv] += (spd[mv] * np.sin(yaw[mv]))[:, None] * t[None, :]
+            v0 = spd[mv][:, None]
+            travel = v0 * t[None, :]
+            if yielding and p.foe_accel > 0:
+                # a foe with priority may be pulling away from a queue: assume it accelerates (not pedestrians)
+                vc = np.maximum(v0, p.foe_max_speed)
+                t_acc = np.minimum(t[None, :], (vc - v0) / p.foe_accel)
+                acc = v0 * t_acc + 0.5 * p.foe_accel * t_acc ** 2 + vc * (t[None, :] - t_acc)
+                travel = np.where(is_ped[mv][:, None], travel, acc)
+            px[mv] += np.cos(yaw[mv])[:, None] * travel
+            py[mv] += np.sin(yaw[mv])[:, None] * travel
             d2 = (px[mv, :, None] - cor[:, 0]) ** 2 + (py[mv, :, None] - cor[:, 1]) ** 2  # (n, K, M)
             j[mv] = np.argmin(d2, axis=-1)
         if st.size:
@@ -476,16 +493,22 @@ class Expert:
             lo = np.where(first_run, along[rows] - ext_lon[rows], np.inf).min(axis=1)
             hi = np.where(first_run, along[rows] + ext_lon[rows], -np.inf).max(axis=1)
             vmax_in = p.cruise_speed
-            vmax_out = p.junction_speed
+            # the ego clears no faster than the route's caps (turns) ahead let it
+            vmax_out = max(min(p.junction_speed, float(cor_cap[cor_s >= s_c].min(initial=p.junction_speed))), 2.0)
             t_e_in = self._time_to_cover(lo - s_f, v, vmax_in)
             t_e_out = self._time_to_cover(hi - s_f + ego.length, v, vmax_out)
             gated = np.zeros(len(rows), dtype=bool)
             if gate_s is not None:
                 region_end = (jn[1] if jn is not None and jn[1] > gate_s else gate_s + 15.0) + 10.0
                 gated = (lo > gate_s - 3.0) & (lo < region_end)
+            elif yield_inside:
+                gated = lo < jn[1] + 10.0
             horizon = np.where(gated, p.gate_horizon_s, p.prediction_horizon_s)
             buf = np.where(gated, p.gate_buffer_s, p.conflict_buffer_s)
-            conflict = (t_in <= horizon) & (t_e_in < t_out + buf) & (t_e_out > t_in - buf) & (lo > s_f - 0.5)
+            # where it first touches the path must be ahead of the front bumper (the path it then sweeps may
+            # run back past us: a foe crossing diagonally in front)
+            entry = along[rows, k_in] - ext_lon[rows, k_in]
+            conflict = (t_in <= horizon) & (t_e_in < t_out + buf) & (t_e_out > t_in - buf) & (entry > s_f - 0.5)
             for q in np.flatnonzero(conflict):
                 r = rows[q]
                 aid = A.ids[int(near[r])]
@@ -493,13 +516,32 @@ class Expert:
                 stop = float(lo[q]) - gap
                 hz = _ACTOR_HAZARD[int(kind[r])]
                 if gated[q]:
-                    stop = min(stop, gate_s - p.stop_line_margin_m)
+                    if gate_s is not None:
+                        stop = min(stop, gate_s - p.stop_line_margin_m)
                     hz = Hazard.YIELD
                 elif not in0[r] and stop < s_f and t_in[q] > 0.0:
                     # it has not reached the path yet and we cannot stop before its entry: the earlier
                     # stop we can still make is right here (a crossing actor is gone in a few seconds)
                     stop = s_f
                 constraints.append(_Constraint(stop, 0.0, hz, aid))
+
+        # same-direction vehicles beside or just behind, outside the corridor now: does the ego's own path
+        # (e.g. a lane change the route blends in) sweep into them within side_horizon_s? Checked time-
+        # synchronously against the ego moving on at its speed; the answer is to fall in behind them.
+        thr = 0.5 * ego.width + ext_lat + margin[:, None]
+        side = same & ~leader & ~is_ped & ~parked & (np.abs(lat[:, 0]) >= thr[:, 0]) \
+            & (along[:, 0] > s_c - 15.0) & (along[:, 0] < s_f + 30.0)
+        if side.any():
+            ks = t <= p.side_horizon_s + 1e-9
+            rows = np.flatnonzero(side)
+            s_ego_t = s_c + v * t[ks]
+            hit = (np.abs(lat[rows][:, ks]) < thr[rows][:, ks]) \
+                & (np.abs(along[rows][:, ks] - s_ego_t[None, :]) < 0.5 * ego.length + ext_lon[rows][:, ks] + 1.0)
+            for q in np.flatnonzero(hit.any(axis=1)):
+                r = rows[q]
+                aid = A.ids[int(near[r])]
+                constraints.append(_Constraint(float(along[r, 0] - ext_lon[r, 0]), max(float(spd[r] * cos0[r]), 0.0),
+                                               _ACTOR_HAZARD[int(kind[r])], aid, follow=True, gap=p.min_gap_vehicle_m))
 
         # hazard cone straight ahead (TransFuser/NEAT): max(10 m, 3 v) within the half angle; off in turns,
         # where the corridor is the better test and the cone would point off the road

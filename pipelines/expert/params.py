@@ -60,9 +60,13 @@ class ExpertParams(Strict):
     prediction_dt_s: float = Field(0.25, gt=0, le=1, description="sampling of the constant-velocity predictions")
     conflict_buffer_s: float = Field(1.5, ge=0, description="time margin between the ego and an actor at a conflict point")
     gate_buffer_s: float = Field(2.0, ge=0, description="time margin at permissive links")
+    foe_accel: float = Field(3.0, ge=0, description="while yielding, moving vehicles are predicted to accelerate at this, m/s^2")
+    foe_max_speed: float = Field(14.0, gt=0, description="... up to this speed")
+    side_horizon_s: float = Field(2.5, ge=0, description="same-direction vehicles beside: box overlap checked this far ahead")
     moving_speed: float = Field(0.3, ge=0, description="actors slower than this are not extrapolated")
     junction_exit_clear_m: float = Field(2.0, ge=0, description="space needed beyond a junction's exit, besides the ego's length")
     blocked_horizon_s: float = Field(2.0, ge=0, description="a leader that will still be inside this space after this long blocks the exit")
+    blocked_speed: float = Field(2.0, ge=0, description="... and is slower than this (a leader driving through is followed)")
 
     # -- output -------------------------------------------------------------
     n_waypoints: int = Field(10, ge=1)
