@@ -3,12 +3,27 @@
 from __future__ import annotations
 
 import os
+from functools import lru_cache
 from pathlib import Path
 
 import pytest
 
 os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
 REPO = Path(__file__).resolve().parents[1]
+
+
+@lru_cache(maxsize=1)
+def recipe_maps() -> Path:
+    """Every recipe's map built once per test process (a fresh clone has no data/inputs)."""
+    import tempfile
+
+    from pipelines.world.maps import build_map
+    from pipelines.world.recipes import TOWN_RECIPES
+
+    root = Path(tempfile.mkdtemp(prefix="cfd-maps-"))
+    for name in ("Mini01", "Mini02", "Mini03", "Town02"):
+        build_map(TOWN_RECIPES[name], root / f"{name}.net.xml")
+    return root
 
 
 @pytest.fixture(scope="session")
@@ -21,15 +36,12 @@ def smoke_params():
 @pytest.fixture(scope="session")
 def mini_town(tmp_path_factory, smoke_params):
     """data/towns/Mini01 equivalent in a temporary directory: (TownFiles, StaticMap, net)."""
-    from pipelines.world.maps import build_map
     from pipelines.world.network import read_net
-    from pipelines.world.recipes import TOWN_RECIPES
     from pipelines.world.static_map import load_static_map
     from pipelines.world.town import TownFiles, build_town
 
     root = tmp_path_factory.mktemp("towns")
-    net_path = build_map(TOWN_RECIPES["Mini01"], root / "maps" / "Mini01.net.xml")
-    build_town("Mini01", net_path, smoke_params.towns, root / "Mini01")
+    build_town("Mini01", recipe_maps() / "Mini01.net.xml", smoke_params.towns, root / "Mini01")
     files = TownFiles(root / "Mini01")
     net = read_net(files.net)
     return files, load_static_map("Mini01", files.net, files.layout, net=net), net

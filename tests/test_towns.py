@@ -22,7 +22,8 @@ from pipelines.world.routes_gen import generate_routes
 from pipelines.world.static_map import load_static_map
 from pipelines.world.town import TownError, TownFiles, build_town
 
-MAPS = Path(__file__).resolve().parents[1] / "data" / "inputs" / "maps"
+from .conftest import recipe_maps
+
 TOWN = "Mini01"
 RANGES = {"long": (1500.0, float("inf")), "short": (300.0, 600.0), "tiny": (0.0, 150.0)}
 
@@ -37,11 +38,9 @@ def _params(seed: int = 7, **routes) -> TownsParams:
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    if not (MAPS / f"{TOWN}.net.xml").exists():
-        pytest.fail(f"map {MAPS / TOWN}.net.xml is missing: regenerate the maps (pipelines.world.maps.build_map)")
     root = tmp_path_factory.mktemp("towns")
     t0 = time.perf_counter()
-    summary = build_town(TOWN, MAPS / f"{TOWN}.net.xml", _params(), root / "a" / TOWN)
+    summary = build_town(TOWN, recipe_maps() / f"{TOWN}.net.xml", _params(), root / "a" / TOWN)
     seconds = time.perf_counter() - t0
     return root, summary, seconds, TownFiles(root / "a" / TOWN)
 
@@ -66,11 +65,11 @@ def test_build_is_fast_and_complete(built):
 
 def test_same_seed_same_bytes_other_seed_differs(built):
     root, _, _, files = built
-    again = build_town(TOWN, MAPS / f"{TOWN}.net.xml", _params(), root / "b" / TOWN)
+    again = build_town(TOWN, recipe_maps() / f"{TOWN}.net.xml", _params(), root / "b" / TOWN)
     for name in ("net.net.xml", "layout.add.xml", "vehicles.rou.xml", "persons.rou.xml", "routes.json", "summary.json"):
         assert (files.dir / name).read_bytes() == (root / "b" / TOWN / name).read_bytes(), name
     assert again.sha256 == built[1].sha256
-    other = build_town(TOWN, MAPS / f"{TOWN}.net.xml", _params(seed=8), root / "c" / TOWN)
+    other = build_town(TOWN, recipe_maps() / f"{TOWN}.net.xml", _params(seed=8), root / "c" / TOWN)
     assert other.sha256["layout"] != again.sha256["layout"]
     assert other.sha256["vehicles"] != again.sha256["vehicles"]
 
@@ -80,7 +79,7 @@ def test_rebuild_replaces_existing_town_atomically(built):
     target = root / "d" / TOWN
     shutil.copytree(files.dir, target)
     (target / "stale.txt").write_text("from an older build")
-    build_town(TOWN, MAPS / f"{TOWN}.net.xml", _params(), target)
+    build_town(TOWN, recipe_maps() / f"{TOWN}.net.xml", _params(), target)
     assert not (target / "stale.txt").exists()
     TownFiles(target).validate()
 
@@ -130,7 +129,7 @@ def test_layout_keeps_off_roads_and_sidewalks(static_map):
 def test_layout_on_a_spider_town_with_angled_streets(tmp_path):
     from pipelines.world.layout import write_layout
 
-    net_path = MAPS / "Mini02.net.xml"
+    net_path = recipe_maps() / "Mini02.net.xml"
     layout = generate_layout(read_net(net_path), seed=3, poles_per_km=10, parked_cars_per_km=20)
     path = write_layout(tmp_path / "layout.add.xml", layout)
     sm = load_static_map("Mini02", net_path, path)
@@ -141,7 +140,7 @@ def test_layout_on_a_spider_town_with_angled_streets(tmp_path):
 
 
 def test_no_buildings_when_switched_off():
-    layout = generate_layout(read_net(MAPS / "Mini01.net.xml"), seed=3, poles_per_km=0, parked_cars_per_km=0, buildings=False)
+    layout = generate_layout(read_net(recipe_maps() / "Mini01.net.xml"), seed=3, poles_per_km=0, parked_cars_per_km=0, buildings=False)
     assert layout.counts() == {"buildings": 0, "poles": 0, "parked_cars": 0}
 
 
@@ -163,7 +162,7 @@ def test_routes_in_range_plannable_unique(built):
 
 @pytest.mark.parametrize("town", ["Mini02", "Mini03", "Town02"])
 def test_route_sets_of_other_topologies(town):
-    net = read_net(MAPS / f"{town}.net.xml")
+    net = read_net(recipe_maps() / f"{town}.net.xml")
     routes, shortfall = generate_routes(net, town, {"long": 2, "short": 4, "tiny": 4}, seed=11)
     assert shortfall == {}
     assert [r.kind for r in routes] == ["long"] * 2 + ["short"] * 4 + ["tiny"] * 4
@@ -207,7 +206,7 @@ def test_missing_or_corrupt_map_is_a_clear_error(tmp_path):
     with pytest.raises(NetworkError, match="does not exist"):
         build_town(TOWN, tmp_path / "nope.net.xml", _params(), tmp_path / "out")
     bad = tmp_path / "bad.net.xml"
-    bad.write_text((MAPS / f"{TOWN}.net.xml").read_text()[:5000])
+    bad.write_text((recipe_maps() / f"{TOWN}.net.xml").read_text()[:5000])
     with pytest.raises(NetworkError, match="corrupt"):
         build_town(TOWN, bad, _params(), tmp_path / "out")
     assert not (tmp_path / "out").exists()
