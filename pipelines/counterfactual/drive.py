@@ -122,7 +122,7 @@ def _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_fra
     passing = [c for c in qr.candidates if c.passes]
     items = [(q.row, c.raw, q.slot_ids, q.target_class) for c in passing]
     reals = realise_at_anchor(world, plan, expert, memory, state, action.control, served, items, obs,
-                              id_prefix=f"cf{frame}") if items else []
+                              id_prefix=f"cf{frame}", mode=cf.realise_mode, timeout_s=cf.detour_timeout_s) if items else []
     timings["realise"] += time.perf_counter() - t1
     real_of = {id(c): r for c, r in zip(passing, reals)}
     n_valid = 0

@@ -35,6 +35,9 @@ class CFParams(Strict):
     anchor_every_s: float = Field(5.0, gt=0, description="at most one anchor frame per this many seconds of a route")
     anchor_classes: list[str] = Field(["GO", "SLOW", "STOP"], description="student classes an anchor may have")
     anchor_min_actors: int = Field(1, ge=0, description="an anchor frame has at least this many non-padding slots")
+    realise_mode: Literal["fork", "reload"] = Field(
+        "fork", description="fork: each detour in a forked copy of the process; reload: edit, then loadState back")
+    detour_timeout_s: float = Field(30.0, gt=0, description="a detour (edits + 2 steps + relabel) taking longer is killed")
     max_realisation_error: float = Field(2.0, gt=0, description="m: a realised actor farther than this from its CF position counts as unrealised")
 
     @field_validator("target_of")

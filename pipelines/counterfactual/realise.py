@@ -1,13 +1,17 @@
 """Realise counterfactuals in the SUMO world: edit, step once, read back, relabel with the expert, restore.
 
 At an anchor frame the caller has the factual state, the expert's factual action and
-memory. :func:`realise_at_anchor` checkpoints the world (``World.checkpoint``: save and
-reload, so the factual branch too continues from a loaded state and the replay is
-bit-exact), then for every CF: applies its edits through libsumo, advances two steps
+memory. For every CF :func:`realise_at_anchor` makes a detour from the factual frame —
+by default in a forked copy of the process (the factual simulation is never edited;
+measured: SUMO 1.28 segfaulted in the factual step after ~90 move +
+``loadState`` detours on a Town01 route; a plainer repro with 225 detours did not), or with ``mode="reload"`` by checkpointing the
+world (``World.checkpoint``: save and reload, so the factual branch too continues from a
+loaded state and the replay is bit-exact) and restoring it after each detour.
+A detour applies its edits through libsumo, advances two steps
 (SUMO reports a person moved by ``moveToXY`` with its jump as speed for one step)
 with the expert's *factual* control (the ego moves exactly as in the factual run),
-reads the edited WorldState, lets the expert relabel it, measures how well the edit
-realised the CF, and restores the checkpoint. An edit SUMO refuses, or a target
+reads the edited WorldState, lets the expert relabel it and measures how well the edit
+realised the CF. An edit SUMO refuses, or a target
 position off the network, is recorded on that CF as the reason; the run goes on and
 the factual world is restored either way.
 
@@ -22,6 +26,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -166,49 +171,130 @@ def realisation_error(edits: list[Edit], edited: WorldState, dt: float, steps: i
     return worst
 
 
+def _detour(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool, obs: ObserveParams,
+            edits: list[Edit], target: int) -> Realisation:
+    """Apply ``edits``, advance, read and relabel (the caller restores the world, or throws this process away)."""
+    programs: dict[str, str] = {}
+    rec = Realisation("refused", edits=edits, edit_kind=edit_kind(edits))
+    try:
+        for e in edits:
+            apply_edit(e, factual, programs)
+        # two steps: SUMO reports a moved person's jump as its speed for one step
+        for _ in range(DETOUR_STEPS):
+            world.advance(factual_control)
+        edited = world.state()
+        action, _ = expert.act(edited, plan, memory)
+        o = observe(edited, plan, obs, stop_served)
+        rec.status = "realised"
+        rec.expert_class = int(action.action_class)
+        rec.expert_hazard = getattr(action.hazard, "name", str(action.hazard)).lower()
+        rec.valid = rec.expert_class == int(target)
+        rec.realisation_error_m = realisation_error(edits, edited, world.params.step_length, DETOUR_STEPS)
+        rec.observation, rec.slot_ids = o.features.astype(np.float64), o.slot_ids
+        rec.edited_state, rec.expert_action = edited, action
+    except EditRefused as e:
+        rec.reason = str(e)
+    except Exception as e:  # a SUMO failure during the detour: recorded, the factual run is restored
+        rec.reason = f"detour failed: {type(e).__name__}: {e}"
+    rec._programs = programs  # noqa: SLF001 (reload mode puts the signal programs back)
+    return rec
+
+
+def _in_forked_child(fn, timeout_s: float) -> Realisation | str:
+    """Run ``fn`` in a fork of this process (its own copy of the SUMO simulation); the parent's world is
+    never touched. Returns the child's Realisation, or a reason string when the child crashed."""
+    import os
+    import pickle
+    import select
+    import signal
+
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # child: never returns
+        code = 0
+        try:
+            rec = fn()
+            rec.__dict__.pop("_programs", None)
+            data = pickle.dumps(rec, protocol=pickle.HIGHEST_PROTOCOL)
+        except BaseException as e:  # noqa: BLE001
+            data, code = pickle.dumps(f"detour failed: {type(e).__name__}: {e}"), 1
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(w, view):]
+        finally:
+            os._exit(code)
+    os.close(w)
+    chunks, deadline = [], time.monotonic() + timeout_s
+    try:
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([r], [], [], left)[0]:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                return f"detour took longer than {timeout_s:g} s: killed"
+            chunk = os.read(r, 1 << 20)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        os.close(r)
+    _, status = os.waitpid(pid, 0)
+    if os.WIFSIGNALED(status):
+        return f"SUMO crashed during the detour (signal {os.WTERMSIG(status)}); the factual run is unaffected"
+    try:
+        return pickle.loads(b"".join(chunks))
+    except Exception as e:
+        return f"detour result unreadable: {type(e).__name__}: {e}"
+
+
 def realise_at_anchor(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool,
                       items: list[tuple[np.ndarray, np.ndarray, tuple[str, ...], int]], obs: ObserveParams,
-                      id_prefix: str, state_dir: Path | None = None) -> list[Realisation]:
-    """Realise every ``(query_row, cf_row, slot_ids, target_class)`` of one anchor frame; the world is
-    restored to the factual frame afterwards (the caller then advances the factual run as usual)."""
+                      id_prefix: str, state_dir: Path | None = None, mode: str = "fork",
+                      timeout_s: float = 30.0) -> list[Realisation]:
+    """Realise every ``(query_row, cf_row, slot_ids, target_class)`` of one anchor frame.
+
+    ``mode="fork"`` (default) runs each detour in a forked copy of this process, so the
+    factual simulation is never edited at all and a SUMO crash in a detour costs only
+    that CF; ``mode="reload"`` edits this simulation and restores it with
+    ``World.checkpoint`` / ``load_state`` (DESIGN section 7's recipe). In both modes the
+    caller then advances the factual run as usual."""
     out: list[Realisation] = []
+    planned = []
+    for j, (qrow, cfrow, slot_ids, target) in enumerate(items):
+        try:
+            planned.append((plan_edits(qrow, cfrow, slot_ids, factual.ego, obs, new_id_prefix=f"{id_prefix}_{j}"), target))
+        except EditPlanError as e:
+            planned.append((str(e), target))
+    if mode == "fork":
+        for edits, target in planned:
+            if isinstance(edits, str):
+                out.append(Realisation("not_planned", edits))
+                continue
+            got = _in_forked_child(lambda: _detour(world, plan, expert, memory, factual, factual_control, stop_served,
+                                                   obs, edits, target), timeout_s)
+            out.append(got if isinstance(got, Realisation)
+                       else Realisation("refused", got, edits=edits, edit_kind=edit_kind(edits)))
+        return out
+    if mode != "reload":
+        raise ValueError(f"realisation mode {mode!r} is not 'fork' or 'reload'")
     with tempfile.TemporaryDirectory(dir=state_dir) as tmp:
         snap = world.checkpoint(Path(tmp) / "anchor.xml")
-        for j, (qrow, cfrow, slot_ids, target) in enumerate(items):
-            try:
-                edits = plan_edits(qrow, cfrow, slot_ids, factual.ego, obs, new_id_prefix=f"{id_prefix}_{j}")
-            except EditPlanError as e:
-                out.append(Realisation("not_planned", str(e)))
+        for edits, target in planned:
+            if isinstance(edits, str):
+                out.append(Realisation("not_planned", edits))
                 continue
-            programs: dict[str, str] = {}
-            rec = Realisation("refused", edits=edits, edit_kind=edit_kind(edits))
+            rec = None
             try:
-                for e in edits:
-                    apply_edit(e, factual, programs)
-                # two steps: SUMO reports a moved person's jump as its speed for one step
-                for _ in range(DETOUR_STEPS):
-                    world.advance(factual_control)
-                edited = world.state()
-                action, _ = expert.act(edited, plan, memory)
-                o = observe(edited, plan, obs, stop_served)
-                rec.status = "realised"
-                rec.expert_class = int(action.action_class)
-                rec.expert_hazard = getattr(action.hazard, "name", str(action.hazard)).lower()
-                rec.valid = rec.expert_class == int(target)
-                rec.realisation_error_m = realisation_error(edits, edited, world.params.step_length, DETOUR_STEPS)
-                rec.observation, rec.slot_ids = o.features.astype(np.float64), o.slot_ids
-                rec.edited_state, rec.expert_action = edited, action
-            except EditRefused as e:
-                rec.reason = str(e)
-            except Exception as e:  # a SUMO failure during the detour step: recorded, factual run restored
-                rec.reason = f"detour failed: {type(e).__name__}: {e}"
+                rec = _detour(world, plan, expert, memory, factual, factual_control, stop_served, obs, edits, target)
             finally:
                 ls = _ls()
-                for tls, prog in programs.items():
+                for tls, prog in (getattr(rec, "_programs", None) or {}).items():
                     try:
                         ls.trafficlight.setProgram(tls, prog)
                     except Exception:
                         pass
                 world.load_state(snap)
+            rec.__dict__.pop("_programs", None)
             out.append(rec)
     return out
