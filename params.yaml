@@ -8,6 +8,7 @@ world:
   seed: 42
   ego_length: 4.6
   ego_width: 1.9
+  state_radius_m: 150.0   # actors farther from the ego are not in the WorldState
 
 towns:
   train: [Town01, Town02, Town03, Town04]

@@ -19,17 +19,19 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 class CountingExpert:
-    """The real expert, plus a census of the world it is shown (outside the timed expert call)."""
+    """The real expert, plus an O(1) census of the town: vehicles and pedestrians SUMO is simulating
+    (the WorldState holds only those within ``world.state_radius_m`` of the ego)."""
 
-    def __init__(self, expert):
-        self.expert = expert
+    def __init__(self, expert, world):
+        self.expert, self.world = expert, world
         self.vehicles: list[int] = []
         self.pedestrians: list[int] = []
+        self.in_state: list[int] = []
 
     def act(self, state, plan, memory):
-        moving = ~state.actors.parked
-        self.pedestrians.append(int(((state.actors.kind == 3) & moving).sum()))
-        self.vehicles.append(int(((state.actors.kind != 3) & moving).sum()))
+        self.vehicles.append(len(self.world._live[False]) - 1)  # minus the ego
+        self.pedestrians.append(len(self.world._live[True]))
+        self.in_state.append(len(state.actors))
         return self.expert.act(state, plan, memory)
 
 
@@ -58,8 +60,8 @@ def main() -> None:
     rows = []
     for route in routes:
         plan = plan_route(net, route)
-        expert = CountingExpert(Expert(params.expert))
         with World(town, params.world, seed=1) as world:
+            expert = CountingExpert(Expert(params.expert), world)
             world.start(plan)
             t0 = time.perf_counter()
             log, summary = drive_expert(world, plan, expert, params.collect.log_hz)
@@ -71,6 +73,7 @@ def main() -> None:
             "steps_per_s": summary.steps / wall,
             "share": {k: v / wall for k, v in t.items()},
             "vehicles_mean": statistics.mean(expert.vehicles), "pedestrians_mean": statistics.mean(expert.pedestrians),
+            "actors_in_state_mean": statistics.mean(expert.in_state),
         })
         r = rows[-1]
         print(f"{route.id:22s} {r['outcome']:7s} sim {r['sim_s']:6.1f} s  wall {wall:5.2f} s  x{r['realtime_factor']:5.0f} "
@@ -82,6 +85,7 @@ def main() -> None:
         "median": {
             "realtime_factor": med("realtime_factor"), "frames_per_s": med("frames_per_s"), "steps_per_s": med("steps_per_s"),
             "vehicles": med("vehicles_mean"), "pedestrians": med("pedestrians_mean"),
+            "actors_in_state": med("actors_in_state_mean"),
             "share": {k: statistics.median(r["share"][k] for r in rows) for k in rows[0]["share"]},
         },
         "floor_realtime_factor": 20.0,
@@ -89,7 +93,7 @@ def main() -> None:
     m = result["median"]
     print(f"\nmedian over {len(rows)} routes (one process): x{m['realtime_factor']:.0f} real time, {m['frames_per_s']:.0f} "
           f"frames/s logged at {params.collect.log_hz:g} Hz, {m['vehicles']:.0f} vehicles and {m['pedestrians']:.0f} "
-          f"pedestrians in the town; time shares " + ", ".join(f"{k} {v:.0%}" for k, v in m["share"].items()))
+          f"pedestrians in the town ({m['actors_in_state']:.0f} actors within the state radius, parked cars included); time shares " + ", ".join(f"{k} {v:.0%}" for k, v in m["share"].items()))
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(result, indent=1))
     print(f"wrote {args.out}")

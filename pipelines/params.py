@@ -36,6 +36,8 @@ class WorldParams(Strict):
     seed: int = 42
     ego_length: float = Field(4.6, gt=0)
     ego_width: float = Field(1.9, gt=0)
+    state_radius_m: float = Field(150.0, gt=0, description="actors farther from the ego are left out of the WorldState "
+                                  "(the LiDAR sees 85 m, the expert plans 45 m ahead)")
 
 
 class DemandParams(Strict):

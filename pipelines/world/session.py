@@ -76,6 +76,10 @@ class World:
         self._t0 = 0.0
         self._actor_static: dict[str, tuple[int, float, float, float]] = {}
         self._tls_ids: tuple[str, ...] = ()
+        self._parked_cache: Actors | None = None
+        # live actor ids, kept from SUMO's departed/arrived lists: vehicle.getIDList costs ~0.5 ms per call
+        # when thousands of vehicles are loaded (--route-steps 0), more than reading every actor
+        self._live: dict[bool, set[str]] = {False: set(), True: set()}
         self._running = False
 
     # -- lifecycle ---------------------------------------------------------
@@ -113,6 +117,7 @@ class World:
         warm_steps = int(round(self.params.warmup_s / self.params.step_length))
         for _ in range(warm_steps):
             ls.simulationStep()
+        self._resync_live()
         x, y, yaw = plan.point_at(0.5)
         sp = plan.span_at(0.5)
         ls.route.add("ego_route", list(plan.route.edges))
@@ -126,10 +131,23 @@ class World:
                             route_s=0.5, lateral=0.0)
         self._apply_ego_modes()
         self._place_ego()
-        ls.simulationStep()
+        self._sumo_step()
         self._t0 = ls.simulation.getTime()
         self.step_index = 0
         return self.state()
+
+    def _sumo_step(self) -> None:
+        ls = _libsumo()
+        ls.simulationStep()
+        sim = ls.simulation
+        self._live[False].update(sim.getDepartedIDList())
+        self._live[False].difference_update(sim.getArrivedIDList())
+        self._live[True].update(sim.getDepartedPersonIDList())
+        self._live[True].difference_update(sim.getArrivedPersonIDList())
+
+    def _resync_live(self) -> None:
+        ls = _libsumo()
+        self._live = {False: set(ls.vehicle.getIDList()), True: set(ls.person.getIDList())}
 
     def _apply_ego_modes(self) -> None:
         ls = _libsumo()
@@ -176,7 +194,7 @@ class World:
         s, lat = self.plan.project(ego.x, ego.y, s_hint=self.ego.route_s)
         self.ego = replace(ego, route_s=s, lateral=lat)
         self._place_ego()
-        _libsumo().simulationStep()
+        self._sumo_step()
         self.step_index += 1
 
     # -- reading -----------------------------------------------------------
@@ -196,38 +214,48 @@ class World:
         return cached
 
     def read_actors(self) -> Actors:
-        """Every SUMO vehicle and person except the ego (SUMO positions are the front bumper: shifted to the centre)."""
+        """Every SUMO vehicle and person within ``state_radius_m`` of the ego, and the parked cars there.
+
+        SUMO positions are front bumpers: shifted to the box centre. Far actors cost one
+        getter each (their position), so big towns read as fast as small ones.
+        """
         ls = _libsumo()
-        veh = [v for v in ls.vehicle.getIDList() if v != EGO_ID]
-        per = list(ls.person.getIDList())
-        n = len(veh) + len(per)
+        ex, ey = self.ego.x, self.ego.y
+        r2 = self.params.state_radius_m ** 2
+        rows: list[tuple] = []
         ids: list[str] = []
         lanes: list[str] = []
-        arr = np.empty((n, 8), dtype=np.float64)
-        for i, vid in enumerate(veh):
-            kind, length, width, height = self._static_of(vid, False)
-            x, y = ls.vehicle.getPosition(vid)
-            ang = ls.vehicle.getAngle(vid)
-            yaw = math.radians(90.0 - ang)
-            arr[i] = (kind, x - 0.5 * length * math.cos(yaw), y - 0.5 * length * math.sin(yaw), yaw,
-                      ls.vehicle.getSpeed(vid), length, width, height)
-            ids.append(vid)
-            lanes.append(ls.vehicle.getLaneID(vid))
-        off = len(veh)
-        for j, pid in enumerate(per):
-            kind, length, width, height = self._static_of(pid, True)
-            x, y = ls.person.getPosition(pid)
-            ang = ls.person.getAngle(pid)
-            yaw = math.radians(90.0 - ang)
-            arr[off + j] = (kind, x - 0.5 * length * math.cos(yaw), y - 0.5 * length * math.sin(yaw), yaw,
-                            ls.person.getSpeed(pid), length, width, height)
-            ids.append(pid)
-            lanes.append(ls.person.getRoadID(pid))
+        for domain, person in ((ls.vehicle, False), (ls.person, True)):
+            for aid in sorted(self._live[person]):  # sorted: the same order after a restore
+                if aid == EGO_ID:
+                    continue
+                try:
+                    x, y = domain.getPosition(aid)
+                except ls.TraCIException:  # removed by an edit without an arrival: forget it
+                    self._live[person].discard(aid)
+                    continue
+                if (x - ex) ** 2 + (y - ey) ** 2 > r2:
+                    continue
+                kind, length, width, height = self._static_of(aid, person)
+                yaw = math.radians(90.0 - domain.getAngle(aid))
+                rows.append((kind, x - 0.5 * length * math.cos(yaw), y - 0.5 * length * math.sin(yaw), yaw,
+                             domain.getSpeed(aid), length, width, height))
+                ids.append(aid)
+                lanes.append(domain.getRoadID(aid) if person else domain.getLaneID(aid))
+        arr = np.array(rows, dtype=np.float64).reshape(-1, 8)
         yaw = np.pi - np.mod(np.pi - arr[:, 3], 2.0 * np.pi)
         live = Actors(ids=tuple(ids), kind=arr[:, 0].astype(np.int8), x=arr[:, 1], y=arr[:, 2], yaw=yaw,
                       speed=arr[:, 4], length=arr[:, 5], width=arr[:, 6], height=arr[:, 7], lane=tuple(lanes),
-                      parked=np.zeros(n, bool))
-        return live.concat(self.static_map.parked_actors())
+                      parked=np.zeros(len(ids), bool))
+        parked = self._parked
+        near = (parked.x - ex) ** 2 + (parked.y - ey) ** 2 <= r2
+        return live.concat(parked.select(near))
+
+    @property
+    def _parked(self) -> Actors:
+        if self._parked_cache is None:
+            self._parked_cache = self.static_map.parked_actors()
+        return self._parked_cache
 
     def read_tls_states(self) -> dict[str, str]:
         tl = _libsumo().trafficlight
@@ -272,6 +300,7 @@ class World:
         if not Path(snap.sumo_state).exists():
             raise SimulationError(f"saved state {snap.sumo_state} does not exist")
         ls.simulation.loadState(str(snap.sumo_state))
+        self._resync_live()
         self.ego = snap.ego
         self.step_index = snap.step
         self._apply_ego_modes()
