@@ -145,7 +145,10 @@ def plan_route(net, route: Route) -> RoutePlan:
             a = _resample(np.array(prev_to.getShape(), dtype=np.float64))
             b = _resample(np.array(lane.getShape(), dtype=np.float64))
             n = min(len(a), len(b))
-            w = np.clip((np.linspace(0, 1, n) - 0.2) / 0.5, 0, 1)[:, None]
+            # a brisk change (points are ~1 m apart): the ego spends little time between two lanes,
+            # where SUMO traffic sees it on one lane only
+            start, length = max(8.0, 0.15 * n), min(25.0, 0.5 * n)
+            w = np.clip((np.arange(n) - start) / max(length, 1.0), 0, 1)[:, None]
             shape = (1 - w) * a[:n] + w * b[:n]
         add_piece(shape, lane)
         if i + 1 < len(route.edges):

@@ -77,6 +77,8 @@ class World:
         self._actor_static: dict[str, tuple[int, float, float, float]] = {}
         self._tls_ids: tuple[str, ...] = ()
         self._parked_cache: Actors | None = None
+        self._edge_lanes: dict[str, list] = {}
+        self.ego_reinserted = 0  # times SUMO lost the ego and it was put back
         # live actor ids, kept from SUMO's departed/arrived lists: vehicle.getIDList costs ~0.5 ms per call
         # when thousands of vehicles are loaded (--route-steps 0), more than reading every actor
         self._live: dict[bool, set[str]] = {False: set(), True: set()}
@@ -117,9 +119,10 @@ class World:
         warm_steps = int(round(self.params.warmup_s / self.params.step_length))
         for _ in range(warm_steps):
             ls.simulationStep()
-        self._resync_live()
         x, y, yaw = plan.point_at(0.5)
         sp = plan.span_at(0.5)
+        self._wait_for_clear_start(x, y)
+        self._resync_live()
         ls.route.add("ego_route", list(plan.route.edges))
         ls.vehicletype.copy("DEFAULT_VEHTYPE", EGO_TYPE)
         ls.vehicletype.setLength(EGO_TYPE, self.params.ego_length)
@@ -135,6 +138,15 @@ class World:
         self._t0 = ls.simulation.getTime()
         self.step_index = 0
         return self.state()
+
+    def _wait_for_clear_start(self, x: float, y: float, radius: float = 7.0, max_wait_s: float = 60.0) -> None:
+        """Step the traffic until no vehicle stands within ``radius`` of the ego's start (no spawn collisions)."""
+        ls = _libsumo()
+        for _ in range(int(max_wait_s / self.params.step_length)):
+            if all((px - x) ** 2 + (py - y) ** 2 > radius ** 2
+                   for px, py in map(ls.vehicle.getPosition, ls.vehicle.getIDList())):
+                return
+            ls.simulationStep()
 
     def _sumo_step(self) -> None:
         ls = _libsumo()
@@ -154,6 +166,28 @@ class World:
         ls.vehicle.setSpeedMode(EGO_ID, 0)
         ls.vehicle.setLaneChangeMode(EGO_ID, 0)
 
+    def _lane_hint(self, sp) -> int:
+        """Index of the lane of the span's edge the ego's centre is nearest to (during a lane change
+        it is the lane the ego physically occupies, not the one the route is heading for)."""
+        if sp.lane.startswith(":"):
+            return sp.lane_index
+        lanes = self._edge_lanes.get(sp.edge)
+        if lanes is None:
+            lanes = [ln for ln in self.static_map.lanes if ln.edge == sp.edge and ln.kind == "road"]
+            self._edge_lanes[sp.edge] = lanes
+        if len(lanes) < 2:
+            return sp.lane_index
+        p = np.array([self.ego.x, self.ego.y])
+
+        def dist(shape):
+            a, b = shape[:-1], shape[1:]
+            ab = b - a
+            t = np.clip(((p - a) * ab).sum(1) / np.maximum((ab ** 2).sum(1), 1e-9), 0, 1)
+            return float(np.min(((a + t[:, None] * ab - p) ** 2).sum(1)))
+
+        best = min(lanes, key=lambda ln: dist(ln.shape))
+        return int(best.id.rsplit("_", 1)[1])
+
     def _place_ego(self) -> None:
         ls = _libsumo()
         sp = self.plan.span_at(self.ego.route_s)
@@ -161,7 +195,16 @@ class World:
         # SUMO positions a vehicle by its front bumper; our state holds the box centre
         half = 0.5 * self.ego.length
         fx, fy = self.ego.x + half * math.cos(self.ego.yaw), self.ego.y + half * math.sin(self.ego.yaw)
-        ls.vehicle.moveToXY(EGO_ID, edge, sp.lane_index, fx, fy, sumo_angle_from_yaw(self.ego.yaw), keepRoute=2)
+        angle = sumo_angle_from_yaw(self.ego.yaw)
+        lane = self._lane_hint(sp)
+        try:
+            ls.vehicle.moveToXY(EGO_ID, edge, lane, fx, fy, angle, keepRoute=2)
+        except ls.TraCIException:
+            # SUMO dropped the ego (teleported away after a long wait, or arrived): put it back where we drive it
+            ls.vehicle.add(EGO_ID, "ego_route", typeID=EGO_TYPE, depart="now", departSpeed="0")
+            self._apply_ego_modes()
+            ls.vehicle.moveToXY(EGO_ID, edge, lane, fx, fy, angle, keepRoute=2)
+            self.ego_reinserted += 1
         ls.vehicle.setSpeed(EGO_ID, self.ego.speed)
 
     def close(self) -> None:
