@@ -146,3 +146,120 @@ def test_query_with_no_possible_cf_is_none_found_and_overruns_are_cut(student_an
         r = s.search(make_query("hang", go_row, ("a", "b", "c", "d"), never_stop, slow, OBS))
         assert r.status == "timeout" and time.perf_counter() - t0 < 1.5 + 3.0
         assert s.restarts == 1
+
+
+# -- realisation in a real SUMO town ---------------------------------------------------------------
+
+def _drive(files, static_map, plan, params, hook=None, n_steps=60, anchor_step=25):
+    """Expert closed loop; ``hook(world, state, action, memory)`` at ``anchor_step``; the states after it."""
+    from pipelines.expert import Expert
+    from pipelines.world.session import World
+
+    expert = Expert(params.expert)
+    out, extra = [], None
+    with World(files, params.world, seed=5, static_map=static_map) as world:
+        state, memory = world.start(plan), None
+        for step in range(n_steps):
+            action, new_memory = expert.act(state, plan, memory)
+            if step == anchor_step and hook is not None:
+                extra = hook(world, state, action, memory)
+            memory = new_memory
+            world.advance(action.control)
+            state = world.state()
+            if step >= anchor_step:
+                a = state.actors
+                out.append((state.ego.x, state.ego.y, state.ego.speed, a.ids, a.x.copy(), a.y.copy(), a.speed.copy(),
+                            tuple(sorted(state.tls_states.items()))))
+    return out, extra
+
+
+def _edits_for(state, plan):
+    """One edit of each kind on the live scene: move the nearest vehicle, turn a signal, insert a vehicle
+    on the route ahead (outside junctions), remove the nearest pedestrian (or another vehicle)."""
+    a, ego = state.actors, state.ego
+    d = np.hypot(a.x - ego.x, a.y - ego.y)
+    veh = [i for i in np.argsort(d) if a.kind[i] == 0 and not a.parked[i]]
+    ped = [i for i in np.argsort(d) if a.kind[i] == 3]
+    edits = []
+    if veh:
+        i = veh[0]
+        edits.append(MoveActor(a.ids[i], VEHICLE, float(a.x[i] + 3 * math.cos(a.yaw[i])), float(a.y[i] + 3 * math.sin(a.yaw[i])),
+                               float(a.yaw[i]), 2.0))
+    tls = next(iter(sorted(state.tls_states)))
+    edits.append(SetSignal(tls, 0, "r" if state.tls_states[tls][0] != "r" else "G"))
+    s_ins = next(s for s in np.arange(ego.route_s + 12, plan.length, 2.0) if not plan.span_at(s).junction
+                 and not plan.span_at(s + 6).junction and not plan.span_at(s - 6).junction)
+    x, y, h = plan.point_at(float(s_ins))
+    edits.append(InsertActor("cf_ins", VEHICLE, x, y, h, 3.0))
+    removable = ped[:1] or veh[1:2]
+    if removable:
+        i = removable[0]
+        edits.append(RemoveActor(a.ids[i], PEDESTRIAN if a.kind[i] == 3 else VEHICLE))
+    return edits
+
+
+@pytest.mark.parametrize("mode", ["reload", "fork"])
+def test_each_edit_kind_realised_and_the_factual_run_continues_unchanged(mini_town, smoke_params, mode):
+    from pipelines.counterfactual.realise import EditRefused, _detour, _in_forked_child, apply_edit
+    from pipelines.world.network import plan_route
+    from pipelines.world.route import read_routes
+
+    files, static_map, net = mini_town
+    plan = plan_route(net, next(r for r in read_routes(files.routes) if r.kind == "short"))
+    records = {}
+
+    def detour(world, state, action, memory):
+        from pipelines.expert import Expert
+        import tempfile
+        from pathlib import Path
+
+        expert = Expert(smoke_params.expert)
+        edits = _edits_for(state, plan)
+        off_net = [MoveActor(edits[0].actor_id, VEHICLE, 1e4, 1e4, 0.0, 1.0)] if isinstance(edits[0], MoveActor) else []
+        inserts = [e for e in edits if e.kind == "insert"]
+        edits = [e for e in edits if e.kind != "insert"]
+        if mode == "fork":
+            for e in [edits, off_net, inserts]:
+                got = _in_forked_child(lambda e=e: _detour(world, plan, expert, memory, state, action.control, False, OBS, e, 2), 30)
+                records[len(records)] = got
+        else:
+            snap = world.checkpoint(Path(tempfile.mkdtemp()) / "a.xml")
+            for e in [edits, off_net, inserts]:
+                rec = _detour(world, plan, expert, memory, state, action.control, False, OBS, e, 2, force_insert=False)
+                import libsumo
+                for tls, prog in rec._programs.items():
+                    libsumo.trafficlight.setProgram(tls, prog)
+                world.load_state(snap)
+                records[len(records)] = rec
+        return None
+
+    def checkpoint_only(world, state, action, memory):
+        if mode == "reload":  # the factual branch also continues from a loaded state (DESIGN section 7)
+            import tempfile
+            from pathlib import Path
+
+            world.checkpoint(Path(tempfile.mkdtemp()) / "a.xml")
+
+    with_cf, _ = _drive(files, static_map, plan, smoke_params, detour)
+    without_cf, _ = _drive(files, static_map, plan, smoke_params, checkpoint_only)
+    assert len(with_cf) == len(without_cf) > 10
+    for a, b in zip(with_cf, without_cf):
+        assert a[0:3] == b[0:3] and a[3] == b[3] and a[7] == b[7]
+        assert np.array_equal(a[4], b[4]) and np.array_equal(a[5], b[5]) and np.array_equal(a[6], b[6])
+    real, refused, inserted = records[0], records[1], records[2]
+    assert real.status == "realised", real.reason
+    kinds = {e.kind for e in real.edits}
+    assert {"move", "signal", "remove"} <= kinds
+    assert math.isfinite(real.realisation_error_m) and real.realisation_error_m < 2.0
+    assert inserted.status == "realised", inserted.reason
+    # an inserted car SUMO did not place is not silently counted as realised (SUMO held it back in this scene)
+    assert math.isfinite(inserted.realisation_error_m) == ("cf_ins" in inserted.edited_state.actors.ids)
+    sig = next(e for e in real.edits if e.kind == "signal")
+    assert real.edited_state.tls_states[sig.tls_id][sig.link_index] == sig.state
+    for e in real.edits:
+        if e.kind == "remove":
+            assert e.actor_id not in real.edited_state.actors.ids
+    assert real.expert_class in (0, 1, 2) and real.observation is not None
+    if off_net_expected := refused.edits:
+        assert refused.status == "refused" and "outside the network" in refused.reason, refused.reason
+        assert off_net_expected[0].x == 1e4

@@ -95,7 +95,10 @@ def _front(x: float, y: float, yaw: float, length: float) -> tuple[float, float]
     return x + 0.5 * length * math.cos(yaw), y + 0.5 * length * math.sin(yaw)
 
 
-def apply_edit(e: Edit, factual: WorldState, tls_programs: dict[str, str]) -> None:
+def apply_edit(e: Edit, factual: WorldState, tls_programs: dict[str, str], force_insert: bool = True) -> None:
+    """Apply one edit through libsumo (raises EditRefused with SUMO's reason). ``force_insert``: place an
+    inserted vehicle with ``moveTo`` at once (in a throw-away fork only; in reload mode SUMO inserts it
+    when its insertion checks allow)."""
     ls = _ls()
     try:
         if isinstance(e, SetSignal):
@@ -136,9 +139,12 @@ def apply_edit(e: Edit, factual: WorldState, tls_programs: dict[str, str]) -> No
                 rid = f"{e.actor_id}_route"
                 ls.route.add(rid, [edge])
                 vtype = "DEFAULT_BIKETYPE" if e.slot_type == TWO_WHEELER else "DEFAULT_VEHTYPE"
-                ls.vehicle.add(e.actor_id, rid, typeID=vtype, depart="now", departLane=str(lane),
-                               departPos=str(pos), departSpeed=str(e.speed))
-                ls.vehicle.moveTo(e.actor_id, f"{edge}_{lane}", pos)
+                # SUMO's lane position is the front bumper: the CF position is the box centre
+                pos = min(pos + 0.5 * ls.vehicletype.getLength(vtype), ls.lane.getLength(f"{edge}_{lane}") - 0.5)
+                ls.vehicle.add(e.actor_id, rid, typeID=vtype, depart="now", departLane=str(lane), departPos=str(pos),
+                               departSpeed=str(e.speed))
+                if force_insert:
+                    ls.vehicle.moveTo(e.actor_id, f"{edge}_{lane}", pos)
                 ls.vehicle.setSpeedMode(e.actor_id, 0)
                 ls.vehicle.setSpeed(e.actor_id, e.speed)
         else:
@@ -172,13 +178,13 @@ def realisation_error(edits: list[Edit], edited: WorldState, dt: float, steps: i
 
 
 def _detour(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool, obs: ObserveParams,
-            edits: list[Edit], target: int) -> Realisation:
+            edits: list[Edit], target: int, force_insert: bool = True) -> Realisation:
     """Apply ``edits``, advance, read and relabel (the caller restores the world, or throws this process away)."""
     programs: dict[str, str] = {}
     rec = Realisation("refused", edits=edits, edit_kind=edit_kind(edits))
     try:
         for e in edits:
-            apply_edit(e, factual, programs)
+            apply_edit(e, factual, programs, force_insert)
         # two steps: SUMO reports a moved person's jump as its speed for one step
         for _ in range(DETOUR_STEPS):
             world.advance(factual_control)
@@ -286,7 +292,8 @@ def realise_at_anchor(world, plan, expert, memory, factual: WorldState, factual_
                 continue
             rec = None
             try:
-                rec = _detour(world, plan, expert, memory, factual, factual_control, stop_served, obs, edits, target)
+                rec = _detour(world, plan, expert, memory, factual, factual_control, stop_served, obs, edits, target,
+                              force_insert=False)
             finally:
                 ls = _ls()
                 for tls, prog in (getattr(rec, "_programs", None) or {}).items():

@@ -1,0 +1,160 @@
+"""Benchmark: valid realised CFs per second, our DiCE path vs a plain per-query loop with dice-ml defaults.
+
+    python bench/counterfactuals.py [--town Town01] [--route Town01_short_000] [--anchors 40]
+
+One run, the same queries: the expert drives a route (step-2 seed); at each anchor
+frame (the anchor rule of pipelines.counterfactual.drive) the query goes to
+
+* **ours**: :class:`CFSearcher` (DiCE in a reused worker process under the time budget,
+  canonicalising numpy-fed student, ``sample_size`` from params, post-hoc sparsity off);
+* **plain**: ``Dice.generate_counterfactuals`` called inline for that one query with
+  dice-ml's defaults (method random, sample_size 1000, linear post-hoc sparsity 0.1,
+  precision inferred from the data, the XGBoost model itself), and the same
+  ``features_to_vary`` / ``permitted_range`` (so both answer the same question).
+
+Every CF either path returns goes through the same constraint check and, when it
+passes, is realised in SUMO (forked detour) and relabelled by the expert. Printed and
+saved to bench/results/counterfactuals.json: per path, queries, CFs returned, valid
+realised CFs, validity (valid / returned and valid / passing), search seconds (total
+and median per query), realisation seconds, valid realised CFs per second of search
+and per second of search + realisation. Reads step-1 artefacts under CFD_DATA (default
+data/): the student, the observations and the towns.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+
+def main(argv=None) -> dict:
+    import numpy as np
+    import pandas as pd
+
+    from flows.common import DATA, load
+    from flows.counterfactuals import STEP2_SEED_OFFSET, cf_params, dice_inputs
+    from flows.collect import route_seed
+    from flows.observe import observe_params
+    from pipelines.counterfactual.drive import is_anchor
+    from pipelines.counterfactual.realise import realise_at_anchor
+    from pipelines.counterfactual.search import CFSearcher, DiceEngine, QueryResult, make_query
+    from pipelines.expert import Expert
+    from pipelines.observe.observe import StopMemory, observe
+    from pipelines.observe.schema import feature_names
+    from pipelines.world.network import plan_route, read_net
+    from pipelines.world.route import read_routes
+    from pipelines.world.session import World
+    from pipelines.world.town import TownFiles
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--town", default="Town01")
+    ap.add_argument("--route", default=None, help="route id (default: the town's first short route)")
+    ap.add_argument("--anchors", type=int, default=40)
+    ap.add_argument("--profile")
+    args = ap.parse_args(argv)
+
+    params = load(args.profile)
+    obs, cf = observe_params(params), cf_params(params)
+    names = feature_names(obs.n_slots)
+    student, background, scale = dice_inputs(params, obs, cf)
+    files = TownFiles(DATA / "towns" / args.town)
+    routes = read_routes(files.routes)
+    route = next(r for r in routes if r.id == args.route) if args.route else next(r for r in routes if r.kind == "short")
+    plan = plan_route(read_net(files.net), route)
+    expert = Expert(params.expert)
+
+    plain_engine = DiceEngine(student, background, "random", {"total_CFs": cf.total_cfs}, fast=False)  # dice-ml as it comes
+    stats = {k: {"queries": 0, "returned": 0, "passing": 0, "valid": 0, "realised": 0, "search_s": [], "realise_s": 0.0,
+                 "status": {}} for k in ("ours", "plain")}
+    dt = params.world.step_length
+    every = max(int(round(1.0 / (params.collect.log_hz * dt))), 1)
+    t_wall = time.perf_counter()
+    with CFSearcher(student, background, cf, obs) as ours, \
+            World(files, params.world, seed=route_seed(params.world.seed + STEP2_SEED_OFFSET, route.id)) as world:
+        ours.warm_up()
+        state, memory, stop_memory = world.start(plan), None, StopMemory(obs)
+        last_anchor, n_anchor = -1e9, 0
+        while n_anchor < args.anchors and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
+            action, new_memory = expert.act(state, plan, memory)
+            served = stop_memory.update(state)
+            if state.step % every == 0:
+                o = observe(state, plan, obs, served)
+                row = o.features.astype(np.float64)
+                sc = int(student.predict(pd.DataFrame(row[None, :], columns=list(names)))[0])
+                if is_anchor(row, sc, state.time, last_anchor, cf, obs.n_slots):
+                    last_anchor, n_anchor = state.time, n_anchor + 1
+                    q = make_query(f"{route.id}:{state.step}", o.features, o.slot_ids, student, cf, obs)
+                    # ours
+                    r_ours = ours.search(q)
+                    # plain loop: one generate_counterfactuals call, defaults
+                    t0 = time.perf_counter()
+                    try:
+                        rows = plain_engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range,
+                                                seed=None)
+                        cands = [ours.verify(q, r) for r in rows]
+                        r_plain = QueryResult(q, "found" if cands else "none_found", time.perf_counter() - t0, "", cands)
+                    except Exception as e:
+                        r_plain = QueryResult(q, "error", time.perf_counter() - t0, str(e))
+                    for key, res in (("ours", r_ours), ("plain", r_plain)):
+                        st = stats[key]
+                        st["queries"] += 1
+                        st["status"][res.status] = st["status"].get(res.status, 0) + 1
+                        st["search_s"].append(res.elapsed_s)
+                        st["returned"] += len(res.candidates)
+                        passing = res.valid
+                        st["passing"] += len(passing)
+                        t1 = time.perf_counter()
+                        reals = realise_at_anchor(world, plan, expert, memory, state, action.control, served,
+                                                  [(q.row, c.raw, q.slot_ids, q.target_class) for c in passing], obs,
+                                                  id_prefix=f"b{key}{n_anchor}", mode="fork") if passing else []
+                        st["realise_s"] += time.perf_counter() - t1
+                        st["realised"] += sum(r.status == "realised" for r in reals)
+                        st["valid"] += sum(r.valid for r in reals)
+            memory = new_memory
+            world.advance(action.control)
+            state = world.state()
+        restarts = ours.restarts
+    out = {"town": args.town, "route": route.id, "anchors": n_anchor, "method": cf.method, "sample_size": cf.sample_size,
+           "total_cfs": cf.total_cfs, "ours_restarts": restarts, "wall_s": time.perf_counter() - t_wall,
+           "load_average": os.getloadavg()}
+    for key, st in stats.items():
+        search = float(np.sum(st["search_s"]))
+        out[key] = {
+            "queries": st["queries"], "status": st["status"], "cfs_returned": st["returned"], "cfs_passing": st["passing"],
+            "cfs_realised": st["realised"], "valid_realised": st["valid"],
+            "validity_of_returned": st["valid"] / max(st["returned"], 1),
+            "validity_of_passing": st["valid"] / max(st["passing"], 1),
+            "search_s_total": search, "search_s_median_per_query": float(np.median(st["search_s"])) if st["search_s"] else None,
+            "realise_s_total": st["realise_s"],
+            "valid_per_search_s": st["valid"] / max(search, 1e-9),
+            "valid_per_s_search_and_realise": st["valid"] / max(search + st["realise_s"], 1e-9),
+        }
+    out["speedup_valid_per_search_s"] = out["ours"]["valid_per_search_s"] / max(out["plain"]["valid_per_search_s"], 1e-9)
+    out["speedup_valid_per_s_end_to_end"] = (out["ours"]["valid_per_s_search_and_realise"]
+                                             / max(out["plain"]["valid_per_s_search_and_realise"], 1e-9))
+    res_dir = REPO / "bench" / "results"
+    res_dir.mkdir(parents=True, exist_ok=True)
+    tmp = res_dir / "counterfactuals.json.tmp"
+    tmp.write_text(json.dumps(out, indent=1, default=float))
+    os.replace(tmp, res_dir / "counterfactuals.json")
+    for key in ("ours", "plain"):
+        s = out[key]
+        print(f"{key:5s}: {s['queries']} queries, {s['cfs_returned']} CFs returned, {s['valid_realised']} valid realised "
+              f"(validity {s['validity_of_returned']:.2f} of returned, {s['validity_of_passing']:.2f} of passing); "
+              f"search {s['search_s_total']:.1f} s (median {s['search_s_median_per_query']:.3f} s/query), "
+              f"realise {s['realise_s_total']:.1f} s; {s['valid_per_search_s']:.2f} valid/s of search, "
+              f"{s['valid_per_s_search_and_realise']:.2f} valid/s end to end")
+    print(f"speed-up: {out['speedup_valid_per_search_s']:.1f}x valid CFs per search second, "
+          f"{out['speedup_valid_per_s_end_to_end']:.1f}x end to end (load average {out['load_average'][0]:.1f})")
+    return out
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,248 @@
+"""Step 2-1 / 2-2: the expert drives again; at anchor frames DiCE CFs are searched, realised in SUMO, relabelled.
+
+    python -m flows.counterfactuals [--profile smoke] [--towns Town01]
+
+Per training-town route (its own process, like collect; world seed offset so traffic
+differs from step 1): ``data/logs/step2/<town>/<route>/`` the factual raw log (step-1
+schema) and ``data/counterfactuals/<town>/<route>/`` with ``cf_samples.parquet``,
+``queries.parquet`` and the edited WorldStates as a raw log (``frames``/``actors``/
+``controls``/``signals``, frame = ``cf_frame``). Then ``data/counterfactuals/quality.json``
+(DVC metrics), figures in ``data/counterfactuals/figures/`` and MLflow.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from prefect import flow, task
+
+from flows.common import DATA, fingerprint, load, mlflow_run, run_cli, run_isolated, shard_complete, task_runner, write_json, write_shard
+from flows.observe import OBS_ROOT, observe_params
+from flows.student import STUDENT_ROOT
+
+TOWN_ROOT = DATA / "towns"
+STEP2_ROOT = DATA / "logs" / "step2"
+CF_ROOT = DATA / "counterfactuals"
+STEP2_SEED_OFFSET = 1000  # step-2 traffic differs from step 1 on the same routes
+
+
+def cf_params(params):
+    from pipelines.counterfactual.params import CFParams
+
+    return getattr(params, "counterfactual", None) or CFParams()
+
+
+def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json: dict, cf_json: dict, student_path: str,
+                    background, scale, log_shard: str, cf_shard: str, fp: str, seed: int) -> dict:
+    """In a fresh process: one SUMO world, one route, a DiCE worker; both shards written atomically."""
+    import polars as pl
+    from tqdm import tqdm
+
+    from pipelines.counterfactual.drive import drive_with_counterfactuals
+    from pipelines.counterfactual.params import CFParams
+    from pipelines.counterfactual.samples import QUERY_SCHEMA, cf_samples_schema
+    from pipelines.counterfactual.search import CFSearcher
+    from pipelines.expert import Expert
+    from pipelines.observe.params import ObserveParams
+    from pipelines.params import Params
+    from pipelines.student.model import load_student
+    from pipelines.world.network import plan_route, read_net
+    from pipelines.world.route import Route
+    from pipelines.world.session import World
+    from pipelines.world.town import TownFiles
+
+    params = Params.model_validate(params_json)
+    obs = ObserveParams.model_validate(obs_json)
+    cf = CFParams.model_validate(cf_json)
+    student = load_student(Path(student_path), obs.n_slots)
+    route = Route.from_json(route_json)
+    town = TownFiles(Path(town_dir))
+    plan = plan_route(read_net(town.net), route)
+    t0 = time.perf_counter()
+    with CFSearcher(student, background, cf, obs) as searcher, World(town, params.world, seed=seed) as world:
+        searcher.warm_up()
+        world.start(plan)
+        with tqdm(total=round(plan.length), desc=route.id, unit="m", leave=False, mininterval=1.0) as bar:
+            res = drive_with_counterfactuals(world, plan, Expert(params.expert), student, searcher, params.collect.log_hz,
+                                             obs, cf, scale, progress=bar)
+        restarts = searcher.restarts
+    meta = {"fingerprint": fp, "summary": res.summary.to_json(), "n_anchors": res.n_anchors, "dice_restarts": restarts,
+            "timings": res.timings, "wall_s": time.perf_counter() - t0}
+    write_shard(Path(log_shard), res.factual.tables(), meta)
+    cf_tables = {f"cf_{k}": v for k, v in res.cf_states.tables().items()}
+    cf_tables["cf_samples"] = pl.DataFrame(res.cf_rows, schema=cf_samples_schema(obs.n_slots))
+    cf_tables["queries"] = pl.DataFrame(res.query_rows, schema=QUERY_SCHEMA)
+    write_shard(Path(cf_shard), cf_tables, meta)
+    return meta
+
+
+@task(name="counterfactual-route", retry_delay_seconds=1)
+def cf_route(*args) -> dict:
+    return run_isolated(cf_route_worker, *args)
+
+
+def dice_inputs(params, obs, cf):
+    """Background rows for DiCE and the per-feature scale of the distances, from the step-1 observations."""
+    from flows.observe import read_observation_tables
+    from pipelines.counterfactual.quality import feature_scale
+    from pipelines.counterfactual.search import dice_background
+    from pipelines.observe.schema import feature_names
+    from pipelines.student.model import load_student, to_pandas_features
+
+    student = load_student(STUDENT_ROOT / "student.json", obs.n_slots)
+    X = to_pandas_features(read_observation_tables(OBS_ROOT, params.towns.train, obs.n_slots), feature_names(obs.n_slots))
+    return student, dice_background(X, student, cf.background_rows, cf.seed), feature_scale(X.to_numpy())
+
+
+@flow(name="counterfactuals")
+def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = None) -> dict:
+    from tqdm import tqdm
+
+    from flows.collect import plan_collection, route_seed
+
+    params = load(profile)
+    obs, cf = observe_params(params), cf_params(params)
+    student, background, scale = dice_inputs(params, obs, cf)
+    params_json = params.model_dump(mode="json")
+    obs_json, cf_json = obs.model_dump(mode="json"), cf.model_dump(mode="json")
+    model_fp = fingerprint((STUDENT_ROOT / "student.json").read_text())
+    jobs = []
+    for town, r, _, _ in plan_collection(params, towns):
+        fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz,
+                         obs.model_dump(), cf.model_dump(), model_fp)
+        jobs.append((town, r, STEP2_ROOT / town / r.id, CF_ROOT / town / r.id, fp))
+    todo = [j for j in jobs if not (shard_complete(j[2], j[4]) and shard_complete(j[3], j[4]))]
+    run = cf_route.with_options(retries=params.collect.task_runner.retries)
+    futures = [run.submit(str(TOWN_ROOT / t), r.to_json(), params_json, obs_json, cf_json, str(STUDENT_ROOT / "student.json"),
+                          background, scale,
+                          str(ls), str(cs), fp, route_seed(params.world.seed + STEP2_SEED_OFFSET, r.id))
+               for t, r, ls, cs, fp in todo]
+    failed = []
+    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="routes", unit="route") as bar:
+        for (t, r, *_), fut in zip(todo, futures):
+            try:
+                fut.result()
+            except Exception as e:  # recorded; the other routes go on
+                failed.append({"route_id": r.id, "error": f"{type(e).__name__}: {e}"})
+            bar.update(1)
+    done = [(t, r, ls, cs) for t, r, ls, cs, fp in jobs if shard_complete(cs, fp)]
+    report = summarise(done, student, scale, obs, cf, params)
+    report["failed"] = failed
+    write_json(CF_ROOT / "quality.json", report)
+    if failed:
+        raise RuntimeError(f"{len(failed)} route(s) failed: " + "; ".join(f"{f['route_id']}: {f['error']}" for f in failed))
+    return report
+
+
+def summarise(done, student, scale, obs, cf, params) -> dict:
+    """CF quality over every finished route, figures, MLflow."""
+    import polars as pl
+
+    from pipelines.counterfactual.quality import cf_quality, flat_metrics
+    from pipelines.counterfactual.samples import QUERY_SCHEMA, check_queries, check_samples
+
+    samples = pl.concat([check_samples(pl.read_parquet(cs / "cf_samples.parquet"), obs.n_slots, str(cs)) for *_, cs in done]) \
+        if done else pl.DataFrame(schema=__import__("pipelines.counterfactual.samples", fromlist=["x"]).cf_samples_schema(obs.n_slots))
+    queries = pl.concat([check_queries(pl.read_parquet(cs / "queries.parquet"), str(cs)) for *_, cs in done]) \
+        if done else pl.DataFrame(schema=QUERY_SCHEMA)
+    metas = [json.loads((cs / "meta.json").read_text()) for *_, cs in done]
+    n_anchors = sum(m["n_anchors"] for m in metas)
+    rep = cf_quality(samples, queries, n_anchors, scale, obs.n_slots, cf.max_realisation_error)
+    factual_frames = sum(m["summary"]["frames"] for m in metas)
+    rep["factual_frames"] = factual_frames
+    rep["valid_cf_share_of_finetune_set"] = rep["n_valid"] / max(rep["n_valid"] + factual_frames, 1)
+    rep["meets_expert_validity_floor"] = bool(rep["expert_validity"] >= 0.6) if rep["n_passing"] else False
+    rep["routes"] = len(done)
+    figs = CF_ROOT / "figures"
+    figs.mkdir(parents=True, exist_ok=True)
+    rep["figures"] = make_figures(done, samples, student, obs, figs) if samples.height else []
+    with mlflow_run("counterfactuals", f"counterfactuals-{params.profile}", {"stage": "counterfactuals", "profile": params.profile}):
+        import mlflow
+
+        mlflow.log_params({f"cf.{k}": (json.dumps(v) if isinstance(v, (dict, list)) else v) for k, v in cf.model_dump().items()})
+        mlflow.log_metrics(flat_metrics(rep))
+        tmp = CF_ROOT / "quality.mlflow.json"
+        tmp.write_text(json.dumps(rep, indent=1, default=float))
+        mlflow.log_artifact(str(tmp))
+        tmp.unlink()
+        for f in rep["figures"]:
+            mlflow.log_artifact(f, artifact_path="figures")
+    return rep
+
+
+def make_figures(done, samples, student, obs, out: Path, n_pairs: int = 4) -> list[str]:
+    """BEV pairs for a handful of valid CFs (one per edit kind first) and a decision-region slice."""
+    import numpy as np
+    import polars as pl
+
+    from pipelines.collect.schema import LOG_TABLES, frame_state, read_log, read_table
+    from pipelines.counterfactual.figures import decision_slice, scene_pair
+    from pipelines.counterfactual.params import CFParams
+    from pipelines.counterfactual.constraints import query_spec
+    from pipelines.observe.schema import feature_names
+    from pipelines.student.model import class_names
+
+    names = feature_names(obs.n_slots)
+    cn = class_names()
+    valid = samples.filter(pl.col("valid") & (pl.col("cf_frame") >= 0))
+    picks = valid.unique(subset=["edit_kind"], keep="first", maintain_order=True).head(n_pairs)
+    if picks.height < n_pairs:
+        picks = pl.concat([picks, valid.filter(~pl.col("query_key").is_in(picks["query_key"].implode())).head(n_pairs - picks.height)])
+    shard_of = {r.id: (ls, cs) for _, r, ls, cs in done}
+    written = []
+    for i, row in enumerate(picks.iter_rows(named=True)):
+        ls, cs = shard_of[row["route_id"]]
+        fact = read_log(ls)
+        cfl = {n: read_table(cs / f"cf_{n}.parquet", s) for n, s in LOG_TABLES.items()}
+
+        def state_of(tables, frame):
+            fr = tables["frames"].filter(pl.col("frame") == frame)
+            sub = {n: tables[n].filter(pl.col("frame") == frame) for n in ("actors", "controls", "signals")}
+            return fr.row(0, named=True), frame_state(fr.row(0, named=True), sub["actors"], sub["controls"], sub["signals"])
+
+        frow, fstate = state_of(fact, row["frame"])
+        erow, estate = state_of(cfl, row["cf_frame"])
+        edits = json.loads(row["edits_json"])
+        hl = {e.get("actor_id") for e in edits if e.get("actor_id")}
+        path = out / f"scene_{i}_{row['edit_kind']}.png"
+        scene_pair(fstate, estate, f"{cn[frow['action_class']]} ({frow['hazard']})",
+                   f"{cn[erow['action_class']]} ({erow['hazard']})", path, highlight=hl,
+                   suptitle=f"{row['route_id']} frame {row['frame']}: {row['edit_kind']}, target {cn[row['target_class']]}")
+        written.append(str(path))
+    # decision-region slice of the first query with >= 2 passing CFs on a moved actor's x/y
+    passing = samples.filter(pl.col("passes_check"))
+    for (key,), grp in passing.group_by(["query_key"], maintain_order=True):
+        q = np.array([grp[f"q_{n}"][0] for n in names])
+        cfs = grp.select([f"cf_{n}" for n in names]).to_numpy()
+        changed = np.abs(cfs - q).sum(0) > 1e-4
+        xy = [n for n in names if n.endswith("_x") and changed[names.index(n)]]
+        if len(grp) < 2 or not xy:
+            continue
+        fx = xy[0]
+        fy = fx[:-1] + "y"
+        spec = query_spec(q, obs.n_slots, CFParams(), obs)
+        ranges = {f: spec.permitted_range.get(f, (-10.0, 50.0)) for f in (fx, fy)}
+        path = out / "decision_slice.png"
+        decision_slice(student, q, cfs, fx, fy, ranges, obs, path)
+        written.append(str(path))
+        break
+    return written
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--profile")
+    ap.add_argument("--towns", nargs="*")
+    args = ap.parse_args(argv)
+    params = load(args.profile)
+    rep = counterfactuals_flow.with_options(task_runner=task_runner(params.collect.task_runner))(profile=args.profile, towns=args.towns)
+    print(f"{rep['routes']} routes, {rep['n_anchors']} anchors, {rep['n_cfs']} CFs: student validity {rep['student_validity']:.3f}, "
+          f"expert validity {rep['expert_validity']:.3f} (realised {rep['expert_validity_realised']:.3f}), "
+          f"{rep['valid_per_anchor']:.2f} valid per anchor, valid CF share {rep['valid_cf_share_of_finetune_set']:.3f}")
+
+
+if __name__ == "__main__":
+    run_cli(main)
