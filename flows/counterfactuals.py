@@ -6,8 +6,8 @@ Per training-town route (its own process, like collect; world seed offset so tra
 differs from step 1): ``data/logs/step2/<town>/<route>/`` the factual raw log (step-1
 schema) and ``data/counterfactuals/<town>/<route>/`` with ``cf_samples.parquet``,
 ``queries.parquet`` and the edited WorldStates as a raw log (``frames``/``actors``/
-``controls``/``signals``, frame = ``cf_frame``). Then ``data/counterfactuals/quality.json``
-(DVC metrics), figures in ``data/counterfactuals/figures/`` and MLflow.
+``controls``/``signals``, frame = ``cf_frame``). Then ``data/cf_report/quality.json``
+(DVC metrics), figures in ``data/cf_report/figures/`` and MLflow.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from flows.student import STUDENT_ROOT
 TOWN_ROOT = DATA / "towns"
 STEP2_ROOT = DATA / "logs" / "step2"
 CF_ROOT = DATA / "counterfactuals"
+REPORT_ROOT = DATA / "cf_report"  # metrics and figures apart from the shard directory (DVC outs must not overlap)
 STEP2_SEED_OFFSET = 1000  # step-2 traffic differs from step 1 on the same routes
 
 
@@ -131,7 +132,7 @@ def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = N
     done = [(t, r, ls, cs) for t, r, ls, cs, fp in jobs if shard_complete(cs, fp)]
     report = summarise(done, student, scale, obs, cf, params)
     report["failed"] = failed
-    write_json(CF_ROOT / "quality.json", report)
+    write_json(REPORT_ROOT / "quality.json", report)
     if failed:
         raise RuntimeError(f"{len(failed)} route(s) failed: " + "; ".join(f"{f['route_id']}: {f['error']}" for f in failed))
     return report
@@ -156,7 +157,7 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
     rep["valid_cf_share_of_finetune_set"] = rep["n_valid"] / max(rep["n_valid"] + factual_frames, 1)
     rep["meets_expert_validity_floor"] = bool(rep["expert_validity"] >= 0.6) if rep["n_passing"] else False
     rep["routes"] = len(done)
-    figs = CF_ROOT / "figures"
+    figs = REPORT_ROOT / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     rep["figures"] = make_figures(done, samples, student, obs, figs) if samples.height else []
     with mlflow_run("counterfactuals", f"counterfactuals-{params.profile}", {"stage": "counterfactuals", "profile": params.profile}):
@@ -164,7 +165,7 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
 
         mlflow.log_params({f"cf.{k}": (json.dumps(v) if isinstance(v, (dict, list)) else v) for k, v in cf.model_dump().items()})
         mlflow.log_metrics(flat_metrics(rep))
-        tmp = CF_ROOT / "quality.mlflow.json"
+        tmp = REPORT_ROOT / "quality.mlflow.json"
         tmp.write_text(json.dumps(rep, indent=1, default=float))
         mlflow.log_artifact(str(tmp))
         tmp.unlink()
