@@ -103,9 +103,20 @@ def route_seed(base: int, route_id: str) -> int:
 
 
 # --------------------------------------------------------------------------- one route
-def evaluate_route_worker(town_dir: str, route_json: dict, agent_name: str, params_json: dict, eval_json: dict,
-                          shard: str, fp: str, seed: int, replay_path: str | None) -> dict:
-    """In a fresh process: one SUMO world, one agent, one route; writes the route's shard and replay."""
+def evaluate_route_worker(*args) -> dict:
+    """In a fresh process: one SUMO world, one agent, one route; writes the route's shard and replay.
+
+    libsumo's exceptions hold SWIG objects that cannot be pickled back to the parent (which
+    would only see "cannot pickle SwigPyObject"): they cross as a RuntimeError with their text.
+    """
+    try:
+        return _evaluate_route(*args)
+    except Exception as e:  # noqa: BLE001
+        raise RuntimeError(f"{type(e).__name__}: {e}") from None
+
+
+def _evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_json: dict, eval_json: dict,
+                    shard: str, fp: str, seed: int, replay_path: str | None) -> dict:
     from tqdm import tqdm
 
     from pipelines.leaderboard.agents import make_agent
@@ -261,9 +272,13 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
         import matplotlib.pyplot as plt
 
         plt.close(fig)
+    board_path = EVAL_ROOT / town_name / "leaderboard.json"
+    if board_path.exists():  # keep the rows of agents / route sets this run did not evaluate
+        done = {(r["agent"], r["route_set"]) for r in rows}
+        rows = [r for r in json.loads(board_path.read_text()).get("rows", []) if (r["agent"], r["route_set"]) not in done] + rows
     board = {"town": town_name, "rows": rows,
              "per_km": "pooled over routes: sum(count) / sum(RC/100 * km) (leaderboard 2.0); lb1_formula_* is the 1.0 code's"}
-    write_json(EVAL_ROOT / town_name / "leaderboard.json", board)
+    write_json(board_path, board)
     pl.DataFrame(rows).write_csv(EVAL_ROOT / town_name / "leaderboard.csv")
     return board
 
