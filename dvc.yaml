@@ -40,10 +40,89 @@ stages:
       - data/logs/step1:
           persist: true        # finished route shards survive a killed run; the flow prunes stale ones
 
+  observe:
+    cmd: python -m flows.observe
+    deps:
+      - data/logs/step1
+      - data/towns
+      - flows/observe.py
+      - pipelines/observe
+      - pipelines/collect/schema.py
+    params:
+      - profile
+      - towns
+      - observe
+      - profiles.smoke.towns
+      - profiles.smoke.observe
+    outs:
+      - data/observations/step1
+
+  student:
+    cmd: python -m flows.student
+    deps:
+      - data/observations/step1
+      - flows/student.py
+      - pipelines/student
+      - pipelines/observe/schema.py
+    params:
+      - profile
+      - towns
+      - observe
+      - student
+      - profiles.smoke.towns
+      - profiles.smoke.observe
+      - profiles.smoke.student
+    outs:
+      - data/student/student.json
+    metrics:
+      - data/student/fidelity.json:
+          cache: false
+    plots:
+      - data/student/confusion.csv:
+          cache: false
+          template: confusion
+          x: student
+          y: expert
+
+  counterfactuals:
+    cmd: python -m flows.counterfactuals
+    deps:
+      - data/towns
+      - data/student/student.json
+      - data/observations/step1
+      - flows/counterfactuals.py
+      - pipelines/counterfactual
+      - pipelines/observe
+      - pipelines/expert
+      - pipelines/world
+    params:
+      - profile
+      - world
+      - expert
+      - collect
+      - observe
+      - counterfactual
+      - profiles.smoke.world
+      - profiles.smoke.expert
+      - profiles.smoke.collect
+      - profiles.smoke.observe
+      - profiles.smoke.counterfactual
+    outs:
+      - data/logs/step2:
+          persist: true
+      - data/counterfactuals:
+          persist: true
+      - data/cf_report/figures
+    metrics:
+      - data/cf_report/quality.json:
+          cache: false
+
   render:
     cmd: python -m flows.render
     deps:
       - data/logs/step1
+      - data/logs/step2
+      - data/counterfactuals
       - data/towns
       - flows/render.py
       - flows/common.py

@@ -42,6 +42,43 @@ collect:
     dask_address: null    # e.g. tcp://127.0.0.1:8786 with kind: dask
     retries: 1
 
+observe:                  # the filtered observation o (pipelines/observe/params.py, schema.py)
+  n_slots: 4              # the paper's 4 nearest actors
+  sensor_range: 50.0
+  junction_horizon: 50.0
+  curvature_horizon: 20.0
+  stop_served_dist: 8.0
+  stop_served_speed: 0.1
+  default_speed_limit: 13.89
+
+student:                  # XGBoost pi^T (pipelines/student/params.py)
+  n_estimators: 300
+  max_depth: 6
+  learning_rate: 0.1
+  subsample: 0.9
+  colsample_bytree: 0.9
+  min_child_weight: 1.0
+  balance_classes: true
+  val_route_fraction: 0.2 # routes held out per town to measure fidelity on unseen routes
+  seed: 0
+  n_jobs: 1
+  min_accuracy: 0.95      # floors reported in fidelity.json (meets_floor)
+  min_macro_f1: 0.90
+
+counterfactual:           # DiCE search + realisation in SUMO (pipelines/counterfactual/params.py)
+  method: random          # random | genetic | kdtree
+  total_cfs: 4
+  target_of: {GO: STOP, SLOW: STOP, STOP: GO}
+  time_budget_s: 5.0      # per query; over budget = recorded as timeout, never hangs
+  isolation: process
+  sample_size: 300
+  posthoc_sparsity: "off"
+  genetic_maxiterations: 100
+  background_rows: 4000
+  anchor_every_s: 5.0
+  realise_mode: fork      # fork | reload
+  max_realisation_error: 2.0
+
 sensors:                  # pipelines/sensors/params.py documents every field
   cameras:
     - {name: front, width: 320, height: 240, fov_deg: 100.0, x: 1.3, y: 0.0, z: 2.3, yaw_deg: 0.0, pitch_deg: 0.0, max_distance: 150.0, semantic: false}
@@ -51,7 +88,7 @@ sensors:                  # pipelines/sensors/params.py documents every field
   targets: {light_distance_m: 30.0, stop_sign_distance_m: 20.0, target_spacing_m: 50.0, target_reached_m: 7.5}
   shard_batch_rows: 32
   compression: none       # none keeps shards zero-copy memory-mappable
-  sources: [step1]
+  sources: [step1, step2, cf]
   task_runner: {kind: process, max_workers: 2, retries: 1}
 
 profiles:
@@ -75,6 +112,12 @@ profiles:
     expert: {}
     collect:
       max_routes_per_town: 3
+    observe: {}
+    student:
+      n_estimators: 100
+    counterfactual:
+      total_cfs: 2
+      background_rows: 1000
     sensors:
       cameras: [{name: front, width: 160, height: 120}]
       lidar: {channels: 16, points_per_second: 81920}

@@ -18,8 +18,11 @@ import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from pipelines.base import Strict, TaskRunnerParams
+from pipelines.counterfactual.params import CFParams
 from pipelines.expert.params import ExpertParams
+from pipelines.observe.params import ObserveParams
 from pipelines.sensors.params import SensorsParams
+from pipelines.student.params import StudentParams
 from pipelines.world.params import LayoutParams, RouteGenParams
 from pipelines.world.recipes import TOWN_RECIPES
 
@@ -103,6 +106,9 @@ class Params(Strict):
     towns: TownsParams
     expert: ExpertParams = ExpertParams()
     collect: CollectParams
+    observe: ObserveParams = ObserveParams()
+    student: StudentParams = StudentParams()
+    counterfactual: CFParams = CFParams()
     sensors: SensorsParams = SensorsParams()
     profiles: dict[str, dict] = {}
 

@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field, field_validator
 
-from pipelines.params import Strict
+from pipelines.base import Strict
 
 
 class CFParams(Strict):
