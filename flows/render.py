@@ -8,10 +8,12 @@ Inputs (each optional: an absent directory is skipped):
 
 * ``data/logs/step1/<town>/<route>/`` and ``data/logs/step2/<town>/<route>/``: the raw expert logs
   (``pipelines.collect.schema``: frames, actors, controls, signals + meta.json);
-* ``data/cf/<town>/<route>/``: CF samples in the same four tables, where the frames table also has
-  ``cf_id`` (String) and ``anchor_frame`` (Int32) and optionally ``valid`` (Boolean; invalid CFs are
-  not rendered); ``frame`` there is the CF's own index (unique in the shard) and the tables hold
-  the *edited* world state with the expert's relabelled action.
+* ``data/counterfactuals/<town>/<route>/``: the counterfactual stage's output (``cf_samples`` + the
+  edited WorldStates as a raw log ``cf_frames``/``cf_actors``/``cf_controls``/``cf_signals``, see
+  :mod:`pipelines.sensors.sources`). One row per CF with an edited world (valid CFs only unless
+  ``sensors.cf_valid_only`` is false), rendered from the edited world, its targets from the expert's
+  relabel of it, ``origin`` cf, its ``cf_id``, ``anchor_frame`` and ``anchor_sample_id`` (the
+  sample id of the step-2 row it was made from, checked to exist in ``data/logs/step2``).
 
 Output ``data/sensors/<source>/<town>/<route>.arrow`` + a ``.json`` sidecar (fingerprint, rows,
 sha256), and ``data/sensors/manifest.json`` over all shards. A shard whose sidecar fingerprint
@@ -32,8 +34,8 @@ from flows.common import DATA, fingerprint, load, mlflow_run, run_cli, run_isola
 
 RENDER_ROOT = DATA / "sensors"
 TOWN_ROOT = DATA / "towns"
-SOURCE_ROOTS = {"step1": DATA / "logs" / "step1", "step2": DATA / "logs" / "step2", "cf": DATA / "cf"}
-CF_COLUMNS = ("cf_id", "anchor_frame")
+SOURCE_ROOTS = {"step1": DATA / "logs" / "step1", "step2": DATA / "logs" / "step2", "cf": DATA / "counterfactuals"}
+ANCHOR_SOURCE = "step2"  # CFs are made at anchor frames of the step-2 drive
 
 
 class RenderError(RuntimeError):
@@ -47,25 +49,30 @@ def sensors_params(params):
     return getattr(params, "sensors", None) or SensorsParams()
 
 
-def read_source(shard_dir: Path, source: str) -> dict:
-    """The four log tables of a source shard; CF frames keep their CF columns (and only valid CFs)."""
+def read_source(shard_dir: Path, source: str, cf_valid_only: bool = True) -> dict:
+    """The four log tables of a source shard; for ``cf`` the edited states of the selected CFs, with their links."""
     import polars as pl
 
-    from pipelines.collect.schema import FRAMES_SCHEMA, LOG_TABLES, SchemaError, check_schema, read_table
+    from pipelines.collect.schema import LOG_TABLES, SchemaError, read_log, read_table
+    from pipelines.sensors.sources import cf_frames_to_render, missing_anchors
 
-    tables = {name: read_table(shard_dir / f"{name}.parquet", schema) for name, schema in LOG_TABLES.items() if name != "frames"}
-    path = shard_dir / "frames.parquet"
     if source != "cf":
-        tables["frames"] = read_table(path, FRAMES_SCHEMA)
-        return tables
-    raw = pl.read_parquet(path)
-    check_schema(raw, FRAMES_SCHEMA, str(path))
-    for col in CF_COLUMNS:
-        if col not in raw.columns:
-            raise SchemaError(f"{path}: CF column {col!r} is missing")
-    if "valid" in raw.columns:
-        raw = raw.filter(pl.col("valid"))
-    tables["frames"] = raw
+        return read_log(shard_dir)
+    tables = {n: read_table(shard_dir / f"cf_{n}.parquet", sch) for n, sch in LOG_TABLES.items()}
+    path = shard_dir / "cf_samples.parquet"
+    if not path.exists():
+        raise SchemaError(f"{path}: file does not exist")
+    frames = cf_frames_to_render(pl.read_parquet(path), tables["frames"], cf_valid_only, str(shard_dir))
+    if frames.height:
+        anchor_dir = SOURCE_ROOTS[ANCHOR_SOURCE] / shard_dir.relative_to(SOURCE_ROOTS["cf"])
+        anchors = read_table(anchor_dir / "frames.parquet", LOG_TABLES["frames"])
+        lost = missing_anchors(frames, anchors)
+        if lost:
+            raise RenderError(f"shard {shard_dir}: CF {lost[0][0]}'s anchor frame {lost[0][1]} is not in {anchor_dir} "
+                              f"({len(lost)} CFs without their anchor)")
+    keep = frames["frame"].implode()
+    tables = {n: t.filter(pl.col("frame").is_in(keep)) for n, t in tables.items() if n != "frames"}
+    tables["frames"] = frames
     return tables
 
 
@@ -86,11 +93,10 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
     t0 = time.perf_counter()
     shard_dir, out = Path(shard_dir), Path(out)
     params = SensorsParams.model_validate(sensors_json)
-    tables = read_source(shard_dir, source)
+    tables = read_source(shard_dir, source, params.cf_valid_only)
     frames = tables["frames"]
-    if frames.height == 0:
-        raise RenderError(f"shard {shard_dir}: no frames to render")
-    town, route_id = frames["town"][0], frames["route_id"][0]
+    # <root>/<town>/<route>/: an empty shard (a route without valid CFs) is written, so the manifest is complete
+    town, route_id = (frames["town"][0], frames["route_id"][0]) if frames.height else (shard_dir.parent.name, shard_dir.name)
     files = TownFiles(TOWN_ROOT / town)
     if not files.net.exists() or not files.layout.exists():
         raise RenderError(f"shard {shard_dir}: frame {frames['frame'][0]} is in town {town!r}, whose map "
@@ -107,10 +113,12 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
     def rows():
         for row, state in tqdm(world_states(tables), total=frames.height, desc=f"{source}/{route_id}", unit="frame",
                                leave=False, mininterval=1.0):
-            meta = FrameMeta(source=source if not is_cf else "cf", route_id=route_id, frame=int(row["frame"]),
+            # a CF row's targets are the expert's relabel of the edited world (its frame row in cf_frames)
+            meta = FrameMeta(source=source, route_id=route_id, frame=int(row["frame"]),
                              origin="cf" if is_cf else "original",
                              anchor_frame=int(row["anchor_frame"]) if is_cf else -1,
-                             cf_id=str(row["cf_id"]) if is_cf else "", expert_brake=float(row["brake"]),
+                             cf_id=str(row["cf_id"]) if is_cf else "", anchor_source=ANCHOR_SOURCE if is_cf else "",
+                             expert_brake=float(row["brake"]),
                              expert_target_speed=float(row["target_speed"]), action_class=int(row["action_class"]))
             wp = np.stack([np.asarray(row["wp_x"]), np.asarray(row["wp_y"])], 1)
             yield suite.row(state, static_map, plan, wp, meta, waypoint_frame="ego")
@@ -118,13 +126,16 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
     n = write_shard(out, rows(), shard_schema(suite.spec()), params.shard_batch_rows, params.compression)
     wall = time.perf_counter() - t0
     meta = {"fingerprint": fp, "rows": n, "bytes": out.stat().st_size, "sha256": file_sha256(out), "source": source,
-            "town": town, "route_id": route_id, "wall_s": wall, "fps": n / wall}
+            "origins": {"cf" if is_cf else "original": n},
+            "town": town, "route_id": route_id, "wall_s": wall, "fps": n / wall if n else 0.0}
     write_json(out.with_suffix(".json"), meta)
     return meta
 
 
 def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Path, Path, str]]:
     """(source, source shard dir, output shard, fingerprint) for every source shard present."""
+    from pipelines.sensors.dataset import SHARD_FORMAT
+
     sp = sensors_params(params)
     jobs = []
     for source in sources or sp.sources:
@@ -137,7 +148,7 @@ def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Pat
                 continue
             rel = shard.relative_to(root)
             src_fp = json.loads(meta.read_text()).get("fingerprint", "") or fingerprint(meta.read_text())
-            fp = fingerprint(sp.model_dump(mode="json"), source, src_fp)
+            fp = fingerprint(sp.model_dump(mode="json"), source, src_fp, SHARD_FORMAT)
             jobs.append((source, shard, RENDER_ROOT / source / f"{rel}.arrow", fp))
     return jobs
 
@@ -158,7 +169,9 @@ def render_shard(source: str, shard_dir: str, out: str, sensors_json: dict, fp: 
 
 
 def write_manifest(jobs) -> dict:
-    shards, frames, size = {}, 0, 0
+    from pipelines.sensors.dataset import SHARD_FORMAT
+
+    shards, frames, size, by_source, by_origin = {}, 0, 0, {}, {}
     for source, _, out, fp in jobs:
         if not rendered(out, fp):
             continue
@@ -166,7 +179,11 @@ def write_manifest(jobs) -> dict:
         shards[str(out.relative_to(RENDER_ROOT))] = {k: m[k] for k in ("rows", "bytes", "sha256", "source", "fingerprint")}
         frames += m["rows"]
         size += m["bytes"]
-    doc = {"format": "cfd-sensors/1", "shards": shards, "frames": frames, "bytes": size,
+        by_source[source] = by_source.get(source, 0) + m["rows"]
+        for origin, n in m.get("origins", {}).items():
+            by_origin[origin] = by_origin.get(origin, 0) + n
+    doc = {"format": SHARD_FORMAT, "shards": shards, "frames": frames, "frames_by_source": by_source,
+           "frames_by_origin": by_origin, "bytes": size,
            "mb_per_1000_frames": (size / 1e6) / frames * 1000 if frames else 0.0}
     write_json(RENDER_ROOT / "manifest.json", doc)
     return doc
@@ -195,6 +212,7 @@ def render_flow(profile: str | None = None, sources: list[str] | None = None) ->
             bar.update(1)
     manifest = write_manifest(jobs)
     report = {"shards": len(manifest["shards"]), "rendered_now": len(todo) - len(failed), "frames": manifest["frames"],
+              "frames_by_source": manifest["frames_by_source"], "frames_by_origin": manifest["frames_by_origin"],
               "bytes": manifest["bytes"], "mb_per_1000_frames": manifest["mb_per_1000_frames"],
               "wall_s": time.perf_counter() - t0, "failed": failed}
     with mlflow_run("render", "render", tags={"profile": params.profile}) as _:

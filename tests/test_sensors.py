@@ -236,3 +236,52 @@ def test_shards_round_trip_and_corruption(tmp_path):
     (tmp_path / "junk.arrow").write_bytes(b"not arrow at all")
     with pytest.raises(ShardError, match="junk.arrow"):
         open_shard(tmp_path / "junk.arrow")
+
+
+def _cf_tables(relabels=(2, 0, 2), valid=(True, False, True), cf_frames=(0, -1, 1)):
+    """A CF-samples table (3 CFs of anchor 40) and the edited-states frames table the counterfactual stage writes."""
+    import polars as pl
+
+    from pipelines.collect.schema import FRAMES_SCHEMA
+    from pipelines.counterfactual.samples import CF_KEY_SCHEMA
+
+    rows = []
+    for j, (cls, ok, cfr) in enumerate(zip(relabels, valid, cf_frames)):
+        r = {c: None for c in CF_KEY_SCHEMA}
+        r.update(route_id="R", town="Straight", frame=40, query_key="R:40", cf_index=j, cf_frame=cfr, valid=ok,
+                 expert_class=cls, status="realised" if cfr >= 0 else "refused")
+        rows.append(r)
+    samples = pl.DataFrame(rows, schema=CF_KEY_SCHEMA)
+    frames = []
+    for cls, cfr in zip(relabels, cf_frames):
+        if cfr < 0:
+            continue
+        f = {c: 0.0 for c, t in FRAMES_SCHEMA.items() if t == pl.Float64}
+        f.update(route_id="R#cf", town="Straight", frame=cfr, step=80, wp_x=[float(cfr + 1)] * 10, wp_y=[0.0] * 10,
+                 action_class=cls, hazard="pedestrian", hazard_actor="", ego_length=4.6, ego_width=1.9)
+        frames.append(f)
+    return samples, pl.DataFrame(frames, schema=FRAMES_SCHEMA)
+
+
+def test_cf_source_joins_samples_to_their_edited_states():
+    from pipelines.collect.schema import SchemaError
+    from pipelines.sensors.sources import cf_frames_to_render, missing_anchors
+
+    samples, frames = _cf_tables()
+    out = cf_frames_to_render(samples, frames, valid_only=True, where="R")
+    assert out["cf_id"].to_list() == ["R:40:0", "R:40:2"] and out["anchor_frame"].to_list() == [40, 40]
+    assert out["route_id"].to_list() == ["R", "R"]  # the step-2 route, so the route plan and sample ids match
+    assert out["wp_x"].to_list()[1][0] == 2.0  # the expert relabel of cf_frame 1, not the anchor's action
+    assert missing_anchors(out, out.select(frame=out["anchor_frame"])) == []
+    assert missing_anchors(out, out.select(frame=out["anchor_frame"] + 1)) == [("R:40:0", 40), ("R:40:2", 40)]
+    samples, frames = _cf_tables(valid=(True, False, False))
+    assert cf_frames_to_render(samples, frames, valid_only=False)["cf_id"].to_list() == ["R:40:0", "R:40:2"]
+    assert cf_frames_to_render(samples, frames, valid_only=True).height == 1
+    with pytest.raises(SchemaError, match=r"CF R:40:2: the edited frame's action class 2 differs from the sample's expert relabel 0"):
+        s, f = _cf_tables()
+        cf_frames_to_render(s.with_columns(expert_class=s["expert_class"].scatter(2, 0)), f, where="R")
+    with pytest.raises(SchemaError, match="CF R:40:2 points at cf_frame 1, which is not in cf_frames"):
+        s, f = _cf_tables()
+        cf_frames_to_render(s, f.head(1), where="R")
+    with pytest.raises(SchemaError, match="R/cf_samples: column 'cf_frame' is missing"):
+        cf_frames_to_render(samples.drop("cf_frame"), frames, where="R")

@@ -28,7 +28,7 @@ from pipelines.sensors.dataset import META_COLUMNS, ShardError, file_sha256, ope
 
 log = logging.getLogger(__name__)
 
-STRING_COLUMNS = ("sample_id", "source", "route_id", "town", "origin", "cf_id")
+STRING_COLUMNS = ("sample_id", "source", "route_id", "town", "origin", "cf_id", "anchor_sample_id")
 
 
 def find_shards(root: Path) -> list[Path]:

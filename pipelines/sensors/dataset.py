@@ -7,7 +7,8 @@ variable ``list<float32>`` of x, y, z, class quadruples. The schema's metadata h
 format tag and every tensor's shape and dtype, so a reader reshapes without guessing.
 
 Columns: see :func:`shard_schema`; ``origin`` is ``original`` or ``cf``, a CF row carries its
-``anchor_frame`` (the original frame it was made from) and ``cf_id``.
+``anchor_frame`` (the original frame it was made from), ``cf_id`` and ``anchor_sample_id``
+(the ``sample_id`` of the step-2 row of its anchor frame; empty for original rows).
 """
 
 from __future__ import annotations
@@ -23,12 +24,12 @@ import pyarrow as pa
 
 from pipelines.sensors.base import TensorSpec
 
-SHARD_FORMAT = "cfd-sensors/1"
+SHARD_FORMAT = "cfd-sensors/2"  # 2: anchor_sample_id
 
 META_COLUMNS: dict[str, pa.DataType] = {
     "sample_id": pa.string(), "source": pa.string(), "route_id": pa.string(), "town": pa.string(),
     "frame": pa.int64(), "step": pa.int64(), "time": pa.float64(), "origin": pa.string(), "anchor_frame": pa.int64(),
-    "cf_id": pa.string(), "expert_brake": pa.float32(), "expert_target_speed": pa.float32(), "action_class": pa.int16(),
+    "cf_id": pa.string(), "anchor_sample_id": pa.string(), "expert_brake": pa.float32(), "expert_target_speed": pa.float32(), "action_class": pa.int16(),
     "light_state": pa.int8(), "is_red_light": pa.bool_(), "stop_sign": pa.bool_(), "at_junction": pa.bool_(),
     "command": pa.int8(),
 }

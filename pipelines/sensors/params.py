@@ -105,6 +105,8 @@ class SensorsParams(Strict):
         "none", description="Arrow IPC buffer compression; 'none' keeps shards zero-copy memory-mappable")
     sources: list[Literal["step1", "step2", "cf"]] = Field(
         ["step1", "step2", "cf"], description="which logs to render (a source whose directory is absent is skipped)")
+    cf_valid_only: bool = Field(True, description="render only valid CFs (the expert's decision changed as proposed); "
+                                                 "false renders every CF with an edited world state")
     task_runner: TaskRunnerParams = TaskRunnerParams()
 
     @model_validator(mode="after")

@@ -29,12 +29,13 @@ def build_sensors(params: SensorsParams) -> list[Sensor]:
 class FrameMeta:
     """Where a row comes from. ``origin`` is ``original`` or ``cf``; a CF row links to its anchor frame."""
 
-    source: str  # step1 | step2
+    source: str  # step1 | step2 | cf
     route_id: str
     frame: int
     origin: str = "original"
     anchor_frame: int = -1  # the frame a CF was made from (-1 for original frames)
     cf_id: str = ""
+    anchor_source: str = "step2"  # the log of the anchor frame (a CF row's anchor_sample_id is <anchor_source>/<route>/<anchor>)
     expert_brake: float = 0.0
     expert_target_speed: float = 0.0
     action_class: int = -1
@@ -82,6 +83,7 @@ class SensorSuite:
         row.update(sample_id=f"{meta.source}/{meta.route_id}/{meta.frame}" + (f"/cf/{meta.cf_id}" if meta.origin == "cf" else ""),
                    source=meta.source, route_id=meta.route_id, town=state.town, frame=int(meta.frame), step=int(state.step),
                    time=float(state.time), origin=meta.origin, anchor_frame=int(meta.anchor_frame), cf_id=meta.cf_id,
+                   anchor_sample_id=(f"{meta.anchor_source}/{meta.route_id}/{meta.anchor_frame}" if meta.origin == "cf" else ""),
                    expert_brake=float(meta.expert_brake), expert_target_speed=float(meta.expert_target_speed),
                    action_class=int(meta.action_class))
         return row
