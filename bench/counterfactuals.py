@@ -43,6 +43,7 @@ def main(argv=None) -> dict:
     from flows.collect import route_seed
     from flows.observe import observe_params
     from pipelines.counterfactual.drive import is_anchor
+    from pipelines.counterfactual.project import LaneSnapper, project_counterfactual
     from pipelines.counterfactual.realise import realise_at_anchor
     from pipelines.counterfactual.search import CFSearcher, DiceEngine, QueryResult, make_query
     from pipelines.expert import Expert
@@ -71,6 +72,10 @@ def main(argv=None) -> dict:
     expert = Expert(params.expert)
 
     plain_engine = DiceEngine(student, background, "random", {"total_CFs": cf.total_cfs}, fast=False)  # dice-ml as it comes
+    # the plain loop's CFs get the same constraint check (frozen features, ranges, student in the target class),
+    # without our projection or our confidence floor
+    plain_checker = CFSearcher(student, background, cf.model_copy(update={"min_target_proba": 0.0, "project": False}), obs)
+
     stats = {k: {"queries": 0, "returned": 0, "passing": 0, "valid": 0, "realised": 0, "search_s": [], "realise_s": 0.0,
                  "status": {}} for k in ("ours", "plain")}
     dt = params.world.step_length
@@ -79,6 +84,7 @@ def main(argv=None) -> dict:
     with CFSearcher(student, background, cf, obs) as ours, \
             World(files, params.world, seed=route_seed(params.world.seed + STEP2_SEED_OFFSET, route.id)) as world:
         ours.warm_up()
+        snapper = LaneSnapper.from_static_map(world.static_map) if cf.project else None
         state, memory, stop_memory = world.start(plan), None, StopMemory(obs)
         last_anchor, n_anchor = -1e9, 0
         while n_anchor < args.anchors and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
@@ -92,13 +98,15 @@ def main(argv=None) -> dict:
                     last_anchor, n_anchor = state.time, n_anchor + 1
                     q = make_query(f"{route.id}:{state.step}", o.features, o.slot_ids, student, cf, obs)
                     # ours
-                    r_ours = ours.search(q)
+                    projector = None if snapper is None else (
+                        lambda qrow, row, q=q, state=state: project_counterfactual(qrow, row, q.slot_ids, state, snapper, cf, obs))
+                    r_ours = ours.search(q, projector)
                     # plain loop: one generate_counterfactuals call, defaults
                     t0 = time.perf_counter()
                     try:
                         rows = plain_engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range,
                                                 seed=None)
-                        cands = [ours.verify(q, r) for r in rows]
+                        cands = [plain_checker.verify(q, r) for r in rows]
                         r_plain = QueryResult(q, "found" if cands else "none_found", time.perf_counter() - t0, "", cands)
                     except Exception as e:
                         r_plain = QueryResult(q, "error", time.perf_counter() - t0, str(e))

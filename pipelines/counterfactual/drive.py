@@ -23,6 +23,7 @@ from pipelines.collect.drive import BLOCKED_AFTER_S, BLOCKED_SPEED, GOAL_TOLERAN
 from pipelines.collect.schema import LogBuilder
 from pipelines.counterfactual.edits import edits_to_json
 from pipelines.counterfactual.params import CFParams
+from pipelines.counterfactual.project import LaneSnapper, project_counterfactual
 from pipelines.counterfactual.quality import proximity
 from pipelines.counterfactual.realise import realise_at_anchor
 from pipelines.counterfactual.search import CFSearcher, make_query
@@ -70,6 +71,7 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
     timings = {"search": 0.0, "realise": 0.0, "drive": 0.0}
     memory = None  # the expert starts with an empty memory (ExpertMemory)
     stop_memory = StopMemory(obs)
+    snapper = LaneSnapper.from_static_map(world.static_map) if cf.project else None
     state = world.state()
     frame, cf_frame, last_anchor = 0, 0, -math.inf
     still, outcome, last_s = 0.0, "timeout", 0.0
@@ -86,7 +88,7 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
                 last_anchor = state.time
                 res.n_anchors += 1
                 cf_frame = _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_frame, student,
-                                   searcher, obs, cf, scale, res, timings)
+                                   searcher, obs, cf, scale, res, timings, snapper)
             frame += 1
         timings["drive"] += time.perf_counter() - t0
         if state.ego.route_s >= plan.length - GOAL_TOLERANCE_M:
@@ -110,13 +112,15 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
 
 
 def _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_frame, student, searcher, obs, cf, scale,
-            res: Step2Result, timings) -> int:
+            res: Step2Result, timings, snapper: LaneSnapper | None = None) -> int:
     names = feature_names(obs.n_slots)
     route_id, town = plan.route.id, plan.route.town
     key = f"{route_id}:{frame}"
     t0 = time.perf_counter()
     q = make_query(key, o.features, o.slot_ids, student, cf, obs)
-    qr = searcher.search(q)
+    projector = None if snapper is None else (
+        lambda qrow, row: project_counterfactual(qrow, row, q.slot_ids, state, snapper, cf, obs))
+    qr = searcher.search(q, projector)
     t1 = time.perf_counter()
     timings["search"] += t1 - t0
     passing = [c for c in qr.candidates if c.passes]
@@ -150,7 +154,9 @@ def _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_fra
             "expert_class": r.expert_class if r is not None else -1, "expert_hazard": r.expert_hazard if r is not None else "",
             "valid": valid, "realisation_error_m": r.realisation_error_m if r is not None else math.inf,
             "student_realised": s_re, "l1": l1, "l2": l2, "sparsity": sp,
+            "projection_m": c.projection_m, "target_proba": c.target_proba, "edited_slots": c.edited_slots,
             **_obs_cols("q", names, q.row), **_obs_cols("cf", names, c.raw), **_obs_cols("re", names, re_row),
+            **_obs_cols("dice", names, c.dice_raw),
         })
     res.query_rows.append({
         "route_id": route_id, "town": town, "frame": frame, "query_key": key, "query_class": q.query_class,

@@ -11,7 +11,9 @@ from pipelines.base import Strict
 
 class CFParams(Strict):
     method: Literal["random", "genetic", "kdtree"] = "random"
-    total_cfs: int = Field(4, ge=1, le=32, description="DiCE total_CFs per query")
+    total_cfs: int = Field(4, ge=1, le=32, description="CFs kept per query (after projection, checks and the sparsest-first pick)")
+    dice_total_cfs: int = Field(16, ge=1, le=64, description="DiCE total_CFs per query: candidates projected and checked, "
+                                "of which the total_cfs sparsest passing ones are kept")
     # target-class rule: the student's class on the query -> the class its CFs must reach
     target_of: dict[str, str] = {"GO": "STOP", "SLOW": "STOP", "STOP": "GO"}
     time_budget_s: float = Field(5.0, gt=0, description="wall time per query; over it the query is 'none found'")
@@ -31,6 +33,12 @@ class CFParams(Strict):
     vehicle_max_speed: float = Field(15.0, gt=0)
     two_wheeler_max_speed: float = Field(10.0, gt=0)
     pedestrian_max_speed: float = Field(2.5, gt=0)
+    # projection of each CF onto what the world can realise (pipelines/counterfactual/project.py)
+    project: bool = Field(True, description="snap moved/inserted actors onto lanes/sidewalks before the student re-check")
+    snap_max_dist: float = Field(3.0, gt=0, description="m: a CF actor farther than this from any lane it may stand on is dropped")
+    snap_max_heading: float = Field(0.785, gt=0, le=3.1416, description="rad: a vehicle snaps only onto lanes within this of its heading")
+    min_target_proba: float = Field(0.6, ge=0, le=1, description="the student's probability of the target class on the "
+                                    "canonical (projected) CF must reach this: borderline flips rarely move the expert")
     # anchor frames of step-2 collection
     anchor_every_s: float = Field(5.0, gt=0, description="at most one anchor frame per this many seconds of a route")
     anchor_classes: list[str] = Field(["GO", "SLOW", "STOP"], description="student classes an anchor may have")

@@ -7,9 +7,12 @@ the check (passes_check, check_reason), the realisation (status realised / refus
 not_planned / not_checked, reason, edit_kind, n_edits, edits_json, expert_class,
 expert_hazard, valid, realisation_error_m, student_realised: the student on the
 observation of the edited world), distances (l1, l2, sparsity), then the
-observations: ``q_<feature>`` the query o, ``cf_<feature>`` the CF o' as DiCE gave
-it (query slot order), ``re_<feature>`` the observation of the edited world (NaN when
-not realised).
+observations: ``q_<feature>`` the query o, ``cf_<feature>`` the CF o'
+after projection onto the world (query slot order; what is realised),
+``re_<feature>`` the observation of the edited world (NaN when not realised) and
+``dice_<feature>`` the CF exactly as DiCE returned it. ``projection_m``: the largest
+distance the projection moved an actor; ``target_proba``: the student's probability of
+the target class on the canonical CF; ``edited_slots``: how many slots the CF edits.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ CF_KEY_SCHEMA = {
     "edit_kind": pl.String, "n_edits": pl.Int32, "edits_json": pl.String, "expert_class": pl.Int8,
     "expert_hazard": pl.String, "valid": pl.Boolean, "realisation_error_m": pl.Float64, "student_realised": pl.Int8,
     "l1": pl.Float64, "l2": pl.Float64, "sparsity": pl.Int32,
+    "projection_m": pl.Float64, "target_proba": pl.Float64, "edited_slots": pl.Int32,
 }
 QUERY_SCHEMA = {
     "route_id": pl.String, "town": pl.String, "frame": pl.Int32, "query_key": pl.String, "query_class": pl.Int8,
@@ -35,7 +39,7 @@ QUERY_SCHEMA = {
 
 def cf_samples_schema(n_slots: int) -> dict:
     schema = dict(CF_KEY_SCHEMA)
-    for prefix in ("q", "cf", "re"):
+    for prefix in ("q", "cf", "re", "dice"):
         schema.update({f"{prefix}_{n}": pl.Float64 for n in feature_names(n_slots)})
     return schema
 

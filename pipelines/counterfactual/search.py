@@ -31,9 +31,10 @@ from pipelines.counterfactual.constraints import (
     QuerySpec, canonical, canonical_block, check_counterfactual, project_to_spec, query_spec,
 )
 from pipelines.counterfactual.params import CFParams
+from pipelines.counterfactual.project import ProjectionFailed, edited_slots
 from pipelines.observe.observe import round_features
 from pipelines.observe.params import ObserveParams
-from pipelines.observe.schema import decimals_of, feature_names
+from pipelines.observe.schema import decimals_of, feature_names, slot_col
 from pipelines.student.model import class_names
 
 OUTCOME = "action"
@@ -53,11 +54,16 @@ class Query:
 class Candidate:
     """One CF DiCE returned, after the constraint check and the student's second opinion."""
 
-    raw: np.ndarray  # as DiCE returned it (slot order of the query)
+    raw: np.ndarray  # the CF (slot order of the query): DiCE's row, projected onto the world when a projector is given
     canonical: np.ndarray  # what the edited world should observe
     canonical_ids: tuple[str, ...]
     student_class: int  # student on the canonical CF
     reasons: list[str]  # constraint violations; empty when it passes
+    dice_raw: np.ndarray | None = None  # the row exactly as DiCE returned it
+    projection_m: float = 0.0  # largest distance the projection moved an actor
+    target_proba: float = float("nan")  # student's probability of the target class on the canonical CF
+    edited_slots: int = 0
+    n_changed: int = 0  # features the CF changes
 
     @property
     def passes(self) -> bool:
@@ -230,7 +236,8 @@ class CFSearcher:
         self.model = model
         self.cf, self.obs = cf, obs
         self.kwargs = dict(tuned_generate_kwargs(cf) if generate_kwargs is None else generate_kwargs)
-        self.kwargs["total_CFs"] = cf.total_cfs
+        self.kwargs["total_CFs"] = max(cf.dice_total_cfs, cf.total_cfs)
+        self._canonical_student = None
         self.background = background
         self.fast = fast
         self._engine: DiceEngine | None = None
@@ -316,7 +323,10 @@ class CFSearcher:
             return "error", [], "DiCE worker died"
         return ("ok", payload, "") if status == "ok" else ("error", [], payload)
 
-    def search(self, q: Query) -> QueryResult:
+    def search(self, q: Query, projector=None) -> QueryResult:
+        """DiCE's CFs for ``q``, each checked (and projected onto the world by ``projector(query_row, cf_row)
+        -> (row, metres, slots)`` when given); the ``total_cfs`` sparsest passing ones are kept, the
+        others are returned with the reason they were not kept."""
         self.n_queries += 1
         if q.spec.empty:
             return QueryResult(q, "no_realisable_feature", 0.0, "no slot holds an editable actor, signal or padding")
@@ -325,23 +335,72 @@ class CFSearcher:
         elapsed = time.perf_counter() - t0
         if status != "ok":
             return QueryResult(q, status, elapsed, reason)
-        cands = [self.verify(q, r) for r in rows]
+        cands = select_sparsest([self.verify(q, r, projector) for r in rows], self.cf.total_cfs)
         if not cands:
             return QueryResult(q, "none_found", elapsed, "DiCE returned no counterfactual")
         return QueryResult(q, "found", elapsed, "", cands)
 
-    def verify(self, q: Query, raw: np.ndarray) -> Candidate:
+    def verify(self, q: Query, raw: np.ndarray, projector=None) -> Candidate:
+        """Constraint check of DiCE's row; then (``projector``) its projection onto the world, re-checked
+        with the edited slots' heading free; then the student on the canonical CF, which must give the
+        target class with probability >= ``min_target_proba``."""
         n = self.obs.n_slots
         names = feature_names(n)
         raw = round_features(raw, names, np.float64)
+        dice_raw = raw.copy()
         if self.cf.method == "kdtree":
             raw = project_to_spec(q.row, raw, q.spec, n)
         reasons = check_counterfactual(q.row, raw, q.spec, n, self.cf)
+        moved_m = 0.0
+        if not reasons and projector is not None:
+            try:
+                raw, moved_m, slots = projector(q.row, raw)
+            except ProjectionFailed as e:
+                reasons.append(f"not realisable: {e}")
+            else:
+                reasons += check_counterfactual(q.row, raw, with_headings_free(q.spec, slots, n), n, self.cf)
         can, ids = canonical(raw, q.slot_ids, n, self.obs)
-        sc = int(self.model.predict(pd.DataFrame(can[None, :], columns=list(names)))[0])
+        if self._canonical_student is None:
+            self._canonical_student = CanonicalStudent(self.model, n, self.obs)
+        proba = self._canonical_student.predict_proba(raw[None, :])[0]
+        sc = int(np.argmax(proba))
+        p_target = float(proba[q.target_class])
         if sc != q.target_class:
             reasons.append(f"student predicts {class_names()[sc]} on the canonical CF, target {class_names()[q.target_class]}")
-        return Candidate(raw, can, ids, sc, reasons)
+        elif p_target < self.cf.min_target_proba:
+            reasons.append(f"student's probability of {class_names()[q.target_class]} is {p_target:.2f} "
+                           f"< min_target_proba {self.cf.min_target_proba:g}")
+        return Candidate(raw, can, ids, sc, reasons, dice_raw, moved_m, p_target, edited_slots(q.row, raw, n),
+                         int((np.abs(raw - q.row) > 1e-4).sum()))
+
+
+def with_headings_free(spec: QuerySpec, slots: list[int], n_slots: int) -> QuerySpec:
+    """``spec`` with the heading of the given slots allowed to change (a projected actor takes its lane's heading)."""
+    extra = [slot_col(k, "yaw") for k in slots if slot_col(k, "yaw") not in spec.features_to_vary]
+    rng = dict(spec.permitted_range)
+    rng.update({f: (-math.pi, math.pi) for f in extra})
+    return QuerySpec(spec.features_to_vary + tuple(extra), rng)
+
+
+def select_sparsest(cands: list[Candidate], keep: int) -> list[Candidate]:
+    """Keep the ``keep`` passing candidates that edit the fewest slots, then change the fewest features
+    (DiCE's order breaks ties); a duplicate of a kept CF, or one beyond ``keep``, gets the reason."""
+    order = sorted(range(len(cands)), key=lambda i: (not cands[i].passes, cands[i].edited_slots, cands[i].n_changed, i))
+    seen: set[bytes] = set()
+    kept = 0
+    for i in order:
+        c = cands[i]
+        if not c.passes:
+            continue
+        key = np.round(c.canonical, 3).tobytes()
+        if key in seen:
+            c.reasons.append("duplicate of another CF of this query after projection")
+        elif kept >= keep:
+            c.reasons.append(f"surplus: not among the {keep} sparsest passing CFs of this query")
+        else:
+            kept += 1
+        seen.add(key)
+    return cands
 
 
 def cf_distance(query: np.ndarray, cf_row: np.ndarray, scale: np.ndarray) -> tuple[float, float, int]:
