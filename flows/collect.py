@@ -16,8 +16,6 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from pipelines.world.recipes import TOWN_RECIPES
-
 from flows.common import run_cli, DATA, fingerprint, load, prune_shards, run_isolated, shard_complete, task_runner, write_json, write_shard
 
 LOG_ROOT = DATA / "logs" / "step1"
@@ -68,8 +66,6 @@ def plan_collection(params, towns: list[str] | None = None):
 
     jobs = []
     for town in towns or params.towns.train:
-        if town not in TOWN_RECIPES and not (TOWN_ROOT / town).exists():
-            raise FileNotFoundError(f"town {town!r} has no directory {TOWN_ROOT / town}")
         files = TownFiles(TOWN_ROOT / town)
         files.validate()
         routes = [r for r in read_routes(files.routes) if r.kind in params.collect.route_kinds]
