@@ -75,3 +75,41 @@ def test_changing_a_collect_param_dirties_only_collect_and_after(fresh_clone):
     finally:
         (dst / "params.yaml").write_text(original)
     assert "collect" in status and "towns" not in status
+
+
+def test_render_has_cf_rows_from_the_relabel_linked_to_their_anchors(fresh_clone):
+    """data/sensors: step-1, step-2 and CF rows; one CF row per valid realised CF, its anchor a step-2 row, its targets the relabel."""
+    import numpy as np
+    import polars as pl
+
+    from pipelines.learner.dataset import SensorDataset
+
+    dst, _, _ = fresh_clone
+    data = dst / "data"
+    manifest = json.loads((data / "sensors" / "manifest.json").read_text())
+    samples = pl.concat([pl.read_parquet(p) for p in sorted((data / "counterfactuals").rglob("cf_samples.parquet"))])
+    valid = samples.filter(pl.col("valid") & (pl.col("cf_frame") >= 0))
+    step1 = sum(pl.read_parquet(p).height for p in (data / "logs" / "step1").rglob("frames.parquet"))
+    step2 = sum(pl.read_parquet(p).height for p in (data / "logs" / "step2").rglob("frames.parquet"))
+    assert manifest["frames_by_source"] == {"step1": step1, "step2": step2, "cf": valid.height}
+    assert manifest["frames_by_origin"] == {"original": step1 + step2, "cf": valid.height}
+    assert valid.height > 0, "the smoke run realised no valid CF: nothing to check the CF rows against"
+    ds = SensorDataset(data / "sensors", columns=["sample_id", "origin", "source", "route_id", "anchor_frame", "cf_id",
+                                                  "anchor_sample_id", "action_class", "waypoints"], verify=True)
+    rows = [ds[i] for i in range(len(ds))]
+    by_id = {r["sample_id"]: r for r in rows}
+    cfs = [r for r in rows if r["origin"] == "cf"]
+    assert len(cfs) == valid.height and all(r["source"] == "cf" for r in cfs)
+    edited = {}
+    for p in (data / "counterfactuals").rglob("cf_frames.parquet"):
+        for f in pl.read_parquet(p).iter_rows(named=True):
+            edited[(f["route_id"].removesuffix("#cf"), f["frame"])] = f
+    want = {f"{s['query_key']}:{s['cf_index']}": s for s in valid.iter_rows(named=True)}
+    for r in cfs:
+        s = want[r["cf_id"]]
+        anchor = by_id[r["anchor_sample_id"]]  # the link resolves to a rendered step-2 row of the same route and frame
+        assert anchor["origin"] == "original" and anchor["source"] == "step2"
+        assert anchor["route_id"] == r["route_id"] == s["route_id"] and r["anchor_frame"] == s["frame"]
+        f = edited[(s["route_id"], s["cf_frame"])]
+        assert r["action_class"] == s["expert_class"] == f["action_class"]  # the expert's relabel of the edited world
+        np.testing.assert_allclose(r["waypoints"].numpy(), np.stack([f["wp_x"], f["wp_y"]], 1), atol=1e-4)
