@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import logging
+from collections import OrderedDict
 import warnings
 from pathlib import Path
 from typing import Callable, Sequence
@@ -38,7 +39,7 @@ def find_shards(root: Path) -> list[Path]:
 class SensorDataset(Dataset):
     def __init__(self, shards: Sequence[Path] | Path, columns: Sequence[str] | None = None, on_corrupt: str = "raise",
                  verify: bool = False, manifest: Path | None = None, transform: Callable[[dict], dict] | None = None,
-                 origins: Sequence[str] | None = None):
+                 origins: Sequence[str] | None = None, max_cached_batches: int = 4):
         root = None
         if isinstance(shards, (str, Path)):
             root = Path(shards)
@@ -47,7 +48,10 @@ class SensorDataset(Dataset):
             raise ValueError("on_corrupt must be 'raise' or 'skip'")
         self.transform = transform
         self._readers: dict[int, object] = {}
-        self._batch_cache: dict[int, tuple[int, object]] = {}
+        # the last few record batches read, over all shards: a compressed shard's batch is decompressed into
+        # private memory, so the cache is bounded in batches, not one per shard (uncompressed batches are views)
+        self._batch_cache: OrderedDict[tuple[int, int], object] = OrderedDict()
+        self.max_cached_batches = max_cached_batches
         self.skipped: list[tuple[Path, str]] = []
         digests = {}
         if verify:
@@ -110,16 +114,17 @@ class SensorDataset(Dataset):
 
     def __getstate__(self):
         d = dict(self.__dict__)
-        d["_readers"], d["_batch_cache"] = {}, {}
+        d["_readers"], d["_batch_cache"] = {}, OrderedDict()
         return d
 
     def __len__(self) -> int:
         return len(self.index)
 
     def _batch(self, s: int, b: int):
-        cached = self._batch_cache.get(s)
-        if cached is not None and cached[0] == b:
-            return cached[1]
+        cached = self._batch_cache.get((s, b))
+        if cached is not None:
+            self._batch_cache.move_to_end((s, b))
+            return cached
         reader = self._readers.get(s)
         try:
             if reader is None:
@@ -129,7 +134,9 @@ class SensorDataset(Dataset):
             raise
         except Exception as e:  # noqa: BLE001 - name the shard whatever Arrow raised
             raise ShardError(f"shard {self.paths[s]}: cannot read record batch {b}: {e}") from None
-        self._batch_cache[s] = (b, batch)
+        self._batch_cache[(s, b)] = batch
+        while len(self._batch_cache) > self.max_cached_batches:
+            self._batch_cache.popitem(last=False)
         return batch
 
     def __getitem__(self, i: int) -> dict:
