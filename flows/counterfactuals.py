@@ -154,7 +154,12 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
     rep = cf_quality(samples, queries, n_anchors, scale, obs.n_slots, cf.max_realisation_error)
     factual_frames = sum(m["summary"]["frames"] for m in metas)
     rep["factual_frames"] = factual_frames
+    # CF share of the fine-tuning set (the paper's 32,711 of 267,447): valid CFs / (valid CFs + factual step-2
+    # frames), i.e. every factual frame kept and every valid CF added; at an exactly equal budget (CF-Driver
+    # drops as many factual frames as it adds CFs) the share would be valid / factual, which is higher.
     rep["valid_cf_share_of_finetune_set"] = rep["n_valid"] / max(rep["n_valid"] + factual_frames, 1)
+    rep["valid_cf_share_equal_budget"] = rep["n_valid"] / max(factual_frames, 1)
+    rep["anchors_per_factual_frame"] = n_anchors / max(factual_frames, 1)
     rep["meets_expert_validity_floor"] = bool(rep["expert_validity"] >= 0.6) if rep["n_passing"] else False
     rep["routes"] = len(done)
     figs = REPORT_ROOT / "figures"

@@ -76,6 +76,9 @@ def test_inserted_pedestrian_goes_onto_the_sidewalk_and_impossible_cfs_fail():
     far = cf.copy()
     far[COL["s0_y"]] = -10.0  # world y -11.6: 6.6 m beyond the south sidewalk
     with pytest.raises(ProjectionFailed, match="no sidewalk lane within 3 m"):
+        project_counterfactual(q, far, ("", "", "", ""), st, SNAP, CFParams(snap_max_dist=3.0), OBS)
+    far[COL["s0_y"]] = -20.0  # beyond the default radius too
+    with pytest.raises(ProjectionFailed, match=f"no sidewalk lane within {CF.snap_max_dist:g} m"):
         project_counterfactual(q, far, ("", "", "", ""), st, SNAP, CF, OBS)
     onto_ego = q.copy()
     onto_ego[COL["s0_type"]], onto_ego[COL["s0_x"]], onto_ego[COL["s0_y"]] = VEHICLE, 1.0, 0.2

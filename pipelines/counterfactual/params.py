@@ -35,7 +35,7 @@ class CFParams(Strict):
     pedestrian_max_speed: float = Field(2.5, gt=0)
     # projection of each CF onto what the world can realise (pipelines/counterfactual/project.py)
     project: bool = Field(True, description="snap moved/inserted actors onto lanes/sidewalks before the student re-check")
-    snap_max_dist: float = Field(3.0, gt=0, description="m: a CF actor farther than this from any lane it may stand on is dropped")
+    snap_max_dist: float = Field(8.0, gt=0, description="m: a CF actor farther than this from any lane it may stand on is dropped")
     snap_max_heading: float = Field(0.785, gt=0, le=3.1416, description="rad: a vehicle snaps only onto lanes within this of its heading")
     min_target_proba: float = Field(0.6, ge=0, le=1, description="the student's probability of the target class on the "
                                     "canonical (projected) CF must reach this: borderline flips rarely move the expert")

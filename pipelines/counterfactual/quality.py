@@ -15,7 +15,15 @@ All metrics are computed from the CF samples table (one row per CF; see
 * ``realisation_error_m``: median and 90th percentile (finite values), and the share of
   realised CFs within ``max_realisation_error``;
 * ``valid_per_anchor``: expert-valid CFs per anchor frame (the yield);
-* everything again per edit kind (signal, vehicle_moved, pedestrian_moved, inserted, removed, mixed).
+* everything again per edit kind (signal, vehicle_moved, pedestrian_moved, inserted, removed, mixed);
+* ``rejected``: the CFs DiCE returned that did not pass, by first reason (``not_realisable``: no lane /
+  sidewalk for an actor or an overlap after projection; ``student``: the student does not give the
+  target class, or not with ``min_target_proba``, on the projected canonical CF; ``surplus`` /
+  ``duplicate``: beyond the ``total_cfs`` sparsest of the query; ``constraint``: a frozen feature or a
+  range broken by DiCE itself); ``projection_m_median``: how far the projection moved actors of passing CFs.
+
+Denominators: a CF *passes the constraint check* when it passed every step above; expert validity is
+over those, and a refused or crashed realisation counts as not valid.
 """
 
 from __future__ import annotations
@@ -88,9 +96,32 @@ def cf_quality(samples: pl.DataFrame, queries: pl.DataFrame, n_anchors: int, sca
     status = queries["status"].value_counts()
     out["queries"] = {r["status"]: int(r["count"]) for r in status.iter_rows(named=True)}
     out["query_seconds_median"] = float(queries["elapsed_s"].median()) if queries.height else float("nan")
+    out["rejected"] = rejection_counts(samples)
+    if "projection_m" in samples.columns and passing.height:
+        out["projection_m_median"] = float(passing["projection_m"].median())
     out["by_edit_kind"] = {}
     for (kind,), grp in passing.filter(pl.col("edit_kind") != "").group_by(["edit_kind"], maintain_order=True):
         out["by_edit_kind"][kind] = _block(grp, max_realisation_error)
+    return out
+
+
+def rejection_reason(reason: str) -> str:
+    if reason.startswith("not realisable"):
+        return "not_realisable"
+    if reason.startswith("student"):
+        return "student"
+    if reason.startswith("surplus"):
+        return "surplus"
+    if reason.startswith("duplicate"):
+        return "duplicate"
+    return "constraint"
+
+
+def rejection_counts(samples: pl.DataFrame) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for r in samples.filter(~pl.col("passes_check"))["check_reason"].to_list():
+        k = rejection_reason(r)
+        out[k] = out.get(k, 0) + 1
     return out
 
 
