@@ -86,9 +86,10 @@ sensors:                  # pipelines/sensors/params.py documents every field
   camera_backend: auto    # auto | gl | numba (CPU fallback without libEGL)
   lidar: {channels: 32, upper_fov_deg: 10.0, lower_fov_deg: -30.0, range_m: 85.0, rotation_hz: 10.0, points_per_second: 327680, x: 1.3, z: 2.5, bev_cell_m: 0.25, keep_points: false}
   targets: {light_distance_m: 30.0, stop_sign_distance_m: 20.0, target_spacing_m: 50.0, target_reached_m: 7.5}
-  shard_batch_rows: 32
-  compression: none       # none keeps shards zero-copy memory-mappable
+  shard_batch_rows: 4     # rows per Arrow record batch: a shuffled read decompresses one batch
+  compression: lz4        # 12 MB per 1,000 frames on real shards (none: 275 MB, zero-copy memory-mapped)
   sources: [step1, step2, cf]
+  cf_valid_only: true     # render only CFs whose expert relabel matches their target class
   task_runner: {kind: process, max_workers: 2, retries: 1}
 
 profiles:
