@@ -312,7 +312,9 @@ class Expert:
                     break
 
         # ---- route end -----------------------------------------------------
-        constraints.append(_Constraint(plan.length + half_len - 1.0, 0.0, Hazard.ROUTE_END, ""))
+        # the centre stops 1 m past the route end: the leaderboard completes a route only past 99 %
+        # of its length, which on a 100 m tiny route is its last metre
+        constraints.append(_Constraint(plan.length + half_len + 1.0, 0.0, Hazard.ROUTE_END, ""))
 
         # ---- target speed: the binding constraint -------------------------
         look = s_f + v * p.anticipation_s

@@ -161,6 +161,11 @@ class RoutePlan:
         l2 = np.maximum((ab ** 2).sum(1), 1e-12)
         p = np.array([x, y])
         t = np.clip(((p - a) * ab).sum(1) / l2, 0.0, 1.0)
+        # past either end the route goes on straight: s runs below 0 / above the length, the offset stays lateral
+        if hi == len(self.s) - 1:
+            t[-1] = max(float(((p - a[-1]) * ab[-1]).sum() / l2[-1]), 0.0)
+        if lo == 0:
+            t[0] = min(float(((p - a[0]) * ab[0]).sum() / l2[0]), 1.0)
         proj = a + t[:, None] * ab
         d2 = ((proj - p) ** 2).sum(1)
         k = int(np.argmin(d2))
