@@ -136,3 +136,24 @@ stages:
     outs:
       - data/sensors:
           persist: true        # finished shards survive a killed run; the flow re-renders stale ones
+
+  evaluate:
+    cmd: python -m flows.evaluate
+    deps:
+      - data/towns
+      - flows/evaluate.py
+      - flows/common.py
+      - pipelines/leaderboard
+      - pipelines/expert
+      - pipelines/world
+    params:
+      - profile
+      - world
+      - expert
+      - evaluate
+      - profiles.smoke.world
+      - profiles.smoke.expert
+      - profiles.smoke.evaluate
+    outs:
+      - data/eval:
+          persist: true        # finished routes survive a killed run (resume)

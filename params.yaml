@@ -92,6 +92,23 @@ sensors:                  # pipelines/sensors/params.py documents every field
   cf_valid_only: true     # render only CFs whose expert relabel matches their target class
   task_runner: {kind: process, max_workers: 2, retries: 1}
 
+evaluate:                 # closed loop on the held-out town (pipelines/leaderboard/params.py)
+  town: null              # null = towns.test (the held-out town)
+  net_path: null          # a SUMO network of your own, with routes_path (routes.json or .rou.xml)
+  routes_path: null
+  route_kinds: [long, short, tiny]
+  max_routes_per_kind: null
+  agents: [expert, constant_speed, standstill]
+  control_hz: 10.0
+  constant_speed_mps: 8.0
+  seed: 5
+  replay: true
+  replay_fps: 5.0
+  replay_max_frames: 400
+  trace_every_steps: 1
+  task_runner: {kind: process, max_workers: 2, dask_address: null, retries: 1}
+  criteria: {}            # leaderboard 1.0 constants (CriteriaParams); change only for sensitivity studies
+
 profiles:
   smoke:
     world:
@@ -122,3 +139,6 @@ profiles:
     sensors:
       cameras: [{name: front, width: 160, height: 120}]
       lidar: {channels: 16, points_per_second: 81920}
+    evaluate:
+      max_routes_per_kind: 2
+      replay_max_frames: 100

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import sys
 
 STAGES = {
@@ -11,8 +10,6 @@ STAGES = {
     "towns": "flows.towns",
     "collect": "flows.collect",
     "serve": "flows.serve",
-}
-OPTIONAL = {  # stages whose flows exist once their issue has landed
     "observe": "flows.observe",
     "student": "flows.student",
     "counterfactuals": "flows.counterfactuals",
@@ -23,7 +20,7 @@ OPTIONAL = {  # stages whose flows exist once their issue has landed
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    known = {**STAGES, **{k: v for k, v in OPTIONAL.items() if importlib.util.find_spec(v) is not None}}
+    known = STAGES
     if not argv or argv[0] in ("-h", "--help") or argv[0] not in known:
         print("usage: cfd <stage> [options]\nstages: " + ", ".join(known), file=sys.stderr)
         return 0 if argv and argv[0] in ("-h", "--help") else 2

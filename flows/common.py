@@ -18,6 +18,8 @@ DATA = Path(os.environ.get("CFD_DATA", REPO / "data"))  # tests point it at a te
 # offline machines: Prefect's telemetry fails noisily otherwise (DESIGN section 7)
 os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
 os.environ.setdefault("PREFECT_LOGGING_LEVEL", "WARNING")
+# the temporary server can take long to start on a loaded machine (default 20 s timed out here)
+os.environ.setdefault("PREFECT_SERVER_EPHEMERAL_STARTUP_TIMEOUT_SECONDS", "120")
 os.environ.setdefault("NUMBA_CACHE_DIR", str(REPO / ".numba_cache"))
 
 

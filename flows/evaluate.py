@@ -33,25 +33,8 @@ TOWN_ROOT = DATA / "towns"
 
 # --------------------------------------------------------------------------- params and inputs
 def evaluate_params(params, profile: str | None = None):
-    """The ``evaluate`` section: from the schema once the lead wires it, else read and validated here."""
-    from pipelines.leaderboard.params import EvaluateParams
-
-    section = getattr(params, "evaluate", None)
-    if section is not None:
-        return section
-    import yaml
-
-    from pipelines.params import ParamsError, deep_merge
-
-    raw = yaml.safe_load(params_path().read_text()) or {}
-    active = profile or raw.get("profile", "default")
-    section = raw.get("evaluate") or {}
-    if active != "default":
-        section = deep_merge(section, ((raw.get("profiles") or {}).get(active) or {}).get("evaluate") or {})
-    try:
-        return EvaluateParams.model_validate(section)
-    except Exception as e:  # pydantic ValidationError -> one clear line naming the section
-        raise ParamsError(f"{params_path()}: evaluate: {e}") from None
+    """The ``evaluate`` section of the validated params."""
+    return params.evaluate
 
 
 def resolve_routes(params, ep):

@@ -16,14 +16,28 @@ from flows.common import load, run_cli, task_runner
 
 
 def deployments(profile: str | None = None) -> list:
+    """One deployment per DVC stage, each on the task runner its params section names."""
     from flows.collect import collect_flow
+    from flows.counterfactuals import counterfactuals_flow
+    from flows.evaluate import evaluate_flow
+    from flows.observe import observe_flow
+    from flows.render import render_flow, sensors_params
+    from flows.student import student_flow
     from flows.towns import towns_flow
 
     params = load(profile)
-    collect = collect_flow.with_options(task_runner=task_runner(params.collect.task_runner))
+    runner = task_runner(params.collect.task_runner)
     return [
         towns_flow.to_deployment(name="towns", description="layout, demand and route sets of every town"),
-        collect.to_deployment(name="collect", description="step-1 expert logs of the training towns"),
+        collect_flow.with_options(task_runner=runner).to_deployment(name="collect", description="step-1 expert logs"),
+        observe_flow.to_deployment(name="observe", description="filtered observations of the step-1 logs"),
+        student_flow.to_deployment(name="student", description="the XGBoost student and its fidelity"),
+        counterfactuals_flow.with_options(task_runner=runner).to_deployment(
+            name="counterfactuals", description="step-2 drive, DiCE CFs realised in SUMO and relabelled"),
+        render_flow.with_options(task_runner=task_runner(sensors_params(params).task_runner)).to_deployment(
+            name="render", description="sensors and learner targets of every frame and CF"),
+        evaluate_flow.with_options(task_runner=task_runner(params.evaluate.task_runner)).to_deployment(
+            name="evaluate", description="closed-loop leaderboard on the held-out town"),
     ]
 
 

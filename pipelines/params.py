@@ -20,6 +20,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 from pipelines.base import Strict, TaskRunnerParams
 from pipelines.counterfactual.params import CFParams
 from pipelines.expert.params import ExpertParams
+from pipelines.leaderboard.params import EvaluateParams
 from pipelines.observe.params import ObserveParams
 from pipelines.sensors.params import SensorsParams
 from pipelines.student.params import StudentParams
@@ -110,6 +111,7 @@ class Params(Strict):
     student: StudentParams = StudentParams()
     counterfactual: CFParams = CFParams()
     sensors: SensorsParams = SensorsParams()
+    evaluate: EvaluateParams = EvaluateParams()
     profiles: dict[str, dict] = {}
 
 
