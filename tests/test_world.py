@@ -40,7 +40,7 @@ def test_ego_moves_by_our_model_and_sumo_agrees(world_and_plan):
     import libsumo
 
     s0 = world.start(plan)
-    assert s0.ego.speed == 0 and s0.ego.route_s == pytest.approx(0.5, abs=0.5)
+    assert s0.ego.speed == 0 and 0 < s0.ego.route_s < 4.0
     assert len(s0.actors) > 0 and s0.tls_states
     for _ in range(50):
         state = world.step(Control(throttle=0.5))

@@ -119,8 +119,10 @@ class World:
         warm_steps = int(round(self.params.warmup_s / self.params.step_length))
         for _ in range(warm_steps):
             ls.simulationStep()
-        x, y, yaw = plan.point_at(0.5)
-        sp = plan.span_at(0.5)
+        # the ego's rear starts 1 m into the first lane: SUMO inserts its own traffic at lane starts
+        start_s = min(0.5 * self.params.ego_length + 1.0, 0.1 * plan.length)
+        x, y, yaw = plan.point_at(start_s)
+        sp = plan.span_at(start_s)
         self._wait_for_clear_start(x, y)
         self._resync_live()
         ls.route.add("ego_route", list(plan.route.edges))
@@ -131,7 +133,7 @@ class World:
         ls.vehicletype.setImperfection(EGO_TYPE, 0.0)
         ls.vehicle.add(EGO_ID, "ego_route", typeID=EGO_TYPE, depart="now", departLane=str(sp.lane_index), departSpeed="0")
         self.ego = EgoState(x=x, y=y, yaw=yaw, speed=0.0, length=self.params.ego_length, width=self.params.ego_width,
-                            route_s=0.5, lateral=0.0)
+                            route_s=start_s, lateral=0.0)
         self._apply_ego_modes()
         self._place_ego()
         self._sumo_step()
