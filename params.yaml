@@ -67,7 +67,8 @@ student:                  # XGBoost pi^T (pipelines/student/params.py)
 
 counterfactual:           # DiCE search + realisation in SUMO (pipelines/counterfactual/params.py)
   method: random          # random | genetic | kdtree
-  total_cfs: 4
+  total_cfs: 6             # kept per query: the sparsest that pass projection, checks and the student
+  dice_total_cfs: 16       # DiCE candidates per query
   target_of: {GO: STOP, SLOW: STOP, STOP: GO}
   time_budget_s: 5.0      # per query; over budget = recorded as timeout, never hangs
   isolation: process
@@ -75,7 +76,10 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   posthoc_sparsity: "off"
   genetic_maxiterations: 100
   background_rows: 4000
-  anchor_every_s: 5.0
+  anchor_every_s: 2.0     # measured: 0.81 expert validity, 12.9 % CFs at equal budget (4 routes)
+  project: true           # snap moved actors onto lanes/sidewalks of their direction before the re-check
+  snap_max_dist: 8.0
+  min_target_proba: 0.6
   realise_mode: fork      # fork | reload
   max_realisation_error: 2.0
 
