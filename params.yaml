@@ -140,6 +140,7 @@ profiles:
     counterfactual:
       total_cfs: 2
       background_rows: 1000
+      anchor_every_s: 4.0
     sensors:
       cameras: [{name: front, width: 160, height: 120}]
       lidar: {channels: 16, points_per_second: 81920}
