@@ -179,6 +179,20 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
     return rep
 
 
+def town_lanes(town: str) -> list:
+    """The lanes of a town's static map, for the figures' road underlay (cached per town)."""
+    from pipelines.world.static_map import load_static_map
+    from pipelines.world.town import TownFiles
+
+    if town not in _LANES:
+        files = TownFiles(TOWN_ROOT / town)
+        _LANES[town] = load_static_map(town, files.net, files.layout).lanes
+    return _LANES[town]
+
+
+_LANES: dict[str, list] = {}
+
+
 def make_figures(done, samples, student, obs, out: Path, n_pairs: int = 4) -> list[str]:
     """BEV pairs for a handful of valid CFs (one per edit kind first) and a decision-region slice."""
     import numpy as np
@@ -215,7 +229,7 @@ def make_figures(done, samples, student, obs, out: Path, n_pairs: int = 4) -> li
         hl = {e.get("actor_id") for e in edits if e.get("actor_id")}
         path = out / f"scene_{i}_{row['edit_kind']}.png"
         scene_pair(fstate, estate, f"{cn[frow['action_class']]} ({frow['hazard']})",
-                   f"{cn[erow['action_class']]} ({erow['hazard']})", path, highlight=hl,
+                   f"{cn[erow['action_class']]} ({erow['hazard']})", path, highlight=hl, lanes=town_lanes(fstate.town),
                    suptitle=f"{row['route_id']} frame {row['frame']}: {row['edit_kind']}, target {cn[row['target_class']]}")
         written.append(str(path))
     # decision-region slice of the first query with >= 2 passing CFs on a moved actor's x/y
