@@ -31,7 +31,14 @@ does not cause junction collisions (DESIGN section 7):
     moved back to the stop line, so that the ego never enters in front of a foe with
     priority, and pedestrians on crossings are yielded to;
   - a blocked exit: a leader that will still occupy the space just beyond the next
-    junction keeps the ego at the junction entry.
+    junction keeps the ego at the junction entry;
+  - lane changes the route blends in (``RoutePlan.lane_changes``): before the change
+    starts, every vehicle in the target lane is predicted to the moment the ego's centre
+    crosses into that lane (the moment SUMO's traffic starts to see it there); a follower
+    must then still have ``lane_change_follower_gap_s`` plus the room to brake to the
+    ego's speed, a leader ``min_gap`` ahead, otherwise the ego waits before the change.
+    Once committed the change goes on (braking mid-change in front of a follower is
+    what caused the rear-ends).
 
 The only hidden state is :class:`ExpertMemory` (the stop-sign latch), passed in and
 returned explicitly; ``act`` never mutates its inputs. Anything derived from the route
@@ -88,6 +95,7 @@ class Hazard(IntEnum):
     JUNCTION = 10
     SPEED_LIMIT = 11
     ROUTE_END = 12
+    LANE_CHANGE = 13  # no safe gap in the lane the route changes to: wait before the change
 
 
 _ACTOR_HAZARD = {int(ActorKind.VEHICLE): Hazard.VEHICLE, int(ActorKind.MOTORCYCLE): Hazard.TWO_WHEELER,
@@ -96,7 +104,7 @@ _ACTOR_HAZARD = {int(ActorKind.VEHICLE): Hazard.VEHICLE, int(ActorKind.MOTORCYCL
 
 @dataclass(frozen=True)
 class ExpertMemory:
-    """The expert's only state between calls: the stop-sign latch.
+    """The expert's only state between calls: the stop-sign latch and the lane-change wait.
 
     ``stop_served_s`` is the route position (arc length) of the last stop-sign line at
     which the ego made its full stop; stop lines at or before it are treated as yields.
@@ -104,6 +112,9 @@ class ExpertMemory:
     """
 
     stop_served_s: float = -math.inf
+    # start (arc length) of the route's lane change the ego decided to wait before: once waiting it
+    # keeps waiting until the target lane has a gap (the "too late to wait" exception no longer applies)
+    lane_change_wait_s0: float = -math.inf
 
 
 @dataclass(frozen=True)
@@ -245,7 +256,6 @@ class Expert:
             is_stop = c.kind == ControlKind.STOP or (c.kind == ControlKind.SIGNAL and c.state == "s")
             if is_stop and v < p.stop_sign_speed and -0.5 <= c.s - s_f <= p.stop_zone_m:
                 served = max(served, float(c.s))
-        new_memory = ExpertMemory(served) if served != memory.stop_served_s else memory
 
         # ---- controls: signals, stop signs, yields ------------------------
         gate_s = None  # stop line of the nearest permissive link ahead
@@ -310,6 +320,15 @@ class Expert:
                 if entry < rear < need and vl < p.blocked_speed and rear + vl * p.blocked_horizon_s < need:
                     constraints.append(_Constraint(entry - p.stop_line_margin_m, 0.0, Hazard.JUNCTION_BLOCKED, aid))
                     break
+
+        # ---- lane changes: gap acceptance in the target lane ---------------
+        wait_s0 = -math.inf
+        if plan.lane_changes and len(A):
+            wait_s0 = self._lane_change_constraints(state, plan, idx, s_c, v, memory.lane_change_wait_s0, constraints)
+        if served != memory.stop_served_s or wait_s0 != memory.lane_change_wait_s0:
+            new_memory = ExpertMemory(served, wait_s0)
+        else:
+            new_memory = memory
 
         # ---- route end -----------------------------------------------------
         # the centre stops 1 m past the route end: the leaderboard completes a route only past 99 %
@@ -527,12 +546,14 @@ class Expert:
                     stop = s_f
                 constraints.append(_Constraint(stop, 0.0, hz, aid))
 
-        # same-direction vehicles beside or just behind, outside the corridor now: does the ego's own path
-        # (e.g. a lane change the route blends in) sweep into them within side_horizon_s? Checked time-
-        # synchronously against the ego moving on at its speed; the answer is to fall in behind them.
+        # same-direction vehicles beside, outside the corridor now: does the ego's own path (e.g. a lane
+        # change the route blends in) sweep into them within side_horizon_s? Checked time-synchronously
+        # against the ego moving on at its speed; the answer is to fall in behind them. Vehicles wholly
+        # behind are left out: braking in front of a follower is how the ego got rear-ended; the gap
+        # check before a lane change (_lane_change_constraints) keeps followers clear instead.
         thr = 0.5 * ego.width + ext_lat + margin[:, None]
         side = same & ~leader & ~is_ped & ~parked & (np.abs(lat[:, 0]) >= thr[:, 0]) \
-            & (along[:, 0] > s_c - 15.0) & (along[:, 0] < s_f + 30.0)
+            & (along[:, 0] + ext_lon[:, 0] > s_c - 0.5 * ego.length) & (along[:, 0] < s_f + 30.0)
         if side.any():
             ks = t <= p.side_horizon_s + 1e-9
             rows = np.flatnonzero(side)
@@ -566,6 +587,80 @@ class Expert:
                 else:
                     constraints.append(_Constraint(s_f + float(front[r]), max(float(spd[r] * ce[r]), 0.0),
                                                    _ACTOR_HAZARD[int(kind[r])], aid, follow=True, gap=p.min_gap_vehicle_m))
+
+    def _lane_change_constraints(self, state, plan, idx, s_c, v, waiting_s0, constraints) -> float:
+        """Wait before a lane change of the route while the target lane has no safe gap.
+
+        Returns the start of the change the ego now waits before (-inf: none), for the memory.
+        """
+        p = self.params
+        ego = state.ego
+        A = state.actors
+        half = 0.5 * ego.length
+        s_f = s_c + half
+        for lc in plan.lane_changes:
+            # the ego's side reaches the target lane at w_in of the blend: until then it is still in its
+            # lane and can wait (half-way there), after that the change goes on
+            w_in = max(0.5 - 0.5 * ego.width / max(lc.offset, 1e-6), 0.0)
+            s_wait = lc.s0 + 0.5 * w_in * (lc.s1 - lc.s0)
+            if s_c > s_wait + p.lane_change_commit_m:
+                continue  # under way: it goes on
+            stop_front = s_wait + half
+            d_stop = stop_front - s_f
+            if d_stop > p.corridor_length_m:
+                break
+            waiting = abs(waiting_s0 - lc.s0) < 1e-6
+            if not waiting and v > 1.0 and v * v / (2.0 * max(d_stop, 0.01)) > p.lane_change_abort_decel:
+                continue  # a late surprise: stopping half-way would be worse than going
+            lo_s, hi_s = s_c - p.lane_change_lookbehind_m, lc.s1 + 10.0
+            cand = (A.kind != int(ActorKind.PEDESTRIAN)) & ~A.parked \
+                & ((A.x - ego.x) ** 2 + (A.y - ego.y) ** 2 < (hi_s - lo_s + 10.0) ** 2)
+            rows = np.flatnonzero(cand)
+            if not rows.size:
+                continue
+            k0 = max(int(np.searchsorted(plan.s, lo_s)) - 1, 0)
+            k1 = min(int(np.searchsorted(plan.s, hi_s)) + 2, len(plan.s))
+            pts, ss, tan = plan.points[k0:k1], plan.s[k0:k1], idx.tangent[k0:k1]
+            d2 = (A.x[rows, None] - pts[:, 0]) ** 2 + (A.y[rows, None] - pts[:, 1]) ** 2
+            j = np.argmin(d2, axis=1)
+            rx, ry = A.x[rows] - pts[j, 0], A.y[rows] - pts[j, 1]
+            along = ss[j] + rx * tan[j, 0] + ry * tan[j, 1]
+            lat = tan[j, 0] * ry - tan[j, 1] * rx
+            w = np.clip((along - lc.s0) / max(lc.s1 - lc.s0, 1e-6), 0.0, 1.0)
+            cos_h = np.cos(A.yaw[rows] - idx.heading[k0 + j])
+            in_lane = (np.abs(lat - lc.side * lc.offset * (1.0 - w)) < 0.5 * lc.to_width) & (cos_h > self._cos_same) \
+                & (along > lo_s) & (along < hi_s)
+            if not in_lane.any():
+                continue
+            # the ego, accelerating from its speed, when its side first reaches the target lane (intrusion)
+            # and when its centre crosses into it (SUMO's traffic sees it there from then on); in between
+            # a vehicle of that lane must not be beside it, so it must be on the same side at both times
+            checks = []
+            for s_at in (lc.s0 + w_in * (lc.s1 - lc.s0), 0.5 * (lc.s0 + lc.s1)):
+                d_at = max(s_at - s_c, 0.0)
+                checks.append((float(self._time_to_cover(d_at, v, p.cruise_speed)),
+                               min(math.sqrt(v * v + 2.0 * p.max_accel * d_at), max(p.cruise_speed, v)), s_at))
+            # a vehicle of the target lane must be clear behind or ahead of the ego already at the intrusion,
+            # and at the crossing a follower must have its time gap plus the room to brake to our speed
+            for q in np.flatnonzero(in_lane):
+                r = rows[q]
+                vr = max(float(A.speed[r] * cos_h[q]), 0.0)
+                half_a = 0.5 * float(A.length[r])
+                (t0, v0, s0_), (t1, v1, s1_) = checks
+                # gaps: how far its front is behind our rear / its rear ahead of our front, at both times
+                behind0 = s0_ - half - (float(along[q]) + half_a + vr * t0)
+                behind1 = s1_ - half - (float(along[q]) + half_a + vr * t1)
+                ahead0 = float(along[q]) - half_a + vr * t0 - (s0_ + half)
+                ahead1 = float(along[q]) - half_a + vr * t1 - (s1_ + half)
+                need_follower = vr * p.lane_change_follower_gap_s \
+                    + max(vr - v1, 0.0) ** 2 / (2.0 * p.lane_change_follower_decel) + p.min_gap_vehicle_m
+                need_leader = p.min_gap_vehicle_m + max(v1 - vr, 0.0) ** 2 / (2.0 * p.comfort_decel)
+                ok = (behind0 >= p.min_gap_vehicle_m and behind1 >= need_follower) \
+                    or (ahead0 >= p.min_gap_vehicle_m and ahead1 >= need_leader)
+                if not ok:
+                    constraints.append(_Constraint(stop_front, 0.0, Hazard.LANE_CHANGE, A.ids[int(r)]))
+                    return lc.s0
+        return -math.inf
 
     def _waypoints(self, state, plan, idx, i0, i1, cor_s, constraints, target, v) -> np.ndarray:
         """Integrate the planned speed profile (the envelope of every constraint) and sample the route."""

@@ -68,6 +68,13 @@ class ExpertParams(Strict):
     blocked_horizon_s: float = Field(2.0, ge=0, description="a leader that will still be inside this space after this long blocks the exit")
     blocked_speed: float = Field(2.0, ge=0, description="... and is slower than this (a leader driving through is followed)")
 
+    # -- lane changes the route blends in (RoutePlan.lane_changes): gap acceptance in the target lane --
+    lane_change_lookbehind_m: float = Field(70.0, gt=0, description="target-lane vehicles this far behind the ego are checked")
+    lane_change_follower_gap_s: float = Field(1.0, ge=0, description="time gap the new follower must still have when the ego's centre crosses into its lane")
+    lane_change_follower_decel: float = Field(3.0, gt=0, description="braking asked of the new follower to match the ego's speed, m/s^2")
+    lane_change_commit_m: float = Field(1.0, ge=0, description="once the ego's centre is this far past its waiting point (half-way to where its side enters the target lane) the change goes on")
+    lane_change_abort_decel: float = Field(3.5, gt=0, description="wait before the change only if that needs at most this, m/s^2")
+
     # -- output -------------------------------------------------------------
     n_waypoints: int = Field(10, ge=1)
     waypoint_dt_s: float = Field(0.5, gt=0, description="waypoints every 0.5 s (the 2 Hz data rate)")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipelines.world.route import LaneSpan, PlannedControl, Route, RouteError, RoutePlan
+from pipelines.world.route import LaneChange, LaneSpan, PlannedControl, Route, RouteError, RoutePlan
 from pipelines.world.state import ControlKind
 
 CAR_CLASS = "passenger"
@@ -117,6 +117,7 @@ def plan_route(net, route: Route) -> RoutePlan:
     pieces: list[np.ndarray] = []
     spans: list[LaneSpan] = []
     controls: list[PlannedControl] = []
+    changes: list[LaneChange] = []
     s_total = 0.0
 
     def add_piece(shape: np.ndarray, lane, junction: str = "") -> None:
@@ -147,9 +148,21 @@ def plan_route(net, route: Route) -> RoutePlan:
             n = min(len(a), len(b))
             # a brisk change (points are ~1 m apart): the ego spends little time between two lanes,
             # where SUMO traffic sees it on one lane only
-            start, length = max(8.0, 0.15 * n), min(25.0, 0.5 * n)
+            # It starts well clear of the junction behind (20 m or a quarter of the edge), where vehicles
+            # that turned in behind the ego are still settling into their lanes: a change begun 8 m after
+            # the junction was under way before a follower appeared in the target lane (Town05_long_002).
+            length = min(25.0, 0.5 * n)
+            start = max(min(max(20.0, 0.25 * n), n - length - 15.0), min(8.0, 0.15 * n))
             w = np.clip((np.arange(n) - start) / max(length, 1.0), 0, 1)[:, None]
             shape = (1 - w) * a[:n] + w * b[:n]
+            # where the blend runs in arc length (the expert checks the target lane for a gap before it)
+            arc = np.concatenate([[0.0], np.cumsum(np.sqrt((np.diff(shape, axis=0) ** 2).sum(1)))])
+            k0 = min(int(math.ceil(start)), n - 1)
+            k1 = min(int(math.ceil(start + length)), n - 1)
+            gap = float(np.hypot(*(shape[0] - pieces[-1][-1]))) if pieces else 0.0
+            side = 1 if lane.getIndex() > prev_to.getIndex() else -1
+            changes.append(LaneChange(s_total + gap + float(arc[k0]), s_total + gap + float(arc[k1]), prev_to.getID(),
+                                      lane.getID(), side, float(np.hypot(*(b[k0] - a[k0]))), lane.getWidth()))
         add_piece(shape, lane)
         if i + 1 < len(route.edges):
             nxt = net.getEdge(route.edges[i + 1])
@@ -170,4 +183,5 @@ def plan_route(net, route: Route) -> RoutePlan:
     scale = s[-1] / max(s_total, 1e-9)
     spans = [LaneSpan(sp.s0 * scale, sp.s1 * scale, sp.lane, sp.edge, sp.lane_index, sp.width, sp.speed_limit, sp.junction) for sp in spans]
     controls = [PlannedControl(c.kind, c.s * scale, c.x, c.y, c.yaw, c.junction, c.tls_id, c.link_index, c.lane_width) for c in controls]
-    return RoutePlan(route=route, points=points, s=s, spans=spans, controls=controls)
+    changes = [LaneChange(c.s0 * scale, c.s1 * scale, c.from_lane, c.to_lane, c.side, c.offset, c.to_width) for c in changes]
+    return RoutePlan(route=route, points=points, s=s, spans=spans, controls=controls, lane_changes=changes)

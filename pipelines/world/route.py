@@ -105,6 +105,24 @@ class LaneSpan:
     junction: str = ""  # junction id when the lane is inside a junction
 
 
+@dataclass(frozen=True)
+class LaneChange:
+    """Where the route polyline blends from the lane it arrives on to the lane it needs next.
+
+    Between ``s0`` and ``s1`` the centre line moves ``offset`` metres to the ``side``
+    (+1 left, -1 right); before ``s0`` the ``to_lane`` runs beside the route at that
+    offset, after ``s1`` the route is on it.
+    """
+
+    s0: float
+    s1: float
+    from_lane: str
+    to_lane: str
+    side: int
+    offset: float
+    to_width: float
+
+
 @dataclass
 class RoutePlan:
     route: Route
@@ -112,6 +130,11 @@ class RoutePlan:
     s: np.ndarray  # (N,) cumulative distance
     spans: list[LaneSpan]
     controls: list[PlannedControl] = field(default_factory=list)
+    lane_changes: list[LaneChange] = field(default_factory=list)
+
+    def lateral_target_weight(self, s: float, change: LaneChange) -> float:
+        """Share of ``change`` done at arc length ``s`` (0 before its start, 1 after its end)."""
+        return float(min(max((s - change.s0) / max(change.s1 - change.s0, 1e-6), 0.0), 1.0))
 
     @property
     def length(self) -> float:
