@@ -268,6 +268,61 @@ def test_route_lane_change_falls_in_behind_a_slower_car_beside(expert):
     assert ego.x < 10.0 + v_car * 25.0  # ended up behind it
 
 
+def _right_lane_change_plan():
+    """The route blends one lane to the right between x = 30 and x = 55 (25 m, like plan_route), recorded as a LaneChange."""
+    from pipelines.world.route import LaneChange
+
+    xs = np.arange(0.0, 401.0)
+    ys = -3.2 * np.clip((xs - 30.0) / 25.0, 0.0, 1.0)
+    plan = plan_from_polyline(np.stack([xs, ys], axis=1))
+    s0 = float(np.interp(30.0, plan.points[:, 0], plan.s))
+    s1 = float(np.interp(55.0, plan.points[:, 0], plan.s))
+    plan.lane_changes = [LaneChange(s0, s1, "e0_1", "e0_0", -1, 3.2, 3.2)]
+    return plan
+
+
+def test_route_lane_change_waits_for_a_car_approaching_in_the_target_lane(expert):
+    """A fast car comes up from behind in the target lane and does not react (SUMO cannot see the ego there
+    until its centre is across): the ego must hold its lane until the car has passed, then change."""
+    from pipelines.world.geometry import Box, boxes_overlap
+
+    plan = _right_lane_change_plan()
+    v_car = 13.0
+
+    def car(t):  # 45 m behind the ego's start, in the right lane, 13 m/s: level with the ego around the change
+        return actors({"id": "fast", "kind": int(ActorKind.VEHICLE), "x": -45.0 + v_car * t, "y": -3.2, "speed": v_car})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 6.0), 25.0, actors_fn=car)
+    for t, e, _, _ in trace:
+        c = car(t)
+        assert not boxes_overlap(Box.of(e), c.x, c.y, c.yaw, c.length, c.width)[0], f"collision at t={t:.1f}"
+        if e.y < -1.0:  # the ego's side is in the target lane: the car must be past it by then
+            assert c.x - 0.5 * c.length[0] > e.x + 0.5 * e.length, f"moved over beside / in front of the car at t={t:.1f}"
+    assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "fast" for _, _, a, _ in trace)
+    assert abs(ego.y + 3.2) < 0.2 and ego.x > 150.0, "did not complete the change and drive on"
+
+    # the same car far behind (100 m more): a safe gap, the ego changes at once without waiting
+    def far(t):
+        return actors({"id": "fast", "kind": int(ActorKind.VEHICLE), "x": -145.0 + v_car * t, "y": -3.2, "speed": v_car})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 1.0, 6.0), 10.0, actors_fn=far)
+    assert not any(a.hazard == Hazard.LANE_CHANGE for _, _, a, _ in trace)
+    assert ego.y < -3.0
+
+
+def test_route_lane_change_does_not_brake_for_a_follower_once_under_way(expert):
+    """Committed to the change, a car appearing behind in the target lane is not braked for (that is how the ego
+    got rear-ended on Town05_long_001): the ego keeps its speed and finishes the change."""
+    plan = _right_lane_change_plan()
+    # the ego is past its waiting point (its side about to enter the target lane) when a car shows up 12 m behind
+    ego0 = ego_at(plan, 36.0, 8.0)
+    car = lambda t: actors({"id": "late", "kind": int(ActorKind.VEHICLE), "x": 36.0 - 12.0 + 12.0 * t, "y": -3.2,
+                            "speed": 12.0})
+    ego, trace = drive(expert, plan, ego0, 1.5, actors_fn=car)
+    assert min(e.speed for _, e, _, _ in trace) > 7.5
+    assert not any(a.hazard_actor == "late" for _, _, a, _ in trace)
+
+
 def test_crossing_vehicle_is_yielded_to_at_a_permissive_link(expert):
     """Foe with priority from the right, at a yield junction: wait at the line, then go after it passed."""
     plan = straight_plan()

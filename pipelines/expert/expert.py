@@ -460,11 +460,14 @@ class Expert:
             v0 = spd[mv][:, None]
             travel = v0 * t[None, :]
             if yielding and p.foe_accel > 0:
-                # a foe with priority may be pulling away from a queue: assume it accelerates (not pedestrians)
+                # a foe with priority may be pulling away from a queue: assume it accelerates (motor vehicles;
                 vc = np.maximum(v0, p.foe_max_speed)
                 t_acc = np.minimum(t[None, :], (vc - v0) / p.foe_accel)
                 acc = v0 * t_acc + 0.5 * p.foe_accel * t_acc ** 2 + vc * (t[None, :] - t_acc)
-                travel = np.where(is_ped[mv][:, None], travel, acc)
+                # pedestrians and bicycles are not: a cyclist does not reach foe_max_speed (a left turn across a
+                # stream of bicycles predicted at 14 m/s never found a gap: Town05_long_002 blocked for 180 s)
+                slow_kind = is_ped[mv] | (kind[mv] == int(ActorKind.BICYCLE))
+                travel = np.where(slow_kind[:, None], travel, acc)
             px[mv] += np.cos(yaw[mv])[:, None] * travel
             py[mv] += np.sin(yaw[mv])[:, None] * travel
             d2 = (px[mv, :, None] - cor[:, 0]) ** 2 + (py[mv, :, None] - cor[:, 1]) ** 2  # (n, K, M)
@@ -533,6 +536,19 @@ class Expert:
             for q in np.flatnonzero(conflict):
                 r = rows[q]
                 aid = A.ids[int(near[r])]
+                if gated[q] and gate_s is None and yielding and p.foe_accel > 0 and moving[r] and not is_ped[r]:
+                    # already past a permissive line, inside the junction: stopping here can leave the ego in the
+                    # foe's swept path (SUMO's left-turn wait points are too tight for our boxes: Town05_long_003).
+                    # If the ego clears before the foe arrives at its present speed, clearing is the safer move.
+                    t_i = float(t_in[q])
+                    v0 = float(spd[r])
+                    vc = max(v0, p.foe_max_speed)
+                    t_a = min(t_i, (vc - v0) / p.foe_accel)
+                    dist_in = v0 * t_a + 0.5 * p.foe_accel * t_a * t_a + vc * (t_i - t_a)
+                    if kind[r] == int(ActorKind.BICYCLE):
+                        dist_in = v0 * t_i  # predicted at constant speed already
+                    if float(t_e_out[q]) + p.conflict_buffer_s < dist_in / max(v0, 1e-3):
+                        continue
                 gap = p.min_gap_pedestrian_m if is_ped[r] else p.min_gap_vehicle_m
                 stop = float(lo[q]) - gap
                 hz = _ACTOR_HAZARD[int(kind[r])]
