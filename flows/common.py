@@ -5,11 +5,8 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
-import multiprocessing
 import os
 import shutil
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -55,14 +52,37 @@ def task_runner(spec):
     return ThreadPoolTaskRunner(max_workers=spec.max_workers)
 
 
+class WorkerFailed(RuntimeError):
+    """The isolated worker raised: the message carries its exception type, text and traceback."""
+
+
 def run_isolated(fn, *args, **kwargs):
-    """Run ``fn(*args, **kwargs)`` in a fresh spawned process; a crash there raises :class:`WorkerDied`."""
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
-        try:
-            return pool.submit(fn, *args, **kwargs).result()
-        except BrokenProcessPool as e:
-            raise WorkerDied(f"worker process for {getattr(fn, '__name__', fn)} died: {e}") from e
+    """Run the module-level ``fn(*args, **kwargs)`` in a fresh interpreter and return its result.
+
+    A crash there (SUMO taking the process down) raises :class:`WorkerDied`; an exception
+    raised there comes back as :class:`WorkerFailed` with its text. A plain subprocess, so it
+    works from Dask's daemonic worker processes too.
+    """
+    import pickle
+    import subprocess
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="cfd-worker-") as tmp:
+        call, result = Path(tmp) / "call.pkl", Path(tmp) / "result.pkl"
+        module = fn.__module__
+        if module == "__main__":  # `python -m flows.collect`: the worker imports it by its real name
+            module = sys.modules["__main__"].__spec__.name
+        with open(call, "wb") as f:
+            pickle.dump((module, fn.__qualname__, args, kwargs), f)
+        proc = subprocess.run([sys.executable, "-m", "flows.isolated", str(call), str(result)], cwd=REPO)
+        if not result.exists():
+            raise WorkerDied(f"worker process for {fn.__qualname__} died (exit code {proc.returncode})")
+        with open(result, "rb") as f:
+            ok, value = pickle.load(f)
+    if not ok:
+        raise WorkerFailed(value)
+    return value
 
 
 def fingerprint(*parts) -> str:
@@ -152,6 +172,12 @@ def run_cli(main, argv=None) -> None:
     from pipelines.world.route import RouteError
     from pipelines.world.town import TownError
 
+    if getattr(main, "__module__", "") == "__main__" and sys.modules["__main__"].__spec__ is not None:
+        # `python -m flows.x`: run the imported module's main, so flows, tasks and workers carry
+        # their real module name (Dask workers and isolated workers import them by it)
+        import importlib
+
+        main = getattr(importlib.import_module(sys.modules["__main__"].__spec__.name), main.__name__)
     try:
         main(argv)
     except (ParamsError, NetworkError, RouteError, SchemaError, TownError, FileNotFoundError) as e:

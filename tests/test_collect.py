@@ -108,3 +108,29 @@ def test_killed_collection_resumes_keeping_finished_shards(mini_town, tmp_path):
     assert not list(root.parent.rglob("*.tmp-*")), "leftovers of the killed write were not cleaned"
     report = json.loads((data / "logs" / "step1" / "collection.json").read_text())
     assert report["routes"] == n_routes and report["outcomes"].get("goal", 0) >= 1
+
+
+def test_collection_fans_out_on_a_dask_cluster(mini_town, tmp_path):
+    """collect.task_runner.kind: dask with a scheduler address runs the route tasks on that cluster."""
+    from distributed import Client, LocalCluster
+
+    files, _, _ = mini_town
+    data = tmp_path / "data"
+    shutil.copytree(files.dir, data / "towns" / "Mini01")
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        text = (REPO / "params.yaml").read_text().replace("profile: default", "profile: smoke", 1)
+        text = text.replace("    kind: process ", "    kind: dask ", 1)
+        text = text.replace("    dask_address: null ", f"    dask_address: {cluster.scheduler_address} ", 1)
+        text = text.replace("      max_routes_per_town: 3", "      max_routes_per_town: 1", 1)
+        assert cluster.scheduler_address in text
+        params = tmp_path / "params.yaml"
+        params.write_text(text)
+        env = {**os.environ, "CFD_DATA": str(data), "CFD_PARAMS": str(params)}
+        run = subprocess.run([sys.executable, "-m", "flows.collect", "--towns", "Mini01"], cwd=REPO, env=env,
+                             capture_output=True, text=True, timeout=300)
+        assert run.returncode == 0, run.stderr[-2000:]
+        prefixes = client.run_on_scheduler(lambda dask_scheduler: list(dask_scheduler.task_prefixes))
+    assert prefixes, "no task reached the Dask scheduler"
+    report = json.loads((data / "logs" / "step1" / "collection.json").read_text())
+    assert report["routes"] == 1 and report["outcomes"] == {"goal": 1}
