@@ -1,5 +1,7 @@
 # The two commands of the README: `make pipeline` and `make test`.
 VENV := .venv/bin
+# dvc stages call `python -m flows.<stage>`: the venv's python must come first on PATH
+export PATH := $(CURDIR)/.venv/bin:$(PATH)
 export PREFECT_SERVER_ANALYTICS_ENABLED := false
 export PYTHONDONTWRITEBYTECODE :=
 
