@@ -17,6 +17,16 @@ def route_time_budget(length_m: float) -> float:
     return 0.8 * length_m + 5.0
 
 
+def route_outcome(state, plan, budget: float, still_s: float, dt: float) -> tuple[str | None, float]:
+    """``(outcome, seconds standing still)`` after this state: ``goal``, ``timeout``, ``blocked`` or None (drive on)."""
+    if state.ego.route_s >= plan.length - GOAL_TOLERANCE_M:
+        return "goal", still_s
+    if state.time >= budget:
+        return "timeout", still_s
+    still_s = still_s + dt if state.ego.speed < BLOCKED_SPEED else 0.0
+    return ("blocked" if still_s >= BLOCKED_AFTER_S else None), still_s
+
+
 @dataclass
 class DriveSummary:
     route_id: str
@@ -48,7 +58,6 @@ def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[Log
     state = world.state()
     frame = 0
     still_since = 0.0
-    outcome = "timeout"
     while True:
         t0 = time.perf_counter()
         action, memory = expert.act(state, plan, memory)
@@ -59,14 +68,8 @@ def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[Log
             frame += 1
         t2 = time.perf_counter()
         timings["log"] += t2 - t1
-        if state.ego.route_s >= plan.length - GOAL_TOLERANCE_M:
-            outcome = "goal"
-            break
-        if state.time >= budget:
-            break
-        still_since = still_since + dt if state.ego.speed < BLOCKED_SPEED else 0.0
-        if still_since >= BLOCKED_AFTER_S:
-            outcome = "blocked"
+        outcome, still_since = route_outcome(state, plan, budget, still_since, dt)
+        if outcome is not None:
             break
         world.advance(action.control)
         t3 = time.perf_counter()

@@ -48,13 +48,14 @@ class SchemaError(ValueError):
     """A table whose columns do not match its schema."""
 
 
-def check_schema(df: pl.DataFrame, schema: dict, where: str) -> pl.DataFrame:
-    """Raise naming the file and the column when a column is missing or mistyped; return ``df`` in schema order."""
+def check_schema(df: pl.DataFrame, schema: dict, where: str, error: type[Exception] = SchemaError,
+                 note: str = "") -> pl.DataFrame:
+    """Raise ``error`` naming the file and the column when a column is missing or mistyped; return ``df`` in schema order."""
     for col, dtype in schema.items():
         if col not in df.columns:
-            raise SchemaError(f"{where}: column {col!r} is missing")
+            raise error(f"{where}: column {col!r} is missing{note}")
         if df.schema[col] != dtype:
-            raise SchemaError(f"{where}: column {col!r} has type {df.schema[col]}, expected {dtype}")
+            raise error(f"{where}: column {col!r} has type {df.schema[col]}, expected {dtype}{note}")
     return df.select(list(schema))
 
 

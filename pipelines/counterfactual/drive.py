@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipelines.collect.drive import BLOCKED_AFTER_S, BLOCKED_SPEED, GOAL_TOLERANCE_M, DriveSummary, route_time_budget
+from pipelines.collect.drive import DriveSummary, route_outcome, route_time_budget
 from pipelines.collect.schema import LogBuilder
 from pipelines.counterfactual.edits import edits_to_json
 from pipelines.counterfactual.params import CFParams
@@ -91,14 +91,8 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
                                    searcher, obs, cf, scale, res, timings, snapper)
             frame += 1
         timings["drive"] += time.perf_counter() - t0
-        if state.ego.route_s >= plan.length - GOAL_TOLERANCE_M:
-            outcome = "goal"
-            break
-        if state.time >= budget:
-            break
-        still = still + dt if state.ego.speed < BLOCKED_SPEED else 0.0
-        if still >= BLOCKED_AFTER_S:
-            outcome = "blocked"
+        outcome, still = route_outcome(state, plan, budget, still, dt)
+        if outcome is not None:
             break
         memory = new_memory
         world.advance(action.control)

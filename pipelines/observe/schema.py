@@ -115,12 +115,9 @@ class ObservationSchemaError(ValueError):
 
 def check_frame(df: pl.DataFrame, schema: dict[str, pl.DataType], source: str) -> pl.DataFrame:
     """Raise naming ``source`` and the column when ``df`` misses or mistypes a column; return it in schema order."""
-    for name, dtype in schema.items():
-        if name not in df.columns:
-            raise ObservationSchemaError(f"{source}: column {name!r} is missing (schema {SCHEMA_VERSION})")
-        if df.schema[name] != dtype:
-            raise ObservationSchemaError(f"{source}: column {name!r} has type {df.schema[name]}, expected {dtype}")
-    return df.select(list(schema))
+    from pipelines.collect.schema import check_schema
+
+    return check_schema(df, schema, source, ObservationSchemaError, f" (schema {SCHEMA_VERSION})")
 
 
 def read_observations(path: Path, n_slots: int = 4, extra: dict[str, pl.DataType] | None = None) -> pl.DataFrame:
