@@ -16,9 +16,10 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import run_cli, DATA, fingerprint, load, prune_shards, run_isolated, shard_complete, task_runner, write_json, write_shard
+from flows.common import run_cli, DATA, code_fingerprint, fingerprint, load, prune_shards, run_isolated, shard_complete, task_runner, write_json, write_shard
 
 LOG_ROOT = DATA / "logs" / "step1"
+COLLECT_CODE = ("pipelines/world", "pipelines/expert", "pipelines/collect", "flows/collect.py")  # as dvc.yaml's deps
 TOWN_ROOT = DATA / "towns"
 
 
@@ -64,6 +65,7 @@ def plan_collection(params, towns: list[str] | None = None):
     from pipelines.world.route import read_routes
     from pipelines.world.town import TownFiles
 
+    code = code_fingerprint(*COLLECT_CODE)
     jobs = []
     for town in towns or params.towns.train:
         files = TownFiles(TOWN_ROOT / town)
@@ -74,7 +76,7 @@ def plan_collection(params, towns: list[str] | None = None):
         net = read_net(files.net)
         for r in routes:
             plan_route(net, r)
-            fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz)
+            fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz, code)
             jobs.append((town, r, LOG_ROOT / town / r.id, fp))
     return jobs
 

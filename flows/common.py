@@ -91,6 +91,20 @@ def fingerprint(*parts) -> str:
     return hashlib.sha256(blob).hexdigest()[:16]
 
 
+def code_fingerprint(*paths: str) -> str:
+    """Hash of the Python sources under ``paths`` (relative to the repo): part of every shard's
+    fingerprint, so a stage DVC reruns for a code change redoes its shards instead of keeping
+    them, while a killed run with unchanged code still resumes."""
+    h = hashlib.sha256()
+    for rel in paths:
+        root = REPO / rel
+        files = sorted(root.rglob("*.py")) if root.is_dir() else [root]
+        for f in files:
+            h.update(str(f.relative_to(REPO)).encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
 # -- atomic shards ------------------------------------------------------------
 SHARD_META = "meta.json"
 

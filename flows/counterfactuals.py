@@ -19,7 +19,7 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import DATA, fingerprint, load, mlflow_run, run_cli, run_isolated, shard_complete, task_runner, write_json, write_shard
+from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, run_cli, run_isolated, shard_complete, task_runner, write_json, write_shard
 from flows.observe import OBS_ROOT, observe_params
 from flows.student import STUDENT_ROOT
 
@@ -110,10 +110,12 @@ def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = N
     params_json = params.model_dump(mode="json")
     obs_json, cf_json = obs.model_dump(mode="json"), cf.model_dump(mode="json")
     model_fp = fingerprint((STUDENT_ROOT / "student.json").read_text())
+    code = code_fingerprint("pipelines/counterfactual", "pipelines/observe", "pipelines/expert", "pipelines/world",
+                            "flows/counterfactuals.py")  # as dvc.yaml's deps
     jobs = []
     for town, r, _, _ in plan_collection(params, towns):
         fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz,
-                         obs.model_dump(), cf.model_dump(), model_fp)
+                         obs.model_dump(), cf.model_dump(), model_fp, code)
         jobs.append((town, r, STEP2_ROOT / town / r.id, CF_ROOT / town / r.id, fp))
     todo = [j for j in jobs if not (shard_complete(j[2], j[4]) and shard_complete(j[3], j[4]))]
     run = cf_route.with_options(retries=params.collect.task_runner.retries)

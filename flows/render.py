@@ -30,7 +30,7 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import DATA, fingerprint, load, mlflow_run, run_cli, run_isolated, task_runner, write_json
+from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, run_cli, run_isolated, task_runner, write_json
 
 RENDER_ROOT = DATA / "sensors"
 TOWN_ROOT = DATA / "towns"
@@ -137,6 +137,7 @@ def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Pat
     from pipelines.sensors.dataset import SHARD_FORMAT
 
     sp = sensors_params(params)
+    code = code_fingerprint("pipelines/sensors", "pipelines/collect/schema.py", "pipelines/world", "flows/render.py")
     jobs = []
     for source in sources or sp.sources:
         root = SOURCE_ROOTS[source]
@@ -148,7 +149,7 @@ def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Pat
                 continue
             rel = shard.relative_to(root)
             src_fp = json.loads(meta.read_text()).get("fingerprint", "") or fingerprint(meta.read_text())
-            fp = fingerprint(sp.model_dump(mode="json"), source, src_fp, SHARD_FORMAT)
+            fp = fingerprint(sp.model_dump(mode="json"), source, src_fp, SHARD_FORMAT, code)
             jobs.append((source, shard, RENDER_ROOT / source / f"{rel}.arrow", fp))
     return jobs
 
