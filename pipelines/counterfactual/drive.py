@@ -74,7 +74,7 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
     snapper = LaneSnapper.from_static_map(world.static_map) if cf.project else None
     state = world.state()
     frame, cf_frame, last_anchor = 0, 0, -math.inf
-    still, outcome, last_s = 0.0, "timeout", 0.0
+    still, outcome = 0.0, "timeout"
     while True:
         t0 = time.perf_counter()
         action, new_memory = expert.act(state, plan, memory)
@@ -97,9 +97,8 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
         memory = new_memory
         world.advance(action.control)
         state = world.state()
-        if progress is not None:
-            progress.update(max(state.ego.route_s - last_s, 0.0))
-            last_s = state.ego.route_s
+        if progress is not None and int(state.ego.route_s) > progress.n:
+            progress.update(int(state.ego.route_s) - progress.n)
     res.summary = DriveSummary(route_id, town, outcome, frame, state.step, state.time, plan.length, state.ego.route_s, timings)
     res.timings = timings
     return res
