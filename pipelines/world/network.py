@@ -12,6 +12,7 @@ from pipelines.world.route import LaneChange, LaneSpan, PlannedControl, Route, R
 from pipelines.world.state import ControlKind
 
 CAR_CLASS = "passenger"
+ROUTE_START_OFFSET_M = 3.0
 
 
 class NetworkError(ValueError):
@@ -184,4 +185,15 @@ def plan_route(net, route: Route) -> RoutePlan:
     spans = [LaneSpan(sp.s0 * scale, sp.s1 * scale, sp.lane, sp.edge, sp.lane_index, sp.width, sp.speed_limit, sp.junction) for sp in spans]
     controls = [PlannedControl(c.kind, c.s * scale, c.x, c.y, c.yaw, c.junction, c.tls_id, c.link_index, c.lane_width) for c in controls]
     changes = [LaneChange(c.s0 * scale, c.s1 * scale, c.from_lane, c.to_lane, c.side, c.offset, c.to_width) for c in changes]
+    # the route begins a few metres into its first lane, where the ego spawns: SUMO inserts its own
+    # traffic at lane starts, and route completion counts from the spawn point (as CARLA's first waypoint)
+    k = int(np.searchsorted(s, min(ROUTE_START_OFFSET_M, 0.1 * s[-1])))
+    if k > 0:
+        off = float(s[k])
+        points, s = points[k:], s[k:] - off
+        spans = [LaneSpan(max(sp.s0 - off, 0.0), sp.s1 - off, sp.lane, sp.edge, sp.lane_index, sp.width, sp.speed_limit,
+                          sp.junction) for sp in spans if sp.s1 > off]
+        controls = [PlannedControl(c.kind, c.s - off, c.x, c.y, c.yaw, c.junction, c.tls_id, c.link_index, c.lane_width)
+                    for c in controls]
+        changes = [LaneChange(c.s0 - off, c.s1 - off, c.from_lane, c.to_lane, c.side, c.offset, c.to_width) for c in changes]
     return RoutePlan(route=route, points=points, s=s, spans=spans, controls=controls, lane_changes=changes)

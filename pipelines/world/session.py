@@ -119,8 +119,9 @@ class World:
         warm_steps = int(round(self.params.warmup_s / self.params.step_length))
         for _ in range(warm_steps):
             ls.simulationStep()
-        # the ego's rear starts 1 m into the first lane: SUMO inserts its own traffic at lane starts
-        start_s = min(0.5 * self.params.ego_length + 1.0, 0.1 * plan.length)
+        # the plan itself begins a few metres into the first lane (network.ROUTE_START_OFFSET_M): the ego
+        # spawns at its first point, like CARLA's at the route's first waypoint
+        start_s = 0.5
         x, y, yaw = plan.point_at(start_s)
         sp = plan.span_at(start_s)
         self._wait_for_clear_start(x, y)
