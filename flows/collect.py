@@ -16,7 +16,8 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import run_cli, DATA, code_fingerprint, fingerprint, load, prune_shards, run_isolated, shard_complete, task_runner, write_json, write_shard
+from flows.common import (DATA, code_fingerprint, fingerprint, load, prune_shards, raise_if_failed, run_cli, run_isolated,
+                          shard_complete, task_runner, wait_for, write_json, write_shard)
 
 LOG_ROOT = DATA / "logs" / "step1"
 COLLECT_CODE = ("pipelines/world", "pipelines/expert", "pipelines/collect", "flows/collect.py")  # as dvc.yaml's deps
@@ -90,8 +91,6 @@ def collect_route(town: str, route_json: dict, params_json: dict, shard: str, fp
 @flow(name="collect")
 def collect_flow(profile: str | None = None, towns: list[str] | None = None) -> dict:
     """Step 1-1: the expert's raw logs for every route of the training towns."""
-    from tqdm import tqdm
-
     params = load(profile)
     jobs = plan_collection(params, towns)
     # a full run keeps exactly the profile's shards; a run for some towns touches only theirs
@@ -103,19 +102,11 @@ def collect_flow(profile: str | None = None, towns: list[str] | None = None) -> 
     params_json = params.model_dump(mode="json")
     futures = [run_route.submit(t, r.to_json(), params_json, str(s), fp, route_seed(params.world.seed, r.id))
                for t, r, s, fp in todo]
-    failed = []
-    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="routes", unit="route") as bar:
-        for (t, r, s, fp), fut in zip(todo, futures):
-            try:
-                fut.result()
-            except Exception as e:  # recorded; the other routes go on
-                failed.append({"route_id": r.id, "error": f"{type(e).__name__}: {e}"})
-            bar.update(1)
+    failed = wait_for({r.id: fut for (_, r, _, _), fut in zip(todo, futures)}, len(jobs), "routes", "route")
     metas = [shard_meta(s) for _, _, s, fp in jobs if shard_complete(s, fp)]
     report = collection_report(metas, failed, removed)
     write_json(LOG_ROOT / "collection.json", report)
-    if failed:
-        raise RuntimeError(f"{len(failed)} route(s) failed: " + "; ".join(f"{f['route_id']}: {f['error']}" for f in failed))
+    raise_if_failed(failed, "route")
     return report
 
 

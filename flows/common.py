@@ -197,3 +197,25 @@ def run_cli(main, argv=None) -> None:
     except (ParamsError, NetworkError, RouteError, SchemaError, TownError, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
+
+
+def wait_for(futures: dict, total: int, desc: str, unit: str) -> list[dict]:
+    """Wait for ``{name: Prefect future}``, with a progress bar over all ``total`` jobs (finished ones count
+    as done); a failing job is recorded as ``{"name", "error"}`` and the others go on."""
+    from tqdm import tqdm
+
+    failed = []
+    with tqdm(total=total, initial=total - len(futures), desc=desc, unit=unit) as bar:
+        for name, fut in futures.items():
+            try:
+                fut.result()
+            except Exception as e:  # noqa: BLE001 - recorded; the other jobs go on
+                failed.append({"name": name, "error": f"{type(e).__name__}: {e}"})
+            bar.update(1)
+    return failed
+
+
+def raise_if_failed(failed: list[dict], what: str) -> None:
+    """After the stage's report is written: fail the stage naming every failed job."""
+    if failed:
+        raise RuntimeError(f"{len(failed)} {what}(s) failed: " + "; ".join(f"{f['name']}: {f['error']}" for f in failed))
