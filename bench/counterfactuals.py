@@ -39,9 +39,8 @@ def main(argv=None) -> dict:
     import pandas as pd
 
     from flows.common import DATA, load
-    from flows.counterfactuals import STEP2_SEED_OFFSET, cf_params, dice_inputs
+    from flows.counterfactuals import STEP2_SEED_OFFSET, dice_inputs
     from flows.collect import route_seed
-    from flows.observe import observe_params
     from pipelines.counterfactual.drive import is_anchor
     from pipelines.counterfactual.project import LaneSnapper, project_counterfactual
     from pipelines.counterfactual.realise import realise_at_anchor
@@ -62,7 +61,7 @@ def main(argv=None) -> dict:
     args = ap.parse_args(argv)
 
     params = load(args.profile)
-    obs, cf = observe_params(params), cf_params(params)
+    obs, cf = params.observe, params.counterfactual
     names = feature_names(obs.n_slots)
     student, background, scale = dice_inputs(params, obs, cf)
     files = TownFiles(DATA / "towns" / args.town)

@@ -19,8 +19,9 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, run_cli, run_isolated, shard_complete, task_runner, write_json, write_shard
-from flows.observe import OBS_ROOT, observe_params
+from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, run_cli, run_isolated,
+                          shard_complete, task_runner, wait_for, write_json, write_shard)
+from flows.observe import OBS_ROOT
 from flows.student import STUDENT_ROOT
 
 TOWN_ROOT = DATA / "towns"
@@ -28,12 +29,6 @@ STEP2_ROOT = DATA / "logs" / "step2"
 CF_ROOT = DATA / "counterfactuals"
 REPORT_ROOT = DATA / "cf_report"  # metrics and figures apart from the shard directory (DVC outs must not overlap)
 STEP2_SEED_OFFSET = 1000  # step-2 traffic differs from step 1 on the same routes
-
-
-def cf_params(params):
-    from pipelines.counterfactual.params import CFParams
-
-    return getattr(params, "counterfactual", None) or CFParams()
 
 
 def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json: dict, cf_json: dict, student_path: str,
@@ -100,12 +95,10 @@ def dice_inputs(params, obs, cf):
 
 @flow(name="counterfactuals")
 def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = None) -> dict:
-    from tqdm import tqdm
-
     from flows.collect import plan_collection, route_seed
 
     params = load(profile)
-    obs, cf = observe_params(params), cf_params(params)
+    obs, cf = params.observe, params.counterfactual
     student, background, scale = dice_inputs(params, obs, cf)
     params_json = params.model_dump(mode="json")
     obs_json, cf_json = obs.model_dump(mode="json"), cf.model_dump(mode="json")
@@ -123,20 +116,12 @@ def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = N
                           background, scale,
                           str(ls), str(cs), fp, route_seed(params.world.seed + STEP2_SEED_OFFSET, r.id))
                for t, r, ls, cs, fp in todo]
-    failed = []
-    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="routes", unit="route") as bar:
-        for (t, r, *_), fut in zip(todo, futures):
-            try:
-                fut.result()
-            except Exception as e:  # recorded; the other routes go on
-                failed.append({"route_id": r.id, "error": f"{type(e).__name__}: {e}"})
-            bar.update(1)
+    failed = wait_for({r.id: fut for (_, r, *_), fut in zip(todo, futures)}, len(jobs), "routes", "route")
     done = [(t, r, ls, cs) for t, r, ls, cs, fp in jobs if shard_complete(cs, fp)]
     report = summarise(done, student, scale, obs, cf, params)
     report["failed"] = failed
     write_json(REPORT_ROOT / "quality.json", report)
-    if failed:
-        raise RuntimeError(f"{len(failed)} route(s) failed: " + "; ".join(f"{f['route_id']}: {f['error']}" for f in failed))
+    raise_if_failed(failed, "route")
     return report
 
 

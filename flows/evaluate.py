@@ -25,7 +25,7 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import DATA, code_fingerprint, fingerprint, load, params_path, run_cli, run_isolated, shard_complete, task_runner, write_json, write_shard
+from flows.common import DATA, code_fingerprint, fingerprint, load, run_cli, run_isolated, shard_complete, task_runner, write_json, write_shard
 
 EVAL_ROOT = DATA / "eval"
 EVALUATE_CODE = ("pipelines/leaderboard", "pipelines/expert", "pipelines/world", "flows/evaluate.py")  # as dvc.yaml's deps
@@ -33,11 +33,6 @@ TOWN_ROOT = DATA / "towns"
 
 
 # --------------------------------------------------------------------------- params and inputs
-def evaluate_params(params, profile: str | None = None):
-    """The ``evaluate`` section of the validated params."""
-    return params.evaluate
-
-
 def resolve_routes(params, ep):
     """(town name, town dir, routes) of the route set to evaluate; every route planned (checked) first."""
     from pipelines.leaderboard.routes import parse_sumo_routes, plan_all
@@ -203,7 +198,7 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     from pipelines.leaderboard.scoring import results_document, route_record, routes_table, summary_row, write_json_atomic
 
     params = load(profile)
-    ep = evaluate_params(params, profile)
+    ep = params.evaluate
     over = {k: v for k, v in {"agents": agents, "route_kinds": kinds, "town": town, "net_path": net_path,
                                "routes_path": routes_path, "replay": replay, "max_routes_per_kind": max_routes_per_kind}.items()
             if v is not None}
@@ -271,7 +266,7 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
 def evaluate(profile: str | None = None, **kwargs) -> dict:
     """Run the flow on the task runner named in ``evaluate.task_runner``."""
     params = load(profile)
-    ep = evaluate_params(params, profile)
+    ep = params.evaluate
     return evaluate_flow.with_options(task_runner=task_runner(ep.task_runner))(profile=profile, **kwargs)
 
 

@@ -23,12 +23,6 @@ TOWN_ROOT = DATA / "towns"
 OBS_ROOT = DATA / "observations" / "step1"
 
 
-def observe_params(params):
-    from pipelines.observe.params import ObserveParams
-
-    return getattr(params, "observe", None) or ObserveParams()
-
-
 def route_plan(town: str, route_id: str, town_root: Path = TOWN_ROOT):
     from pipelines.world.network import cached_net, plan_route
     from pipelines.world.route import RouteError, read_routes
@@ -68,7 +62,7 @@ def observe_flow(profile: str | None = None) -> dict:
     from tqdm import tqdm
 
     params = load(profile)
-    obs = observe_params(params)
+    obs = params.observe
     shards = log_shards(LOG_ROOT, params.towns.train)
     if not shards:
         raise FileNotFoundError(f"no step-1 log shards under {LOG_ROOT}: run the collect stage first")

@@ -30,7 +30,8 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, run_cli, run_isolated, task_runner, write_json
+from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, run_cli, run_isolated,
+                          task_runner, wait_for, write_json)
 
 RENDER_ROOT = DATA / "sensors"
 TOWN_ROOT = DATA / "towns"
@@ -40,13 +41,6 @@ ANCHOR_SOURCE = "step2"  # CFs are made at anchor frames of the step-2 drive
 
 class RenderError(RuntimeError):
     """A source shard that cannot be rendered (names the shard and the frame)."""
-
-
-def sensors_params(params):
-    """The ``sensors`` section (defaults until it is wired into the project's params schema)."""
-    from pipelines.sensors.params import SensorsParams
-
-    return getattr(params, "sensors", None) or SensorsParams()
 
 
 def read_source(shard_dir: Path, source: str, cf_valid_only: bool = True) -> dict:
@@ -136,7 +130,7 @@ def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Pat
     """(source, source shard dir, output shard, fingerprint) for every source shard present."""
     from pipelines.sensors.dataset import SHARD_FORMAT
 
-    sp = sensors_params(params)
+    sp = params.sensors
     code = code_fingerprint("pipelines/sensors", "pipelines/collect/schema.py", "pipelines/world", "flows/render.py")
     jobs = []
     for source in sources or sp.sources:
@@ -193,24 +187,15 @@ def write_manifest(jobs) -> dict:
 @flow(name="render")
 def render_flow(profile: str | None = None, sources: list[str] | None = None) -> dict:
     """Sensors and learner targets for every logged and counterfactual frame."""
-    from tqdm import tqdm
-
     params = load(profile)
-    sp = sensors_params(params)
+    sp = params.sensors
     jobs = plan_render(params, sources)
     todo = [j for j in jobs if not rendered(j[2], j[3])]
     run = render_shard.with_options(retries=sp.task_runner.retries)
     sensors_json = sp.model_dump(mode="json")
     t0 = time.perf_counter()
     futures = [run.submit(s, str(d), str(o), sensors_json, fp) for s, d, o, fp in todo]
-    failed = []
-    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="shards", unit="shard") as bar:
-        for (s, d, o, fp), fut in zip(todo, futures):
-            try:
-                fut.result()
-            except Exception as e:  # recorded; the other shards go on
-                failed.append({"shard": str(d), "error": f"{type(e).__name__}: {e}"})
-            bar.update(1)
+    failed = wait_for({str(d): fut for (_, d, _, _), fut in zip(todo, futures)}, len(jobs), "shards", "shard")
     manifest = write_manifest(jobs)
     report = {"shards": len(manifest["shards"]), "rendered_now": len(todo) - len(failed), "frames": manifest["frames"],
               "frames_by_source": manifest["frames_by_source"], "frames_by_origin": manifest["frames_by_origin"],
@@ -223,14 +208,13 @@ def render_flow(profile: str | None = None, sources: list[str] | None = None) ->
                            "lidar_channels": sp.lidar.channels, "compression": sp.compression})
         mlflow.log_metrics({k: float(report[k]) for k in ("shards", "rendered_now", "frames", "bytes", "mb_per_1000_frames", "wall_s")})
     write_json(RENDER_ROOT / "render.json", report)
-    if failed:
-        raise RuntimeError(f"{len(failed)} shard(s) failed: " + "; ".join(f"{f['shard']}: {f['error']}" for f in failed))
+    raise_if_failed(failed, "shard")
     return report
 
 
 def render(sources: list[str] | None = None, profile: str | None = None) -> dict:
     params = load(profile)
-    return render_flow.with_options(task_runner=task_runner(sensors_params(params).task_runner))(profile=profile, sources=sources)
+    return render_flow.with_options(task_runner=task_runner(params.sensors.task_runner))(profile=profile, sources=sources)
 
 
 def main(argv=None) -> None:

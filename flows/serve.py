@@ -21,7 +21,7 @@ def deployments(profile: str | None = None) -> list:
     from flows.counterfactuals import counterfactuals_flow
     from flows.evaluate import evaluate_flow
     from flows.observe import observe_flow
-    from flows.render import render_flow, sensors_params
+    from flows.render import render_flow
     from flows.student import student_flow
     from flows.towns import towns_flow
 
@@ -34,7 +34,7 @@ def deployments(profile: str | None = None) -> list:
         student_flow.to_deployment(name="student", description="the XGBoost student and its fidelity"),
         counterfactuals_flow.with_options(task_runner=runner).to_deployment(
             name="counterfactuals", description="step-2 drive, DiCE CFs realised in SUMO and relabelled"),
-        render_flow.with_options(task_runner=task_runner(sensors_params(params).task_runner)).to_deployment(
+        render_flow.with_options(task_runner=task_runner(params.sensors.task_runner)).to_deployment(
             name="render", description="sensors and learner targets of every frame and CF"),
         evaluate_flow.with_options(task_runner=task_runner(params.evaluate.task_runner)).to_deployment(
             name="evaluate", description="closed-loop leaderboard on the held-out town"),

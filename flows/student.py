@@ -17,20 +17,13 @@ import time
 from prefect import flow
 
 from flows.common import DATA, load, mlflow_run, run_cli, write_json
-from flows.observe import OBS_ROOT, observe_params
+from flows.observe import OBS_ROOT
 
 STUDENT_ROOT = DATA / "student"
 
 
-def student_params(params):
-    from pipelines.student.params import StudentParams
-
-    return getattr(params, "student", None) or StudentParams()
-
-
 @flow(name="student")
 def student_flow(profile: str | None = None) -> dict:
-    import numpy as np
     import polars as pl
 
     from flows.observe import read_observation_tables
@@ -38,7 +31,7 @@ def student_flow(profile: str | None = None) -> dict:
     from pipelines.student.model import class_names, fidelity, save_student, split_routes, to_pandas_features, train_student
 
     params = load(profile)
-    obs, sp = observe_params(params), student_params(params)
+    obs, sp = params.observe, params.student
     names = feature_names(obs.n_slots)
     table = read_observation_tables(OBS_ROOT, params.towns.train, obs.n_slots)
     val_routes = split_routes(table["route_id"], table["town"], sp.val_route_fraction, sp.seed)

@@ -14,7 +14,7 @@ from pipelines.counterfactual.edits import (
 )
 from pipelines.counterfactual.params import CFParams
 from pipelines.counterfactual.search import CFSearcher, dice_background, make_query
-from pipelines.observe.observe import observe, padding_slot
+from pipelines.observe.observe import padding_slot
 from pipelines.observe.params import ObserveParams
 from pipelines.observe.schema import (
     PAD, PEDESTRIAN, SIGNAL, STATE_GREEN, STATE_RED, STOP_SIGN, VEHICLE, feature_names,
@@ -200,7 +200,7 @@ def _edits_for(state, plan):
 
 @pytest.mark.parametrize("mode", ["reload", "fork"])
 def test_each_edit_kind_realised_and_the_factual_run_continues_unchanged(mini_town, smoke_params, mode):
-    from pipelines.counterfactual.realise import EditRefused, _detour, _in_forked_child, apply_edit
+    from pipelines.counterfactual.realise import _detour, _in_forked_child
     from pipelines.world.network import plan_route
     from pipelines.world.route import read_routes
 

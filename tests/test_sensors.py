@@ -13,7 +13,7 @@ from pipelines.sensors.camera import Camera, gl_available, intrinsics
 from pipelines.sensors.dataset import ShardError, open_shard, shard_schema, write_shard
 from pipelines.sensors.lidar import Lidar
 from pipelines.sensors.params import CameraParams, LidarParams, SensorsParams, TargetsParams
-from pipelines.sensors.scene import KIND_RGB, LAMP_OFFSETS, LAMP_DEPTH, HOUSING_DEPTH, Sem
+from pipelines.sensors.scene import LAMP_OFFSETS, LAMP_DEPTH, HOUSING_DEPTH, Sem
 from pipelines.sensors.suite import FrameMeta, SensorSuite
 from pipelines.sensors.targets import LEFT, LIGHT_RED, density_map, route_keypoints, route_target, traffic_info
 from pipelines.world.route import LaneSpan, PlannedControl, Route, RoutePlan

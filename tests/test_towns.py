@@ -6,7 +6,6 @@ import shutil
 import subprocess
 import time
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -20,7 +20,6 @@ from pipelines.world.kinematics import VehicleModel
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import (
     ActorKind, Actors, Control, ControlKind, EgoState, TrafficControl, WorldState, sumo_angle_from_yaw,
-    yaw_from_sumo_angle,
 )
 from pipelines.world.static_map import StaticMap, load_static_map
 
