@@ -42,7 +42,7 @@ def main(argv=None) -> dict:
     from flows.counterfactuals import STEP2_SEED_OFFSET, dice_inputs
     from flows.collect import route_seed
     from pipelines.counterfactual.drive import is_anchor
-    from pipelines.counterfactual.project import LaneSnapper, project_counterfactual
+    from pipelines.counterfactual.project import Projector
     from pipelines.counterfactual.realise import realise_at_anchor
     from pipelines.counterfactual.search import CFSearcher, DiceEngine, QueryResult, make_query
     from pipelines.expert import Expert
@@ -80,10 +80,9 @@ def main(argv=None) -> dict:
     dt = params.world.step_length
     every = max(int(round(1.0 / (params.collect.log_hz * dt))), 1)
     t_wall = time.perf_counter()
-    with CFSearcher(student, background, cf, obs) as ours, \
-            World(files, params.world, seed=route_seed(params.world.seed + STEP2_SEED_OFFSET, route.id)) as world:
+    with World(files, params.world, seed=route_seed(params.world.seed + STEP2_SEED_OFFSET, route.id)) as world, \
+            CFSearcher(student, background, cf, obs, projector=Projector.of_map(world.static_map, cf, obs)) as ours:
         ours.warm_up()
-        snapper = LaneSnapper.from_static_map(world.static_map) if cf.project else None
         state, memory, stop_memory = world.start(plan), None, StopMemory(obs)
         last_anchor, n_anchor = -1e9, 0
         while n_anchor < args.anchors and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
@@ -97,9 +96,8 @@ def main(argv=None) -> dict:
                     last_anchor, n_anchor = state.time, n_anchor + 1
                     q = make_query(f"{route.id}:{state.step}", o.features, o.slot_ids, student, cf, obs)
                     # ours
-                    projector = None if snapper is None else (
-                        lambda qrow, row, q=q, state=state: project_counterfactual(qrow, row, q.slot_ids, state, snapper, cf, obs))
-                    r_ours = ours.search(q, projector)
+                    ctx = ours.projector.context(state, q.slot_ids) if ours.projector is not None else None
+                    r_ours = ours.search(q, ctx)
                     # plain loop: one generate_counterfactuals call, defaults
                     t0 = time.perf_counter()
                     try:

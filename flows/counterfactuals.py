@@ -39,6 +39,7 @@ def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json
 
     from pipelines.counterfactual.drive import drive_with_counterfactuals
     from pipelines.counterfactual.params import CFParams
+    from pipelines.counterfactual.project import Projector
     from pipelines.counterfactual.samples import QUERY_SCHEMA, cf_samples_schema
     from pipelines.counterfactual.search import CFSearcher
     from pipelines.expert import Expert
@@ -58,7 +59,8 @@ def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json
     town = TownFiles(Path(town_dir))
     plan = plan_route(read_net(town.net), route)
     t0 = time.perf_counter()
-    with CFSearcher(student, background, cf, obs) as searcher, World(town, params.world, seed=seed) as world:
+    with World(town, params.world, seed=seed) as world, \
+            CFSearcher(student, background, cf, obs, projector=Projector.of_map(world.static_map, cf, obs)) as searcher:
         searcher.warm_up()
         world.start(plan)
         with tqdm(total=round(plan.length), desc=route.id, unit="m", leave=False, mininterval=1.0) as bar:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pipelines.counterfactual.params import CFParams
-from pipelines.counterfactual.project import LaneSnapper, ProjectionFailed, edited_slots, project_counterfactual
+from pipelines.counterfactual.project import LaneSnapper, ProjectionFailed, Projector, edited_slots
 from pipelines.counterfactual.search import Candidate, select_sparsest
 from pipelines.observe.observe import padding_slot
 from pipelines.observe.params import ObserveParams
@@ -28,6 +28,11 @@ LANES = [
     LaneGeom("N_side", "N", "sidewalk", np.array([[100.0, 5.0], [-100.0, 5.0]]), 2.0),
 ]
 SNAP = LaneSnapper(LANES)
+
+
+def project_counterfactual(q, cf_row, slot_ids, state, snapper, cf, obs):
+    p = Projector(snapper, cf, obs)
+    return p.one(q, cf_row, p.context(state, slot_ids))
 EGO = EgoState(0.0, -1.6, 0.0, 5.0)  # eastbound, on its lane centre
 
 
@@ -109,3 +114,65 @@ def test_sparsest_passing_cfs_are_kept_and_the_rest_say_why():
     kept = [c for c in cands if c.passes]
     assert [c.raw[COL["s0_x"]] for c in kept] == [9.0, 8.0]  # one-slot CFs first (DiCE order among equals... then fewer features)
     assert any("surplus" in r for r in cands[0].reasons) and any("duplicate" in r for r in cands[4].reasons)
+
+
+def test_block_projection_matches_the_one_row_projection_row_by_row():
+    # two cars and a pedestrian near the ego; random DiCE-like rows move them and fill the padding slot
+    st = world(("v1", ActorKind.VEHICLE, 20.0, -1.6, 0.0), ("v2", ActorKind.VEHICLE, 35.0, 1.6, math.pi),
+               ("p1", ActorKind.PEDESTRIAN, 10.0, -5.0, 0.0))
+    q = row_of([[PEDESTRIAN, 10.0, -3.4, 0.0, 1.0, 0], [VEHICLE, 20.0, 0.0, 0.0, 3.0, 0],
+                [VEHICLE, 35.0, 3.2, math.pi, 3.0, 0]])
+    ids = ("p1", "v1", "v2", "")
+    proj = Projector(SNAP, CF, OBS)
+    ctx = proj.context(st, ids)
+    rng = np.random.default_rng(0)
+    X = np.repeat(q[None, :], 400, axis=0)
+    for k in range(4):
+        move = rng.random(400) < 0.5
+        X[move, COL[f"s{k}_x"]] = rng.uniform(-10, 50, move.sum())
+        X[move, COL[f"s{k}_y"]] = rng.uniform(-8, 8, move.sum()) if k else rng.uniform(-12, 0, move.sum())
+    X[:, COL["s3_type"]] = rng.integers(0, 4, 400)
+    b = proj.block(q, X, ctx)
+    assert 0 < (b.fail == 0).sum() < 400 and len(set(b.fail.tolist())) >= 3  # the sample exercises several outcomes
+    for i in range(400):
+        try:
+            row, moved, slots = proj.one(q, X[i], ctx)
+        except ProjectionFailed as e:
+            assert b.fail[i] != 0 and str(e) == b.reason(i, CF)
+        else:
+            assert b.fail[i] == 0 and np.array_equal(row, b.rows[i]) and moved == b.worst[i]
+            assert slots == list(np.flatnonzero(b.placed[i]))
+
+
+def test_realisable_student_counts_only_cfs_that_survive_projection():
+    from pipelines.counterfactual.search import RealisableStudent
+
+    class Ahead:  # a stand-in booster: STOP (2) when a vehicle is within 10 m ahead in the ego's lane, else GO
+        def inplace_predict(self, X):
+            x, y = X[:, COL["s0_x"]], X[:, COL["s0_y"]]
+            stop = ((X[:, COL["s0_type"]] == VEHICLE) & (x > 0) & (x < 10) & (np.abs(y) < 1.0)).astype(np.float32)
+            return np.stack([1 - stop, 0 * stop, stop], axis=1)
+
+    class Model:
+        n_classes_ = 3
+
+        def get_booster(self):
+            return Ahead()
+
+    st = world(("v1", ActorKind.VEHICLE, 30.0, -1.6, 0.0))
+    q = row_of([[VEHICLE, 30.0, 0.0, 0.0, 3.0, 0]])
+    proj = Projector(SNAP, CF, OBS)
+    rs = RealisableStudent(Model(), 4, OBS, proj, 0.6)
+    rs.query = (q, 2, 0, proj.context(st, ("v1", "", "", "")))
+    between = q.copy()
+    between[COL["s0_x"]], between[COL["s0_y"]] = 7.0, 1.4  # between the lanes: snaps onto the ego's lane
+    off_road = q.copy()
+    off_road[COL["s0_x"]], off_road[COL["s0_y"]] = 7.0, -9.0  # 9 m right of the eastbound lane: not realisable
+    onto_ego = q.copy()
+    onto_ego[COL["s0_x"]], onto_ego[COL["s0_y"]] = 2.0, 0.0  # would overlap the ego
+    rows = np.stack([q, between, off_road, onto_ego])
+    raw = Ahead().inplace_predict(rows.astype(np.float32)).argmax(axis=1)
+    assert raw.tolist() == [0, 0, 0, 2]  # the student alone: STOP only for the car on top of the ego
+    assert rs.predict_proba(rows).argmax(axis=1).tolist() == [0, 2, 0, 0]  # on what the world would realise
+    rs.query = None  # outside a query it is the canonical student
+    assert rs.predict_proba(rows).argmax(axis=1).tolist() == [0, 0, 0, 2]

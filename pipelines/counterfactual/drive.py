@@ -22,7 +22,6 @@ from pipelines.collect.drive import DriveSummary, route_outcome, route_time_budg
 from pipelines.collect.schema import LogBuilder
 from pipelines.counterfactual.edits import edits_to_json
 from pipelines.counterfactual.params import CFParams
-from pipelines.counterfactual.project import LaneSnapper, project_counterfactual
 from pipelines.counterfactual.quality import proximity
 from pipelines.counterfactual.realise import realise_at_anchor
 from pipelines.counterfactual.search import CFSearcher, make_query
@@ -70,7 +69,6 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
     timings = {"search": 0.0, "realise": 0.0, "drive": 0.0}
     memory = None  # the expert starts with an empty memory (ExpertMemory)
     stop_memory = StopMemory(obs)
-    snapper = LaneSnapper.from_static_map(world.static_map) if cf.project else None
     state = world.state()
     frame, cf_frame, last_anchor = 0, 0, -math.inf
     still, outcome = 0.0, "timeout"
@@ -87,7 +85,7 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
                 last_anchor = state.time
                 res.n_anchors += 1
                 cf_frame = _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_frame, student,
-                                   searcher, obs, cf, scale, res, timings, snapper)
+                                   searcher, obs, cf, scale, res, timings)
             frame += 1
         timings["drive"] += time.perf_counter() - t0
         outcome, still = route_outcome(state, plan, budget, still, dt)
@@ -104,15 +102,14 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
 
 
 def _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_frame, student, searcher, obs, cf, scale,
-            res: Step2Result, timings, snapper: LaneSnapper | None = None) -> int:
+            res: Step2Result, timings) -> int:
     names = feature_names(obs.n_slots)
     route_id, town = plan.route.id, plan.route.town
     key = f"{route_id}:{frame}"
     t0 = time.perf_counter()
     q = make_query(key, o.features, o.slot_ids, student, cf, obs)
-    projector = None if snapper is None else (
-        lambda qrow, row: project_counterfactual(qrow, row, q.slot_ids, state, snapper, cf, obs))
-    qr = searcher.search(q, projector)
+    ctx = searcher.projector.context(state, q.slot_ids) if searcher.projector is not None else None
+    qr = searcher.search(q, ctx)
     t1 = time.perf_counter()
     timings["search"] += t1 - t0
     passing = [c for c in qr.candidates if c.passes]

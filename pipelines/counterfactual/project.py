@@ -37,8 +37,8 @@ from pipelines.counterfactual.params import CFParams
 from pipelines.observe.observe import round_features
 from pipelines.observe.params import ObserveParams
 from pipelines.observe.schema import ACTOR_TYPES, PAD, PEDESTRIAN, TWO_WHEELER, feature_names, slot_col
-from pipelines.world.geometry import Box, boxes_overlap
-from pipelines.world.state import WorldState, wrap_angle
+from pipelines.world.geometry import box_pairs_overlap
+from pipelines.world.state import EgoState, WorldState, wrap_angle
 
 # lane kinds an actor may be placed on, by (is pedestrian, is insertion)
 _KINDS = {
@@ -49,7 +49,6 @@ _KINDS = {
 }
 # footprint of an inserted actor (SUMO's default types)
 INSERT_SIZE = {1: (5.0, 1.8), TWO_WHEELER: (1.6, 0.65), PEDESTRIAN: (0.3, 0.6)}
-_MOVED = ("x", "y")
 
 
 class ProjectionFailed(ValueError):
@@ -68,8 +67,10 @@ class Snap:
 class LaneSnapper:
     """Nearest point of a lane of the given kinds, from lane centre lines resampled every ``spacing`` m."""
 
+    K_NEAREST = 48  # lane points looked at per query before the exact (ball) fallback
+
     def __init__(self, lanes, spacing: float = 0.5):
-        self._trees: dict[tuple[str, ...], tuple[cKDTree, np.ndarray, np.ndarray]] = {}
+        self._trees: dict[tuple[str, ...], tuple[cKDTree | None, np.ndarray, np.ndarray]] = {}
         pts, yaws, kinds, lane_ids = [], [], [], []
         for ln in lanes:
             shape = np.asarray(ln.shape, dtype=np.float64)
@@ -94,99 +95,220 @@ class LaneSnapper:
     def from_static_map(cls, static_map, spacing: float = 0.5) -> LaneSnapper:
         return cls(static_map.lanes, spacing)
 
+    def __getstate__(self):  # the KD-trees are rebuilt on demand (cheaper to build than to pickle)
+        d = dict(self.__dict__)
+        d["_trees"] = {}
+        return d
+
     def _tree(self, kinds: tuple[str, ...]):
         if kinds not in self._trees:
             idx = np.flatnonzero(np.isin(self._kind, kinds))
             self._trees[kinds] = (cKDTree(self._pts[idx]) if len(idx) else None, idx, self._yaw[idx])
         return self._trees[kinds]
 
+    def snap_many(self, x, y, yaw, kinds: tuple[str, ...], max_dist: float, max_heading: float | None):
+        """Vectorised :meth:`snap`: arrays ``(x, y, yaw, dist, ok, point)`` of the nearest lane points
+        (``point``: index of the lane point, -1 where none qualifies)."""
+        x, y, yaw = (np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in (x, y, yaw))
+        m = len(x)
+        sx, sy, syaw, sd = np.zeros(m), np.zeros(m), np.zeros(m), np.full(m, np.inf)
+        ok, point = np.zeros(m, dtype=bool), np.full(m, -1, dtype=np.int64)
+        tree, idx, lane_yaw = self._tree(tuple(kinds))
+        if tree is None or m == 0:
+            return sx, sy, syaw, sd, ok, point
+        k = min(self.K_NEAREST, len(idx))
+        d, j = tree.query(np.stack([x, y], axis=1), k=k, distance_upper_bound=max_dist)
+        d, j = d.reshape(m, k), j.reshape(m, k)
+        good = np.isfinite(d)
+        ly = lane_yaw[np.where(good, j, 0)]
+        err = np.abs(wrap_angle(ly - yaw[:, None]))
+        if max_heading is None:  # either direction: face the lane direction nearest to the actor's heading
+            ly = np.where(err > math.pi / 2, wrap_angle(ly + math.pi), ly)
+        else:
+            good &= err <= max_heading
+        first = np.argmax(good, axis=1)  # kNN answers are sorted by distance
+        ok = good.any(axis=1)
+        r = np.flatnonzero(ok)
+        p = idx[j[r, first[r]]]
+        sx[r], sy[r], syaw[r], sd[r], point[r] = self._pts[p, 0], self._pts[p, 1], ly[r, first[r]], d[r, first[r]], p
+        # all k answers in range yet none in the actor's direction: look at every point in range
+        for i in np.flatnonzero(~ok & np.isfinite(d[:, -1])):
+            near = np.asarray(tree.query_ball_point([x[i], y[i]], max_dist))
+            dd = np.hypot(self._pts[idx[near], 0] - x[i], self._pts[idx[near], 1] - y[i])
+            ll = lane_yaw[near]
+            e = np.abs(wrap_angle(ll - yaw[i]))
+            if max_heading is None:
+                ll = np.where(e > math.pi / 2, wrap_angle(ll + math.pi), ll)
+                sel = np.ones(len(near), dtype=bool)
+            else:
+                sel = e <= max_heading
+            if sel.any():
+                q = np.flatnonzero(sel)[np.argmin(dd[sel])]
+                point[i] = p = idx[near[q]]
+                sx[i], sy[i], syaw[i], sd[i], ok[i] = self._pts[p, 0], self._pts[p, 1], ll[q], dd[q], True
+        return sx, sy, syaw, sd, ok, point
+
     def snap(self, x: float, y: float, yaw: float, kinds: tuple[str, ...], max_dist: float,
              max_heading: float | None) -> Snap | None:
         """Nearest lane point within ``max_dist`` whose direction is within ``max_heading`` rad of ``yaw``
         (``None``: either direction; the result then faces the lane direction nearest to ``yaw``)."""
-        tree, idx, lane_yaw = self._tree(tuple(kinds))
-        if tree is None:
+        sx, sy, syaw, sd, ok, point = self.snap_many(x, y, yaw, kinds, max_dist, max_heading)
+        if not ok[0]:
             return None
-        near = tree.query_ball_point([x, y], max_dist)
-        if not near:
-            return None
-        near = np.asarray(near)
-        d = np.hypot(self._pts[idx[near], 0] - x, self._pts[idx[near], 1] - y)
-        ly = lane_yaw[near]
-        err = np.abs(wrap_angle(ly - yaw))
-        if max_heading is None:
-            flip = err > math.pi / 2
-            ly = np.where(flip, wrap_angle(ly + math.pi), ly)
-        else:
-            ok = err <= max_heading
-            if not ok.any():
-                return None
-            near, d, ly = near[ok], d[ok], ly[ok]
-        j = int(np.argmin(d))
-        p = idx[near[j]]
-        return Snap(float(self._pts[p, 0]), float(self._pts[p, 1]), float(ly[j]), str(self._lane[p]), float(d[j]))
+        return Snap(float(sx[0]), float(sy[0]), float(syaw[0]), str(self._lane[point[0]]), float(sd[0]))
 
 
-def project_counterfactual(query: np.ndarray, cf_row: np.ndarray, slot_ids: tuple[str, ...], factual: WorldState,
-                           snapper: LaneSnapper, cf: CFParams, obs: ObserveParams) -> tuple[np.ndarray, float, list[int]]:
-    """The CF with every moved / inserted actor on a realisable lane point (see the module docstring).
+@dataclass(frozen=True)
+class ProjectionContext:
+    """What projecting the CFs of one anchor frame needs from it (small and picklable: it goes to
+    the DiCE worker with the query)."""
 
-    Returns the projected row (rounded like an observation), the largest distance an actor was
-    moved by the projection (m) and the slots it edited; raises :class:`ProjectionFailed`."""
-    n = obs.n_slots
-    names = feature_names(n)
-    col = {nm: j for j, nm in enumerate(names)}
-    out = np.asarray(cf_row, dtype=np.float64).copy()
-    ego = factual.ego
-    a = factual.actors
-    worst = 0.0
-    placed: list[tuple[int, str, Box]] = []  # (slot, actor id or "", new box)
-    moved_ids: set[str] = set()
-    for k in range(n):
-        g = lambda row, f: float(row[col[slot_col(k, f)]])  # noqa: E731
-        tq, tc = int(round(g(query, "type"))), int(round(g(out, "type")))
-        inserted = tq == PAD and tc in ACTOR_TYPES
-        moved = tq in ACTOR_TYPES and any(abs(g(query, f) - g(out, f)) > 1e-4 for f in _MOVED)
-        if not (inserted or moved):
-            continue
-        cx, cy = g(out, "x"), g(out, "y")
-        if math.hypot(cx, cy) > obs.sensor_range:
-            continue  # moved out of sight (removed) or inserted out of sight: nothing to place
-        wx, wy = (float(v) for v in ego.to_world(cx, cy))
-        wyaw = float(wrap_angle(ego.yaw + g(out, "yaw")))
-        ped = tc == PEDESTRIAN
-        s = snapper.snap(wx, wy, wyaw, _KINDS[(ped, inserted)], cf.snap_max_dist, None if ped else cf.snap_max_heading)
-        if s is None:
-            what = "inserted" if inserted else "moved"
-            lanes = "/".join(_KINDS[(ped, inserted)])
-            raise ProjectionFailed(f"slot {k} ({what} type {tc}) at ({cx:.1f}, {cy:.1f}) ego frame: no {lanes} lane "
-                                   f"within {cf.snap_max_dist:g} m" + ("" if ped else " in its direction"))
-        ex, ey = (float(v) for v in ego.to_ego(s.x, s.y))
-        out[col[slot_col(k, "x")]], out[col[slot_col(k, "y")]] = ex, ey
-        out[col[slot_col(k, "yaw")]] = float(wrap_angle(s.yaw - ego.yaw))
-        worst = max(worst, s.dist)
-        if inserted:
-            length, width = INSERT_SIZE[tc]
-            aid = ""
-        else:
-            aid = slot_ids[k]
-            i = a.index(aid)
-            length, width = float(a.length[i]), float(a.width[i])
-            moved_ids.add(aid)
-        placed.append((k, aid, Box(s.x, s.y, s.yaw, length, width)))
-    # a placed actor must not overlap the ego, another placed actor or an actor left where it is
-    ego_box = Box(ego.x, ego.y, ego.yaw, ego.length, ego.width)
-    keep = np.asarray([i for i, aid in enumerate(a.ids) if aid not in moved_ids and not a.parked[i]], dtype=np.int64) \
-        if len(a) else np.zeros(0, dtype=np.int64)
-    for j, (k, _aid, box) in enumerate(placed):
-        if boxes_overlap(box, ego_box.x, ego_box.y, ego_box.yaw, ego_box.length, ego_box.width)[0]:
-            raise ProjectionFailed(f"slot {k}: the projected actor would overlap the ego")
-        if len(keep) and boxes_overlap(box, a.x[keep], a.y[keep], a.yaw[keep], a.length[keep], a.width[keep]).any():
-            raise ProjectionFailed(f"slot {k}: the projected actor would overlap another actor")
-        for k2, _a2, b2 in placed[j + 1:]:
-            if boxes_overlap(box, b2.x, b2.y, b2.yaw, b2.length, b2.width)[0]:
-                raise ProjectionFailed(f"slots {k} and {k2}: the projected actors would overlap")
-    return round_features(out, names, np.float64), worst, [k for k, _, _ in placed]
+    ego: EgoState
+    slot_length: np.ndarray  # (n_slots,) footprint of each slot's actor (0: padding / signal)
+    slot_width: np.ndarray
+    slot_keep: np.ndarray  # (n_slots,) the slot actor's index in the keep arrays, -1 if none
+    keep: np.ndarray  # (K, 5) x, y, yaw, length, width of the actors near the ego that are not parked
+
+    @classmethod
+    def of(cls, factual: WorldState, slot_ids: tuple[str, ...], reach: float) -> ProjectionContext:
+        ego, a = factual.ego, factual.actors
+        near = np.zeros(0, dtype=np.int64)
+        if len(a):
+            near = np.flatnonzero(~a.parked & (np.hypot(a.x - ego.x, a.y - ego.y) <= reach))
+        keep = np.stack([a.x[near], a.y[near], a.yaw[near], a.length[near], a.width[near]], axis=1) if len(near) \
+            else np.zeros((0, 5))
+        pos = {a.ids[i]: j for j, i in enumerate(near)}
+        n = len(slot_ids)
+        length, width, slot_keep = np.zeros(n), np.zeros(n), np.full(n, -1, dtype=np.int64)
+        for k, aid in enumerate(slot_ids):
+            if aid and aid in a.ids:
+                i = a.index(aid)
+                length[k], width[k] = float(a.length[i]), float(a.width[i])
+                slot_keep[k] = pos.get(aid, -1)
+        return cls(ego, length, width, slot_keep, keep)
+
+
+@dataclass
+class BlockProjection:
+    """:meth:`Projector.block`'s answer: the projected rows and, per row, why it failed (``fail`` 0: it did not)."""
+
+    rows: np.ndarray
+    worst: np.ndarray  # largest distance an actor of the row was moved by the projection (m)
+    placed: np.ndarray  # (m, n_slots) slots the projection placed
+    fail: np.ndarray  # 0 ok, 1 no lane, 2 overlaps the ego, 3 overlaps another actor, 4 two placed actors overlap
+    fail_slot: np.ndarray
+    fail_slot2: np.ndarray
+    fail_what: list  # per failed-for-no-lane row: (type, inserted, x, y) of the actor
+
+    def reason(self, i: int, cf: CFParams) -> str:
+        k, code = int(self.fail_slot[i]), int(self.fail[i])
+        if code == 1:
+            tc, inserted, cx, cy = self.fail_what[i]
+            lanes = "/".join(_KINDS[(tc == PEDESTRIAN, inserted)])
+            return (f"slot {k} ({'inserted' if inserted else 'moved'} type {tc}) at ({cx:.1f}, {cy:.1f}) ego frame: no "
+                    f"{lanes} lane within {cf.snap_max_dist:g} m" + ("" if tc == PEDESTRIAN else " in its direction"))
+        if code == 2:
+            return f"slot {k}: the projected actor would overlap the ego"
+        if code == 3:
+            return f"slot {k}: the projected actor would overlap another actor"
+        return f"slots {k} and {int(self.fail_slot2[i])}: the projected actors would overlap"
+
+
+class Projector:
+    """Projects CFs onto the lanes of one town: one row (:meth:`one`, which raises) or a block of
+    rows at once (:meth:`block`, what the DiCE worker's realisable student runs on every sample)."""
+
+    def __init__(self, snapper: LaneSnapper, cf: CFParams, obs: ObserveParams):
+        self.snapper, self.cf, self.obs = snapper, cf, obs
+        self.names = feature_names(obs.n_slots)
+
+    @classmethod
+    def of_map(cls, static_map, cf: CFParams, obs: ObserveParams) -> Projector | None:
+        """The town's projector, or ``None`` when ``cf.project`` is off."""
+        return cls(LaneSnapper.from_static_map(static_map), cf, obs) if cf.project else None
+
+    def context(self, factual: WorldState, slot_ids: tuple[str, ...]) -> ProjectionContext:
+        # placed actors are within sensor range plus the snap distance; boxes are at most ~20 m long
+        return ProjectionContext.of(factual, slot_ids, self.obs.sensor_range + self.cf.snap_max_dist + 20.0)
+
+    def one(self, query: np.ndarray, cf_row: np.ndarray, ctx: ProjectionContext) -> tuple[np.ndarray, float, list[int]]:
+        """The projected row (rounded like an observation), the largest projection distance (m) and the
+        slots it placed; raises :class:`ProjectionFailed` with the reason."""
+        b = self.block(query, np.asarray(cf_row, dtype=np.float64)[None, :], ctx)
+        if b.fail[0]:
+            raise ProjectionFailed(b.reason(0, self.cf))
+        return b.rows[0], float(b.worst[0]), [int(k) for k in np.flatnonzero(b.placed[0])]
+
+    def block(self, query: np.ndarray, X: np.ndarray, ctx: ProjectionContext) -> BlockProjection:
+        cf, obs, n = self.cf, self.obs, self.obs.n_slots
+        col = {nm: j for j, nm in enumerate(self.names)}
+        X = np.array(X, dtype=np.float64, copy=True)
+        m = len(X)
+        ego = ctx.ego
+        fail = np.zeros(m, dtype=np.int8)
+        fail_slot, fail_slot2 = np.full(m, -1), np.full(m, -1)
+        fail_what: list = [None] * m
+        worst = np.zeros(m)
+        placed = np.zeros((m, n), dtype=bool)
+        moved_any = np.zeros((m, n), dtype=bool)
+        box = np.zeros((m, n, 5))
+        for k in range(n):
+            jt, jx, jy, jyaw = (col[slot_col(k, f)] for f in ("type", "x", "y", "yaw"))
+            tq = int(round(query[jt]))
+            tc = np.rint(X[:, jt]).astype(np.int64)
+            inserted = (tq == PAD) & np.isin(tc, ACTOR_TYPES)
+            moved = (tq in ACTOR_TYPES) & ((np.abs(X[:, jx] - query[jx]) > 1e-4) | (np.abs(X[:, jy] - query[jy]) > 1e-4))
+            moved_any[:, k] = moved
+            # moved or inserted out of sight: removed / nothing to place
+            act = (inserted | moved) & (np.hypot(X[:, jx], X[:, jy]) <= obs.sensor_range) & (fail == 0)
+            for (ped, ins), kinds in _KINDS.items():
+                r = np.flatnonzero(act & ((tc == PEDESTRIAN) == ped) & (inserted == ins))
+                if not len(r):
+                    continue
+                wx, wy = ego.to_world(X[r, jx], X[r, jy])
+                wyaw = wrap_angle(ego.yaw + X[r, jyaw])
+                sx, sy, syaw, sd, ok, _ = self.snapper.snap_many(wx, wy, wyaw, kinds, cf.snap_max_dist,
+                                                              None if ped else cf.snap_max_heading)
+                for i in r[~ok]:
+                    fail[i], fail_slot[i] = 1, k
+                    fail_what[i] = (int(tc[i]), bool(ins), float(X[i, jx]), float(X[i, jy]))
+                r, sx, sy, syaw, sd = r[ok], sx[ok], sy[ok], syaw[ok], sd[ok]
+                ex, ey = ego.to_ego(sx, sy)
+                X[r, jx], X[r, jy], X[r, jyaw] = ex, ey, wrap_angle(syaw - ego.yaw)
+                worst[r] = np.maximum(worst[r], sd)
+                placed[r, k] = True
+                if ins:
+                    size = np.array([INSERT_SIZE[int(t)] for t in tc[r]]).reshape(len(r), 2)
+                else:
+                    size = np.tile([ctx.slot_length[k], ctx.slot_width[k]], (len(r), 1))
+                box[r, k] = np.stack([sx, sy, syaw, size[:, 0], size[:, 1]], axis=1)
+        # a placed actor must not overlap the ego, an actor left where it is or another placed actor
+        for k in range(n):
+            r = np.flatnonzero(placed[:, k] & (fail == 0))
+            if not len(r):
+                continue
+            b = box[r, k]
+            hit = box_pairs_overlap(*b.T, ego.x, ego.y, ego.yaw, ego.length, ego.width)
+            fail[r[hit]], fail_slot[r[hit]] = 2, k
+            r, b = r[~hit], b[~hit]
+            if len(ctx.keep) and len(r):
+                over = box_pairs_overlap(*(b.T[:, :, None]), *(ctx.keep.T[:, None, :]))  # (rows, K)
+                for k2 in range(n):  # a moved actor is no longer where it was
+                    if ctx.slot_keep[k2] >= 0:
+                        over[moved_any[r, k2], ctx.slot_keep[k2]] = False
+                hit = over.any(axis=1)
+                fail[r[hit]], fail_slot[r[hit]] = 3, k
+                r, b = r[~hit], b[~hit]
+            for k2 in range(k + 1, n):
+                both = placed[r, k2]
+                if not both.any():
+                    continue
+                hit = np.zeros(len(r), dtype=bool)
+                hit[both] = box_pairs_overlap(*b[both].T, *box[r[both], k2].T)
+                fail[r[hit]], fail_slot[r[hit]], fail_slot2[r[hit]] = 4, k, k2
+                r, b = r[~hit], b[~hit]
+        return BlockProjection(round_features(X, self.names, np.float64), worst, placed, fail, fail_slot, fail_slot2,
+                               fail_what)
 
 
 def edited_slots(query: np.ndarray, cf_row: np.ndarray, n_slots: int) -> int:

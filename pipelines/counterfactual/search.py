@@ -144,6 +144,37 @@ class CanonicalStudent:
         return self.predict_proba(X).argmax(axis=1)
 
 
+class RealisableStudent(CanonicalStudent):
+    """The student on what the world would realise: student(canonical(project(o'))), per query.
+
+    Most of what DiCE samples in the ego-frame box cannot be realised: a car off its lanes
+    or facing against them, two actors on one spot. Projected afterwards, such CFs either
+    fail or flip back (measured on two default-profile long routes before this model:
+    413 of 536 queries found nothing that survived projection). Asked through the
+    :class:`~pipelines.counterfactual.project.Projector` inside DiCE's loop, a sample
+    counts for the target class only when it projects onto lanes without overlaps and the
+    student gives the target class with at least ``min_target_proba`` on the projected,
+    canonical row; any other sample reads as the query's own class. DiCE then keeps
+    sampling until it finds CFs that survive the same projection afterwards (the checks
+    after search are unchanged: they now confirm rather than filter)."""
+
+    def __init__(self, model, n_slots: int, obs: ObserveParams, projector, min_target_proba: float):
+        super().__init__(model, n_slots, obs)
+        self.projector, self.min_target_proba = projector, min_target_proba
+        self.query = None  # (row, target class, query class, ProjectionContext) of the query being searched
+
+    def predict_proba(self, X) -> np.ndarray:
+        if self.query is None:
+            return super().predict_proba(X)
+        row, target, query_class, ctx = self.query
+        b = self.projector.block(row, np.asarray(X, dtype=np.float64), ctx)
+        proba = super().predict_proba(b.rows)
+        bad = (b.fail != 0) | ((proba.argmax(axis=1) == target) & (proba[:, target] < self.min_target_proba))
+        proba[bad] = 0.0
+        proba[bad, query_class] = 1.0
+        return proba
+
+
 class DiceEngine:
     """A Dice explainer over the student, reused for every query (lives in the worker process or inline).
 
@@ -152,7 +183,7 @@ class DiceEngine:
     query); ``fast=False`` is dice-ml as it comes, for the benchmark's baseline."""
 
     def __init__(self, model, background: pd.DataFrame, method: str, generate_kwargs: dict, fast: bool = True,
-                 obs: ObserveParams | None = None):
+                 obs: ObserveParams | None = None, projector=None, min_target_proba: float = 0.0):
         import dice_ml
 
         names = [c for c in background.columns if c != OUTCOME]
@@ -165,7 +196,13 @@ class DiceEngine:
             background = pd.DataFrame({c: background[c].to_numpy() for c in background.columns})
             data = dice_ml.Data(dataframe=background, continuous_features=names, outcome_name=OUTCOME, **data_kw)
             obs = obs or ObserveParams()
-            backend_model = CanonicalStudent(model, obs.n_slots, obs) if fast else model
+            if not fast:
+                backend_model = model
+            elif projector is not None:
+                backend_model = RealisableStudent(model, obs.n_slots, obs, projector, min_target_proba)
+            else:
+                backend_model = CanonicalStudent(model, obs.n_slots, obs)
+            self.backend_model = backend_model
             self.dice = dice_ml.Dice(data, dice_ml.Model(model=backend_model, backend="sklearn"), method=method)
 
     def _pandas_mode(self):
@@ -176,7 +213,12 @@ class DiceEngine:
         warnings.filterwarnings("ignore", message=".*infer_string.*")
         return pd.option_context("future.infer_string", False)
 
-    def run(self, row: np.ndarray, target: int, features_to_vary, permitted_range, seed: int) -> list[np.ndarray]:
+    def run(self, row: np.ndarray, target: int, features_to_vary, permitted_range, seed: int,
+            ctx=None) -> list[np.ndarray]:
+        """DiCE's CFs for one query; ``ctx`` (a ProjectionContext) puts the projection in DiCE's loop."""
+        if isinstance(self.backend_model, RealisableStudent):
+            qc = int(CanonicalStudent.predict(self.backend_model, row[None, :])[0])
+            self.backend_model.query = None if ctx is None else (row, int(target), qc, ctx)
         kw = dict(self.kwargs)
         if self.method == "kdtree":  # kdtree cannot combine continuous features with features_to_vary
             ftv, pr = "all", None
@@ -203,13 +245,13 @@ class DiceEngine:
 
 
 def _worker_main(conn, model_raw: bytes, background: pd.DataFrame, method: str, kwargs: dict, fast: bool,
-                 obs: ObserveParams) -> None:
+                 obs: ObserveParams, projector, min_target_proba: float) -> None:
     from xgboost import XGBClassifier
 
     model = XGBClassifier()
     model.load_model(bytearray(model_raw))
     try:
-        engine = DiceEngine(model, background, method, kwargs, fast, obs)
+        engine = DiceEngine(model, background, method, kwargs, fast, obs, projector, min_target_proba)
     except Exception as e:
         conn.send(("error", f"{type(e).__name__}: {e}"))
         return
@@ -221,9 +263,9 @@ def _worker_main(conn, model_raw: bytes, background: pd.DataFrame, method: str, 
             return
         if msg is None:
             return
-        row, target, ftv, pr, seed = msg
+        row, target, ftv, pr, seed, ctx = msg
         try:
-            conn.send(("ok", engine.run(row, target, ftv, pr, seed)))
+            conn.send(("ok", engine.run(row, target, ftv, pr, seed, ctx)))
         except Exception as e:
             conn.send(("error", f"{type(e).__name__}: {e}"))
 
@@ -232,8 +274,11 @@ class CFSearcher:
     """Runs queries through DiCE under a per-query time budget and checks every CF it returns."""
 
     def __init__(self, model, background: pd.DataFrame, cf: CFParams, obs: ObserveParams,
-                 generate_kwargs: dict | None = None, fast: bool = True):
+                 generate_kwargs: dict | None = None, fast: bool = True, projector=None):
+        """``projector`` (a :class:`~pipelines.counterfactual.project.Projector` of the town): CFs are
+        projected onto its lanes, inside DiCE's loop and again when checked (see :class:`RealisableStudent`)."""
         self.model = model
+        self.projector = projector
         self.cf, self.obs = cf, obs
         self.kwargs = dict(tuned_generate_kwargs(cf) if generate_kwargs is None else generate_kwargs)
         self.kwargs["total_CFs"] = max(cf.dice_total_cfs, cf.total_cfs)
@@ -251,7 +296,8 @@ class CFSearcher:
         ctx = mp.get_context("spawn")  # no fork: the parent may hold a libsumo simulation and threads
         parent, child = ctx.Pipe()
         raw = bytes(self.model.get_booster().save_raw("json"))
-        proc = ctx.Process(target=_worker_main, args=(child, raw, self.background, self.cf.method, self.kwargs, self.fast, self.obs),
+        proc = ctx.Process(target=_worker_main, args=(child, raw, self.background, self.cf.method, self.kwargs, self.fast, self.obs,
+                                                       self.projector, self.cf.min_target_proba),
                            daemon=True, name="dice-worker")
         proc.start()
         child.close()
@@ -294,23 +340,24 @@ class CFSearcher:
             if self._proc is None:
                 self._start_worker()
         elif self._engine is None:
-            self._engine = DiceEngine(self.model, self.background, self.cf.method, self.kwargs, self.fast, self.obs)
+            self._engine = DiceEngine(self.model, self.background, self.cf.method, self.kwargs, self.fast, self.obs,
+                                      self.projector, self.cf.min_target_proba)
 
     # -- queries ------------------------------------------------------------
-    def _run_dice(self, q: Query, seed: int) -> tuple[str, list[np.ndarray], str]:
+    def _run_dice(self, q: Query, seed: int, ctx=None) -> tuple[str, list[np.ndarray], str]:
         budget = self.cf.time_budget_s
         if self.cf.isolation == "inline":
             self.warm_up()
             t0 = time.perf_counter()
             try:
-                rows = self._engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range, seed)
+                rows = self._engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range, seed, ctx)
             except Exception as e:
                 return "error", [], f"{type(e).__name__}: {e}"
             if time.perf_counter() - t0 > budget:  # inline cannot interrupt; still honour the budget in the record
                 return "timeout", [], f"over the {budget:g} s budget (inline, not interrupted)"
             return "ok", rows, ""
         self.warm_up()
-        self._conn.send((q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range, seed))
+        self._conn.send((q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range, seed, ctx))
         if not self._conn.poll(budget):
             self._kill_worker()
             self.restarts += 1
@@ -323,27 +370,28 @@ class CFSearcher:
             return "error", [], "DiCE worker died"
         return ("ok", payload, "") if status == "ok" else ("error", [], payload)
 
-    def search(self, q: Query, projector=None) -> QueryResult:
-        """DiCE's CFs for ``q``, each checked (and projected onto the world by ``projector(query_row, cf_row)
-        -> (row, metres, slots)`` when given); the ``total_cfs`` sparsest passing ones are kept, the
-        others are returned with the reason they were not kept."""
+    def search(self, q: Query, ctx=None) -> QueryResult:
+        """DiCE's CFs for ``q``, each checked (and, with a projector and the anchor frame's
+        ``ctx``, projected onto the world, in DiCE's loop and after it); the ``total_cfs``
+        sparsest passing ones are kept, the others are returned with the reason they were not kept."""
         self.n_queries += 1
         if q.spec.empty:
             return QueryResult(q, "no_realisable_feature", 0.0, "no slot holds an editable actor, signal or padding")
+        ctx = ctx if self.projector is not None else None
         t0 = time.perf_counter()
-        status, rows, reason = self._run_dice(q, self.cf.seed + self.n_queries)
+        status, rows, reason = self._run_dice(q, self.cf.seed + self.n_queries, ctx)
         elapsed = time.perf_counter() - t0
         if status != "ok":
             return QueryResult(q, status, elapsed, reason)
-        cands = select_sparsest([self.verify(q, r, projector) for r in rows], self.cf.total_cfs)
+        cands = select_sparsest([self.verify(q, r, ctx) for r in rows], self.cf.total_cfs)
         if not cands:
             return QueryResult(q, "none_found", elapsed, "DiCE returned no counterfactual")
         return QueryResult(q, "found", elapsed, "", cands)
 
-    def verify(self, q: Query, raw: np.ndarray, projector=None) -> Candidate:
-        """Constraint check of DiCE's row; then (``projector``) its projection onto the world, re-checked
-        with the edited slots' heading free; then the student on the canonical CF, which must give the
-        target class with probability >= ``min_target_proba``."""
+    def verify(self, q: Query, raw: np.ndarray, ctx=None) -> Candidate:
+        """Constraint check of DiCE's row; then (a projector and ``ctx``) its projection onto the world,
+        re-checked with the edited slots' heading free; then the student on the canonical CF, which must
+        give the target class with probability >= ``min_target_proba``."""
         n = self.obs.n_slots
         names = feature_names(n)
         raw = round_features(raw, names, np.float64)
@@ -352,9 +400,9 @@ class CFSearcher:
             raw = project_to_spec(q.row, raw, q.spec, n)
         reasons = check_counterfactual(q.row, raw, q.spec, n, self.cf)
         moved_m = 0.0
-        if not reasons and projector is not None:
+        if not reasons and self.projector is not None and ctx is not None:
             try:
-                raw, moved_m, slots = projector(q.row, raw)
+                raw, moved_m, slots = self.projector.one(q.row, raw, ctx)
             except ProjectionFailed as e:
                 reasons.append(f"not realisable: {e}")
             else:

@@ -60,32 +60,39 @@ def _near(box: Box, x, y, radius) -> np.ndarray:
 
 
 def boxes_overlap(box: Box, x, y, yaw, length, width) -> np.ndarray:
-    """Does ``box`` overlap each of the boxes given by column arrays? Separating-axis test, touching counts.
-
-    Two rectangles are disjoint iff one of the four edge normals separates them; the test
-    works in ``box``'s frame, where its own half extents are the projections on its axes.
-    """
+    """Does ``box`` overlap each of the boxes given by column arrays? Separating-axis test, touching counts."""
     x, y, yaw, length, width = (np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in (x, y, yaw, length, width))
     out = np.zeros(x.shape, dtype=bool)
     cand = np.flatnonzero(_near(box, x, y, 0.5 * np.hypot(length, width)))
-    if cand.size == 0:
-        return out
-    c0, s0 = math.cos(box.yaw), math.sin(box.yaw)
-    dx, dy = x[cand] - box.x, y[cand] - box.y
-    # centre offset and the other box's axes, in box's frame
+    if cand.size:
+        out[cand] = box_pairs_overlap(box.x, box.y, box.yaw, box.length, box.width,
+                                      x[cand], y[cand], yaw[cand], length[cand], width[cand])
+    return out
+
+
+def box_pairs_overlap(ax, ay, ayaw, al, aw, bx, by, byaw, bl, bw) -> np.ndarray:
+    """Elementwise (broadcast) overlap of boxes a and b: separating-axis test, touching counts.
+
+    Two rectangles are disjoint iff one of the four edge normals separates them; the test
+    works in a's frame, where a's own half extents are the projections on its axes.
+    """
+    ax, ay, ayaw, al, aw, bx, by, byaw, bl, bw = np.broadcast_arrays(
+        *(np.asarray(v, dtype=np.float64) for v in (ax, ay, ayaw, al, aw, bx, by, byaw, bl, bw)))
+    c0, s0 = np.cos(ayaw), np.sin(ayaw)
+    dx, dy = bx - ax, by - ay
+    # centre offset and b's axes, in a's frame
     tx, ty = c0 * dx + s0 * dy, -s0 * dx + c0 * dy
-    rel = yaw[cand] - box.yaw
+    rel = byaw - ayaw
     cr, sr = np.cos(rel), np.sin(rel)
-    hl, hw = 0.5 * length[cand], 0.5 * width[cand]
-    a_l, a_w = 0.5 * box.length, 0.5 * box.width
+    hl, hw = 0.5 * bl, 0.5 * bw
+    a_l, a_w = 0.5 * al, 0.5 * aw
     eps = 1e-9
-    sep = np.abs(tx) > a_l + np.abs(cr) * hl + np.abs(sr) * hw + eps  # box's x axis
-    sep |= np.abs(ty) > a_w + np.abs(sr) * hl + np.abs(cr) * hw + eps  # box's y axis
-    # the other box's axes: u = (cr, sr), v = (-sr, cr)
+    sep = np.abs(tx) > a_l + np.abs(cr) * hl + np.abs(sr) * hw + eps  # a's x axis
+    sep |= np.abs(ty) > a_w + np.abs(sr) * hl + np.abs(cr) * hw + eps  # a's y axis
+    # b's axes: u = (cr, sr), v = (-sr, cr)
     sep |= np.abs(cr * tx + sr * ty) > hl + np.abs(cr) * a_l + np.abs(sr) * a_w + eps
     sep |= np.abs(-sr * tx + cr * ty) > hw + np.abs(sr) * a_l + np.abs(cr) * a_w + eps
-    out[cand] = ~sep
-    return out
+    return ~sep
 
 
 def box_circles_overlap(box: Box, cx, cy, r) -> np.ndarray:
