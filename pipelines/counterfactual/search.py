@@ -217,7 +217,8 @@ class DiceEngine:
             ctx=None) -> list[np.ndarray]:
         """DiCE's CFs for one query; ``ctx`` (a ProjectionContext) puts the projection in DiCE's loop."""
         if isinstance(self.backend_model, RealisableStudent):
-            qc = int(CanonicalStudent.predict(self.backend_model, row[None, :])[0])
+            self.backend_model.query = None  # the query's own class, on the plain canonical student
+            qc = int(self.backend_model.predict(row[None, :])[0])
             self.backend_model.query = None if ctx is None else (row, int(target), qc, ctx)
         kw = dict(self.kwargs)
         if self.method == "kdtree":  # kdtree cannot combine continuous features with features_to_vary
