@@ -124,6 +124,42 @@ def test_search_returns_checked_cfs_of_the_target_class(student_and_background):
             assert c.student_class == r.query.target_class
 
 
+def test_projection_in_the_loop_returns_only_realisable_cfs(student_and_background):
+    """With a projector, DiCE searches on what the world would realise: every CF it returns projects onto a
+    lane without overlaps, query after query (each with its own frame)."""
+    from pipelines.counterfactual.project import Projector
+    from pipelines.world.state import Actors, WorldState
+    from tests.test_cf_projection import SNAP
+
+    m, bg, X = student_and_background
+    cf = CFParams(isolation="inline", time_budget_s=30.0)
+    ego = EgoState(0.0, -1.6, 0.0, 5.0)  # on the eastbound lane of the hand-built two-way road
+    proj = Projector(SNAP, cf, OBS)
+    s = CFSearcher(m, bg, cf, OBS, projector=proj)
+    kinds = {VEHICLE: 0, 2: 1, PEDESTRIAN: 3}  # slot type -> ActorKind
+    n_found = n_cfs = 0
+    for i in range(8):
+        row = X[i]
+        recs, ids = [], []
+        for k in range(4):
+            t, x, y, yaw = (row[NAMES.index(f"s{k}_{f}")] for f in ("type", "x", "y", "yaw"))
+            if int(t) in kinds:
+                wx, wy = ego.to_world(x, y)
+                recs.append(dict(id=f"a{k}", kind=kinds[int(t)], x=float(wx), y=float(wy), yaw=float(yaw), speed=3.0,
+                                 length=4.0, width=1.8, height=1.5))
+            ids.append(f"a{k}" if int(t) in kinds else ("tls:J:0" if int(t) == SIGNAL else ""))
+        state = WorldState(0.0, 0, "T", ego, Actors.from_records(recs) if recs else Actors.empty())
+        q = make_query(f"q{i}", row, tuple(ids), m, cf, OBS)
+        r = s.search(q, proj.context(state, q.slot_ids))
+        n_found += r.status == "found"
+        for c in r.candidates:
+            n_cfs += 1
+            assert not any("not realisable" in x for x in c.reasons), c.reasons
+            if c.passes:
+                assert c.student_class == q.target_class and c.target_proba >= cf.min_target_proba
+    assert n_found >= 3 and n_cfs >= 6
+
+
 def test_query_with_no_possible_cf_is_none_found_and_overruns_are_cut(student_and_background):
     _, _, X = student_and_background
     y = rule_label(X)
