@@ -69,7 +69,7 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   method: random          # random | genetic | kdtree
   total_cfs: 6             # kept per query: the sparsest that pass projection, checks and the student
   dice_total_cfs: 16       # DiCE candidates per query
-  target_of: {GO: STOP, SLOW: STOP, STOP: GO}
+  target_of: {GO: [STOP, SLOW], SLOW: [STOP, GO], STOP: [GO, SLOW]}  # searched in order: the next when none passes
   time_budget_s: 5.0      # per query; over budget = recorded as timeout, never hangs
   isolation: process
   sample_size: 300
@@ -79,7 +79,7 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   anchor_every_s: 2.0     # measured: 0.81 expert validity, 12.9 % CFs at equal budget (4 routes)
   project: true           # snap moved actors onto lanes/sidewalks of their direction before the re-check
   snap_max_dist: 8.0
-  min_target_proba: 0.6
+  min_target_proba: {GO: 0.6, SLOW: 0.6, STOP: 0.9}  # STOP CFs below 0.9 moved the expert 1 time in 3
   realise_mode: fork      # fork | reload
   max_realisation_error: 2.0
 

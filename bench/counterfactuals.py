@@ -73,7 +73,7 @@ def main(argv=None) -> dict:
     plain_engine = DiceEngine(student, background, "random", {"total_CFs": cf.total_cfs}, fast=False)  # dice-ml as it comes
     # the plain loop's CFs get the same constraint check (frozen features, ranges, student in the target class),
     # without our projection or our confidence floor
-    plain_checker = CFSearcher(student, background, cf.model_copy(update={"min_target_proba": 0.0, "project": False}), obs)
+    plain_checker = CFSearcher(student, background, cf.model_copy(update={"min_target_proba": {}, "project": False}), obs)
 
     stats = {k: {"queries": 0, "returned": 0, "passing": 0, "valid": 0, "realised": 0, "search_s": [], "realise_s": 0.0,
                  "status": {}} for k in ("ours", "plain")}
@@ -98,6 +98,7 @@ def main(argv=None) -> dict:
                     # ours
                     ctx = ours.projector.context(state, q.slot_ids) if ours.projector is not None else None
                     r_ours = ours.search(q, ctx)
+                    q = r_ours.query  # ours may have moved on to the rule's next target class
                     # plain loop: one generate_counterfactuals call, defaults
                     t0 = time.perf_counter()
                     try:

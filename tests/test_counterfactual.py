@@ -20,7 +20,7 @@ from pipelines.observe.schema import (
     PAD, PEDESTRIAN, SIGNAL, STATE_GREEN, STATE_RED, STOP_SIGN, VEHICLE, feature_names,
 )
 from pipelines.observe.synthetic import random_observations, rule_label
-from pipelines.student.model import train_student
+from pipelines.student.model import class_names, train_student
 from pipelines.student.params import StudentParams
 from pipelines.world.state import EgoState
 
@@ -112,7 +112,7 @@ def student_and_background():
 
 def test_search_returns_checked_cfs_of_the_target_class(student_and_background):
     m, bg, X = student_and_background
-    cf = CFParams(isolation="inline", time_budget_s=30.0)
+    cf = CFParams(isolation="inline", time_budget_s=30.0, min_target_proba=0.6)
     s = CFSearcher(m, bg, cf, OBS)
     results = [s.search(make_query(f"q{i}", X[i], ("a", "b", "c", "d"), m, cf, OBS)) for i in range(6)]
     found = [r for r in results if r.status == "found"]
@@ -124,6 +124,23 @@ def test_search_returns_checked_cfs_of_the_target_class(student_and_background):
             assert c.student_class == r.query.target_class
 
 
+def test_a_query_whose_first_target_is_out_of_reach_is_searched_for_the_next(student_and_background):
+    # the fixture's SLOW hangs on the junction distance and curvature, which no edit may change: from a STOP far
+    # from junctions and bends, SLOW is out of reach and the rule's next class, GO, is searched instead
+    m, bg, X = student_and_background
+    cf = CFParams(isolation="inline", time_budget_s=30.0, min_target_proba=0.6,
+                  target_of={"GO": "STOP", "SLOW": "STOP", "STOP": ["SLOW", "GO"]})
+    s = CFSearcher(m, bg, cf, OBS)
+    y = m.predict(pd.DataFrame(X, columns=list(NAMES)))
+    far = (y == 2) & (X[:, NAMES.index("junction_dist")] >= 8.0) & (X[:, NAMES.index("curvature_ahead")] <= 0.6)
+    results = [s.search(make_query(f"q{i}", X[i], ("a", "b", "c", "d"), m, cf, OBS)) for i in np.flatnonzero(far)[:4]]
+    found = [r for r in results if r.status == "found"]
+    assert found, [r.reason for r in results]
+    for r in found:
+        assert r.query.target_class == class_names().index("GO") and "no passing CF for SLOW" in r.reason
+        assert all(c.student_class == r.query.target_class for c in r.valid)
+
+
 def test_projection_in_the_loop_returns_only_realisable_cfs(student_and_background):
     """With a projector, DiCE searches on what the world would realise: every CF it returns projects onto a
     lane without overlaps, query after query (each with its own frame)."""
@@ -132,7 +149,7 @@ def test_projection_in_the_loop_returns_only_realisable_cfs(student_and_backgrou
     from tests.test_cf_projection import SNAP
 
     m, bg, X = student_and_background
-    cf = CFParams(isolation="inline", time_budget_s=30.0)
+    cf = CFParams(isolation="inline", time_budget_s=30.0, min_target_proba=0.6)
     ego = EgoState(0.0, -1.6, 0.0, 5.0)  # on the eastbound lane of the hand-built two-way road
     proj = Projector(SNAP, cf, OBS)
     s = CFSearcher(m, bg, cf, OBS, projector=proj)
@@ -156,7 +173,7 @@ def test_projection_in_the_loop_returns_only_realisable_cfs(student_and_backgrou
             n_cfs += 1
             assert not any("not realisable" in x for x in c.reasons), c.reasons
             if c.passes:
-                assert c.student_class == q.target_class and c.target_proba >= cf.min_target_proba
+                assert c.student_class == q.target_class and c.target_proba >= cf.min_proba(class_names()[q.target_class])
     assert n_found >= 3 and n_cfs >= 6
 
 

@@ -14,8 +14,9 @@ class CFParams(Strict):
     total_cfs: int = Field(4, ge=1, le=32, description="CFs kept per query (after projection, checks and the sparsest-first pick)")
     dice_total_cfs: int = Field(16, ge=1, le=64, description="DiCE total_CFs per query: candidates projected and checked, "
                                 "of which the total_cfs sparsest passing ones are kept")
-    # target-class rule: the student's class on the query -> the class its CFs must reach
-    target_of: dict[str, str] = {"GO": "STOP", "SLOW": "STOP", "STOP": "GO"}
+    # target-class rule: the student's class on the query -> the classes its CFs may be searched for, in
+    # order: a query is searched for the first; only when DiCE gives no passing CF for it, for the next
+    target_of: dict[str, list[str]] = {"GO": ["STOP", "SLOW"], "SLOW": ["STOP", "GO"], "STOP": ["GO", "SLOW"]}
     time_budget_s: float = Field(5.0, gt=0, description="wall time per query; over it the query is 'none found'")
     isolation: Literal["process", "inline"] = Field(
         "process", description="process: DiCE runs in a worker process killed when a query overruns its budget")
@@ -37,8 +38,10 @@ class CFParams(Strict):
     project: bool = Field(True, description="snap moved/inserted actors onto lanes/sidewalks before the student re-check")
     snap_max_dist: float = Field(8.0, gt=0, description="m: a CF actor farther than this from any lane it may stand on is dropped")
     snap_max_heading: float = Field(0.785, gt=0, le=3.1416, description="rad: a vehicle snaps only onto lanes within this of its heading")
-    min_target_proba: float = Field(0.6, ge=0, le=1, description="the student's probability of the target class on the "
-                                    "canonical (projected) CF must reach this: borderline flips rarely move the expert")
+    min_target_proba: dict[str, float] = Field(
+        {"GO": 0.6, "SLOW": 0.6, "STOP": 0.9}, description="per target class (or one number for all): the student's "
+        "probability of the target class on the canonical (projected) CF must reach this: borderline flips rarely "
+        "move the expert")
     # anchor frames of step-2 collection
     anchor_every_s: float = Field(5.0, gt=0, description="at most one anchor frame per this many seconds of a route")
     anchor_classes: list[str] = Field(["GO", "SLOW", "STOP"], description="student classes an anchor may have")
@@ -48,10 +51,29 @@ class CFParams(Strict):
     detour_timeout_s: float = Field(30.0, gt=0, description="a detour (edits + 2 steps + relabel) taking longer is killed")
     max_realisation_error: float = Field(2.0, gt=0, description="m: a realised actor farther than this from its CF position counts as unrealised")
 
-    @field_validator("target_of")
+    @field_validator("target_of", mode="before")
     @classmethod
     def _targets(cls, v):
-        for src, dst in v.items():
-            if src == dst:
+        out = {}
+        for src, dst in dict(v).items():
+            dst = [dst] if isinstance(dst, str) else list(dst)
+            if not dst:
+                raise ValueError(f"target_of gives {src!r} no target class")
+            if src in dst:
                 raise ValueError(f"target_of maps {src!r} to itself: a counterfactual must change the class")
+            out[src] = dst
+        return out
+
+    @field_validator("min_target_proba", mode="before")
+    @classmethod
+    def _min_proba(cls, v):
+        if isinstance(v, (int, float)):
+            v = {c: float(v) for c in ("GO", "SLOW", "STOP")}
+        for c, p in dict(v).items():
+            if not 0.0 <= float(p) <= 1.0:
+                raise ValueError(f"min_target_proba of {c!r} is {p}: it must be within [0, 1]")
         return v
+
+    def min_proba(self, target_class: str) -> float:
+        """The confidence floor of a target class (0 for a class the table does not name)."""
+        return float(self.min_target_proba.get(target_class, 0.0))

@@ -18,6 +18,7 @@ changing one feature at a time first).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import math
 import multiprocessing as mp
@@ -46,8 +47,9 @@ class Query:
     row: np.ndarray  # float64 features, feature_names order
     slot_ids: tuple[str, ...]
     query_class: int  # the student's class on the factual observation
-    target_class: int
+    target_class: int  # the class searched for (the first of the rule's list, or a later one after a miss)
     spec: QuerySpec
+    fallback_classes: tuple[int, ...] = ()  # the rule's further classes, tried in order when nothing passes
 
 
 @dataclass
@@ -83,12 +85,17 @@ class QueryResult:
         return [c for c in self.candidates if c.passes]
 
 
-def target_class_of(query_class: int, params: CFParams) -> int:
+def target_classes_of(query_class: int, params: CFParams) -> tuple[int, ...]:
+    """The target classes of a query, in the order they are searched (``CFParams.target_of``)."""
     names = class_names()
     src = names[query_class]
     if src not in params.target_of:
         raise ValueError(f"target_of has no rule for class {src!r} (rules: {params.target_of})")
-    return names.index(params.target_of[src])
+    return tuple(names.index(t) for t in params.target_of[src])
+
+
+def target_class_of(query_class: int, params: CFParams) -> int:
+    return target_classes_of(query_class, params)[0]
 
 
 def make_query(key: str, row: np.ndarray, slot_ids: tuple[str, ...], model, cf: CFParams, obs: ObserveParams) -> Query:
@@ -96,7 +103,8 @@ def make_query(key: str, row: np.ndarray, slot_ids: tuple[str, ...], model, cf: 
     row = np.asarray(row, dtype=np.float64)
     row = round_features(row, names, np.float64)  # float32 artefacts off: DiCE reads precision from the data
     qc = int(model.predict(pd.DataFrame(row[None, :], columns=list(names)))[0])
-    return Query(key, row, tuple(slot_ids), qc, target_class_of(qc, cf), query_spec(row, obs.n_slots, cf, obs))
+    first, *rest = target_classes_of(qc, cf)
+    return Query(key, row, tuple(slot_ids), qc, first, query_spec(row, obs.n_slots, cf, obs), tuple(rest))
 
 
 def dice_background(features: pd.DataFrame, model, rows: int, seed: int) -> pd.DataFrame:
@@ -158,9 +166,10 @@ class RealisableStudent(CanonicalStudent):
     sampling until it finds CFs that survive the same projection afterwards (the checks
     after search are unchanged: they now confirm rather than filter)."""
 
-    def __init__(self, model, n_slots: int, obs: ObserveParams, projector, min_target_proba: float):
+    def __init__(self, model, n_slots: int, obs: ObserveParams, projector, min_target_proba: dict[str, float]):
         super().__init__(model, n_slots, obs)
-        self.projector, self.min_target_proba = projector, min_target_proba
+        self.projector = projector
+        self.min_proba = [float(min_target_proba.get(c, 0.0)) for c in class_names()]
         self.query = None  # (row, target class, query class, ProjectionContext) of the query being searched
 
     def predict_proba(self, X) -> np.ndarray:
@@ -169,7 +178,7 @@ class RealisableStudent(CanonicalStudent):
         row, target, query_class, ctx = self.query
         b = self.projector.block(row, np.asarray(X, dtype=np.float64), ctx)
         proba = super().predict_proba(b.rows)
-        bad = (b.fail != 0) | ((proba.argmax(axis=1) == target) & (proba[:, target] < self.min_target_proba))
+        bad = (b.fail != 0) | ((proba.argmax(axis=1) == target) & (proba[:, target] < self.min_proba[target]))
         proba[bad] = 0.0
         proba[bad, query_class] = 1.0
         return proba
@@ -183,7 +192,7 @@ class DiceEngine:
     query); ``fast=False`` is dice-ml as it comes, for the benchmark's baseline."""
 
     def __init__(self, model, background: pd.DataFrame, method: str, generate_kwargs: dict, fast: bool = True,
-                 obs: ObserveParams | None = None, projector=None, min_target_proba: float = 0.0):
+                 obs: ObserveParams | None = None, projector=None, min_target_proba: dict[str, float] | None = None):
         import dice_ml
 
         names = [c for c in background.columns if c != OUTCOME]
@@ -199,7 +208,7 @@ class DiceEngine:
             if not fast:
                 backend_model = model
             elif projector is not None:
-                backend_model = RealisableStudent(model, obs.n_slots, obs, projector, min_target_proba)
+                backend_model = RealisableStudent(model, obs.n_slots, obs, projector, min_target_proba or {})
             else:
                 backend_model = CanonicalStudent(model, obs.n_slots, obs)
             self.backend_model = backend_model
@@ -246,7 +255,7 @@ class DiceEngine:
 
 
 def _worker_main(conn, model_raw: bytes, background: pd.DataFrame, method: str, kwargs: dict, fast: bool,
-                 obs: ObserveParams, projector, min_target_proba: float) -> None:
+                 obs: ObserveParams, projector, min_target_proba: dict[str, float]) -> None:
     from xgboost import XGBClassifier
 
     model = XGBClassifier()
@@ -380,14 +389,22 @@ class CFSearcher:
             return QueryResult(q, "no_realisable_feature", 0.0, "no slot holds an editable actor, signal or padding")
         ctx = ctx if self.projector is not None else None
         t0 = time.perf_counter()
-        status, rows, reason = self._run_dice(q, self.cf.seed + self.n_queries, ctx)
+        missed = []
+        targets = (q.target_class, *q.fallback_classes)
+        for target in targets:
+            qt = dataclasses.replace(q, target_class=target)
+            status, rows, reason = self._run_dice(qt, self.cf.seed + self.n_queries, ctx)
+            if status != "ok":
+                return QueryResult(qt, status, time.perf_counter() - t0, reason)
+            cands = select_sparsest([self.verify(qt, r, ctx) for r in rows], self.cf.total_cfs)
+            if any(c.passes for c in cands) or target == targets[-1]:
+                break
+            missed.append(f"{class_names()[target]} ({len(cands)} returned, none passing)")
         elapsed = time.perf_counter() - t0
-        if status != "ok":
-            return QueryResult(q, status, elapsed, reason)
-        cands = select_sparsest([self.verify(q, r, ctx) for r in rows], self.cf.total_cfs)
+        note = f"no passing CF for {', '.join(missed)}" if missed else ""
         if not cands:
-            return QueryResult(q, "none_found", elapsed, "DiCE returned no counterfactual")
-        return QueryResult(q, "found", elapsed, "", cands)
+            return QueryResult(qt, "none_found", elapsed, "; ".join(filter(None, [note, "DiCE returned no counterfactual"])))
+        return QueryResult(qt, "found", elapsed, note, cands)
 
     def verify(self, q: Query, raw: np.ndarray, ctx=None) -> Candidate:
         """Constraint check of DiCE's row; then (a projector and ``ctx``) its projection onto the world,
@@ -416,9 +433,9 @@ class CFSearcher:
         p_target = float(proba[q.target_class])
         if sc != q.target_class:
             reasons.append(f"student predicts {class_names()[sc]} on the canonical CF, target {class_names()[q.target_class]}")
-        elif p_target < self.cf.min_target_proba:
+        elif p_target < self.cf.min_proba(class_names()[q.target_class]):
             reasons.append(f"student's probability of {class_names()[q.target_class]} is {p_target:.2f} "
-                           f"< min_target_proba {self.cf.min_target_proba:g}")
+                           f"< min_target_proba {self.cf.min_proba(class_names()[q.target_class]):g}")
         return Candidate(raw, can, ids, sc, reasons, dice_raw, moved_m, p_target, edited_slots(q.row, raw, n),
                          int((np.abs(raw - q.row) > 1e-4).sum()))
 
