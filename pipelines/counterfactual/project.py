@@ -23,6 +23,11 @@ has no such lane within ``snap_max_dist`` metres, or when its box would overlap 
 ego or another actor. The projected CF is what the student is asked again on, what
 the edits are planned from and what the CF samples table records; the raw DiCE row
 is kept beside it (``dice_`` columns) with the projection distance.
+
+The same :meth:`Projector.block` runs inside DiCE's loop, on every sample DiCE draws
+(:class:`~pipelines.counterfactual.search.RealisableStudent`), so DiCE searches on what
+the world would realise; :meth:`Projector.one`, the check of each returned CF, is that
+block on one row, so the two cannot disagree.
 """
 
 from __future__ import annotations
