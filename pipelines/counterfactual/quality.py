@@ -15,7 +15,8 @@ All metrics are computed from the CF samples table (one row per CF; see
 * ``realisation_error_m``: median and 90th percentile (finite values), and the share of
   realised CFs within ``max_realisation_error``;
 * ``valid_per_anchor``: expert-valid CFs per anchor frame (the yield);
-* everything again per edit kind (signal, vehicle_moved, pedestrian_moved, inserted, removed, mixed);
+* everything again per edit kind (signal, vehicle_moved, pedestrian_moved, inserted, removed, mixed)
+  and per target class (``by_target_class``; with ``queries_found`` / ``queries`` searched for it);
 * ``rejected``: the CFs DiCE returned that did not pass, by first reason (``not_realisable``: no lane /
   sidewalk for an actor or an overlap after projection; ``student``: the student does not give the
   target class, or not with ``min_target_proba``, on the projected canonical CF; ``surplus`` /
@@ -34,6 +35,7 @@ import numpy as np
 import polars as pl
 
 from pipelines.observe.schema import feature_names
+from pipelines.student.model import class_names
 
 
 def feature_scale(train_features: np.ndarray) -> np.ndarray:
@@ -102,6 +104,13 @@ def cf_quality(samples: pl.DataFrame, queries: pl.DataFrame, n_anchors: int, sca
     out["by_edit_kind"] = {}
     for (kind,), grp in passing.filter(pl.col("edit_kind") != "").group_by(["edit_kind"], maintain_order=True):
         out["by_edit_kind"][kind] = _block(grp, max_realisation_error)
+    out["by_target_class"] = {}
+    cn = class_names()
+    for (t,), grp in samples.group_by(["target_class"], maintain_order=True):
+        blk = _block(grp, max_realisation_error)
+        qt = queries.filter(pl.col("target_class") == t)
+        blk["queries"], blk["queries_found"] = qt.height, int((qt["status"] == "found").sum())
+        out["by_target_class"][cn[int(t)]] = blk
     return out
 
 

@@ -258,8 +258,9 @@ def _worker_main(conn, model_raw: bytes, background: pd.DataFrame, method: str, 
                  obs: ObserveParams, projector, min_target_proba: dict[str, float]) -> None:
     from xgboost import XGBClassifier
 
-    model = XGBClassifier()
+    model = XGBClassifier(n_jobs=1)
     model.load_model(bytearray(model_raw))
+    model.get_booster().set_param({"nthread": 1})  # one core per worker: XGBoost's default thread pool was 7x slower
     try:
         engine = DiceEngine(model, background, method, kwargs, fast, obs, projector, min_target_proba)
     except Exception as e:

@@ -99,8 +99,11 @@ def save_student(model, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def load_student(path: Path, n_slots: int = 4):
-    """Load a model and check that it was trained on this observation schema."""
+def load_student(path: Path, n_slots: int = 4, nthread: int = 1):
+    """Load a model and check that it was trained on this observation schema.
+
+    ``nthread`` 1 by default: stages run one student per worker process, and XGBoost's default
+    (every core) made a 300-row predict 7x slower here (36 ms vs 4.9 ms, DiCE's batch size)."""
     from xgboost import XGBClassifier
 
     path = Path(path)
@@ -108,6 +111,8 @@ def load_student(path: Path, n_slots: int = 4):
         raise FileNotFoundError(f"student model {path} does not exist")
     model = XGBClassifier()
     model.load_model(str(path))
+    model.set_params(n_jobs=nthread)
+    model.get_booster().set_param({"nthread": nthread})
     check_student_schema(model, n_slots, str(path))
     return model
 
