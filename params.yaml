@@ -67,7 +67,7 @@ student:                  # XGBoost pi^T (pipelines/student/params.py)
 
 counterfactual:           # DiCE search + realisation in SUMO (pipelines/counterfactual/params.py)
   method: random          # random | genetic | kdtree
-  total_cfs: 6             # kept per query: the sparsest that pass projection, checks and the student
+  total_cfs: 8             # kept per query: the sparsest that pass projection, checks and the student
   dice_total_cfs: 16       # DiCE candidates per query
   target_of: {GO: [STOP], SLOW: [STOP, GO], STOP: [GO, SLOW]}  # in order: the next when none passes (GO -> SLOW moved the expert 1 in 5)
   time_budget_s: 5.0      # per query; over budget = recorded as timeout, never hangs
@@ -79,7 +79,7 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   anchor_every_s: 1.0
   project: true           # snap moved actors onto lanes/sidewalks of their direction before the re-check
   snap_max_dist: 8.0
-  min_target_proba: {GO: 0.6, SLOW: 0.7, STOP: 0.9}  # below these the expert followed 1 time in 3 (measured)
+  min_target_proba: {GO: 0.6, SLOW: 0.85, STOP: 0.9}  # measured: below these the expert followed about 1 time in 2
   realise_mode: fork      # fork | reload
   max_realisation_error: 2.0
 

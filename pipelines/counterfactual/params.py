@@ -39,7 +39,7 @@ class CFParams(Strict):
     snap_max_dist: float = Field(8.0, gt=0, description="m: a CF actor farther than this from any lane it may stand on is dropped")
     snap_max_heading: float = Field(0.785, gt=0, le=3.1416, description="rad: a vehicle snaps only onto lanes within this of its heading")
     min_target_proba: dict[str, float] = Field(
-        {"GO": 0.6, "SLOW": 0.7, "STOP": 0.9}, description="per target class (or one number for all): the student's "
+        {"GO": 0.6, "SLOW": 0.85, "STOP": 0.9}, description="per target class (or one number for all): the student's "
         "probability of the target class on the canonical (projected) CF must reach this: borderline flips rarely "
         "move the expert")
     # anchor frames of step-2 collection
