@@ -1,18 +1,24 @@
 """DiCE counterfactual search over the XGBoost student (dice-ml 0.12, sklearn backend).
 
 One :class:`Query` per anchor frame: the factual observation, the student's class on
-it and the target class given by the rule ``CFParams.target_of`` (default GO -> STOP,
-SLOW -> STOP, STOP -> GO: teach the learner hazards it did not see, and when a hazard
-is what holds it). DiCE runs in a worker process (``isolation="process"``) that is
-killed when a query overruns ``time_budget_s``: that query is recorded as
-``timeout`` (none found) and the next query gets a fresh worker, so a hanging genetic
-search never stalls the stage.
+it and the target classes given by the rule ``CFParams.target_of``, an ordered list
+per class (default GO -> STOP; SLOW -> STOP, then GO; STOP -> GO, then SLOW: teach
+the learner hazards it did not see, and what holds it when a hazard is gone). The
+first class is searched; the next only when DiCE gives no passing CF for it (from a
+standstill at a bend, "moving again" is SLOW far more often than GO). DiCE runs in a
+worker process (``isolation="process"``) that is killed when a query overruns
+``time_budget_s``: that query is recorded as ``timeout`` (none found) and the next
+query gets a fresh worker, so a hanging genetic search never stalls the stage.
+
+With a :class:`~pipelines.counterfactual.project.Projector`, DiCE's model is the
+:class:`RealisableStudent`: the student on the projected, canonical sample.
 
 Speed (DESIGN section 7; measured in bench/counterfactuals.py): one Dice object per
-worker is reused for every query, features are rounded so DiCE's precision is coarse,
-the random method draws ``sample_size`` samples per round instead of 1000, and the
-post-hoc sparsity pass is off by default (sparsity comes from the random method
-changing one feature at a time first).
+worker is reused for every query, the student predicts numpy blocks on one thread,
+features are rounded so DiCE's precision is coarse, the random method draws
+``sample_size`` samples per round instead of 1000, and the post-hoc sparsity pass is
+off by default (sparsity comes from the random method changing one feature at a time
+first).
 """
 
 from __future__ import annotations
