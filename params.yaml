@@ -72,7 +72,7 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   target_of: {GO: [STOP], SLOW: [STOP, GO], STOP: [GO, SLOW]}  # in order: the next when none passes (GO -> SLOW moved the expert 1 in 5)
   time_budget_s: 5.0      # per query; over budget = recorded as timeout, never hangs
   isolation: process
-  sample_size: 300
+  sample_size: 150         # measured: 0.39 s per query vs 0.65 s at 300, as many passing CFs (80 queries)
   posthoc_sparsity: "off"
   genetic_maxiterations: 100
   background_rows: 4000

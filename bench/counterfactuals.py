@@ -1,18 +1,23 @@
 """Benchmark: valid realised CFs per second, our DiCE path vs a plain per-query loop with dice-ml defaults.
 
-    python bench/counterfactuals.py [--town Town01] [--route Town01_short_000] [--anchors 40]
+    python bench/counterfactuals.py [--town Town01] [--route Town01_short_000] [--anchors N]
 
 One run, the same queries: the expert drives a route (step-2 seed); at each anchor
 frame (the anchor rule of pipelines.counterfactual.drive) the query goes to
 
 * **ours**: :class:`CFSearcher` (DiCE in a reused worker process under the time budget,
-  canonicalising numpy-fed student, ``sample_size`` from params, post-hoc sparsity off);
+  the realisable student: projection and canonical form inside DiCE's loop, numpy
+  blocks on one XGBoost thread, ``sample_size`` from params, post-hoc sparsity off,
+  the ordered target rule);
 * **plain**: ``Dice.generate_counterfactuals`` called inline for that one query with
   dice-ml's defaults (method random, sample_size 1000, linear post-hoc sparsity 0.1,
-  precision inferred from the data, the XGBoost model itself), and the same
-  ``features_to_vary`` / ``permitted_range`` (so both answer the same question).
+  precision inferred from the data) on the XGBoost model loaded as a user would
+  (XGBoost's default thread pool), for the target class ours ended with, and the same
+  ``features_to_vary`` / ``permitted_range`` (so both answer the same question);
+* **plain_1thread**: the same plain loop on our one-thread model, so the DiCE side of
+  the difference shows alone.
 
-Every CF either path returns goes through the same constraint check and, when it
+Every CF any path returns goes through the same constraint check and, when it
 passes, is realised in SUMO (forked detour) and relabelled by the expert. Printed and
 saved to bench/results/counterfactuals.json: per path, queries, CFs returned, valid
 realised CFs, validity (valid / returned and valid / passing), search seconds (total
@@ -56,7 +61,9 @@ def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--town", default="Town01")
     ap.add_argument("--route", default=None, help="route id (default: the town's first short route)")
-    ap.add_argument("--anchors", type=int, default=40)
+    ap.add_argument("--anchors", type=int, default=None,
+                    help="stop after this many anchors (default: every anchor of the route; with anchors 1 s apart "
+                         "the first 40 cover only the route's start, mostly GO frames)")
     ap.add_argument("--profile")
     args = ap.parse_args(argv)
 
@@ -70,13 +77,21 @@ def main(argv=None) -> dict:
     plan = plan_route(read_net(files.net), route)
     expert = Expert(params.expert)
 
-    plain_engine = DiceEngine(student, background, "random", {"total_CFs": cf.total_cfs}, fast=False)  # dice-ml as it comes
+    from xgboost import XGBClassifier
+
+    from flows.student import STUDENT_ROOT
+
+    user_model = XGBClassifier()  # the student as a user loads it: XGBoost's default thread pool
+    user_model.load_model(str(STUDENT_ROOT / "student.json"))
+    # dice-ml as it comes, on the user's model ("plain") and on our one-thread model ("plain_1thread": DiCE settings alone)
+    plain_engines = {"plain": DiceEngine(user_model, background, "random", {"total_CFs": cf.total_cfs}, fast=False),
+                     "plain_1thread": DiceEngine(student, background, "random", {"total_CFs": cf.total_cfs}, fast=False)}
     # the plain loop's CFs get the same constraint check (frozen features, ranges, student in the target class),
     # without our projection or our confidence floor
     plain_checker = CFSearcher(student, background, cf.model_copy(update={"min_target_proba": {}, "project": False}), obs)
 
     stats = {k: {"queries": 0, "returned": 0, "passing": 0, "valid": 0, "realised": 0, "search_s": [], "realise_s": 0.0,
-                 "status": {}} for k in ("ours", "plain")}
+                 "status": {}} for k in ("ours", *plain_engines)}
     dt = params.world.step_length
     every = max(int(round(1.0 / (params.collect.log_hz * dt))), 1)
     t_wall = time.perf_counter()
@@ -85,7 +100,7 @@ def main(argv=None) -> dict:
         ours.warm_up()
         state, memory, stop_memory = world.start(plan), None, StopMemory(obs)
         last_anchor, n_anchor = -1e9, 0
-        while n_anchor < args.anchors and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
+        while n_anchor < (args.anchors or 10 ** 9) and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
             action, new_memory = expert.act(state, plan, memory)
             served = stop_memory.update(state)
             if state.step % every == 0:
@@ -99,16 +114,18 @@ def main(argv=None) -> dict:
                     ctx = ours.projector.context(state, q.slot_ids) if ours.projector is not None else None
                     r_ours = ours.search(q, ctx)
                     q = r_ours.query  # ours may have moved on to the rule's next target class
-                    # plain loop: one generate_counterfactuals call, defaults
-                    t0 = time.perf_counter()
-                    try:
-                        rows = plain_engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range,
-                                                seed=None)
-                        cands = [plain_checker.verify(q, r) for r in rows]
-                        r_plain = QueryResult(q, "found" if cands else "none_found", time.perf_counter() - t0, "", cands)
-                    except Exception as e:
-                        r_plain = QueryResult(q, "error", time.perf_counter() - t0, str(e))
-                    for key, res in (("ours", r_ours), ("plain", r_plain)):
+                    results = [("ours", r_ours)]
+                    for key, engine in plain_engines.items():  # plain loop: one generate_counterfactuals call, defaults
+                        t0 = time.perf_counter()
+                        try:
+                            rows = engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range,
+                                              seed=None)
+                            cands = [plain_checker.verify(q, r) for r in rows]
+                            results.append((key, QueryResult(q, "found" if cands else "none_found",
+                                                             time.perf_counter() - t0, "", cands)))
+                        except Exception as e:
+                            results.append((key, QueryResult(q, "error", time.perf_counter() - t0, str(e))))
+                    for key, res in results:
                         st = stats[key]
                         st["queries"] += 1
                         st["status"][res.status] = st["status"].get(res.status, 0) + 1
@@ -142,23 +159,27 @@ def main(argv=None) -> dict:
             "valid_per_search_s": st["valid"] / max(search, 1e-9),
             "valid_per_s_search_and_realise": st["valid"] / max(search + st["realise_s"], 1e-9),
         }
-    out["speedup_valid_per_search_s"] = out["ours"]["valid_per_search_s"] / max(out["plain"]["valid_per_search_s"], 1e-9)
-    out["speedup_valid_per_s_end_to_end"] = (out["ours"]["valid_per_s_search_and_realise"]
-                                             / max(out["plain"]["valid_per_s_search_and_realise"], 1e-9))
+    for key in plain_engines:
+        sfx = "" if key == "plain" else "_vs_" + key
+        out["speedup_valid_per_search_s" + sfx] = out["ours"]["valid_per_search_s"] / max(out[key]["valid_per_search_s"], 1e-9)
+        out["speedup_valid_per_s_end_to_end" + sfx] = (out["ours"]["valid_per_s_search_and_realise"]
+                                                       / max(out[key]["valid_per_s_search_and_realise"], 1e-9))
     res_dir = REPO / "bench" / "results"
     res_dir.mkdir(parents=True, exist_ok=True)
     tmp = res_dir / "counterfactuals.json.tmp"
     tmp.write_text(json.dumps(out, indent=1, default=float))
     os.replace(tmp, res_dir / "counterfactuals.json")
-    for key in ("ours", "plain"):
+    for key in stats:
         s = out[key]
-        print(f"{key:5s}: {s['queries']} queries, {s['cfs_returned']} CFs returned, {s['valid_realised']} valid realised "
+        print(f"{key:13s}: {s['queries']} queries, {s['cfs_returned']} CFs returned, {s['valid_realised']} valid realised "
               f"(validity {s['validity_of_returned']:.2f} of returned, {s['validity_of_passing']:.2f} of passing); "
               f"search {s['search_s_total']:.1f} s (median {s['search_s_median_per_query']:.3f} s/query), "
               f"realise {s['realise_s_total']:.1f} s; {s['valid_per_search_s']:.2f} valid/s of search, "
               f"{s['valid_per_s_search_and_realise']:.2f} valid/s end to end")
-    print(f"speed-up: {out['speedup_valid_per_search_s']:.1f}x valid CFs per search second, "
-          f"{out['speedup_valid_per_s_end_to_end']:.1f}x end to end (load average {out['load_average'][0]:.1f})")
+    print(f"speed-up vs plain: {out['speedup_valid_per_search_s']:.1f}x valid CFs per search second, "
+          f"{out['speedup_valid_per_s_end_to_end']:.1f}x end to end; vs plain_1thread: "
+          f"{out['speedup_valid_per_search_s_vs_plain_1thread']:.1f}x / "
+          f"{out['speedup_valid_per_s_end_to_end_vs_plain_1thread']:.1f}x (load average {out['load_average'][0]:.1f})")
     return out
 
 

@@ -20,7 +20,7 @@ class CFParams(Strict):
     time_budget_s: float = Field(5.0, gt=0, description="wall time per query; over it the query is 'none found'")
     isolation: Literal["process", "inline"] = Field(
         "process", description="process: DiCE runs in a worker process killed when a query overruns its budget")
-    sample_size: int = Field(300, ge=10, description="random method: samples per feature-count round (DiCE default 1000)")
+    sample_size: int = Field(150, ge=10, description="random method: samples per feature-count round (DiCE default 1000)")
     posthoc_sparsity: Literal["off", "binary", "linear"] = "off"
     posthoc_sparsity_param: float = Field(0.1, ge=0, le=1)
     genetic_maxiterations: int = Field(100, ge=1, description="genetic method iterations (DiCE default 500)")
