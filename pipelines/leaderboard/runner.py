@@ -138,7 +138,7 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
         agent.setup(info)
     except Exception as e:  # noqa: BLE001 - any agent failure is recorded, the evaluation goes on
         failure = f"agent setup failed: {type(e).__name__}: {e}"
-    last_s = 0.0
+    last_s = 0
     while not criteria.ended and not failure:
         if state.step % every == 0:
             try:
@@ -153,10 +153,11 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
         state = world.step(control)
         new = criteria.update(state)
         trace.record(state, control, new, plan)
-        if progress is not None:
-            s = criteria.completion.percentage * plan.length / 100.0
-            progress.update(max(s - last_s, 0.0))
-            last_s = s
+        if progress is not None:  # whole metres, like collect's bars
+            s = int(criteria.completion.percentage * plan.length / 100.0)
+            if s > last_s:
+                progress.update(s - last_s)
+                last_s = s
     try:
         agent.destroy()
     except Exception:  # noqa: BLE001 - a failing cleanup does not change the score
