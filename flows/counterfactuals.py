@@ -153,7 +153,7 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
     rep["routes"] = len(done)
     figs = REPORT_ROOT / "figures"
     figs.mkdir(parents=True, exist_ok=True)
-    rep["figures"] = make_figures(done, samples, student, obs, figs) if samples.height else []
+    rep["figures"] = make_figures(done, samples, queries, student, obs, figs) if samples.height else []
     with mlflow_run("counterfactuals", f"counterfactuals-{params.profile}", {"stage": "counterfactuals", "profile": params.profile}):
         import mlflow
 
@@ -182,8 +182,9 @@ def town_lanes(town: str) -> list:
 _LANES: dict[str, list] = {}
 
 
-def make_figures(done, samples, student, obs, out: Path, n_pairs: int = 4) -> list[str]:
-    """BEV pairs for a handful of valid CFs (one per edit kind first) and a decision-region slice."""
+def make_figures(done, samples, queries, student, obs, out: Path, n_pairs: int = 4) -> list[str]:
+    """BEV pairs for a handful of valid CFs (one per edit kind first, among those where the expert's
+    decision flipped) and a decision-region slice of a query whose CFs move one actor only."""
     import numpy as np
     import polars as pl
 
@@ -197,6 +198,11 @@ def make_figures(done, samples, student, obs, out: Path, n_pairs: int = 4) -> li
     names = feature_names(obs.n_slots)
     cn = class_names()
     valid = samples.filter(pl.col("valid") & (pl.col("cf_frame") >= 0))
+    # the expert's factual class (queries table): show CFs that changed the expert's decision first
+    factual = queries.select("query_key", pl.col("expert_class").alias("factual_expert_class"))
+    valid = valid.join(factual, on="query_key", how="left").with_columns(
+        (pl.col("factual_expert_class") != pl.col("target_class")).fill_null(False).alias("flipped"))
+    valid = valid.sort("flipped", descending=True, maintain_order=True)
     picks = valid.unique(subset=["edit_kind"], keep="first", maintain_order=True).head(n_pairs)
     if picks.height < n_pairs:
         picks = pl.concat([picks, valid.filter(~pl.col("query_key").is_in(picks["query_key"].implode())).head(n_pairs - picks.height)])
@@ -221,23 +227,30 @@ def make_figures(done, samples, student, obs, out: Path, n_pairs: int = 4) -> li
                    f"{cn[erow['action_class']]} ({erow['hazard']})", path, highlight=hl, lanes=town_lanes(fstate.town),
                    suptitle=f"{row['route_id']} frame {row['frame']}: {row['edit_kind']}, target {cn[row['target_class']]}")
         written.append(str(path))
-    # decision-region slice of the first query with >= 2 passing CFs on a moved actor's x/y
+    # decision-region slice: a query with passing CFs that change one actor's x/y and nothing else (then the
+    # slice at the query's other values holds those CFs exactly); failing that, the one actor's x/y/heading
     passing = samples.filter(pl.col("passes_check"))
+    best = None
     for (key,), grp in passing.group_by(["query_key"], maintain_order=True):
         q = np.array([grp[f"q_{n}"][0] for n in names])
         cfs = grp.select([f"cf_{n}" for n in names]).to_numpy()
-        changed = np.abs(cfs - q).sum(0) > 1e-4
-        xy = [n for n in names if n.endswith("_x") and changed[names.index(n)]]
-        if len(grp) < 2 or not xy:
-            continue
-        fx = xy[0]
-        fy = fx[:-1] + "y"
+        for k in range(obs.n_slots):
+            fx, fy, fyaw = f"s{k}_x", f"s{k}_y", f"s{k}_yaw"
+            changed = np.abs(cfs - q) > 1e-4
+            only_xy = ~changed[:, [j for j, n in enumerate(names) if n not in (fx, fy)]].any(axis=1)
+            only_xyh = ~changed[:, [j for j, n in enumerate(names) if n not in (fx, fy, fyaw)]].any(axis=1)
+            for rank, sel in ((0, only_xy), (1, only_xyh)):
+                if sel.any() and (best is None or (rank, -int(sel.sum())) < best[0]):
+                    best = ((rank, -int(sel.sum())), q, cfs[sel], fx, fy)
+        if best is not None and best[0][0] == 0 and -best[0][1] >= 2:
+            break
+    if best is not None:
+        _, q, cfs, fx, fy = best
         spec = query_spec(q, obs.n_slots, CFParams(), obs)
         ranges = {f: spec.permitted_range.get(f, (-10.0, 50.0)) for f in (fx, fy)}
         path = out / "decision_slice.png"
         decision_slice(student, q, cfs, fx, fy, ranges, obs, path)
         written.append(str(path))
-        break
     return written
 
 
