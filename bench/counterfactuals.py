@@ -118,8 +118,10 @@ def main(argv=None) -> dict:
                     for key, engine in plain_engines.items():  # plain loop: one generate_counterfactuals call, defaults
                         t0 = time.perf_counter()
                         try:
+                            # seeded like ours (dice-ml's default is unseeded: plain's valid count then moved
+                            # between 53 and 81 of 108 queries from run to run)
                             rows = engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range,
-                                              seed=None)
+                                              seed=cf.seed + n_anchor)
                             cands = [plain_checker.verify(q, r) for r in rows]
                             results.append((key, QueryResult(q, "found" if cands else "none_found",
                                                              time.perf_counter() - t0, "", cands)))
