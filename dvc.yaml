@@ -91,8 +91,14 @@ stages:
       - data/student/student.json
       - data/observations/step1
       - flows/counterfactuals.py
+      - flows/collect.py       # the route plan and seeds
+      - flows/observe.py
+      - flows/student.py
+      - flows/common.py
       - pipelines/counterfactual
+      - pipelines/collect
       - pipelines/observe
+      - pipelines/student
       - pipelines/expert
       - pipelines/world
     params:

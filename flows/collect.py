@@ -17,10 +17,9 @@ from pathlib import Path
 from prefect import flow, task
 
 from flows.common import (DATA, code_fingerprint, fingerprint, load, prune_shards, raise_if_failed, run_cli, run_isolated,
-                          shard_complete, task_runner, wait_for, write_json, write_shard)
+                          shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
 
 LOG_ROOT = DATA / "logs" / "step1"
-COLLECT_CODE = ("pipelines/world", "pipelines/expert", "pipelines/collect", "flows/collect.py")  # as dvc.yaml's deps
 TOWN_ROOT = DATA / "towns"
 
 
@@ -66,7 +65,7 @@ def plan_collection(params, towns: list[str] | None = None):
     from pipelines.world.route import read_routes
     from pipelines.world.town import TownFiles
 
-    code = code_fingerprint(*COLLECT_CODE)
+    code = code_fingerprint(*stage_code("collect"))
     jobs = []
     for town in towns or params.towns.train:
         files = TownFiles(TOWN_ROOT / town)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import json
 import os
@@ -91,6 +92,16 @@ def fingerprint(*parts) -> str:
     return hashlib.sha256(blob).hexdigest()[:16]
 
 
+def stage_code(stage: str) -> tuple[str, ...]:
+    """The code a DVC stage depends on: its ``deps`` in dvc.yaml that are Python files or
+    directories under ``flows/`` or ``pipelines/`` (one list, so shard fingerprints and DVC agree)."""
+    import yaml
+
+    deps = yaml.safe_load((REPO / "dvc.yaml").read_text())["stages"][stage]["deps"]
+    return tuple(d for d in deps if d.split("/")[0] in ("flows", "pipelines"))
+
+
+@functools.lru_cache(maxsize=None)  # sources do not change during a run; evaluate asks once per route
 def code_fingerprint(*paths: str) -> str:
     """Hash of the Python sources under ``paths`` (relative to the repo): part of every shard's
     fingerprint, so a stage DVC reruns for a code change redoes its shards instead of keeping

@@ -25,10 +25,10 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import DATA, code_fingerprint, fingerprint, load, run_cli, run_isolated, shard_complete, task_runner, write_json, write_shard
+from flows.common import (DATA, code_fingerprint, fingerprint, load, run_cli, run_isolated, shard_complete, stage_code,
+                          task_runner, write_json, write_shard)
 
 EVAL_ROOT = DATA / "eval"
-EVALUATE_CODE = ("pipelines/leaderboard", "pipelines/expert", "pipelines/world", "flows/evaluate.py")  # as dvc.yaml's deps
 TOWN_ROOT = DATA / "towns"
 
 
@@ -166,7 +166,7 @@ def route_fingerprint(route, agent: str, params, ep) -> str:
     scored = ep.model_dump(mode="json", include={"control_hz", "constant_speed_mps", "seed", "criteria", "trace_every_steps"})
     expert = params.expert.model_dump(mode="json") if agent == "expert" and getattr(params, "expert", None) else None
     return fingerprint(route.to_json(), agent, params.world.model_dump(mode="json"), scored, expert,
-                       code_fingerprint(*EVALUATE_CODE))
+                       code_fingerprint(*stage_code("evaluate")))
 
 
 def log_mlflow(doc: dict, agent: str, town: str, route_set: str, files: list[Path]) -> str:

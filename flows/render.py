@@ -31,7 +31,7 @@ from pathlib import Path
 from prefect import flow, task
 
 from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, run_cli, run_isolated,
-                          task_runner, wait_for, write_json)
+                          stage_code, task_runner, wait_for, write_json)
 
 RENDER_ROOT = DATA / "sensors"
 TOWN_ROOT = DATA / "towns"
@@ -131,7 +131,7 @@ def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Pat
     from pipelines.sensors.dataset import SHARD_FORMAT
 
     sp = params.sensors
-    code = code_fingerprint("pipelines/sensors", "pipelines/collect/schema.py", "pipelines/world", "flows/render.py")
+    code = code_fingerprint(*stage_code("render"))
     jobs = []
     for source in sources or sp.sources:
         root = SOURCE_ROOTS[source]
