@@ -100,7 +100,7 @@ def main(argv=None) -> dict:
         ours.warm_up()
         state, memory, stop_memory = world.start(plan), None, StopMemory(obs)
         last_anchor, n_anchor = -1e9, 0
-        while n_anchor < (args.anchors or 10 ** 9) and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
+        while (args.anchors is None or n_anchor < args.anchors) and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
             action, new_memory = expert.act(state, plan, memory)
             served = stop_memory.update(state)
             if state.step % every == 0:
@@ -111,8 +111,7 @@ def main(argv=None) -> dict:
                     last_anchor, n_anchor = state.time, n_anchor + 1
                     q = make_query(f"{route.id}:{state.step}", o.features, o.slot_ids, student, cf, obs)
                     # ours
-                    ctx = ours.projector.context(state, q.slot_ids) if ours.projector is not None else None
-                    r_ours = ours.search(q, ctx)
+                    r_ours = ours.search(q, state)
                     q = r_ours.query  # ours may have moved on to the rule's next target class
                     results = [("ours", r_ours)]
                     for key, engine in plain_engines.items():  # plain loop: one generate_counterfactuals call, defaults

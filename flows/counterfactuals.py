@@ -20,7 +20,7 @@ from pathlib import Path
 from prefect import flow, task
 
 from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, run_cli, run_isolated,
-                          shard_complete, task_runner, wait_for, write_json, write_shard)
+                          shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
 from flows.observe import OBS_ROOT
 from flows.student import STUDENT_ROOT
 
@@ -105,8 +105,7 @@ def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = N
     params_json = params.model_dump(mode="json")
     obs_json, cf_json = obs.model_dump(mode="json"), cf.model_dump(mode="json")
     model_fp = fingerprint((STUDENT_ROOT / "student.json").read_text())
-    code = code_fingerprint("pipelines/counterfactual", "pipelines/observe", "pipelines/expert", "pipelines/world",
-                            "flows/counterfactuals.py")  # as dvc.yaml's deps
+    code = code_fingerprint(*stage_code("counterfactuals"))
     jobs = []
     for town, r, _, _ in plan_collection(params, towns):
         fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz,
@@ -183,69 +182,38 @@ _LANES: dict[str, list] = {}
 
 
 def make_figures(done, samples, queries, student, obs, out: Path, n_pairs: int = 4) -> list[str]:
-    """BEV pairs for a handful of valid CFs (one per edit kind first, among those where the expert's
-    decision flipped) and a decision-region slice of a query whose CFs move one actor only."""
-    import numpy as np
+    """BEV pairs for a handful of valid CFs and a decision-region slice (which ones:
+    :func:`~pipelines.counterfactual.figures.pick_scene_cfs` / ``pick_slice``)."""
     import polars as pl
 
     from pipelines.collect.schema import LOG_TABLES, frame_state, read_log, read_table
-    from pipelines.counterfactual.figures import decision_slice, scene_pair
-    from pipelines.counterfactual.params import CFParams
     from pipelines.counterfactual.constraints import query_spec
-    from pipelines.observe.schema import feature_names
+    from pipelines.counterfactual.figures import decision_slice, pick_scene_cfs, pick_slice, scene_pair
+    from pipelines.counterfactual.params import CFParams
     from pipelines.student.model import class_names
 
-    names = feature_names(obs.n_slots)
     cn = class_names()
-    valid = samples.filter(pl.col("valid") & (pl.col("cf_frame") >= 0))
-    # the expert's factual class (queries table): show CFs that changed the expert's decision first
-    factual = queries.select("query_key", pl.col("expert_class").alias("factual_expert_class"))
-    valid = valid.join(factual, on="query_key", how="left").with_columns(
-        (pl.col("factual_expert_class") != pl.col("target_class")).fill_null(False).alias("flipped"))
-    valid = valid.sort("flipped", descending=True, maintain_order=True)
-    picks = valid.unique(subset=["edit_kind"], keep="first", maintain_order=True).head(n_pairs)
-    if picks.height < n_pairs:
-        picks = pl.concat([picks, valid.filter(~pl.col("query_key").is_in(picks["query_key"].implode())).head(n_pairs - picks.height)])
+
+    def state_of(tables, frame):
+        fr = tables["frames"].filter(pl.col("frame") == frame)
+        sub = {n: tables[n].filter(pl.col("frame") == frame) for n in ("actors", "controls", "signals")}
+        return fr.row(0, named=True), frame_state(fr.row(0, named=True), sub["actors"], sub["controls"], sub["signals"])
+
     shard_of = {r.id: (ls, cs) for _, r, ls, cs in done}
     written = []
-    for i, row in enumerate(picks.iter_rows(named=True)):
+    for i, row in enumerate(pick_scene_cfs(samples, queries, n_pairs).iter_rows(named=True)):
         ls, cs = shard_of[row["route_id"]]
-        fact = read_log(ls)
-        cfl = {n: read_table(cs / f"cf_{n}.parquet", s) for n, s in LOG_TABLES.items()}
-
-        def state_of(tables, frame):
-            fr = tables["frames"].filter(pl.col("frame") == frame)
-            sub = {n: tables[n].filter(pl.col("frame") == frame) for n in ("actors", "controls", "signals")}
-            return fr.row(0, named=True), frame_state(fr.row(0, named=True), sub["actors"], sub["controls"], sub["signals"])
-
-        frow, fstate = state_of(fact, row["frame"])
-        erow, estate = state_of(cfl, row["cf_frame"])
-        edits = json.loads(row["edits_json"])
-        hl = {e.get("actor_id") for e in edits if e.get("actor_id")}
+        frow, fstate = state_of(read_log(ls), row["frame"])
+        erow, estate = state_of({n: read_table(cs / f"cf_{n}.parquet", s) for n, s in LOG_TABLES.items()}, row["cf_frame"])
+        hl = {e.get("actor_id") for e in json.loads(row["edits_json"]) if e.get("actor_id")}
         path = out / f"scene_{i}_{row['edit_kind']}.png"
         scene_pair(fstate, estate, f"{cn[frow['action_class']]} ({frow['hazard']})",
                    f"{cn[erow['action_class']]} ({erow['hazard']})", path, highlight=hl, lanes=town_lanes(fstate.town),
                    suptitle=f"{row['route_id']} frame {row['frame']}: {row['edit_kind']}, target {cn[row['target_class']]}")
         written.append(str(path))
-    # decision-region slice: a query with passing CFs that change one actor's x/y and nothing else (then the
-    # slice at the query's other values holds those CFs exactly); failing that, the one actor's x/y/heading
-    passing = samples.filter(pl.col("passes_check"))
-    best = None
-    for (key,), grp in passing.group_by(["query_key"], maintain_order=True):
-        q = np.array([grp[f"q_{n}"][0] for n in names])
-        cfs = grp.select([f"cf_{n}" for n in names]).to_numpy()
-        for k in range(obs.n_slots):
-            fx, fy, fyaw = f"s{k}_x", f"s{k}_y", f"s{k}_yaw"
-            changed = np.abs(cfs - q) > 1e-4
-            only_xy = ~changed[:, [j for j, n in enumerate(names) if n not in (fx, fy)]].any(axis=1)
-            only_xyh = ~changed[:, [j for j, n in enumerate(names) if n not in (fx, fy, fyaw)]].any(axis=1)
-            for rank, sel in ((0, only_xy), (1, only_xyh)):
-                if sel.any() and (best is None or (rank, -int(sel.sum())) < best[0]):
-                    best = ((rank, -int(sel.sum())), q, cfs[sel], fx, fy)
-        if best is not None and best[0][0] == 0 and -best[0][1] >= 2:
-            break
-    if best is not None:
-        _, q, cfs, fx, fy = best
+    picked = pick_slice(samples, obs.n_slots)
+    if picked is not None:
+        q, cfs, fx, fy = picked
         spec = query_spec(q, obs.n_slots, CFParams(), obs)
         ranges = {f: spec.permitted_range.get(f, (-10.0, 50.0)) for f in (fx, fy)}
         path = out / "decision_slice.png"

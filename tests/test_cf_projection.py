@@ -162,7 +162,7 @@ def test_realisable_student_counts_only_cfs_that_survive_projection():
     st = world(("v1", ActorKind.VEHICLE, 30.0, -1.6, 0.0))
     q = row_of([[VEHICLE, 30.0, 0.0, 0.0, 3.0, 0]])
     proj = Projector(SNAP, CF, OBS)
-    rs = RealisableStudent(Model(), 4, OBS, proj, {"STOP": 0.6})
+    rs = RealisableStudent(Model(), 4, OBS, proj, (0.0, 0.0, 0.6))
     rs.query = (q, 2, 0, proj.context(st, ("v1", "", "", "")))
     between = q.copy()
     between[COL["s0_x"]], between[COL["s0_y"]] = 7.0, 1.4  # between the lanes: snaps onto the ego's lane

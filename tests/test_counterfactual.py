@@ -167,7 +167,7 @@ def test_projection_in_the_loop_returns_only_realisable_cfs(student_and_backgrou
             ids.append(f"a{k}" if int(t) in kinds else ("tls:J:0" if int(t) == SIGNAL else ""))
         state = WorldState(0.0, 0, "T", ego, Actors.from_records(recs) if recs else Actors.empty())
         q = make_query(f"q{i}", row, tuple(ids), m, cf, OBS)
-        r = s.search(q, proj.context(state, q.slot_ids))
+        r = s.search(q, state)
         n_found += r.status == "found"
         for c in r.candidates:
             n_cfs += 1
@@ -316,3 +316,23 @@ def test_each_edit_kind_realised_and_the_factual_run_continues_unchanged(mini_to
     if off_net_expected := refused.edits:
         assert refused.status == "refused" and "outside the network" in refused.reason, refused.reason
         assert off_net_expected[0].x == 1e4
+
+
+def test_the_decision_slice_shows_a_query_whose_cfs_move_one_actor_only():
+    from pipelines.counterfactual.figures import pick_slice
+
+    def rows(key, q, cfs):
+        return [{"query_key": key, "passes_check": True, **{f"q_{n}": float(v) for n, v in zip(NAMES, q)},
+                 **{f"cf_{n}": float(v) for n, v in zip(NAMES, c)}} for c in cfs]
+
+    mixed = [SCENE.copy() for _ in range(3)]
+    for c in mixed:  # moves slot 0 and turns the signal: no single-slot slice holds these
+        c[NAMES.index("s0_x")] += 5.0
+        c[NAMES.index("s2_state")] = STATE_RED
+    single = [SCENE.copy() for _ in range(2)]
+    for j, c in enumerate(single):
+        c[NAMES.index("s1_x")], c[NAMES.index("s1_y")] = 20.0 + j, -4.0
+    samples = pl.DataFrame(rows("mixed", SCENE, mixed) + rows("single", SCENE, single))
+    q, cfs, fx, fy = pick_slice(samples, 4)
+    assert (fx, fy) == ("s1_x", "s1_y") and len(cfs) == 2 and np.array_equal(q, SCENE)
+    assert pick_slice(pl.DataFrame(rows("mixed", SCENE, mixed)), 4) is None

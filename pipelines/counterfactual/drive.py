@@ -108,8 +108,7 @@ def _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_fra
     key = f"{route_id}:{frame}"
     t0 = time.perf_counter()
     q = make_query(key, o.features, o.slot_ids, student, cf, obs)
-    ctx = searcher.projector.context(state, q.slot_ids) if searcher.projector is not None else None
-    qr = searcher.search(q, ctx)
+    qr = searcher.search(q, state)
     q = qr.query  # with the target class the CFs were found for
     t1 = time.perf_counter()
     timings["search"] += t1 - t0

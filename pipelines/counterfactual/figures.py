@@ -113,3 +113,44 @@ def decision_slice(model, query: np.ndarray, cfs: np.ndarray, fx: str, fy: str, 
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+# -- which CFs the figures show (pure: CF samples and queries tables in, picks out) ----------------------
+def pick_scene_cfs(samples, queries, n: int):
+    """Up to ``n`` valid, realised CFs for BEV pairs: those that changed the expert's decision (its factual
+    class, from the queries table, differs from the target) first, one per edit kind first."""
+    import polars as pl
+
+    valid = samples.filter(pl.col("valid") & (pl.col("cf_frame") >= 0))
+    factual = queries.select("query_key", pl.col("expert_class").alias("factual_expert_class"))
+    valid = (valid.join(factual, on="query_key", how="left")
+             .with_columns((pl.col("factual_expert_class") != pl.col("target_class")).fill_null(False).alias("flipped"))
+             .sort("flipped", descending=True, maintain_order=True))
+    picks = valid.unique(subset=["edit_kind"], keep="first", maintain_order=True).head(n)
+    if picks.height < n:
+        rest = valid.filter(~pl.col("query_key").is_in(picks["query_key"].implode()))
+        picks = pl.concat([picks, rest.head(n - picks.height)])
+    return picks
+
+
+def pick_slice(samples, n_slots: int):
+    """``(query, cfs, fx, fy)`` for a decision-region slice, or ``None``: the first query with two or more
+    passing CFs that change one slot's x/y and nothing else (the slice at the query's other values then
+    holds those CFs exactly); failing that, the best such query, then CFs that also turn that slot."""
+    import polars as pl
+
+    names = feature_names(n_slots)
+    best, best_key = None, None
+    for _, grp in samples.filter(pl.col("passes_check")).group_by(["query_key"], maintain_order=True):
+        q = np.array([grp[f"q_{n}"][0] for n in names])
+        cfs = grp.select([f"cf_{n}" for n in names]).to_numpy()
+        changed = np.abs(cfs - q) > 1e-4
+        for k in range(n_slots):
+            for rank, free in enumerate(((f"s{k}_x", f"s{k}_y"), (f"s{k}_x", f"s{k}_y", f"s{k}_yaw"))):
+                sel = ~changed[:, [j for j, n in enumerate(names) if n not in free]].any(axis=1)
+                key = (rank, -int(sel.sum()))
+                if sel.any() and (best_key is None or key < best_key):
+                    best, best_key = (q, cfs[sel], f"s{k}_x", f"s{k}_y"), key
+        if best_key is not None and best_key[0] == 0 and best_key[1] <= -2:
+            break
+    return best

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, get_args
 
 from pydantic import Field, field_validator
 
 from pipelines.base import Strict
+
+
+ActionName = Literal["GO", "SLOW", "STOP"]  # the student's classes (pipelines.student.model.class_names)
 
 
 class CFParams(Strict):
@@ -16,7 +19,7 @@ class CFParams(Strict):
                                 "of which the total_cfs sparsest passing ones are kept")
     # target-class rule: the student's class on the query -> the classes its CFs may be searched for, in
     # order: a query is searched for the first; only when DiCE gives no passing CF for it, for the next
-    target_of: dict[str, list[str]] = {"GO": ["STOP"], "SLOW": ["STOP", "GO"], "STOP": ["GO", "SLOW"]}
+    target_of: dict[ActionName, list[ActionName]] = {"GO": ["STOP"], "SLOW": ["STOP", "GO"], "STOP": ["GO", "SLOW"]}
     time_budget_s: float = Field(5.0, gt=0, description="wall time per query; over it the query is 'none found'")
     isolation: Literal["process", "inline"] = Field(
         "process", description="process: DiCE runs in a worker process killed when a query overruns its budget")
@@ -38,13 +41,13 @@ class CFParams(Strict):
     project: bool = Field(True, description="snap moved/inserted actors onto lanes/sidewalks before the student re-check")
     snap_max_dist: float = Field(8.0, gt=0, description="m: a CF actor farther than this from any lane it may stand on is dropped")
     snap_max_heading: float = Field(0.785, gt=0, le=3.1416, description="rad: a vehicle snaps only onto lanes within this of its heading")
-    min_target_proba: dict[str, float] = Field(
+    min_target_proba: dict[ActionName, float] = Field(
         {"GO": 0.6, "SLOW": 0.85, "STOP": 0.9}, description="per target class (or one number for all): the student's "
         "probability of the target class on the canonical (projected) CF must reach this: borderline flips rarely "
         "move the expert")
     # anchor frames of step-2 collection
     anchor_every_s: float = Field(5.0, gt=0, description="at most one anchor frame per this many seconds of a route")
-    anchor_classes: list[str] = Field(["GO", "SLOW", "STOP"], description="student classes an anchor may have")
+    anchor_classes: list[ActionName] = Field(["GO", "SLOW", "STOP"], description="student classes an anchor may have")
     anchor_min_actors: int = Field(1, ge=0, description="an anchor frame has at least this many non-padding slots")
     realise_mode: Literal["fork", "reload"] = Field(
         "fork", description="fork: each detour in a forked copy of the process; reload: edit, then loadState back")
@@ -68,7 +71,7 @@ class CFParams(Strict):
     @classmethod
     def _min_proba(cls, v):
         if isinstance(v, (int, float)):
-            v = {c: float(v) for c in ("GO", "SLOW", "STOP")}
+            v = {c: float(v) for c in get_args(ActionName)}
         for c, p in dict(v).items():
             if not 0.0 <= float(p) <= 1.0:
                 raise ValueError(f"min_target_proba of {c!r} is {p}: it must be within [0, 1]")

@@ -41,7 +41,7 @@ from scipy.spatial import cKDTree
 from pipelines.counterfactual.params import CFParams
 from pipelines.observe.observe import round_features
 from pipelines.observe.params import ObserveParams
-from pipelines.observe.schema import ACTOR_TYPES, PAD, PEDESTRIAN, TWO_WHEELER, feature_names, slot_col
+from pipelines.observe.schema import ACTOR_TYPES, PAD, PEDESTRIAN, SLOT_FIELDS, TWO_WHEELER, feature_names, slot_col
 from pipelines.world.geometry import box_pairs_overlap
 from pipelines.world.state import EgoState, WorldState, wrap_angle
 
@@ -125,12 +125,8 @@ class LaneSnapper:
         d, j = tree.query(np.stack([x, y], axis=1), k=k, distance_upper_bound=max_dist)
         d, j = d.reshape(m, k), j.reshape(m, k)
         good = np.isfinite(d)
-        ly = lane_yaw[np.where(good, j, 0)]
-        err = np.abs(wrap_angle(ly - yaw[:, None]))
-        if max_heading is None:  # either direction: face the lane direction nearest to the actor's heading
-            ly = np.where(err > math.pi / 2, wrap_angle(ly + math.pi), ly)
-        else:
-            good &= err <= max_heading
+        ly, along = _facing(lane_yaw[np.where(good, j, 0)], yaw[:, None], max_heading)
+        good &= along
         first = np.argmax(good, axis=1)  # kNN answers are sorted by distance
         ok = good.any(axis=1)
         r = np.flatnonzero(ok)
@@ -140,13 +136,7 @@ class LaneSnapper:
         for i in np.flatnonzero(~ok & np.isfinite(d[:, -1])):
             near = np.asarray(tree.query_ball_point([x[i], y[i]], max_dist))
             dd = np.hypot(self._pts[idx[near], 0] - x[i], self._pts[idx[near], 1] - y[i])
-            ll = lane_yaw[near]
-            e = np.abs(wrap_angle(ll - yaw[i]))
-            if max_heading is None:
-                ll = np.where(e > math.pi / 2, wrap_angle(ll + math.pi), ll)
-                sel = np.ones(len(near), dtype=bool)
-            else:
-                sel = e <= max_heading
+            ll, sel = _facing(lane_yaw[near], yaw[i], max_heading)
             if sel.any():
                 q = np.flatnonzero(sel)[np.argmin(dd[sel])]
                 point[i] = p = idx[near[q]]
@@ -161,6 +151,16 @@ class LaneSnapper:
         if not ok[0]:
             return None
         return Snap(float(sx[0]), float(sy[0]), float(syaw[0]), str(self._lane[point[0]]), float(sd[0]))
+
+
+def _facing(lane_yaw: np.ndarray, yaw, max_heading: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """The heading an actor takes on each lane point and whether it may stand there: within
+    ``max_heading`` of the lane's direction, or (``None``, pedestrians) either direction, facing
+    the one nearest its heading."""
+    err = np.abs(wrap_angle(lane_yaw - yaw))
+    if max_heading is None:
+        return np.where(err > math.pi / 2, wrap_angle(lane_yaw + math.pi), lane_yaw), np.ones(err.shape, dtype=bool)
+    return lane_yaw, err <= max_heading
 
 
 @dataclass(frozen=True)
@@ -319,9 +319,10 @@ class Projector:
 def edited_slots(query: np.ndarray, cf_row: np.ndarray, n_slots: int) -> int:
     """How many slots a CF changes (1 = a single-actor / single-signal edit)."""
     names = feature_names(n_slots)
-    n_ext = len(names) - n_slots * 6
-    q = np.asarray(query)[n_ext:].reshape(n_slots, 6)
-    c = np.asarray(cf_row)[n_ext:].reshape(n_slots, 6)
+    nf = len(SLOT_FIELDS)
+    n_ext = len(names) - n_slots * nf
+    q = np.asarray(query)[n_ext:].reshape(n_slots, nf)
+    c = np.asarray(cf_row)[n_ext:].reshape(n_slots, nf)
     changed = np.abs(q - c) > 1e-4
     # a padding slot that stays padding does not count, whatever DiCE wrote into its x/y
     stays_pad = (np.rint(q[:, 0]) == PAD) & (np.rint(c[:, 0]) == PAD)

@@ -42,7 +42,7 @@ from pipelines.counterfactual.project import ProjectionFailed, edited_slots
 from pipelines.observe.observe import round_features
 from pipelines.observe.params import ObserveParams
 from pipelines.observe.schema import decimals_of, feature_names, slot_col
-from pipelines.student.model import class_names
+from pipelines.student.model import class_names, student_from_raw
 
 OUTCOME = "action"
 
@@ -99,9 +99,6 @@ def target_classes_of(query_class: int, params: CFParams) -> tuple[int, ...]:
         raise ValueError(f"target_of has no rule for class {src!r} (rules: {params.target_of})")
     return tuple(names.index(t) for t in params.target_of[src])
 
-
-def target_class_of(query_class: int, params: CFParams) -> int:
-    return target_classes_of(query_class, params)[0]
 
 
 def make_query(key: str, row: np.ndarray, slot_ids: tuple[str, ...], model, cf: CFParams, obs: ObserveParams) -> Query:
@@ -173,10 +170,10 @@ class RealisableStudent(CanonicalStudent):
     after search are unchanged: they now confirm rather than filter). On the same two
     routes after it (with the ordered target rule): 0.50 valid CFs per anchor, from 0.19."""
 
-    def __init__(self, model, n_slots: int, obs: ObserveParams, projector, min_target_proba: dict[str, float]):
+    def __init__(self, model, n_slots: int, obs: ObserveParams, projector, min_proba: tuple[float, ...]):
         super().__init__(model, n_slots, obs)
         self.projector = projector
-        self.min_proba = [float(min_target_proba.get(c, 0.0)) for c in class_names()]
+        self.min_proba = tuple(min_proba) or (0.0,) * len(class_names())  # floor per class index (CFParams.min_proba)
         self.query = None  # (row, target class, query class, ProjectionContext) of the query being searched
 
     def predict_proba(self, X) -> np.ndarray:
@@ -199,7 +196,7 @@ class DiceEngine:
     query); ``fast=False`` is dice-ml as it comes, for the benchmark's baseline."""
 
     def __init__(self, model, background: pd.DataFrame, method: str, generate_kwargs: dict, fast: bool = True,
-                 obs: ObserveParams | None = None, projector=None, min_target_proba: dict[str, float] | None = None):
+                 obs: ObserveParams | None = None, projector=None, min_proba: tuple[float, ...] = ()):
         import dice_ml
 
         names = [c for c in background.columns if c != OUTCOME]
@@ -215,7 +212,7 @@ class DiceEngine:
             if not fast:
                 backend_model = model
             elif projector is not None:
-                backend_model = RealisableStudent(model, obs.n_slots, obs, projector, min_target_proba or {})
+                backend_model = RealisableStudent(model, obs.n_slots, obs, projector, min_proba)
             else:
                 backend_model = CanonicalStudent(model, obs.n_slots, obs)
             self.backend_model = backend_model
@@ -262,14 +259,10 @@ class DiceEngine:
 
 
 def _worker_main(conn, model_raw: bytes, background: pd.DataFrame, method: str, kwargs: dict, fast: bool,
-                 obs: ObserveParams, projector, min_target_proba: dict[str, float]) -> None:
-    from xgboost import XGBClassifier
-
-    model = XGBClassifier(n_jobs=1)
-    model.load_model(bytearray(model_raw))
-    model.get_booster().set_param({"nthread": 1})  # one core per worker: XGBoost's default thread pool was 7x slower
+                 obs: ObserveParams, projector, min_proba: tuple[float, ...]) -> None:
+    model = student_from_raw(model_raw)
     try:
-        engine = DiceEngine(model, background, method, kwargs, fast, obs, projector, min_target_proba)
+        engine = DiceEngine(model, background, method, kwargs, fast, obs, projector, min_proba)
     except Exception as e:
         conn.send(("error", f"{type(e).__name__}: {e}"))
         return
@@ -298,9 +291,10 @@ class CFSearcher:
         self.model = model
         self.projector = projector
         self.cf, self.obs = cf, obs
+        self.min_proba = tuple(cf.min_proba(c) for c in class_names())
         self.kwargs = dict(tuned_generate_kwargs(cf) if generate_kwargs is None else generate_kwargs)
         self.kwargs["total_CFs"] = max(cf.dice_total_cfs, cf.total_cfs)
-        self._canonical_student = None
+        self.canonical_student = CanonicalStudent(model, obs.n_slots, obs)
         self.background = background
         self.fast = fast
         self._engine: DiceEngine | None = None
@@ -315,7 +309,7 @@ class CFSearcher:
         parent, child = ctx.Pipe()
         raw = bytes(self.model.get_booster().save_raw("json"))
         proc = ctx.Process(target=_worker_main, args=(child, raw, self.background, self.cf.method, self.kwargs, self.fast, self.obs,
-                                                       self.projector, self.cf.min_target_proba),
+                                                       self.projector, self.min_proba),
                            daemon=True, name="dice-worker")
         proc.start()
         child.close()
@@ -359,7 +353,7 @@ class CFSearcher:
                 self._start_worker()
         elif self._engine is None:
             self._engine = DiceEngine(self.model, self.background, self.cf.method, self.kwargs, self.fast, self.obs,
-                                      self.projector, self.cf.min_target_proba)
+                                      self.projector, self.min_proba)
 
     # -- queries ------------------------------------------------------------
     def _run_dice(self, q: Query, seed: int, ctx=None) -> tuple[str, list[np.ndarray], str]:
@@ -388,14 +382,14 @@ class CFSearcher:
             return "error", [], "DiCE worker died"
         return ("ok", payload, "") if status == "ok" else ("error", [], payload)
 
-    def search(self, q: Query, ctx=None) -> QueryResult:
-        """DiCE's CFs for ``q``, each checked (and, with a projector and the anchor frame's
-        ``ctx``, projected onto the world, in DiCE's loop and after it); the ``total_cfs``
+    def search(self, q: Query, factual=None) -> QueryResult:
+        """DiCE's CFs for ``q``, each checked (and, with a projector and the anchor frame's ``factual``
+        WorldState, projected onto the world, in DiCE's loop and after it); the ``total_cfs``
         sparsest passing ones are kept, the others are returned with the reason they were not kept."""
         self.n_queries += 1
         if q.spec.empty:
             return QueryResult(q, "no_realisable_feature", 0.0, "no slot holds an editable actor, signal or padding")
-        ctx = ctx if self.projector is not None else None
+        ctx = self.projector.context(factual, q.slot_ids) if self.projector is not None and factual is not None else None
         t0 = time.perf_counter()
         missed = []
         targets = (q.target_class, *q.fallback_classes)
@@ -434,16 +428,14 @@ class CFSearcher:
             else:
                 reasons += check_counterfactual(q.row, raw, with_headings_free(q.spec, slots, n), n, self.cf)
         can, ids = canonical(raw, q.slot_ids, n, self.obs)
-        if self._canonical_student is None:
-            self._canonical_student = CanonicalStudent(self.model, n, self.obs)
-        proba = self._canonical_student.predict_proba(raw[None, :])[0]
+        proba = self.canonical_student.predict_proba(raw[None, :])[0]
         sc = int(np.argmax(proba))
         p_target = float(proba[q.target_class])
         if sc != q.target_class:
             reasons.append(f"student predicts {class_names()[sc]} on the canonical CF, target {class_names()[q.target_class]}")
-        elif p_target < self.cf.min_proba(class_names()[q.target_class]):
+        elif p_target < self.min_proba[q.target_class]:
             reasons.append(f"student's probability of {class_names()[q.target_class]} is {p_target:.2f} "
-                           f"< min_target_proba {self.cf.min_proba(class_names()[q.target_class]):g}")
+                           f"< min_target_proba {self.min_proba[q.target_class]:g}")
         return Candidate(raw, can, ids, sc, reasons, dice_raw, moved_m, p_target, edited_slots(q.row, raw, n),
                          int((np.abs(raw - q.row) > 1e-4).sum()))
 
@@ -475,9 +467,3 @@ def select_sparsest(cands: list[Candidate], keep: int) -> list[Candidate]:
             kept += 1
         seen.add(key)
     return cands
-
-
-def cf_distance(query: np.ndarray, cf_row: np.ndarray, scale: np.ndarray) -> tuple[float, float, int]:
-    """Normalised L1 and L2 distance (per-feature ``scale``, e.g. MAD or range) and sparsity (features changed)."""
-    d = (np.asarray(cf_row) - np.asarray(query)) / scale
-    return float(np.abs(d).sum()), float(math.sqrt((d ** 2).sum())), int((np.abs(cf_row - query) > 1e-4).sum())

@@ -111,9 +111,22 @@ def load_student(path: Path, n_slots: int = 4, nthread: int = 1):
         raise FileNotFoundError(f"student model {path} does not exist")
     model = XGBClassifier()
     model.load_model(str(path))
+    check_student_schema(model, n_slots, str(path))
+    return _with_threads(model, nthread)
+
+
+def student_from_raw(raw: bytes, nthread: int = 1):
+    """A model from ``Booster.save_raw("json")`` bytes (a DiCE worker gets the student this way)."""
+    from xgboost import XGBClassifier
+
+    model = XGBClassifier()
+    model.load_model(bytearray(raw))
+    return _with_threads(model, nthread)
+
+
+def _with_threads(model, nthread: int):
     model.set_params(n_jobs=nthread)
     model.get_booster().set_param({"nthread": nthread})
-    check_student_schema(model, n_slots, str(path))
     return model
 
 
