@@ -73,6 +73,7 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   time_budget_s: 5.0      # per query; over budget = recorded as timeout, never hangs
   isolation: process
   sample_size: 150         # measured: 0.39 s per query vs 0.65 s at 300, as many passing CFs (80 queries)
+  max_barren_rounds: 6     # give a target up after 6 rounds with no sample of it (DiCE: every round, ~11 here)
   posthoc_sparsity: "off"
   genetic_maxiterations: 100
   background_rows: 4000

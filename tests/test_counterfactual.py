@@ -141,32 +141,38 @@ def test_a_query_whose_first_target_is_out_of_reach_is_searched_for_the_next(stu
         assert all(c.student_class == r.query.target_class for c in r.valid)
 
 
+def scene_of(row: np.ndarray):
+    """The WorldState whose observation is ``row``, on the hand-built two-way road of test_cf_projection
+    (ego on its eastbound lane), and the slot ids."""
+    from pipelines.world.state import Actors, WorldState
+
+    ego = EgoState(0.0, -1.6, 0.0, 5.0)
+    kinds = {VEHICLE: 0, 2: 1, PEDESTRIAN: 3}  # slot type -> ActorKind
+    recs, ids = [], []
+    for k in range(4):
+        t, x, y, yaw = (row[NAMES.index(f"s{k}_{f}")] for f in ("type", "x", "y", "yaw"))
+        if int(t) in kinds:
+            wx, wy = ego.to_world(x, y)
+            recs.append(dict(id=f"a{k}", kind=kinds[int(t)], x=float(wx), y=float(wy), yaw=float(yaw), speed=3.0,
+                             length=4.0, width=1.8, height=1.5))
+        ids.append(f"a{k}" if int(t) in kinds else ("tls:J:0" if int(t) == SIGNAL else ""))
+    return WorldState(0.0, 0, "T", ego, Actors.from_records(recs) if recs else Actors.empty()), tuple(ids)
+
+
 def test_projection_in_the_loop_returns_only_realisable_cfs(student_and_background):
     """With a projector, DiCE searches on what the world would realise: every CF it returns projects onto a
     lane without overlaps, query after query (each with its own frame)."""
     from pipelines.counterfactual.project import Projector
-    from pipelines.world.state import Actors, WorldState
     from tests.test_cf_projection import SNAP
 
     m, bg, X = student_and_background
     cf = CFParams(isolation="inline", time_budget_s=30.0, min_target_proba=0.6)
-    ego = EgoState(0.0, -1.6, 0.0, 5.0)  # on the eastbound lane of the hand-built two-way road
     proj = Projector(SNAP, cf, OBS)
     s = CFSearcher(m, bg, cf, OBS, projector=proj)
-    kinds = {VEHICLE: 0, 2: 1, PEDESTRIAN: 3}  # slot type -> ActorKind
     n_found = n_cfs = 0
     for i in range(8):
-        row = X[i]
-        recs, ids = [], []
-        for k in range(4):
-            t, x, y, yaw = (row[NAMES.index(f"s{k}_{f}")] for f in ("type", "x", "y", "yaw"))
-            if int(t) in kinds:
-                wx, wy = ego.to_world(x, y)
-                recs.append(dict(id=f"a{k}", kind=kinds[int(t)], x=float(wx), y=float(wy), yaw=float(yaw), speed=3.0,
-                                 length=4.0, width=1.8, height=1.5))
-            ids.append(f"a{k}" if int(t) in kinds else ("tls:J:0" if int(t) == SIGNAL else ""))
-        state = WorldState(0.0, 0, "T", ego, Actors.from_records(recs) if recs else Actors.empty())
-        q = make_query(f"q{i}", row, tuple(ids), m, cf, OBS)
+        state, ids = scene_of(X[i])
+        q = make_query(f"q{i}", X[i], ids, m, cf, OBS)
         r = s.search(q, state)
         n_found += r.status == "found"
         for c in r.candidates:
@@ -175,6 +181,33 @@ def test_projection_in_the_loop_returns_only_realisable_cfs(student_and_backgrou
             if c.passes:
                 assert c.student_class == q.target_class and c.target_proba >= cf.min_proba(class_names()[q.target_class])
     assert n_found >= 3 and n_cfs >= 6
+
+
+def test_barren_round_cap_gives_up_only_searches_that_found_nothing(student_and_background):
+    """max_barren_rounds ends a target's search after that many rounds without one sample of it; a search
+    with a hit by then runs on untouched (same seed, same samples), so it returns exactly the CFs it did
+    without the cap."""
+    from pipelines.counterfactual.project import Projector
+    from tests.test_cf_projection import SNAP
+
+    m, bg, X = student_and_background
+    base = CFParams(isolation="inline", time_budget_s=30.0, min_target_proba=0.6, target_of={
+        "GO": "STOP", "SLOW": "STOP", "STOP": "GO"})
+    capped_cf = base.model_copy(update={"max_barren_rounds": 2})
+    free, capped = (CFSearcher(m, bg, c, OBS, projector=Projector(SNAP, c, OBS)) for c in (base, capped_cf))
+    same = given_up = 0
+    for i in range(12):
+        state, ids = scene_of(X[i])
+        q = make_query(f"q{i}", X[i], ids, m, base, OBS)
+        a, b = free.search(q, state), capped.search(q, state)
+        rounds = capped._engine.backend_model.rounds
+        if b.candidates:
+            assert [c.raw.tolist() for c in b.candidates] == [c.raw.tolist() for c in a.candidates]
+            same += 1
+        else:
+            assert b.status == "none_found" and rounds == 2  # gave up at the cap (DiCE would run ~one per feature)
+            given_up += 1
+    assert same >= 3 and given_up >= 1, (same, given_up)
 
 
 def test_query_with_no_possible_cf_is_none_found_and_overruns_are_cut(student_and_background):

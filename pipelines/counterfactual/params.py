@@ -24,6 +24,8 @@ class CFParams(Strict):
     isolation: Literal["process", "inline"] = Field(
         "process", description="process: DiCE runs in a worker process killed when a query overruns its budget")
     sample_size: int = Field(150, ge=10, description="random method: samples per feature-count round (DiCE default 1000)")
+    max_barren_rounds: int | None = Field(None, ge=1, description="random method with projection: give a target up "
+                                          "after this many rounds without one sample of it (null: DiCE's every round)")
     posthoc_sparsity: Literal["off", "binary", "linear"] = "off"
     posthoc_sparsity_param: float = Field(0.1, ge=0, le=1)
     genetic_maxiterations: int = Field(100, ge=1, description="genetic method iterations (DiCE default 500)")

@@ -170,22 +170,40 @@ class RealisableStudent(CanonicalStudent):
     after search are unchanged: they now confirm rather than filter). On the same two
     routes after it (with the ordered target rule): 0.50 valid CFs per anchor, from 0.19."""
 
-    def __init__(self, model, n_slots: int, obs: ObserveParams, projector, min_proba: tuple[float, ...]):
+    def __init__(self, model, n_slots: int, obs: ObserveParams, projector, min_proba: tuple[float, ...],
+                 max_barren_rounds: int | None = None):
         super().__init__(model, n_slots, obs)
         self.projector = projector
         self.min_proba = tuple(min_proba) or (0.0,) * len(class_names())  # floor per class index (CFParams.min_proba)
+        self.max_barren_rounds = max_barren_rounds  # CFParams.max_barren_rounds
         self.query = None  # (row, target class, query class, ProjectionContext) of the query being searched
+        self.rounds = self.hits = 0  # of the query being searched
+
+    def start(self, query: tuple | None) -> None:
+        """Search ``query`` = (row, target class, query class, ProjectionContext) next; None: the plain student."""
+        self.query = query
+        self.rounds = self.hits = 0
 
     def predict_proba(self, X) -> np.ndarray:
         if self.query is None:
             return super().predict_proba(X)
         row, target, query_class, ctx = self.query
-        b = self.projector.block(row, np.asarray(X, dtype=np.float64), ctx)
+        X = np.asarray(X, dtype=np.float64)
+        if len(X) > 1 and self.hits == 0 and self.max_barren_rounds is not None and self.rounds >= self.max_barren_rounds:
+            raise BarrenSearch(f"no sample of the target class in {self.rounds} rounds")
+        b = self.projector.block(row, X, ctx)
         proba = super().predict_proba(b.rows)
         bad = (b.fail != 0) | ((proba.argmax(axis=1) == target) & (proba[:, target] < self.min_proba[target]))
         proba[bad] = 0.0
         proba[bad, query_class] = 1.0
+        if len(X) > 1:  # DiCE predicts the 1-row query itself once; every other call is a round of samples
+            self.rounds += 1
+            self.hits += int((proba.argmax(axis=1) == target).sum())
         return proba
+
+
+class BarrenSearch(Exception):
+    """Raised inside DiCE's loop to give up a target that no round has reached (``max_barren_rounds``)."""
 
 
 class DiceEngine:
@@ -196,7 +214,8 @@ class DiceEngine:
     query); ``fast=False`` is dice-ml as it comes, for the benchmark's baseline."""
 
     def __init__(self, model, background: pd.DataFrame, method: str, generate_kwargs: dict, fast: bool = True,
-                 obs: ObserveParams | None = None, projector=None, min_proba: tuple[float, ...] = ()):
+                 obs: ObserveParams | None = None, projector=None, min_proba: tuple[float, ...] = (),
+                 max_barren_rounds: int | None = None):
         import dice_ml
 
         names = [c for c in background.columns if c != OUTCOME]
@@ -212,7 +231,7 @@ class DiceEngine:
             if not fast:
                 backend_model = model
             elif projector is not None:
-                backend_model = RealisableStudent(model, obs.n_slots, obs, projector, min_proba)
+                backend_model = RealisableStudent(model, obs.n_slots, obs, projector, min_proba, max_barren_rounds)
             else:
                 backend_model = CanonicalStudent(model, obs.n_slots, obs)
             self.backend_model = backend_model
@@ -230,9 +249,9 @@ class DiceEngine:
             ctx=None) -> list[np.ndarray]:
         """DiCE's CFs for one query; ``ctx`` (a ProjectionContext) puts the projection in DiCE's loop."""
         if isinstance(self.backend_model, RealisableStudent):
-            self.backend_model.query = None  # the query's own class, on the plain canonical student
+            self.backend_model.start(None)  # the query's own class, on the plain canonical student
             qc = int(self.backend_model.predict(row[None, :])[0])
-            self.backend_model.query = None if ctx is None else (row, int(target), qc, ctx)
+            self.backend_model.start(None if ctx is None else (row, int(target), qc, ctx))
         kw = dict(self.kwargs)
         if self.method == "kdtree":  # kdtree cannot combine continuous features with features_to_vary
             ftv, pr = "all", None
@@ -247,6 +266,8 @@ class DiceEngine:
             try:
                 exp = self.dice.generate_counterfactuals(q, total_CFs=kw.pop("total_CFs"), desired_class=int(target),
                                                          features_to_vary=ftv, permitted_range=pr, verbose=False, **kw)
+            except BarrenSearch:
+                return []
             except Exception as e:  # dice raises when nothing is found for any query
                 if "no counterfactuals found" in str(e).lower():
                     return []
@@ -259,10 +280,10 @@ class DiceEngine:
 
 
 def _worker_main(conn, model_raw: bytes, background: pd.DataFrame, method: str, kwargs: dict, fast: bool,
-                 obs: ObserveParams, projector, min_proba: tuple[float, ...]) -> None:
+                 obs: ObserveParams, projector, min_proba: tuple[float, ...], max_barren_rounds: int | None) -> None:
     model = student_from_raw(model_raw)
     try:
-        engine = DiceEngine(model, background, method, kwargs, fast, obs, projector, min_proba)
+        engine = DiceEngine(model, background, method, kwargs, fast, obs, projector, min_proba, max_barren_rounds)
     except Exception as e:
         conn.send(("error", f"{type(e).__name__}: {e}"))
         return
@@ -309,7 +330,7 @@ class CFSearcher:
         parent, child = ctx.Pipe()
         raw = bytes(self.model.get_booster().save_raw("json"))
         proc = ctx.Process(target=_worker_main, args=(child, raw, self.background, self.cf.method, self.kwargs, self.fast, self.obs,
-                                                       self.projector, self.min_proba),
+                                                       self.projector, self.min_proba, self.cf.max_barren_rounds),
                            daemon=True, name="dice-worker")
         proc.start()
         child.close()
@@ -353,7 +374,7 @@ class CFSearcher:
                 self._start_worker()
         elif self._engine is None:
             self._engine = DiceEngine(self.model, self.background, self.cf.method, self.kwargs, self.fast, self.obs,
-                                      self.projector, self.min_proba)
+                                      self.projector, self.min_proba, self.cf.max_barren_rounds)
 
     # -- queries ------------------------------------------------------------
     def _run_dice(self, q: Query, seed: int, ctx=None) -> tuple[str, list[np.ndarray], str]:
