@@ -15,7 +15,9 @@ frame (the anchor rule of pipelines.counterfactual.drive) the query goes to
   (XGBoost's default thread pool), for the target class ours ended with, and the same
   ``features_to_vary`` / ``permitted_range`` (so both answer the same question);
 * **plain_1thread**: the same plain loop on our one-thread model, so the DiCE side of
-  the difference shows alone.
+  the difference shows alone;
+* **ours_uncapped**: ours without ``max_barren_rounds`` (every DiCE round of a target
+  that draws nothing), so the cap's share of the speed-up shows alone.
 
 Every CF any path returns goes through the same constraint check and, when it
 passes, is realised in SUMO (forked detour) and relabelled by the expert. Printed and
@@ -88,16 +90,19 @@ def main(argv=None) -> dict:
                      "plain_1thread": DiceEngine(student, background, "random", {"total_CFs": cf.total_cfs}, fast=False)}
     # the plain loop's CFs get the same constraint check (frozen features, ranges, student in the target class),
     # without our projection or our confidence floor
+    uncapped = cf.model_copy(update={"max_barren_rounds": None})
     plain_checker = CFSearcher(student, background, cf.model_copy(update={"min_target_proba": {}, "project": False}), obs)
 
     stats = {k: {"queries": 0, "returned": 0, "passing": 0, "valid": 0, "realised": 0, "search_s": [], "realise_s": 0.0,
-                 "status": {}} for k in ("ours", *plain_engines)}
+                 "status": {}} for k in ("ours", "ours_uncapped", *plain_engines)}
     dt = params.world.step_length
     every = max(int(round(1.0 / (params.collect.log_hz * dt))), 1)
     t_wall = time.perf_counter()
     with World(files, params.world, seed=route_seed(params.world.seed + STEP2_SEED_OFFSET, route.id)) as world, \
-            CFSearcher(student, background, cf, obs, projector=Projector.of_map(world.static_map, cf, obs)) as ours:
+            CFSearcher(student, background, cf, obs, projector=Projector.of_map(world.static_map, cf, obs)) as ours, \
+            CFSearcher(student, background, uncapped, obs, projector=Projector.of_map(world.static_map, uncapped, obs)) as ours_uncapped:
         ours.warm_up()
+        ours_uncapped.warm_up()
         state, memory, stop_memory = world.start(plan), None, StopMemory(obs)
         last_anchor, n_anchor = -1e9, 0
         while (args.anchors is None or n_anchor < args.anchors) and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
@@ -112,8 +117,8 @@ def main(argv=None) -> dict:
                     q = make_query(f"{route.id}:{state.step}", o.features, o.slot_ids, student, cf, obs)
                     # ours
                     r_ours = ours.search(q, state)
+                    results = [("ours", r_ours), ("ours_uncapped", ours_uncapped.search(q, state))]
                     q = r_ours.query  # ours may have moved on to the rule's next target class
-                    results = [("ours", r_ours)]
                     for key, engine in plain_engines.items():  # plain loop: one generate_counterfactuals call, defaults
                         t0 = time.perf_counter()
                         try:
@@ -146,7 +151,7 @@ def main(argv=None) -> dict:
             state = world.state()
         restarts = ours.restarts
     out = {"town": args.town, "route": route.id, "anchors": n_anchor, "method": cf.method, "sample_size": cf.sample_size,
-           "total_cfs": cf.total_cfs, "ours_restarts": restarts, "wall_s": time.perf_counter() - t_wall,
+           "total_cfs": cf.total_cfs, "max_barren_rounds": cf.max_barren_rounds, "ours_restarts": restarts, "wall_s": time.perf_counter() - t_wall,
            "load_average": os.getloadavg()}
     for key, st in stats.items():
         search = float(np.sum(st["search_s"]))
@@ -160,7 +165,7 @@ def main(argv=None) -> dict:
             "valid_per_search_s": st["valid"] / max(search, 1e-9),
             "valid_per_s_search_and_realise": st["valid"] / max(search + st["realise_s"], 1e-9),
         }
-    for key in plain_engines:
+    for key in (*plain_engines, "ours_uncapped"):
         sfx = "" if key == "plain" else "_vs_" + key
         out["speedup_valid_per_search_s" + sfx] = out["ours"]["valid_per_search_s"] / max(out[key]["valid_per_search_s"], 1e-9)
         out["speedup_valid_per_s_end_to_end" + sfx] = (out["ours"]["valid_per_s_search_and_realise"]
@@ -180,7 +185,9 @@ def main(argv=None) -> dict:
     print(f"speed-up vs plain: {out['speedup_valid_per_search_s']:.1f}x valid CFs per search second, "
           f"{out['speedup_valid_per_s_end_to_end']:.1f}x end to end; vs plain_1thread: "
           f"{out['speedup_valid_per_search_s_vs_plain_1thread']:.1f}x / "
-          f"{out['speedup_valid_per_s_end_to_end_vs_plain_1thread']:.1f}x (load average {out['load_average'][0]:.1f})")
+          f"{out['speedup_valid_per_s_end_to_end_vs_plain_1thread']:.1f}x; vs ours_uncapped: "
+          f"{out['speedup_valid_per_search_s_vs_ours_uncapped']:.2f}x / {out['speedup_valid_per_s_end_to_end_vs_ours_uncapped']:.2f}x "
+          f"(load average {out['load_average'][0]:.1f})")
     return out
 
 

@@ -82,6 +82,44 @@ def test_canonical_cf_drops_out_of_range_actors_and_resorts():
     assert can[NAMES.index("s0_type")] == PEDESTRIAN and can[NAMES.index("s3_type")] == PAD
 
 
+def test_canonical_cf_brings_the_reserve_into_vacated_slots_as_the_edited_world_observes():
+    """A queue of five cars before a red light 40 m ahead: the slots hold the three nearest cars and the
+    light (kept as the next stop line). Removing the leader or pushing it out of range, the edited world
+    observes the fourth car in its place: the canonical CF with the frame's reserve says the same, row by
+    row and in the vectorised form the student is asked on."""
+    from pipelines.counterfactual.constraints import canonical_block
+    from pipelines.observe.observe import observe, reserve_slots, round_features
+    from pipelines.world.state import ActorKind, ControlKind, TrafficControl
+    from tests.test_observe import actor, scene
+
+    red = TrafficControl(ControlKind.SIGNAL, s=140.0, x=40.0, y=0.0, yaw=0.0, state="r", junction="J1",
+                         tls_id="J1", link_index=2)
+    cars = [actor(f"c{i}", ActorKind.VEHICLE, 8.0 + 6.0 * i, 0.0) for i in range(5)]  # 8, 14, 20, 26, 32 m
+    factual = scene(cars, controls=(red,))
+    o = observe(factual)
+    row = round_features(o.features, NAMES, np.float64)  # as make_query: float32 artefacts off
+    assert o.slot_ids == ("c0", "c1", "c2", "tls:J1:2")
+    reserve, reserve_ids = reserve_slots(factual, o.slot_ids, OBS)
+    assert reserve_ids == ("c3", "c4")
+    # the query itself is its own canonical form: the reserve never displaces a slot, nor the light
+    assert canonical(row, o.slot_ids, 4, OBS, reserve, reserve_ids)[0].tolist() == row.tolist()
+    away = row.copy()
+    away[NAMES.index("s0_x")] = 60.0  # the leader pushed out of range (removed when realised)
+    moved = row.copy()
+    moved[NAMES.index("s1_x")], moved[NAMES.index("s1_y")] = 45.0, 3.2  # c1 moved beyond the queue, still in range
+    edited_away = observe(scene(cars[1:], controls=(red,)))
+    c1 = dict(cars[1], x=45.0, y=3.2)
+    edited_moved = observe(scene([cars[0], c1, *cars[2:]], controls=(red,)))
+    for cf_row, edited in ((away, edited_away), (moved, edited_moved)):
+        can, ids = canonical(cf_row, o.slot_ids, 4, OBS, reserve, reserve_ids)
+        assert ids == edited.slot_ids
+        np.testing.assert_allclose(can, edited.features, atol=1e-4)
+        np.testing.assert_allclose(canonical_block(cf_row[None, :], 4, OBS, reserve)[0], can, atol=1e-9)
+    assert edited_away.slot_ids == ("c1", "c2", "c3", "tls:J1:2")
+    # without the reserve the vacated slot reads as padding: a road that is not there
+    assert canonical(away, o.slot_ids, 4, OBS)[1] == ("c1", "c2", "tls:J1:2", "")
+
+
 def test_edit_plan_of_each_kind_and_impossible_edits():
     ego = EgoState(100.0, 50.0, math.pi / 2, 5.0)  # heading north: ego x = world +y
     cf = SCENE.copy()

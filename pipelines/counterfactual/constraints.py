@@ -113,11 +113,13 @@ def check_counterfactual(query: np.ndarray, cf_row: np.ndarray, spec: QuerySpec,
     return reasons
 
 
-def canonical(row: np.ndarray, slot_ids: tuple[str, ...], n_slots: int,
-              obs: ObserveParams) -> tuple[np.ndarray, tuple[str, ...]]:
+def canonical(row: np.ndarray, slot_ids: tuple[str, ...], n_slots: int, obs: ObserveParams,
+              reserve: np.ndarray | None = None, reserve_ids: tuple[str, ...] = ()) -> tuple[np.ndarray, tuple[str, ...]]:
     """The observation an edited world with these slot values would give: empty and out-of-range slots
-    become padding, the rest sorted by distance. (Stop lines cannot be edited away, so the next stop
-    line keeps its slot as in :func:`~pipelines.observe.observe.observe`.)"""
+    are left, the rest sorted by distance together with the ``reserve`` (the frame's next-nearest
+    candidates, :func:`~pipelines.observe.observe.reserve_slots`), the nearest ``n_slots`` kept and the
+    rest padded. (Stop lines cannot be edited away, so the next stop line keeps its slot as in
+    :func:`~pipelines.observe.observe.observe`.)"""
     names = feature_names(n_slots)
     n_ext = len(names) - n_slots * len(SLOT_FIELDS)
     ext = row[:n_ext]
@@ -129,7 +131,11 @@ def canonical(row: np.ndarray, slot_ids: tuple[str, ...], n_slots: int,
         if t == PAD or (t in ACTOR_TYPES and d > obs.sensor_range):
             continue
         sid = slot_ids[k] or f"new{k}"
-        slots.append((d, sid, vals))
+        slots.append((d, sid, vals, t in LINE_TYPES))
+    if reserve is not None:
+        slots += [(math.hypot(v[1], v[2]), rid, v, False) for v, rid in zip(reserve, reserve_ids)]
+        # a stop line in a slot stays (the next one is kept by observe even when farther than the reserve)
+        slots = sorted(slots, key=lambda r: (not r[3], r[0], r[1]))[:n_slots]
     slots.sort(key=lambda r: (r[0], r[1]))
     out = [ext]
     ids = []
@@ -144,18 +150,27 @@ def canonical(row: np.ndarray, slot_ids: tuple[str, ...], n_slots: int,
     return round_features(flat, names, np.float64), tuple(ids)
 
 
-def canonical_block(X: np.ndarray, n_slots: int, obs: ObserveParams) -> np.ndarray:
-    """Vectorised :func:`canonical` over rows (ties keep slot order): what the student is asked on."""
+def canonical_block(X: np.ndarray, n_slots: int, obs: ObserveParams, reserve: np.ndarray | None = None) -> np.ndarray:
+    """Vectorised :func:`canonical` over rows (ties keep slot order, the reserve after the slots): what
+    the student is asked on."""
     X = np.asarray(X, dtype=np.float64)
     nf = len(SLOT_FIELDS)
     n_ext = X.shape[1] - n_slots * nf
     slots = X[:, n_ext:].reshape(len(X), n_slots, nf)
+    if reserve is not None and len(reserve):
+        slots = np.concatenate([slots, np.broadcast_to(reserve, (len(X), *reserve.shape))], axis=1)
     t = np.rint(slots[:, :, 0])
     d = np.hypot(slots[:, :, 1], slots[:, :, 2])
     actor = (t >= min(ACTOR_TYPES)) & (t <= max(ACTOR_TYPES))
     present = (t != PAD) & ~(actor & (d > obs.sensor_range))
     key = np.where(present, d, np.inf)
-    order = np.argsort(key, axis=1, kind="stable")
+    if slots.shape[1] > n_slots:  # with a reserve: a stop line in a slot stays (see canonical), the rest by distance
+        line = np.zeros(t.shape, dtype=bool)
+        line[:, :n_slots] = np.isin(t[:, :n_slots], LINE_TYPES)
+        chosen = np.argsort(np.where(line, -1.0, key), axis=1, kind="stable")[:, :n_slots]
+        order = np.take_along_axis(chosen, np.argsort(np.take_along_axis(key, chosen, axis=1), axis=1, kind="stable"), axis=1)
+    else:
+        order = np.argsort(key, axis=1, kind="stable")
     gathered = np.take_along_axis(slots, order[:, :, None], axis=1)
     keep = np.take_along_axis(present, order, axis=1)
     gathered = np.where(keep[:, :, None], gathered, np.asarray(padding_slot(obs))[None, None, :])

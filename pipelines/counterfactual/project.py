@@ -33,13 +33,13 @@ block on one row, so the two cannot disagree.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from pipelines.counterfactual.params import CFParams
-from pipelines.observe.observe import round_features
+from pipelines.observe.observe import reserve_slots, round_features
 from pipelines.observe.params import ObserveParams
 from pipelines.observe.schema import ACTOR_TYPES, PAD, PEDESTRIAN, SLOT_FIELDS, TWO_WHEELER, feature_names, slot_col
 from pipelines.world.geometry import box_pairs_overlap
@@ -165,17 +165,23 @@ def _facing(lane_yaw: np.ndarray, yaw, max_heading: float | None) -> tuple[np.nd
 
 @dataclass(frozen=True)
 class ProjectionContext:
-    """What projecting the CFs of one anchor frame needs from it (small and picklable: it goes to
-    the DiCE worker with the query)."""
+    """What projecting and re-observing the CFs of one anchor frame needs from it (small and picklable:
+    it goes to the DiCE worker with the query)."""
 
     ego: EgoState
     slot_length: np.ndarray  # (n_slots,) footprint of each slot's actor (0: padding / signal)
     slot_width: np.ndarray
     slot_keep: np.ndarray  # (n_slots,) the slot actor's index in the keep arrays, -1 if none
     keep: np.ndarray  # (K, 5) x, y, yaw, length, width of the actors near the ego that are not parked
+    # the next-nearest candidates beyond the slots (observe.reserve_slots): they move up into the slots
+    # a CF vacates, in the canonical form the student is asked on
+    reserve: np.ndarray = field(default_factory=lambda: np.zeros((0, len(SLOT_FIELDS))))
+    reserve_ids: tuple[str, ...] = ()
 
     @classmethod
-    def of(cls, factual: WorldState, slot_ids: tuple[str, ...], reach: float) -> ProjectionContext:
+    def of(cls, factual: WorldState, slot_ids: tuple[str, ...], reach: float,
+           obs: ObserveParams | None = None) -> ProjectionContext:
+        """``obs`` given: with the reserve of the frame's observation (None: no reserve)."""
         ego, a = factual.ego, factual.actors
         near = np.zeros(0, dtype=np.int64)
         if len(a):
@@ -190,7 +196,9 @@ class ProjectionContext:
                 i = a.index(aid)
                 length[k], width[k] = float(a.length[i]), float(a.width[i])
                 slot_keep[k] = pos.get(aid, -1)
-        return cls(ego, length, width, slot_keep, keep)
+        if obs is None:
+            return cls(ego, length, width, slot_keep, keep)
+        return cls(ego, length, width, slot_keep, keep, *reserve_slots(factual, slot_ids, obs))
 
 
 @dataclass
@@ -234,7 +242,7 @@ class Projector:
 
     def context(self, factual: WorldState, slot_ids: tuple[str, ...]) -> ProjectionContext:
         # placed actors are within sensor range plus the snap distance; boxes are at most ~20 m long
-        return ProjectionContext.of(factual, slot_ids, self.obs.sensor_range + self.cf.snap_max_dist + 20.0)
+        return ProjectionContext.of(factual, slot_ids, self.obs.sensor_range + self.cf.snap_max_dist + 20.0, self.obs)
 
     def one(self, query: np.ndarray, cf_row: np.ndarray, ctx: ProjectionContext) -> tuple[np.ndarray, float, list[int]]:
         """The projected row (rounded like an observation), the largest projection distance (m) and the

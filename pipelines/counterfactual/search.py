@@ -147,8 +147,10 @@ class CanonicalStudent:
         self.classes_ = np.arange(int(model.n_classes_))
         self.n_slots, self.obs = n_slots, obs
 
-    def predict_proba(self, X) -> np.ndarray:
-        can = canonical_block(np.asarray(X, dtype=np.float64), self.n_slots, self.obs)
+    def predict_proba(self, X, reserve: np.ndarray | None = None) -> np.ndarray:
+        """``reserve``: the anchor frame's next-nearest candidates (ProjectionContext.reserve), which move up
+        into the slots a CF vacates."""
+        can = canonical_block(np.asarray(X, dtype=np.float64), self.n_slots, self.obs, reserve)
         return np.asarray(self.booster.inplace_predict(np.ascontiguousarray(can, dtype=np.float32)))
 
     def predict(self, X) -> np.ndarray:
@@ -192,7 +194,7 @@ class RealisableStudent(CanonicalStudent):
         if len(X) > 1 and self.hits == 0 and self.max_barren_rounds is not None and self.rounds >= self.max_barren_rounds:
             raise BarrenSearch(f"no sample of the target class in {self.rounds} rounds")
         b = self.projector.block(row, X, ctx)
-        proba = super().predict_proba(b.rows)
+        proba = super().predict_proba(b.rows, ctx.reserve)
         bad = (b.fail != 0) | ((proba.argmax(axis=1) == target) & (proba[:, target] < self.min_proba[target]))
         proba[bad] = 0.0
         proba[bad, query_class] = 1.0
@@ -448,8 +450,9 @@ class CFSearcher:
                 reasons.append(f"not realisable: {e}")
             else:
                 reasons += check_counterfactual(q.row, raw, with_headings_free(q.spec, slots, n), n, self.cf)
-        can, ids = canonical(raw, q.slot_ids, n, self.obs)
-        proba = self.canonical_student.predict_proba(raw[None, :])[0]
+        reserve = (ctx.reserve, ctx.reserve_ids) if ctx is not None else (None, ())
+        can, ids = canonical(raw, q.slot_ids, n, self.obs, *reserve)
+        proba = self.canonical_student.predict_proba(raw[None, :], reserve[0])[0]
         sc = int(np.argmax(proba))
         p_target = float(proba[q.target_class])
         if sc != q.target_class:

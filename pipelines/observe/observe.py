@@ -16,7 +16,7 @@ import numpy as np
 from pipelines.observe.params import ObserveParams
 from pipelines.observe.schema import (
     PAD, PEDESTRIAN, SIGNAL, SLOT_FIELDS, STOP_SIGN, TWO_WHEELER, VEHICLE, YIELD_LINE, decimals_of, feature_names,
-    state_code,
+    slot_col, state_code,
 )
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import ActorKind, ControlKind, TrafficControl, WorldState, wrap_angle
@@ -89,30 +89,7 @@ def observe(state: WorldState, plan: RoutePlan | None = None, params: ObservePar
     """The filtered observation of one frame (see :mod:`pipelines.observe.schema`)."""
     p = params or ObserveParams()
     ego = state.ego
-    rows = []  # (distance, id, type, x, y, yaw, speed, state)
-
-    a = state.actors
-    if len(a):
-        moving = ~a.parked
-        ex, ey = ego.to_ego(a.x, a.y)
-        d = np.hypot(ex, ey)
-        for i in np.flatnonzero(moving & (d <= p.sensor_range)):
-            rows.append((float(d[i]), a.ids[i], _TYPE_OF_KIND[int(a.kind[i])], float(ex[i]), float(ey[i]),
-                         float(wrap_angle(float(a.yaw[i]) - ego.yaw)), float(a.speed[i]), 0))
-
-    forced_id = None
-    for j, c in enumerate(controls_ahead(state)):
-        cx, cy = ego.to_ego(c.x, c.y)
-        d = float(math.hypot(float(cx), float(cy)))
-        if d > p.sensor_range:
-            continue
-        cid = control_id(c)
-        if j == 0:
-            forced_id = cid
-        st = state_code(c.state) if c.state else 0
-        rows.append((d, cid, _TYPE_OF_CONTROL[c.kind], float(cx), float(cy), float(wrap_angle(c.yaw - ego.yaw)), 0.0, st))
-
-    rows.sort(key=lambda r: (r[0], r[1]))
+    rows, forced_id = slot_candidates(state, p)
     chosen = rows[:p.n_slots]
     if forced_id is not None and all(r[1] != forced_id for r in chosen):
         chosen[-1] = next(r for r in rows if r[1] == forced_id)
@@ -138,6 +115,44 @@ def observe(state: WorldState, plan: RoutePlan | None = None, params: ObservePar
             ids.append("")
     names = feature_names(p.n_slots)
     return Observation(round_features(np.asarray(values, dtype=np.float64), names), tuple(ids), names)
+
+
+def slot_candidates(state: WorldState, p: ObserveParams) -> tuple[list[tuple], str | None]:
+    """Everything a slot could hold, nearest first: (distance, id, type, x, y, yaw, speed, state) of each
+    moving actor and stop line ahead within the sensor range; and the id of the next stop line, which
+    :func:`observe` keeps in a slot (None when out of range or none)."""
+    ego = state.ego
+    rows = []
+    a = state.actors
+    if len(a):
+        ex, ey = ego.to_ego(a.x, a.y)
+        d = np.hypot(ex, ey)
+        for i in np.flatnonzero(~a.parked & (d <= p.sensor_range)):
+            rows.append((float(d[i]), a.ids[i], _TYPE_OF_KIND[int(a.kind[i])], float(ex[i]), float(ey[i]),
+                         float(wrap_angle(float(a.yaw[i]) - ego.yaw)), float(a.speed[i]), 0))
+    forced_id = None
+    for j, c in enumerate(controls_ahead(state)):
+        cx, cy = ego.to_ego(c.x, c.y)
+        d = float(math.hypot(float(cx), float(cy)))
+        if d > p.sensor_range:
+            continue
+        cid = control_id(c)
+        if j == 0:
+            forced_id = cid
+        st = state_code(c.state) if c.state else 0
+        rows.append((d, cid, _TYPE_OF_CONTROL[c.kind], float(cx), float(cy), float(wrap_angle(c.yaw - ego.yaw)), 0.0, st))
+    rows.sort(key=lambda r: (r[0], r[1]))
+    return rows, forced_id
+
+
+def reserve_slots(state: WorldState, slot_ids: tuple[str, ...], p: ObserveParams) -> tuple[np.ndarray, tuple[str, ...]]:
+    """The next-nearest candidates beyond the observation's slots, as slot values (``(R, len(SLOT_FIELDS))``,
+    R <= n_slots, nearest first) and their ids: what the edited world observes in place of slot actors a
+    counterfactual moves away or removes (a queue's next car once its leader is gone)."""
+    taken = set(slot_ids)
+    rows = [r for r in slot_candidates(state, p)[0] if r[1] not in taken][:p.n_slots]
+    vals = np.array([r[2:] for r in rows], dtype=np.float64).reshape(len(rows), len(SLOT_FIELDS))
+    return round_features(vals, tuple(slot_col(0, f) for f in SLOT_FIELDS), np.float64), tuple(r[1] for r in rows)
 
 
 def padding_slot(p: ObserveParams) -> list[float]:
