@@ -16,9 +16,10 @@ With a :class:`~pipelines.counterfactual.project.Projector`, DiCE's model is the
 Speed (DESIGN section 7; measured in bench/counterfactuals.py): one Dice object per
 worker is reused for every query, the student predicts numpy blocks on one thread,
 features are rounded so DiCE's precision is coarse, the random method draws
-``sample_size`` samples per round instead of 1000, and the post-hoc sparsity pass is
-off by default (sparsity comes from the random method changing one feature at a time
-first).
+``sample_size`` samples per round instead of 1000, a target no round has reached in
+``max_barren_rounds`` rounds is given up (:class:`BarrenSearch`), and the post-hoc
+sparsity pass is off by default (sparsity comes from the random method changing one
+feature at a time first).
 """
 
 from __future__ import annotations
@@ -315,6 +316,8 @@ class CFSearcher:
         self.projector = projector
         self.cf, self.obs = cf, obs
         self.min_proba = tuple(cf.min_proba(c) for c in class_names())
+        # a "round" is one of the random method's feature-count rounds; genetic's generations are not capped
+        self.max_barren_rounds = cf.max_barren_rounds if cf.method == "random" else None
         self.kwargs = dict(tuned_generate_kwargs(cf) if generate_kwargs is None else generate_kwargs)
         self.kwargs["total_CFs"] = max(cf.dice_total_cfs, cf.total_cfs)
         self.canonical_student = CanonicalStudent(model, obs.n_slots, obs)
@@ -332,7 +335,7 @@ class CFSearcher:
         parent, child = ctx.Pipe()
         raw = bytes(self.model.get_booster().save_raw("json"))
         proc = ctx.Process(target=_worker_main, args=(child, raw, self.background, self.cf.method, self.kwargs, self.fast, self.obs,
-                                                       self.projector, self.min_proba, self.cf.max_barren_rounds),
+                                                       self.projector, self.min_proba, self.max_barren_rounds),
                            daemon=True, name="dice-worker")
         proc.start()
         child.close()
@@ -376,7 +379,7 @@ class CFSearcher:
                 self._start_worker()
         elif self._engine is None:
             self._engine = DiceEngine(self.model, self.background, self.cf.method, self.kwargs, self.fast, self.obs,
-                                      self.projector, self.min_proba, self.cf.max_barren_rounds)
+                                      self.projector, self.min_proba, self.max_barren_rounds)
 
     # -- queries ------------------------------------------------------------
     def _run_dice(self, q: Query, seed: int, ctx=None) -> tuple[str, list[np.ndarray], str]:
