@@ -46,6 +46,7 @@ observe:                  # the filtered observation o (pipelines/observe/params
   n_slots: 4              # the paper's 4 nearest actors
   sensor_range: 50.0
   junction_horizon: 50.0
+  route_end_horizon: 50.0  # cap of route_left (distance to the route end: the expert stops there)
   curvature_horizon: 20.0
   stop_served_dist: 8.0
   stop_served_speed: 0.1

@@ -42,7 +42,7 @@ def world(*actors):
 
 
 def row_of(slots):
-    vals = [5.0, 13.9, 50.0, 0.0, PAD, 50.0, 0.0]
+    vals = [5.0, 13.9, 50.0, 0.0, PAD, 50.0, 0.0, 50.0]
     for k in range(4):
         vals += slots[k] if k < len(slots) else padding_slot(OBS)
     return np.array(vals, dtype=np.float64)

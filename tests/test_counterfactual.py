@@ -29,7 +29,7 @@ NAMES = feature_names(4)
 
 
 def row_of(slots, ego_speed=5.0, stop_kind=PAD, stop_dist=50.0):
-    vals = [ego_speed, 13.9, 50.0, 0.0, stop_kind, stop_dist, 0.0]
+    vals = [ego_speed, 13.9, 50.0, 0.0, stop_kind, stop_dist, 0.0, 50.0]
     for k in range(4):
         vals += slots[k] if k < len(slots) else padding_slot(OBS)
     return np.array(vals, dtype=np.float64)
@@ -216,8 +216,9 @@ def test_projection_in_the_loop_returns_only_realisable_cfs(student_and_backgrou
         for c in r.candidates:
             n_cfs += 1
             assert not any("not realisable" in x for x in c.reasons), c.reasons
-            if c.passes:
-                assert c.student_class == q.target_class and c.target_proba >= cf.min_proba(class_names()[q.target_class])
+            if c.passes:  # of the class searched last (r.query: the rule's next class after a miss)
+                t = r.query.target_class
+                assert c.student_class == t and c.target_proba >= cf.min_proba(class_names()[t])
     assert n_found >= 3 and n_cfs >= 6
 
 

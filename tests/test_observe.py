@@ -83,3 +83,14 @@ def test_schema_check_names_file_and_column(tmp_path):
         check_frame(df.with_columns(pl.col("ego_speed").cast(pl.Float64)), schema, "x")
     df.write_parquet(tmp_path / "ok.parquet")
     assert read_observations(tmp_path / "ok.parquet").height == 1
+
+
+def test_route_left_is_the_distance_to_the_route_end_capped_at_the_horizon():
+    from tests.test_expert import straight_plan
+
+    plan = straight_plan(400.0)
+    p = ObserveParams(route_end_horizon=50.0)
+    left = [observe(scene([], ego=EgoState(s, 0.0, 0.0, 5.0, route_s=s)), plan, p)["route_left"]
+            for s in (100.0, 360.0, 399.5, 410.0)]
+    assert left == [50.0, 40.0, pytest.approx(0.5), 0.0]
+    assert observe(scene([]), None, p)["route_left"] == 50.0  # no route: nothing ends

@@ -57,7 +57,7 @@ def test_model_file_round_trip_and_other_schema_is_refused(tmp_path):
     assert (back.predict(X) == m.predict(X)).all()
     tr3, y3 = _table(600, 2, n_slots=3)
     save_student(train_student(tr3, y3, FAST, n_slots=3), tmp_path / "three.json")
-    with pytest.raises(StudentSchemaError, match=r"three\.json: trained on observation schema .* 25 features, expected .* 31"):
+    with pytest.raises(StudentSchemaError, match=r"three\.json: trained on observation schema .* 26 features, expected .* 32"):
         load_student(tmp_path / "three.json")
     with pytest.raises(ValueError, match="action classes must be in 0..2"):
         train_student(tr, np.full(len(y), 5), FAST)

@@ -103,7 +103,9 @@ def observe(state: WorldState, plan: RoutePlan | None = None, params: ObservePar
         stop_dist = min(max(c0.s - ego.route_s, 0.0), p.sensor_range)
     else:
         stop_kind, stop_dist = PAD, p.sensor_range
-    values = [ego.speed, limit, jdist, curv, stop_kind, stop_dist, float(bool(stop_served and stop_kind == STOP_SIGN))]
+    route_left = min(max(plan.length - ego.route_s, 0.0), p.route_end_horizon) if plan is not None else p.route_end_horizon
+    values = [ego.speed, limit, jdist, curv, stop_kind, stop_dist, float(bool(stop_served and stop_kind == STOP_SIGN)),
+              route_left]
     ids = []
     for k in range(p.n_slots):
         if k < len(chosen):

@@ -25,6 +25,7 @@ curvature_ahead     total |heading change| of the route over the next ``curvatur
 stop_kind           kind of the next stop line on the route: 0 none, 4 signal, 5 stop sign, 6 yield
 stop_dist           route distance to that stop line, m, capped at ``sensor_range``
 stop_served         1 when the ego already came to a stop at that stop-sign line, else 0
+route_left          route distance left to the end of the route, m, capped at ``route_end_horizon``
 s{k}_type           slot k type: 0 padding, 1 vehicle, 2 two-wheeler, 3 pedestrian,
                     4 signal, 5 stop sign, 6 yield line
 s{k}_x, s{k}_y      position in the ego frame (x forward, y left), m; for stop lines the
@@ -46,7 +47,9 @@ y = yaw = speed = state = 0: "nothing, as far as the sensors reach".
 The extension columns (speed_limit ... stop_served) exist because the expert's
 decision depends on them and the 4 slots cannot show them: it slows for turns and
 junctions ahead (curvature, junction distance), stops at a stop sign until it has
-stopped once (stop_served), and obeys the next stop line wherever it is.
+stopped once (stop_served), obeys the next stop line wherever it is, and stops at the
+end of its route (route_left; without it 333 of 7,872 realised CFs of the default run
+asked the expert to drive on past the end of its route).
 """
 
 from __future__ import annotations
@@ -55,9 +58,10 @@ from pathlib import Path
 
 import polars as pl
 
-SCHEMA_VERSION = "cfd-observation/1"
+SCHEMA_VERSION = "cfd-observation/2"  # /2: route_left
 
-EXTENSION_FEATURES = ("ego_speed", "speed_limit", "junction_dist", "curvature_ahead", "stop_kind", "stop_dist", "stop_served")
+EXTENSION_FEATURES = ("ego_speed", "speed_limit", "junction_dist", "curvature_ahead", "stop_kind", "stop_dist", "stop_served",
+                      "route_left")
 SLOT_FIELDS = ("type", "x", "y", "yaw", "speed", "state")
 
 # slot type codes
@@ -76,7 +80,7 @@ CHAR_OF_STATE = {STATE_GREEN: "G", STATE_GREEN_MINOR: "g", STATE_YELLOW: "y", ST
 
 ROUNDING = {"x": 1, "y": 1, "yaw": 2, "speed": 1, "type": 0, "state": 0,
             "ego_speed": 1, "speed_limit": 1, "junction_dist": 1, "curvature_ahead": 2,
-            "stop_kind": 0, "stop_dist": 1, "stop_served": 0}
+            "stop_kind": 0, "stop_dist": 1, "stop_served": 0, "route_left": 1}
 
 
 def state_code(char: str) -> int:

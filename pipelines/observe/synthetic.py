@@ -3,8 +3,9 @@
 This is *not* the expert (pipelines/expert is): it exists so that the student,
 the DiCE search and their checks can be exercised on data with a known decision
 structure before, or without, SUMO logs. The rule mirrors the expert's outline:
-STOP for a red/yellow signal or unserved stop sign close ahead, or a vehicle or
-pedestrian in the lane corridor close ahead; SLOW near junctions and curves; GO else.
+STOP for a red/yellow signal or unserved stop sign close ahead, a vehicle or
+pedestrian in the lane corridor close ahead, or the route's end; SLOW near junctions
+and curves; GO else.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ def random_observations(n: int, seed: int, params: ObserveParams | None = None) 
     """``n`` rows (float64, feature_names order) of sorted, padded, plausible slots."""
     p = params or ObserveParams()
     rng = np.random.default_rng(seed)
+    end_rng = np.random.default_rng([seed, 1])  # route_left apart: the other columns as before it existed
     names = feature_names(p.n_slots)
     out = np.zeros((n, len(names)))
     for i in range(n):
@@ -57,7 +59,8 @@ def random_observations(n: int, seed: int, params: ObserveParams | None = None) 
         curv = rng.uniform(0, 1.6) if jd < 15 else rng.uniform(0, 0.2)
         line = next((s for s in slots if s[0] in (SIGNAL, STOP_SIGN)), None)
         ext = [ego_speed, 13.9, jd, curv, line[0] if line else PAD, line[1] if line else p.sensor_range,
-               float(line is not None and line[0] == STOP_SIGN and rng.random() < 0.3)]
+               float(line is not None and line[0] == STOP_SIGN and rng.random() < 0.3),
+               end_rng.uniform(0, p.route_end_horizon) if end_rng.random() < 0.1 else p.route_end_horizon]
         row = list(ext)
         for k in range(p.n_slots):
             row += slots[k] if k < len(slots) else padding_slot(p)
@@ -85,7 +88,7 @@ def rule_label(rows: np.ndarray, params: ObserveParams | None = None) -> np.ndar
                 stop = True
             if t in ACTOR_TYPES and 0 < x < reach and abs(y) < (2.0 if t != PEDESTRIAN else 2.5):
                 stop = True
-        if stop:
+        if stop or r[col["route_left"]] < 3.0:
             out[i] = STOP
         elif r[col["junction_dist"]] < 8.0 or r[col["curvature_ahead"]] > 0.6:
             out[i] = SLOW
