@@ -6,9 +6,9 @@ One run, the same queries: the expert drives a route (step-2 seed); at each anch
 frame (the anchor rule of pipelines.counterfactual.drive) the query goes to
 
 * **ours**: :class:`CFSearcher` (DiCE in a reused worker process under the time budget,
-  the realisable student: projection and canonical form inside DiCE's loop, numpy
-  blocks on one XGBoost thread, ``sample_size`` from params, post-hoc sparsity off,
-  the ordered target rule);
+  the realisable student: projection and canonical form, with the frame's reserve
+  actors, inside DiCE's loop; numpy blocks on one XGBoost thread, ``sample_size`` and
+  ``max_barren_rounds`` from params, post-hoc sparsity off, the ordered target rule);
 * **plain**: ``Dice.generate_counterfactuals`` called inline for that one query with
   dice-ml's defaults (method random, sample_size 1000, linear post-hoc sparsity 0.1,
   precision inferred from the data) on the XGBoost model loaded as a user would
