@@ -408,3 +408,33 @@ def test_the_decision_slice_shows_a_query_whose_cfs_move_one_actor_only():
     q, cfs, fx, fy = pick_slice(samples, 4)
     assert (fx, fy) == ("s1_x", "s1_y") and len(cfs) == 2 and np.array_equal(q, SCENE)
     assert pick_slice(pl.DataFrame(rows("mixed", SCENE, mixed)), 4) is None
+
+
+def test_quality_report_counts_on_a_hand_built_samples_table():
+    """Six CFs of two queries: four pass (three realised, one refused), two of them valid; of the one
+    realised invalid CF, the student still gives the target on the edited world (its own error)."""
+    from pipelines.counterfactual.quality import cf_quality
+    from pipelines.counterfactual.samples import cf_samples_schema
+
+    base = {c: (0.0 if t in (pl.Float64,) else 0) for c, t in cf_samples_schema(4).items()
+            if t not in (pl.String, pl.Boolean)}
+    rows = []
+    for j, (qk, passes, status, valid, s_re, err, kind) in enumerate([
+            ("a", True, "realised", True, 2, 0.5, "signal"), ("a", True, "realised", True, 2, 1.0, "vehicle_moved"),
+            ("a", True, "realised", False, 2, 3.0, "vehicle_moved"), ("b", True, "refused", False, -1, math.inf, "inserted"),
+            ("b", False, "not_checked", False, -1, math.inf, ""), ("b", False, "not_checked", False, -1, math.inf, "")]):
+        rows.append({**base, "query_key": qk, "cf_index": j, "target_class": 2, "passes_check": passes, "status": status,
+                     "valid": valid, "student_realised": s_re, "realisation_error_m": err, "edit_kind": kind,
+                     "check_reason": "" if passes else "surplus: beyond", "l1": 1.0, "l2": 0.5, "sparsity": 2,
+                     "cf_s0_x": float(j), "route_id": "r", "town": "T", "reason": "", "edits_json": "[]",
+                     "expert_hazard": ""})
+    samples = pl.DataFrame(rows)
+    queries = pl.DataFrame({"target_class": [2, 2], "status": ["found", "found"], "elapsed_s": [0.1, 0.3]})
+    rep = cf_quality(samples, queries, 4, np.ones(len(NAMES)), 4, 2.0)
+    assert (rep["n_cfs"], rep["n_passing"], rep["n_realised"], rep["n_valid"]) == (6, 4, 3, 2)
+    assert rep["expert_validity"] == 0.5 and rep["expert_validity_realised"] == pytest.approx(2 / 3)
+    assert rep["student_error_share_of_invalid"] == 1.0
+    assert rep["realised_within_tolerance"] == pytest.approx(2 / 3) and rep["realisation_error_m_median"] == 1.0
+    assert rep["valid_per_anchor"] == 0.5 and rep["rejected"] == {"surplus": 2}
+    assert rep["by_edit_kind"]["vehicle_moved"]["expert_validity"] == 0.5
+    assert rep["by_target_class"]["STOP"]["queries_found"] == 2

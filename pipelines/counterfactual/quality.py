@@ -14,6 +14,9 @@ All metrics are computed from the CF samples table (one row per CF; see
 * ``diversity``: mean pairwise normalised L1 distance among one query's passing CFs;
 * ``realisation_error_m``: median and 90th percentile (finite values), and the share of
   realised CFs within ``max_realisation_error``;
+* ``student_error_share_of_invalid``: of the realised CFs the expert did not follow, the share
+  the student still puts in the target class on the edited world's observation
+  (``student_realised``): the student's error off the factual data, not a failed realisation;
 * ``valid_per_anchor``: expert-valid CFs per anchor frame (the yield);
 * everything again per edit kind (signal, vehicle_moved, pedestrian_moved, inserted, removed, mixed)
   and per target class (``by_target_class``; with ``queries_found`` / ``queries`` searched for it);
@@ -64,6 +67,7 @@ def _block(df: pl.DataFrame, max_err: float) -> dict:
     passing = df.filter(pl.col("passes_check"))
     realised = passing.filter(pl.col("status") == "realised")
     valid = passing.filter(pl.col("valid"))
+    invalid = realised.filter(~pl.col("valid"))
     err = realised["realisation_error_m"].to_numpy() if realised.height else np.zeros(0)
     fin = err[np.isfinite(err)]
     return {
@@ -77,6 +81,8 @@ def _block(df: pl.DataFrame, max_err: float) -> dict:
         "realisation_error_m_median": float(np.median(fin)) if len(fin) else float("nan"),
         "realisation_error_m_p90": float(np.percentile(fin, 90)) if len(fin) else float("nan"),
         "realised_within_tolerance": _share(int((err <= max_err).sum()), realised.height),
+        "student_error_share_of_invalid": _share(
+            int((invalid["student_realised"] == invalid["target_class"]).sum()), invalid.height),
     }
 
 
