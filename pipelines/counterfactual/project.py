@@ -33,7 +33,7 @@ block on one row, so the two cannot disagree.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -175,13 +175,11 @@ class ProjectionContext:
     keep: np.ndarray  # (K, 5) x, y, yaw, length, width of the actors near the ego that are not parked
     # the next-nearest candidates beyond the slots (observe.reserve_slots): they move up into the slots
     # a CF vacates, in the canonical form the student is asked on
-    reserve: np.ndarray = field(default_factory=lambda: np.zeros((0, len(SLOT_FIELDS))))
-    reserve_ids: tuple[str, ...] = ()
+    reserve: np.ndarray  # (R, len(SLOT_FIELDS)) slot values, nearest first
+    reserve_ids: tuple[str, ...]
 
     @classmethod
-    def of(cls, factual: WorldState, slot_ids: tuple[str, ...], reach: float,
-           obs: ObserveParams | None = None) -> ProjectionContext:
-        """``obs`` given: with the reserve of the frame's observation (None: no reserve)."""
+    def of(cls, factual: WorldState, slot_ids: tuple[str, ...], reach: float, obs: ObserveParams) -> ProjectionContext:
         ego, a = factual.ego, factual.actors
         near = np.zeros(0, dtype=np.int64)
         if len(a):
@@ -196,8 +194,6 @@ class ProjectionContext:
                 i = a.index(aid)
                 length[k], width[k] = float(a.length[i]), float(a.width[i])
                 slot_keep[k] = pos.get(aid, -1)
-        if obs is None:
-            return cls(ego, length, width, slot_keep, keep)
         return cls(ego, length, width, slot_keep, keep, *reserve_slots(factual, slot_ids, obs))
 
 
