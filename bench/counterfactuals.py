@@ -98,58 +98,60 @@ def main(argv=None) -> dict:
     dt = params.world.step_length
     every = max(int(round(1.0 / (params.collect.log_hz * dt))), 1)
     t_wall = time.perf_counter()
-    with World(files, params.world, seed=route_seed(params.world.seed + STEP2_SEED_OFFSET, route.id)) as world, \
-            CFSearcher(student, background, cf, obs, projector=Projector.of_map(world.static_map, cf, obs)) as ours, \
-            CFSearcher(student, background, uncapped, obs, projector=Projector.of_map(world.static_map, uncapped, obs)) as ours_uncapped:
-        ours.warm_up()
-        ours_uncapped.warm_up()
-        state, memory, stop_memory = world.start(plan), None, StopMemory(obs)
-        last_anchor, n_anchor = -1e9, 0
-        while (args.anchors is None or n_anchor < args.anchors) and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
-            action, new_memory = expert.act(state, plan, memory)
-            served = stop_memory.update(state)
-            if state.step % every == 0:
-                o = observe(state, plan, obs, served)
-                row = o.features.astype(np.float64)
-                sc = int(student.predict(pd.DataFrame(row[None, :], columns=list(names)))[0])
-                if is_anchor(row, sc, state.time, last_anchor, cf, obs.n_slots):
-                    last_anchor, n_anchor = state.time, n_anchor + 1
-                    q = make_query(f"{route.id}:{state.step}", o.features, o.slot_ids, student, cf, obs)
-                    # ours
-                    r_ours = ours.search(q, state)
-                    results = [("ours", r_ours), ("ours_uncapped", ours_uncapped.search(q, state))]
-                    q = r_ours.query  # ours may have moved on to the rule's next target class
-                    for key, engine in plain_engines.items():  # plain loop: one generate_counterfactuals call, defaults
-                        t0 = time.perf_counter()
-                        try:
-                            # seeded like ours (dice-ml's default is unseeded: plain's valid count then moved
-                            # between 53 and 81 of 108 queries from run to run)
-                            rows = engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range,
-                                              seed=cf.seed + n_anchor)
-                            cands = [plain_checker.verify(q, r) for r in rows]
-                            results.append((key, QueryResult(q, "found" if cands else "none_found",
-                                                             time.perf_counter() - t0, "", cands)))
-                        except Exception as e:
-                            results.append((key, QueryResult(q, "error", time.perf_counter() - t0, str(e))))
-                    for key, res in results:
-                        st = stats[key]
-                        st["queries"] += 1
-                        st["status"][res.status] = st["status"].get(res.status, 0) + 1
-                        st["search_s"].append(res.elapsed_s)
-                        st["returned"] += len(res.candidates)
-                        passing = res.valid
-                        st["passing"] += len(passing)
-                        t1 = time.perf_counter()
-                        reals = realise_at_anchor(world, plan, expert, memory, state, action.control, served,
-                                                  [(q.row, c.raw, q.slot_ids, q.target_class) for c in passing], obs,
-                                                  id_prefix=f"b{key}{n_anchor}", mode="fork") if passing else []
-                        st["realise_s"] += time.perf_counter() - t1
-                        st["realised"] += sum(r.status == "realised" for r in reals)
-                        st["valid"] += sum(r.valid for r in reals)
-            memory = new_memory
-            world.advance(action.control)
-            state = world.state()
-        restarts = ours.restarts
+    with World(files, params.world, seed=route_seed(params.world.seed + STEP2_SEED_OFFSET, route.id)) as world:
+        projector = Projector.of_map(world.static_map, cf, obs)  # the cap does not touch projection: one for both
+        with CFSearcher(student, background, cf, obs, projector=projector) as ours, \
+                CFSearcher(student, background, uncapped, obs, projector=projector) as ours_uncapped:
+            ours.warm_up()
+            ours_uncapped.warm_up()
+            state, memory, stop_memory = world.start(plan), None, StopMemory(obs)
+            last_anchor, n_anchor = -1e9, 0
+            while (args.anchors is None or n_anchor < args.anchors) and state.ego.route_s < plan.length - 2.0 and state.time < 0.8 * plan.length + 5:
+                action, new_memory = expert.act(state, plan, memory)
+                served = stop_memory.update(state)
+                if state.step % every == 0:
+                    o = observe(state, plan, obs, served)
+                    row = o.features.astype(np.float64)
+                    sc = int(student.predict(pd.DataFrame(row[None, :], columns=list(names)))[0])
+                    if is_anchor(row, sc, state.time, last_anchor, cf, obs.n_slots):
+                        last_anchor, n_anchor = state.time, n_anchor + 1
+                        q = make_query(f"{route.id}:{state.step}", o.features, o.slot_ids, student, cf, obs)
+                        # ours
+                        r_ours = ours.search(q, state)
+                        results = [("ours", r_ours), ("ours_uncapped", ours_uncapped.search(q, state))]
+                        q = r_ours.query  # ours may have moved on to the rule's next target class
+                        for key, engine in plain_engines.items():  # plain loop: one generate_counterfactuals call, defaults
+                            t0 = time.perf_counter()
+                            try:
+                                # seeded like ours (dice-ml's default is unseeded: plain's valid count then moved
+                                # between 53 and 81 of 108 queries from run to run)
+                                rows = engine.run(q.row, q.target_class, q.spec.features_to_vary, q.spec.permitted_range,
+                                                  seed=cf.seed + n_anchor)
+                                cands = [plain_checker.verify(q, r) for r in rows]
+                                results.append((key, QueryResult(q, "found" if cands else "none_found",
+                                                                 time.perf_counter() - t0, "", cands)))
+                            except Exception as e:
+                                results.append((key, QueryResult(q, "error", time.perf_counter() - t0, str(e))))
+                        for key, res in results:
+                            st = stats[key]
+                            st["queries"] += 1
+                            st["status"][res.status] = st["status"].get(res.status, 0) + 1
+                            st["search_s"].append(res.elapsed_s)
+                            st["returned"] += len(res.candidates)
+                            passing = res.valid
+                            st["passing"] += len(passing)
+                            t1 = time.perf_counter()
+                            rq = res.query  # the target class this path ended with (ours_uncapped may differ from ours)
+                            reals = realise_at_anchor(world, plan, expert, memory, state, action.control, served,
+                                                      [(rq.row, c.raw, rq.slot_ids, rq.target_class) for c in passing], obs,
+                                                      id_prefix=f"b{key}{n_anchor}", mode="fork") if passing else []
+                            st["realise_s"] += time.perf_counter() - t1
+                            st["realised"] += sum(r.status == "realised" for r in reals)
+                            st["valid"] += sum(r.valid for r in reals)
+                memory = new_memory
+                world.advance(action.control)
+                state = world.state()
+            restarts = ours.restarts
     out = {"town": args.town, "route": route.id, "anchors": n_anchor, "method": cf.method, "sample_size": cf.sample_size,
            "total_cfs": cf.total_cfs, "max_barren_rounds": cf.max_barren_rounds, "ours_restarts": restarts, "wall_s": time.perf_counter() - t_wall,
            "load_average": os.getloadavg()}

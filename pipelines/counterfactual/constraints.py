@@ -116,7 +116,7 @@ def check_counterfactual(query: np.ndarray, cf_row: np.ndarray, spec: QuerySpec,
 def canonical(row: np.ndarray, slot_ids: tuple[str, ...], n_slots: int, obs: ObserveParams,
               reserve: np.ndarray | None = None, reserve_ids: tuple[str, ...] = ()) -> tuple[np.ndarray, tuple[str, ...]]:
     """The observation an edited world with these slot values would give: empty and out-of-range slots
-    are left, the rest sorted by distance together with the ``reserve`` (the frame's next-nearest
+    are dropped, the rest sorted by distance together with the ``reserve`` (the frame's next-nearest
     candidates, :func:`~pipelines.observe.observe.reserve_slots`), the nearest ``n_slots`` kept and the
     rest padded. (Stop lines cannot be edited away, so the next stop line keeps its slot as in
     :func:`~pipelines.observe.observe.observe`.)"""
