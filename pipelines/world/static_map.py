@@ -39,6 +39,7 @@ class SignalHead:
     y: float
     z: float
     yaw: float  # direction the lamp faces (towards approaching traffic)
+    far_side: bool = False  # across the junction (seen from the stop line), not beside it
 
 
 @dataclass
@@ -129,9 +130,16 @@ def _read_layout(path: Path):
     return buildings, np.array(heights), np.array(poles).reshape(-1, 4), np.array(parked).reshape(-1, 6)
 
 
+FAR_HEAD_BEYOND_M = 1.5  # a far-side head stands this far past the junction's far edge
+FAR_HEAD_MAX_SHIFT_M = 6.0  # at most this far right of the approach lane's kerb to clear the carriageway
+
+
 def signal_heads_of(net) -> list[SignalHead]:
-    """One lamp per controlled car link, on the right of the stop line, facing the approaching traffic."""
+    """Two heads per controlled car link, both facing the approaching traffic: one on the right of the stop
+    line and one on the far side of the junction, which a driver waiting at the line still sees (the near
+    head is then beside or above the car, outside a 100-degree front view)."""
     heads = []
+    car_lanes = _car_lane_segments(net)
     for tls in net.getTrafficLights():
         for in_lane, _out_lane, index in tls.getConnections():
             if not in_lane.allows(CAR_CLASS):
@@ -142,7 +150,67 @@ def signal_heads_of(net) -> list[SignalHead]:
             off = in_lane.getWidth() / 2.0 + 0.3
             heads.append(SignalHead(tls.getID(), int(index), x1 + off * math.sin(yaw), y1 - off * math.cos(yaw),
                                     SIGNAL_HEAD_HEIGHT, yaw + math.pi))
+            far = far_side_spot(car_lanes, in_lane, (x1, y1), yaw)
+            if far is not None:
+                heads.append(SignalHead(tls.getID(), int(index), far[0], far[1], SIGNAL_HEAD_HEIGHT, yaw + math.pi, True))
     return heads
+
+
+def far_side_spot(car_lanes: np.ndarray, in_lane, stop_xy, yaw: float) -> tuple[float, float] | None:
+    """Where the far-side head of an approach stands: straight ahead past the junction, right of the approach
+    road's kerb line, off every car lane; None where no such spot is found within ``FAR_HEAD_MAX_SHIFT_M``."""
+    node = in_lane.getEdge().getToNode()
+    ux, uy = math.cos(yaw), math.sin(yaw)
+    depth = _ray_exit(node.getShape(), stop_xy, (ux, uy))
+    if depth is None:
+        return None
+    lanes = in_lane.getEdge().getLanes()
+    kerb = in_lane.getWidth() / 2.0 + sum(ln.getWidth() for ln in lanes[: in_lane.getIndex()])
+    ax, ay = stop_xy[0] + ux * (depth + FAR_HEAD_BEYOND_M), stop_xy[1] + uy * (depth + FAR_HEAD_BEYOND_M)
+    shift = kerb + 0.5
+    while shift <= kerb + FAR_HEAD_MAX_SHIFT_M:
+        x, y = ax + shift * uy, ay - shift * ux  # to the right of the travel direction
+        if not _on_car_lane(car_lanes, x, y):
+            return x, y
+        shift += 0.5
+    return None
+
+
+def _ray_exit(polygon, origin, direction) -> float | None:
+    """The farthest distance along the ray at which it crosses the polygon's boundary (None: it never does)."""
+    ox, oy = origin
+    dx, dy = direction
+    best = None
+    pts = list(polygon)
+    for (px, py), (qx, qy) in zip(pts, pts[1:] + pts[:1]):
+        ex, ey = qx - px, qy - py
+        den = dx * ey - dy * ex
+        if abs(den) < 1e-12:
+            continue
+        t = ((px - ox) * ey - (py - oy) * ex) / den
+        u = ((px - ox) * dy - (py - oy) * dx) / den
+        if t > 0 and 0.0 <= u <= 1.0 and (best is None or t > best):
+            best = t
+    return best
+
+
+def _car_lane_segments(net) -> np.ndarray:
+    """(S, 5) x0, y0, x1, y1, half width of every segment of every lane cars may drive (junctions included)."""
+    rows = []
+    for edge in net.getEdges(withInternal=True):
+        for lane in edge.getLanes():
+            if lane.allows(CAR_CLASS):
+                pts = lane.getShape()
+                rows += [(a[0], a[1], b[0], b[1], lane.getWidth() / 2.0) for a, b in zip(pts, pts[1:])]
+    return np.array(rows, np.float64).reshape(-1, 5)
+
+
+def _on_car_lane(segments: np.ndarray, x: float, y: float, margin: float = 0.4) -> bool:
+    p0, p1 = segments[:, 0:2], segments[:, 2:4]
+    d = p1 - p0
+    t = np.clip(((x - p0[:, 0]) * d[:, 0] + (y - p0[:, 1]) * d[:, 1]) / np.maximum((d * d).sum(1), 1e-12), 0.0, 1.0)
+    dist = np.hypot(p0[:, 0] + t * d[:, 0] - x, p0[:, 1] + t * d[:, 1] - y)
+    return bool(np.any(dist < segments[:, 4] + margin))
 
 
 def load_static_map(town: str, net_path: Path, layout_path: Path, net=None) -> StaticMap:
