@@ -1,0 +1,188 @@
+"""The learner network and its objective: shapes, map block layout, every loss term by hand, one training step."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from pipelines.learner.losses import NonFiniteLoss, learner_loss, validation_metrics
+from pipelines.learner.model import LearnerModel, count_parameters
+from pipelines.learner.params import SIZES, LossParams, ModelSize
+from pipelines.learner.spec import OUTPUT_KEYS, InputSpec, SpecError
+
+torch.set_num_threads(1)
+
+TINY_SPEC = InputSpec(cameras=(("front", 32, 48),), lidar_shape=(2, 32, 32), lidar_hist_max=5, n_commands=6,
+                      speed_scale=10.0, n_waypoints=4, grid_cells=8)
+TINY_SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16),
+                      map_block=2, gru_hidden=16)
+DEFAULT_SPEC = InputSpec(cameras=(("front", 96, 128), ("focus", 64, 64)), lidar_shape=(2, 64, 64), lidar_hist_max=5,
+                         n_commands=6, speed_scale=10.0, n_waypoints=10, grid_cells=20)
+
+
+def random_inputs(spec: InputSpec, batch: int) -> dict[str, torch.Tensor]:
+    """Inputs of the spec's shapes, values in the ranges model_inputs produces."""
+    inputs = {name: torch.rand(batch, 3, h, w) for name, h, w in spec.cameras}
+    if spec.lidar_shape:
+        inputs["lidar"] = torch.rand(batch, *spec.lidar_shape)
+    inputs["measurements"] = torch.cat([torch.rand(batch, 1), torch.eye(spec.n_commands)[torch.arange(batch) % spec.n_commands]], 1)
+    inputs["target_point"] = torch.randn(batch, 2) * 10
+    return inputs
+
+
+def expected_shapes(spec: InputSpec, batch: int) -> dict[str, tuple[int, ...]]:
+    """The output shapes the spec's contract promises."""
+    g = spec.grid_cells
+    return {"waypoints": (batch, spec.n_waypoints, 2), "density_map": (batch, g, g, 7), "light": (batch, 4),
+            "stop_sign": (batch,), "junction": (batch,)}
+
+
+def random_targets(spec: InputSpec, batch: int) -> dict[str, torch.Tensor]:
+    """Targets as model_targets gives them: a few occupied cells with encoded attributes in [0, 1]."""
+    g = spec.grid_cells
+    dmap = torch.zeros(batch, g, g, 7)
+    dmap[:, 1:3, 2:4] = torch.rand(batch, 2, 2, 7) * 0.9 + 0.1
+    return {"waypoints": torch.cumsum(torch.rand(batch, spec.n_waypoints, 2) + torch.tensor([1.0, 0.0]), 1),
+            "density_map": dmap, "light": torch.arange(batch) % 4,
+            "stop_sign": (torch.arange(batch) % 2).float(), "junction": ((torch.arange(batch) + 1) % 2).float()}
+
+
+def test_tiny_model_output_keys_and_shapes():
+    torch.manual_seed(0)
+    model = LearnerModel(TINY_SIZE, TINY_SPEC)
+    assert model.size == TINY_SIZE and model.spec == TINY_SPEC
+    outputs = model(random_inputs(TINY_SPEC, 3))
+    assert tuple(outputs) == OUTPUT_KEYS
+    assert {k: tuple(v.shape) for k, v in outputs.items()} == expected_shapes(TINY_SPEC, 3)
+    assert all(torch.isfinite(v).all() for v in outputs.values())
+
+
+@pytest.mark.parametrize("name, batch", [("cpu", 2), ("paper", 1)])
+def test_real_sizes_build_and_run_on_the_default_spec(name, batch):
+    torch.manual_seed(0)
+    model = LearnerModel(SIZES[name], DEFAULT_SPEC).eval()
+    assert count_parameters(model) > 0
+    with torch.no_grad():
+        outputs = model(random_inputs(DEFAULT_SPEC, batch))
+    assert tuple(outputs) == OUTPUT_KEYS
+    assert {k: tuple(v.shape) for k, v in outputs.items()} == expected_shapes(DEFAULT_SPEC, batch)
+
+
+def test_map_query_block_lands_on_its_rows_and_columns():
+    """Map query k = block row k // 4, block col k % 4 of the 8x8 map; inside the block, row-major cells."""
+    torch.manual_seed(0)
+    model = LearnerModel(TINY_SIZE, TINY_SPEC).eval()
+    block_row, block_col = 1, 2
+    query = block_row * 4 + block_col
+    # decoder output: only the chosen map query carries a feature, in dimension 0
+    marked = torch.zeros(1, 16 + 1 + TINY_SPEC.n_waypoints, TINY_SIZE.width)
+    marked[0, query, 0] = 1.0
+    model.decoder.register_forward_hook(lambda module, args, output: marked)
+    with torch.no_grad():
+        model.map_head.weight.zero_()
+        model.map_head.bias.zero_()
+        # head outputs are (row in block, col in block, channel); give the 4 cells' channel 0 distinct values
+        weight = model.map_head.weight.view(2, 2, 7, TINY_SIZE.width)
+        weight[0, 0, 0, 0], weight[0, 1, 0, 0], weight[1, 0, 0, 0], weight[1, 1, 0, 0] = 1.0, 2.0, 3.0, 4.0
+        model.map_head.bias.view(2, 2, 7)[0, 1, 3] = 9.0  # the bias is shared by every block: cell (0, 1) of each
+        density = model(random_inputs(TINY_SPEC, 1))["density_map"][0]
+    expected = torch.zeros(8, 8)
+    expected[2, 4], expected[2, 5], expected[3, 4], expected[3, 5] = 1.0, 2.0, 3.0, 4.0
+    assert torch.equal(density[..., 0], expected)
+    yaw_channel = torch.zeros(8, 8)
+    yaw_channel[0::2, 1::2] = 9.0
+    assert torch.equal(density[..., 3], yaw_channel)
+
+
+def hand_case() -> tuple[dict, dict]:
+    """One sample, 2 waypoints, a 2x2 map, numbers chosen so every term is easy to work out by hand."""
+    log3 = math.log(3.0)
+    dmap_out = torch.zeros(1, 2, 2, 7)
+    dmap_out[0, :, :, 0] = torch.tensor([[log3, 0.0], [0.0, -log3]])  # sigmoid: 0.75, 0.5 / 0.5, 0.25
+    dmap_out[0, 0, 0, 1:] = 0.3
+    dmap_out[0, 0, 1, 1:] = 0.2
+    dmap_out[0, 1, :, 1:] = 5.0  # attributes of empty cells: must not count
+    dmap_target = torch.zeros(1, 2, 2, 7)
+    dmap_target[0, 0, 0] = torch.tensor([1.0] + [0.1] * 6)
+    dmap_target[0, 0, 1] = torch.tensor([0.5] + [0.2] * 6)
+    outputs = {"waypoints": torch.tensor([[[1.0, 2.0], [3.0, 4.0]]]), "density_map": dmap_out,
+               "light": torch.tensor([[0.0, log3, 0.0, 0.0]]), "stop_sign": torch.tensor([0.0]),
+               "junction": torch.tensor([log3])}
+    targets = {"waypoints": torch.tensor([[[0.0, 0.0], [3.0, 6.0]]]), "density_map": dmap_target,
+               "light": torch.tensor([1]), "stop_sign": torch.tensor([1.0]), "junction": torch.tensor([0.0])}
+    return outputs, targets
+
+
+def test_every_loss_term_by_hand():
+    outputs, targets = hand_case()
+    total, terms = learner_loss(outputs, targets, LossParams())
+    waypoints = (1 + 2 + 0 + 2) / 4
+    map_prob = 0.5 * ((0.25 + 0.0) / 2) + 0.5 * ((0.5 + 0.25) / 2)  # occupied cells, empty cells
+    map_attr = (6 * 0.2 + 6 * 0.0) / 12
+    light = -math.log(3 / 6)  # softmax of (0, log 3, 0, 0) at the red class
+    stop_sign = -math.log(0.5)
+    junction = -math.log(1 - 0.75)
+    expected = {"waypoints": waypoints, "map_prob": map_prob, "map_attr": map_attr, "density_map": map_prob + map_attr,
+                "light": light, "stop_sign": stop_sign, "junction": junction, "traffic": light + stop_sign + junction}
+    expected["loss"] = 0.4 * waypoints + 0.4 * (map_prob + map_attr) + 1.0 * expected["traffic"]
+    assert set(terms) == set(expected)
+    for name, value in expected.items():
+        assert terms[name] == pytest.approx(value, abs=1e-6), name
+    assert float(total) == pytest.approx(expected["loss"], abs=1e-6)
+    _, reweighted = learner_loss(outputs, targets, LossParams(waypoints=1.0, density_map=0.0, traffic=2.0))
+    assert reweighted["loss"] == pytest.approx(waypoints + 2.0 * expected["traffic"], abs=1e-6)
+
+
+def test_map_loss_without_occupied_cells_is_the_empty_term_alone():
+    outputs, targets = hand_case()
+    targets["density_map"].zero_()
+    _, terms = learner_loss(outputs, targets, LossParams())
+    assert terms["map_prob"] == pytest.approx((0.75 + 0.5 + 0.5 + 0.25) / 4, abs=1e-6)
+    assert terms["map_attr"] == 0.0
+
+
+def test_validation_metrics_by_hand():
+    outputs, targets = hand_case()
+    metrics = validation_metrics(outputs, targets)
+    assert metrics["wp_l2_1"] == pytest.approx(math.sqrt(5), abs=1e-6)
+    assert metrics["wp_l2_2"] == pytest.approx(2.0, abs=1e-6)
+    assert metrics["light_acc"] == 1.0 and metrics["red_light_acc"] == 1.0
+    assert metrics["stop_sign_acc"] == 0.0  # logit 0 is not a predicted stop sign
+    assert metrics["junction_acc"] == 0.0
+    assert metrics["map_prob_l1"] == pytest.approx((0.25 + 0.0 + 0.5 + 0.25) / 4, abs=1e-6)
+    assert metrics["map_iou"] == pytest.approx(1 / 2, abs=1e-6)  # predicted {(0,0)}, target {(0,0), (0,1)}
+    targets["density_map"].zero_()
+    outputs["density_map"][..., 0] = -5.0
+    assert validation_metrics(outputs, targets)["map_iou"] == 1.0
+
+
+@pytest.mark.parametrize("key, index, term", [("waypoints", (0, 1, 0), "waypoints"), ("light", (0, 2), "light"),
+                                              ("density_map", (0, 0, 0, 4), "map_attr")])
+def test_non_finite_loss_names_the_term(key, index, term):
+    outputs, targets = hand_case()
+    outputs[key][index] = float("nan")
+    with pytest.raises(NonFiniteLoss, match=term):
+        learner_loss(outputs, targets, LossParams())
+
+
+def test_missing_input_key_raises_spec_error():
+    model = LearnerModel(TINY_SIZE, TINY_SPEC)
+    inputs = random_inputs(TINY_SPEC, 1)
+    del inputs["lidar"]
+    with pytest.raises(SpecError, match="'lidar'"):
+        model(inputs)
+
+
+def test_one_adamw_step_lowers_the_loss():
+    torch.manual_seed(0)
+    model = LearnerModel(TINY_SIZE, TINY_SPEC)
+    inputs, targets = random_inputs(TINY_SPEC, 4), random_targets(TINY_SPEC, 4)
+    optimiser = torch.optim.AdamW(model.parameters(), lr=1e-3)
+    loss, before = learner_loss(model(inputs), targets, LossParams())
+    loss.backward()
+    optimiser.step()
+    with torch.no_grad():
+        _, after = learner_loss(model(inputs), targets, LossParams())
+    assert after["loss"] < before["loss"]
