@@ -86,17 +86,32 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   max_realisation_error: 2.0
 
 sensors:                  # pipelines/sensors/params.py documents every field
-  cameras:
-    - {name: front, width: 320, height: 240, fov_deg: 100.0, x: 1.3, y: 0.0, z: 2.3, yaw_deg: 0.0, pitch_deg: 0.0, max_distance: 150.0, semantic: false}
+  cameras:                # at the learner's resolution; the focus view (narrow, pitched up) shows the far-side signal head
+    - {name: front, width: 128, height: 96, fov_deg: 100.0, x: 1.3, y: 0.0, z: 2.3, yaw_deg: 0.0, pitch_deg: 0.0, max_distance: 150.0, semantic: false}
+    - {name: focus, width: 64, height: 64, fov_deg: 30.0, x: 1.3, y: 0.0, z: 2.3, yaw_deg: 0.0, pitch_deg: 4.0, max_distance: 80.0, semantic: false}
   side_cameras: false     # InterFuser's left/right cameras (yaw +-60)
   camera_backend: auto    # auto | gl | numba (CPU fallback without libEGL)
-  lidar: {channels: 32, upper_fov_deg: 10.0, lower_fov_deg: -30.0, range_m: 85.0, rotation_hz: 10.0, points_per_second: 327680, x: 1.3, z: 2.5, bev_cell_m: 0.25, keep_points: false}
+  lidar: {channels: 32, upper_fov_deg: 10.0, lower_fov_deg: -30.0, range_m: 85.0, rotation_hz: 10.0, points_per_second: 327680, x: 1.3, z: 2.5, bev_cell_m: 0.5, keep_points: false}  # BEV 64x64
   targets: {light_distance_m: 30.0, stop_sign_distance_m: 20.0, target_spacing_m: 50.0, target_reached_m: 7.5}
   shard_batch_rows: 4     # rows per Arrow record batch: a shuffled read decompresses one batch
   compression: lz4        # 12 MB per 1,000 frames on real shards (none: 275 MB, zero-copy memory-mapped)
   sources: [step1, step2, cf]
   cf_valid_only: true     # render only CFs whose expert relabel matches their target class
   task_runner: {kind: process, max_workers: 2, retries: 1}
+
+learner:                  # the InterFuser-style learner (pipelines/learner/params.py documents every field)
+  size: cpu               # cpu (default, sized by bench/train.py) | paper (InterFuser's sizes, for a GPU)
+  inputs: {cameras: [front, focus], lidar: true}
+  loss: {waypoints: 0.4, density_map: 0.4, traffic: 1.0}   # the paper's L = 0.4 L_pt + 0.4 L_map + 1.0 L_tf
+  train:
+    batch_size: 32
+    epochs: 6
+    lr: 0.0005
+    warmup_steps: 200
+    grad_clip: 5.0
+    val_route_fraction: 0.15
+    threads: 2
+    seed: 0
 
 evaluate:                 # closed loop on the held-out town (pipelines/leaderboard/params.py)
   town: null              # null = towns.test (the held-out town)
@@ -144,8 +159,10 @@ profiles:
       background_rows: 1000
       anchor_every_s: 4.0
     sensors:
-      cameras: [{name: front, width: 160, height: 120}]
-      lidar: {channels: 16, points_per_second: 81920}
+      cameras: [{name: front, width: 64, height: 48}, {name: focus, width: 32, height: 32, fov_deg: 30.0, pitch_deg: 4.0, max_distance: 80.0}]
+      lidar: {channels: 16, points_per_second: 81920, bev_cell_m: 1.0}
+    learner:
+      train: {epochs: 2, warmup_steps: 5, batch_size: 16}
     evaluate:
       max_routes_per_kind: 2
       replay_max_frames: 100

@@ -21,6 +21,7 @@ from pipelines.base import Strict, TaskRunnerParams
 from pipelines.counterfactual.params import CFParams
 from pipelines.expert.params import ExpertParams
 from pipelines.leaderboard.params import EvaluateParams
+from pipelines.learner.params import LearnerParams
 from pipelines.observe.params import ObserveParams
 from pipelines.sensors.params import SensorsParams
 from pipelines.student.params import StudentParams
@@ -111,6 +112,7 @@ class Params(Strict):
     student: StudentParams = StudentParams()
     counterfactual: CFParams = CFParams()
     sensors: SensorsParams = SensorsParams()
+    learner: LearnerParams = LearnerParams()
     evaluate: EvaluateParams = EvaluateParams()
     profiles: dict[str, dict] = {}
 

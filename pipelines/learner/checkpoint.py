@@ -1,0 +1,118 @@
+"""Learner checkpoints: the weights with everything needed to refuse a mismatch and to resume.
+
+A checkpoint records the model size (name and every width), the input spec (camera and
+LiDAR shapes, dataset format), the sensors params the data was rendered with (so the
+closed loop renders the same views), the optimiser, scheduler and RNG states, the
+epoch/step counters and the training history. Writes are atomic (temporary name, then
+rename), so a killed run keeps the last complete checkpoint.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from pipelines.learner.params import ModelSize
+from pipelines.learner.spec import InputSpec, SpecError
+
+CHECKPOINT_FORMAT = "cfd-learner/1"
+
+
+class CheckpointError(SpecError):
+    """A checkpoint that cannot be read or does not fit the model or data it is given (names both)."""
+
+
+@dataclass
+class Checkpoint:
+    """A loaded checkpoint: the model (eval mode) and what it was trained with."""
+
+    model: torch.nn.Module
+    spec: InputSpec
+    size_name: str
+    size: ModelSize
+    sensors: dict  # SensorsParams the training data was rendered with (JSON)
+    meta: dict  # epoch, step, history, data, params...
+    raw: dict  # the full saved dict (optimiser and RNG states for resuming)
+    path: Path
+    sha256: str
+
+
+def save_checkpoint(path: Path, model, size_name: str, sensors_json: dict, meta: dict, optimizer=None, scheduler=None,
+                    rng: dict | None = None) -> Path:
+    """Write a checkpoint atomically; returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    doc = {
+        "format": CHECKPOINT_FORMAT, "size_name": size_name, "size": model.size.model_dump(mode="json"),
+        "spec": model.spec.to_json(), "sensors": sensors_json, "meta": meta, "state_dict": model.state_dict(),
+        "optimizer": optimizer.state_dict() if optimizer is not None else None,
+        "scheduler": scheduler.state_dict() if scheduler is not None else None, "rng": rng,
+    }
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(doc, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while block := f.read(1 << 22):
+            h.update(block)
+    return h.hexdigest()
+
+
+def read_checkpoint(path: Path) -> dict:
+    """The raw saved dict, checked for its format tag."""
+    path = Path(path)
+    if not path.exists():
+        raise CheckpointError(f"checkpoint {path} does not exist")
+    try:
+        doc = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as e:  # noqa: BLE001 - torch raises many kinds for a damaged file
+        raise CheckpointError(f"checkpoint {path} is unreadable: {type(e).__name__}: {e}") from None
+    if not isinstance(doc, dict) or doc.get("format") != CHECKPOINT_FORMAT:
+        raise CheckpointError(f"checkpoint {path}: not a {CHECKPOINT_FORMAT} checkpoint")
+    return doc
+
+
+def check_compatible(doc: dict, path: Path, size_name: str | None = None, size: ModelSize | None = None,
+                     spec: InputSpec | None = None) -> None:
+    """Refuse a checkpoint of another size or input spec than the one asked for, naming both."""
+    saved_spec = InputSpec.from_json(doc["spec"])
+    saved_size = ModelSize.model_validate(doc["size"])
+    if size is not None and saved_size != size:
+        raise CheckpointError(f"checkpoint {path} is of size {doc['size_name']!r} ({_size_text(saved_size)}), "
+                              f"the model asked for is {size_name!r} ({_size_text(size)})")
+    if spec is not None and saved_spec != spec:
+        raise CheckpointError(f"checkpoint {path} was trained on {saved_spec.describe()}; "
+                              f"the data / sensors given are {spec.describe()}")
+
+
+def _size_text(s: ModelSize) -> str:
+    return (f"width {s.width}, {s.encoder_layers}+{s.decoder_layers} layers, "
+            f"map block {s.map_block}, stem {list(s.stem_channels)}")
+
+
+def load_checkpoint(path: Path, size_name: str | None = None, size: ModelSize | None = None,
+                    spec: InputSpec | None = None) -> Checkpoint:
+    """Build the model a checkpoint was saved from and load its weights (eval mode)."""
+    from pipelines.learner.model import LearnerModel
+
+    path = Path(path)
+    doc = read_checkpoint(path)
+    check_compatible(doc, path, size_name, size, spec)
+    saved_spec = InputSpec.from_json(doc["spec"])
+    saved_size = ModelSize.model_validate(doc["size"])
+    model = LearnerModel(saved_size, saved_spec)
+    try:
+        model.load_state_dict(doc["state_dict"])
+    except RuntimeError as e:
+        raise CheckpointError(f"checkpoint {path}: weights do not fit the model: {str(e).splitlines()[0]}") from None
+    model.eval()
+    return Checkpoint(model, saved_spec, doc["size_name"], saved_size, doc["sensors"], doc["meta"], doc, path,
+                      file_sha256(path))

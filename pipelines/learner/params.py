@@ -1,0 +1,118 @@
+"""Params of the learner (``learner`` section of params.yaml): model size, inputs, objective, training, controller.
+
+The ``cpu`` size is the default, chosen with ``bench/train.py`` on a 2-core machine
+without a GPU; ``paper`` is InterFuser's (width 256, 6 + 6 layers, 400 map queries) for
+users with a GPU. Both are trained from scratch.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from pipelines.base import Strict
+
+
+class ModelSize(Strict):
+    """Widths and depths of the InterFuser-style transformer."""
+
+    width: int = Field(64, ge=8, description="token width d_model")
+    heads: int = Field(4, ge=1)
+    ffn: int = Field(128, ge=8, description="feed-forward width of every transformer layer")
+    encoder_layers: int = Field(2, ge=1)
+    decoder_layers: int = Field(1, ge=1)
+    stem_channels: tuple[int, ...] = Field((16, 32, 64), description="conv stem channels; each stage halves the resolution")
+    map_block: int = Field(2, ge=1, description="each map query predicts a map_block x map_block block of cells")
+    gru_hidden: int = Field(64, ge=8)
+    dropout: float = Field(0.0, ge=0, lt=1)
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.width % self.heads:
+            raise ValueError(f"width {self.width} is not divisible by heads {self.heads}")
+        return self
+
+
+SIZES: dict[str, ModelSize] = {
+    "cpu": ModelSize(),
+    "paper": ModelSize(width=256, heads=8, ffn=2048, encoder_layers=6, decoder_layers=6, stem_channels=(32, 64, 128, 256),
+                       map_block=1, gru_hidden=64, dropout=0.1),
+}
+
+
+class InputsParams(Strict):
+    """Which rendered sensors the learner reads (they must be in the rendered dataset)."""
+
+    cameras: list[str] = Field(["front", "focus"], min_length=1, description="camera names of the sensors section")
+    lidar: bool = True
+    n_commands: int = Field(6, ge=1, description="one-hot width of the high-level command (RoadOption 1..6)")
+    speed_scale: float = Field(10.0, gt=0, description="the speed input is speed / speed_scale")
+
+
+class LossParams(Strict):
+    """The paper's L = 0.4 L_pt + 0.4 L_map + 1.0 L_tf."""
+
+    waypoints: float = Field(0.4, ge=0)
+    density_map: float = Field(0.4, ge=0)
+    traffic: float = Field(1.0, ge=0)
+
+
+class TrainParams(Strict):
+    batch_size: int = Field(32, ge=1)
+    epochs: int = Field(6, ge=1)
+    lr: float = Field(5e-4, gt=0)
+    weight_decay: float = Field(0.05, ge=0)
+    warmup_steps: int = Field(200, ge=0)
+    min_lr_ratio: float = Field(0.05, ge=0, le=1, description="the cosine schedule ends at lr * min_lr_ratio")
+    grad_clip: float = Field(5.0, gt=0)
+    val_route_fraction: float = Field(0.15, ge=0, lt=1, description="routes held out per town for validation")
+    threads: int = Field(2, ge=1, description="torch threads (1 for bit-exact determinism)")
+    seed: int = 0
+    max_steps: int | None = Field(None, ge=1, description="cap on optimiser steps (the fine-tunes' equal budget)")
+
+
+class ControllerParams(Strict):
+    """InterFuser's safety controller: every constant of pipelines/learner/controller.py."""
+
+    turn_kp: float = 1.25
+    turn_ki: float = 0.75
+    turn_kd: float = 0.3
+    turn_window: int = Field(20, ge=1)
+    speed_kp: float = 5.0
+    speed_ki: float = 0.5
+    speed_kd: float = 1.0
+    speed_window: int = Field(20, ge=1)
+    max_speed: float = Field(8.0, gt=0, description="m/s; the expert's cruise speed")
+    max_throttle: float = Field(0.75, gt=0, le=1)
+    brake_speed: float = Field(0.4, ge=0, description="below this desired speed the controller brakes")
+    brake_ratio: float = Field(1.1, ge=1, description="brake when speed > desired * brake_ratio")
+    clip_delta: float = Field(0.35, gt=0, description="max speed error fed to the speed PID")
+    waypoint_dt: float = Field(0.5, gt=0, description="s between predicted waypoints")
+    object_threshold: float = Field(0.3, ge=0, le=1, description="map cells with prob above this hold an object")
+    horizon_s: float = Field(3.0, gt=0, description="objects and the ego's path rolled forward this far")
+    rollout_dt: float = Field(0.5, gt=0)
+    safety_margin_m: float = Field(1.2, ge=0, description="lateral clearance between the ego's path and an object")
+    stop_margin_m: float = Field(3.0, ge=0, description="stop this far short of a conflict")
+    comfort_decel: float = Field(3.0, gt=0, description="m/s^2 used to turn a conflict distance into a speed")
+    light_threshold: float = Field(0.5, ge=0, le=1, description="red-light probability above which it stops")
+    stop_sign_threshold: float = Field(0.6, ge=0, le=1)
+    stop_sign_hold_s: float = Field(2.0, ge=0, description="standstill at a stop sign before it may go")
+    stop_sign_release_s: float = Field(4.0, ge=0, description="after serving a stop sign, ignore it this long")
+    standstill_speed: float = Field(0.1, gt=0, description="m/s below which the ego counts as standing still (a full stop)")
+    ego_half_width: float = Field(0.95, gt=0, description="m; the ego's half width in the conflict check")
+    ego_half_length: float = Field(2.3, gt=0, description="m; the ego's half length in the conflict check")
+    merge_radius_m: float = Field(1.0, ge=0, description="map cells whose decoded object centres are this close are one object")
+    min_heading_step_m: float = Field(0.2, ge=0, description="a predicted path step shorter than this keeps the previous heading")
+
+
+class LearnerParams(Strict):
+    size: Literal["cpu", "paper"] = "cpu"
+    inputs: InputsParams = InputsParams()
+    loss: LossParams = LossParams()
+    train: TrainParams = TrainParams()
+    controller: ControllerParams = ControllerParams()
+
+    @property
+    def model_size(self) -> ModelSize:
+        return SIZES[self.size]
