@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -491,10 +492,8 @@ def test_route_file_with_unknown_edges_is_a_clear_error(mini_town):
         parse_sumo_routes("<routes", net, "Mini01")
 
 
-def test_route_targets_and_sensor_observation():
-    from pipelines.leaderboard.agents import RoadOption, TargetTracker, route_targets, sensor_observation
-
-    # 60 m east, a left quarter turn of radius 10 m through junction J, then 60 m north
+def left_turn_plan() -> RoutePlan:
+    """60 m east, a left quarter turn of radius 10 m through junction J, then 60 m north."""
     a = np.stack([np.linspace(0, 60, 61), np.zeros(61)], 1)
     th = np.linspace(-np.pi / 2, 0, 17)[1:]
     b = np.stack([60 + 10 * np.cos(th), 10 + 10 * np.sin(th)], 1)
@@ -504,11 +503,43 @@ def test_route_targets_and_sensor_observation():
     s_a, s_b = 60.0, 60.0 + s[76] - s[60]
     spans = [LaneSpan(0, s_a, "e0_0", "e0", 0, 3.2, 13.9), LaneSpan(s_a, s_b, ":J_0_0", ":J_0", 0, 3.2, 13.9, "J"),
              LaneSpan(s_b, s[-1], "e1_0", "e1", 0, 3.2, 13.9)]
-    plan = RoutePlan(Route("R", "T", "short", ("e0", "e1"), float(s[-1]), (0, 0), (70, 70)), pts, s, spans)
-    points, cmds = route_targets(plan)
-    assert cmds[0] == RoadOption.LANEFOLLOW and RoadOption.LEFT in cmds and cmds[-1] == RoadOption.LANEFOLLOW
-    np.testing.assert_allclose(points[-1], [70.0, 70.0], atol=1e-6)
-    tracker = TargetTracker(points, cmds)
-    obs = sensor_observation(ws(0.0, 59.0), tracker)
+    return RoutePlan(Route("R", "T", "short", ("e0", "e1"), float(s[-1]), (0, 0), (70, 70)), pts, s, spans)
+
+
+def test_route_targets_and_sensor_observation():
+    from pipelines.leaderboard.agents import RoadOption, sensor_observation
+    from pipelines.sensors.params import TargetsParams
+    from pipelines.sensors.targets import route_keypoints
+
+    plan, tp = left_turn_plan(), TargetsParams()
+    kp = route_keypoints(plan, tp)
+    cmds = [RoadOption(int(c)) for c in kp.command]
+    assert cmds[:2] == [RoadOption.LEFT, RoadOption.LEFT] and cmds[-1] == RoadOption.LANEFOLLOW  # junction entry, exit
+    np.testing.assert_allclose(kp.xy[-1], [70.0, 70.0], atol=1e-6)
+    state = ws(0.0, 50.0)
+    state = replace(state, ego=replace(state.ego, route_s=50.0))
+    obs = sensor_observation(state, kp, tp)
     assert obs.command == RoadOption.LEFT and obs.target_point[0] > 0  # the junction entry, ahead
-    assert obs.sensors == {} and obs.gnss.tolist() == [59.0, 0.0]
+    assert obs.sensors == {} and obs.gnss.tolist() == [50.0, 0.0]
+
+
+def test_training_targets_and_closed_loop_observation_agree_along_a_route():
+    """The learner's target point and command in training (render) and in closed loop (runner) are one function."""
+    from pipelines.leaderboard.agents import sensor_observation
+    from pipelines.sensors.params import TargetsParams
+    from pipelines.sensors.targets import LearnerTargets, route_keypoints
+
+    plan, tp = left_turn_plan(), TargetsParams(target_spacing_m=20.0)
+    targets, kp = LearnerTargets(tp), route_keypoints(plan, tp)
+    seen = set()
+    for s in np.arange(0.0, plan.length, 0.7):
+        x, y, yaw = plan.point_at(float(s))
+        e = EgoState(x=x + 0.3, y=y - 0.2, yaw=yaw + 0.05, speed=5.0, route_s=float(s))
+        state = WorldState(time=s / 5.0, step=int(s * 2), town="T", ego=e, actors=Actors.empty())
+        wp = np.stack([np.arange(1, 11, dtype=float), np.zeros(10)], 1)
+        train = targets.compute(state, None, plan, wp, waypoint_frame="ego")
+        obs = sensor_observation(state, kp, tp)
+        np.testing.assert_allclose(obs.target_point, train["target_point"], atol=1e-4)
+        assert int(obs.command) == train["command"]
+        seen.add(train["command"])
+    assert seen >= {1, 4}  # the turn and lane following both occurred

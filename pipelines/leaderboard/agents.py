@@ -21,9 +21,11 @@ from enum import IntEnum
 
 import numpy as np
 
+from pipelines.sensors.params import TargetsParams
+from pipelines.sensors.targets import RouteKeypoints, next_keypoint, route_target
 from pipelines.world.kinematics import VehicleModel
 from pipelines.world.route import RoutePlan
-from pipelines.world.state import Control, WorldState, wrap_angle
+from pipelines.world.state import Control, WorldState
 from pipelines.world.static_map import StaticMap
 
 
@@ -49,6 +51,7 @@ class RouteInfo:
     length_m: float
     target_points: np.ndarray  # (K, 2) world coordinates, sparse (junctions + every ~50 m), last = goal
     commands: tuple[RoadOption, ...]  # command to follow while heading to each target point
+    # (both from pipelines.sensors.targets.route_keypoints, as in the learner's training data)
     step_length: float
     control_hz: float
     plan: RoutePlan | None = None
@@ -96,65 +99,22 @@ class Agent(ABC):
 
 
 # --------------------------------------------------------------------------- route for sensor agents
-def route_targets(plan: RoutePlan, spacing_m: float = 50.0, turn_deg: float = 30.0) -> tuple[np.ndarray, tuple[RoadOption, ...]]:
-    """Sparse target points and the high-level command towards each, like the leaderboard's downsampled route.
+def sensor_observation(state: WorldState, keypoints: RouteKeypoints, targets: TargetsParams,
+                       sensors: dict | None = None) -> SensorObservation:
+    """The measurements a SENSORS-track agent may read, from the privileged state (sensors rendered elsewhere).
 
-    A junction gives two targets (its entry and exit) with LEFT/RIGHT/STRAIGHT by the
-    heading change across it; between junctions a LANEFOLLOW target every ``spacing_m``.
+    The target point and command come from :func:`pipelines.sensors.targets.route_target`, the very function
+    that gives the learner its training targets, so train and test see one distribution.
     """
-    pts, cmds = [], []
-    last_s = 0.0
-    for sp in plan.spans:
-        if sp.junction:
-            x0, y0, h0 = plan.point_at(max(sp.s0 - 0.5, 0.0))
-            x1, y1, h1 = plan.point_at(min(sp.s1 + 0.5, plan.length))
-            dh = math.degrees(wrap_angle(h1 - h0))
-            cmd = RoadOption.LEFT if dh > turn_deg else RoadOption.RIGHT if dh < -turn_deg else RoadOption.STRAIGHT
-            pts += [(x0, y0), (x1, y1)]
-            cmds += [cmd, cmd]
-            last_s = sp.s1
-        else:
-            s = last_s + spacing_m
-            while s < sp.s1:
-                x, y, _ = plan.point_at(s)
-                pts.append((x, y))
-                cmds.append(RoadOption.LANEFOLLOW)
-                last_s = s
-                s += spacing_m
-    gx, gy, _ = plan.point_at(plan.length)
-    pts.append((gx, gy))
-    cmds.append(RoadOption.LANEFOLLOW)
-    return np.asarray(pts, dtype=np.float64), tuple(cmds)
-
-
-class TargetTracker:
-    """Which target point is next: targets within ``reached_m`` (InterFuser's RoutePlanner: 4 m) or already
-    passed (the ego is nearer the following target than this one is) are dropped."""
-
-    def __init__(self, points: np.ndarray, commands, reached_m: float = 4.0):
-        self.points, self.commands, self.reached_m, self.index = points, commands, reached_m, 0
-
-    def update(self, x: float, y: float) -> int:
-        p = np.array([x, y])
-        while self.index < len(self.points) - 1:
-            cur, nxt = self.points[self.index], self.points[self.index + 1]
-            if np.hypot(*(cur - p)) < self.reached_m or np.hypot(*(nxt - p)) < np.hypot(*(nxt - cur)):
-                self.index += 1
-            else:
-                break
-        return self.index
-
-
-def sensor_observation(state: WorldState, tracker: TargetTracker, sensors: dict | None = None) -> SensorObservation:
-    """The measurements a SENSORS-track agent may read, from the privileged state (sensors rendered elsewhere)."""
     ego = state.ego
-    i = tracker.update(ego.x, ego.y)
-    j = min(i + 1, len(tracker.points) - 1)
-    tx, ty = ego.to_ego(tracker.points[[i, j], 0], tracker.points[[i, j], 1])
+    tp, cmd = route_target(state, keypoints, targets)
+    k = next_keypoint(state, keypoints, targets)
+    j = min(k + 1, len(keypoints.s) - 1)
+    nx, ny = ego.to_ego(keypoints.xy[j, 0], keypoints.xy[j, 1])
     return SensorObservation(
         time=state.time, step=state.step, gnss=np.array([ego.x, ego.y]), compass=ego.yaw, speed=ego.speed,
-        imu_accel=ego.accel, imu_yaw_rate=ego.yaw_rate, target_point=np.array([tx[0], ty[0]]),
-        command=tracker.commands[i], next_target_point=np.array([tx[1], ty[1]]), sensors=dict(sensors or {}),
+        imu_accel=ego.accel, imu_yaw_rate=ego.yaw_rate, target_point=tp.astype(np.float64),
+        command=RoadOption(cmd), next_target_point=np.array([float(nx), float(ny)]), sensors=dict(sensors or {}),
     )
 
 

@@ -18,10 +18,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipelines.leaderboard.agents import (
-    Agent, PrivilegedObservation, RouteInfo, TargetTracker, route_targets, sensor_observation,
+    Agent, PrivilegedObservation, RoadOption, RouteInfo, sensor_observation,
 )
 from pipelines.leaderboard.criteria import END_AGENT_ERROR, LaneLocator, RouteCriteria, RouteOutcome
 from pipelines.leaderboard.params import EvaluateParams
+from pipelines.sensors.params import TargetsParams
+from pipelines.sensors.targets import RouteKeypoints, route_keypoints
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import Control, WorldState
 
@@ -105,19 +107,23 @@ class Trace:
         }
 
 
-def route_info(plan: RoutePlan, step_length: float, control_hz: float, privileged: bool) -> RouteInfo:
-    pts, cmds = route_targets(plan)
+def route_info(plan: RoutePlan, keypoints: RouteKeypoints, step_length: float, control_hz: float,
+               privileged: bool) -> RouteInfo:
+    """What the agent is told of its route at setup: the sparse route points (the plan itself only if privileged)."""
     r = plan.route
-    return RouteInfo(r.id, r.town, r.kind, float(plan.length), pts, cmds, step_length, control_hz,
+    return RouteInfo(r.id, r.town, r.kind, float(plan.length), keypoints.xy.copy(),
+                     tuple(RoadOption(int(c)) for c in keypoints.command), step_length, control_hz,
                      plan if privileged else None)
 
 
 def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step_length: float,
-              sensor_suite=None, locator: LaneLocator | None = None, progress=None) -> tuple[RouteOutcome, Trace]:
+              sensor_suite=None, locator: LaneLocator | None = None, progress=None,
+              targets: TargetsParams | None = None) -> tuple[RouteOutcome, Trace]:
     """Drive ``agent`` over ``plan`` in ``world`` (not yet started) until the route ends.
 
     ``sensor_suite(state) -> dict[str, ndarray]`` renders the sensors of a
-    ``track = "sensors"`` agent. ``world`` is left running: the caller closes it.
+    ``track = "sensors"`` agent; ``targets`` sets its route points as in the learner's
+    training data (default: the sensors defaults). ``world`` is left running: the caller closes it.
     """
     every = control_period_steps(params.control_hz, step_length)
     t_wall = time.perf_counter()
@@ -128,8 +134,9 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     privileged = agent.track == "privileged"
     if not privileged and agent.track != "sensors":
         raise ValueError(f"agent {agent.name!r} has track {agent.track!r}: expected 'privileged' or 'sensors'")
-    info = route_info(plan, step_length, params.control_hz, privileged)
-    tracker = TargetTracker(info.target_points, info.commands)
+    targets = targets or TargetsParams()
+    keypoints = route_keypoints(plan, targets)
+    info = route_info(plan, keypoints, step_length, params.control_hz, privileged)
     control = Control(0.0, 0.0, 1.0)
     new = criteria.update(state)
     trace.record(state, control, new, plan, force=True)
@@ -145,7 +152,7 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
                 if privileged:
                     obs = PrivilegedObservation(state, plan, static_map)
                 else:
-                    obs = sensor_observation(state, tracker, sensor_suite(state) if sensor_suite else None)
+                    obs = sensor_observation(state, keypoints, targets, sensor_suite(state) if sensor_suite else None)
                 control = checked_control(agent.run_step(obs))
             except Exception as e:  # noqa: BLE001
                 failure = f"agent failed at t={state.time:.1f} s: {type(e).__name__}: {e}"

@@ -197,10 +197,19 @@ def route_keypoints(plan: RoutePlan, p: TargetsParams) -> RouteKeypoints:
     return RouteKeypoints(s, plan.points_at(s), np.array([q[1] for q in pts], np.int8))
 
 
-def route_target(state: WorldState, keypoints: RouteKeypoints, p: TargetsParams) -> tuple[np.ndarray, int]:
-    """The next route point beyond ``target_reached_m`` (ego frame, float32) and its command."""
+def next_keypoint(state: WorldState, keypoints: RouteKeypoints, p: TargetsParams) -> int:
+    """Index of the next route point more than ``target_reached_m`` of route ahead of the ego (the goal at the end)."""
     k = int(np.searchsorted(keypoints.s, state.ego.route_s + p.target_reached_m, side="right"))
-    k = min(k, len(keypoints.s) - 1)
+    return min(k, len(keypoints.s) - 1)
+
+
+def route_target(state: WorldState, keypoints: RouteKeypoints, p: TargetsParams) -> tuple[np.ndarray, int]:
+    """The next route point beyond ``target_reached_m`` (ego frame, float32) and its command.
+
+    The one target rule of the project: the learner's training targets and the closed-loop
+    observation of a sensor agent both come from here.
+    """
+    k = next_keypoint(state, keypoints, p)
     ex, ey = state.ego.to_ego(keypoints.xy[k, 0], keypoints.xy[k, 1])
     return np.array([ex, ey], np.float32), int(keypoints.command[k])
 
