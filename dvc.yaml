@@ -123,10 +123,27 @@ stages:
       - data/cf_report/quality.json:
           cache: false
 
-  render:
-    cmd: python -m flows.render
+  render_pretrain:             # sensors + learner targets of the step-1 frames: the pre-training data
+    cmd: python -m flows.render --sources step1
     deps:
       - data/logs/step1
+      - data/towns
+      - flows/render.py
+      - flows/common.py
+      - pipelines/sensors
+      - pipelines/collect/schema.py
+      - pipelines/world
+    params:
+      - profile
+      - sensors
+      - profiles.smoke.sensors
+    outs:
+      - data/sensors/step1:
+          persist: true        # finished shards survive a killed run; the flow re-renders stale ones
+
+  render_finetune:             # the step-2 frames and the valid CFs made at their anchors: the fine-tuning data
+    cmd: python -m flows.render --sources step2 cf
+    deps:
       - data/logs/step2
       - data/counterfactuals
       - data/towns
@@ -140,8 +157,10 @@ stages:
       - sensors
       - profiles.smoke.sensors
     outs:
-      - data/sensors:
-          persist: true        # finished shards survive a killed run; the flow re-renders stale ones
+      - data/sensors/step2:
+          persist: true
+      - data/sensors/cf:
+          persist: true
 
   evaluate:
     cmd: python -m flows.evaluate

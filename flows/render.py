@@ -16,7 +16,8 @@ Inputs (each optional: an absent directory is skipped):
   sample id of the step-2 row it was made from, checked to exist in ``data/logs/step2``).
 
 Output ``data/sensors/<source>/<town>/<route>.arrow`` + a ``.json`` sidecar (fingerprint, rows,
-sha256), and ``data/sensors/manifest.json`` over all shards. A shard whose sidecar fingerprint
+sha256), and ``data/sensors/<source>/manifest.json`` over the source's shards (the DVC stages
+render step 1, the pre-training data, apart from step 2 and its CFs, the fine-tuning data). A shard whose sidecar fingerprint
 (sensors params + the source shard's fingerprint) matches is kept, so a killed run resumes
 where it stopped; each shard renders in its own process (one GL context per process).
 """
@@ -37,6 +38,7 @@ RENDER_ROOT = DATA / "sensors"
 TOWN_ROOT = DATA / "towns"
 SOURCE_ROOTS = {"step1": DATA / "logs" / "step1", "step2": DATA / "logs" / "step2", "cf": DATA / "counterfactuals"}
 ANCHOR_SOURCE = "step2"  # CFs are made at anchor frames of the step-2 drive
+STAGE_OF_SOURCE = {"step1": "render_pretrain", "step2": "render_finetune", "cf": "render_finetune"}  # dvc.yaml
 
 
 class RenderError(RuntimeError):
@@ -131,9 +133,9 @@ def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Pat
     from pipelines.sensors.dataset import SHARD_FORMAT
 
     sp = params.sensors
-    code = code_fingerprint(*stage_code("render"))
     jobs = []
     for source in sources or sp.sources:
+        code = code_fingerprint(*stage_code(STAGE_OF_SOURCE[source]))
         root = SOURCE_ROOTS[source]
         if not root.exists():
             continue
@@ -163,24 +165,25 @@ def render_shard(source: str, shard_dir: str, out: str, sensors_json: dict, fp: 
     return run_isolated(render_worker, source, shard_dir, out, sensors_json, fp)
 
 
-def write_manifest(jobs) -> dict:
+def write_manifest(jobs, source: str) -> dict:
+    """``data/sensors/<source>/manifest.json``: every rendered shard of one source with its rows and SHA-256."""
     from pipelines.sensors.dataset import SHARD_FORMAT
 
-    shards, frames, size, by_source, by_origin = {}, 0, 0, {}, {}
-    for source, _, out, fp in jobs:
-        if not rendered(out, fp):
+    root = RENDER_ROOT / source
+    shards, frames, size, by_origin = {}, 0, 0, {}
+    for src, _, out, fp in jobs:
+        if src != source or not rendered(out, fp):
             continue
         m = json.loads(out.with_suffix(".json").read_text())
-        shards[str(out.relative_to(RENDER_ROOT))] = {k: m[k] for k in ("rows", "bytes", "sha256", "source", "fingerprint")}
+        shards[str(out.relative_to(root))] = {k: m[k] for k in ("rows", "bytes", "sha256", "source", "fingerprint")}
         frames += m["rows"]
         size += m["bytes"]
-        by_source[source] = by_source.get(source, 0) + m["rows"]
         for origin, n in m.get("origins", {}).items():
             by_origin[origin] = by_origin.get(origin, 0) + n
-    doc = {"format": SHARD_FORMAT, "shards": shards, "frames": frames, "frames_by_source": by_source,
-           "frames_by_origin": by_origin, "bytes": size,
-           "mb_per_1000_frames": (size / 1e6) / frames * 1000 if frames else 0.0}
-    write_json(RENDER_ROOT / "manifest.json", doc)
+    doc = {"format": SHARD_FORMAT, "source": source, "shards": shards, "frames": frames, "frames_by_origin": by_origin,
+           "bytes": size, "mb_per_1000_frames": (size / 1e6) / frames * 1000 if frames else 0.0}
+    root.mkdir(parents=True, exist_ok=True)
+    write_json(root / "manifest.json", doc)
     return doc
 
 
@@ -196,18 +199,20 @@ def render_flow(profile: str | None = None, sources: list[str] | None = None) ->
     t0 = time.perf_counter()
     futures = [run.submit(s, str(d), str(o), sensors_json, fp) for s, d, o, fp in todo]
     failed = wait_for({str(d): fut for (_, d, _, _), fut in zip(todo, futures)}, len(jobs), "shards", "shard")
-    manifest = write_manifest(jobs)
-    report = {"shards": len(manifest["shards"]), "rendered_now": len(todo) - len(failed), "frames": manifest["frames"],
-              "frames_by_source": manifest["frames_by_source"], "frames_by_origin": manifest["frames_by_origin"],
-              "bytes": manifest["bytes"], "mb_per_1000_frames": manifest["mb_per_1000_frames"],
-              "wall_s": time.perf_counter() - t0, "failed": failed}
-    with mlflow_run("render", "render", tags={"profile": params.profile}) as _:
+    manifests = {source: write_manifest(jobs, source) for source in sorted({j[0] for j in jobs})}
+    report = {"shards": sum(len(m["shards"]) for m in manifests.values()), "rendered_now": len(todo) - len(failed),
+              "frames": sum(m["frames"] for m in manifests.values()),
+              "frames_by_source": {s: m["frames"] for s, m in manifests.items()},
+              "bytes": sum(m["bytes"] for m in manifests.values()), "wall_s": time.perf_counter() - t0, "failed": failed}
+    report["mb_per_1000_frames"] = (report["bytes"] / 1e6) / report["frames"] * 1000 if report["frames"] else 0.0
+    with mlflow_run("render", "render/" + "+".join(manifests), tags={"profile": params.profile}) as _:
         import mlflow
 
-        mlflow.log_params({"camera": f"{sp.cameras[0].width}x{sp.cameras[0].height}", "side_cameras": sp.side_cameras,
+        mlflow.log_params({"sources": ",".join(manifests), "cameras": ",".join(f"{c.name} {c.width}x{c.height}" for c in sp.all_cameras()),
                            "lidar_channels": sp.lidar.channels, "compression": sp.compression})
         mlflow.log_metrics({k: float(report[k]) for k in ("shards", "rendered_now", "frames", "bytes", "mb_per_1000_frames", "wall_s")})
-    write_json(RENDER_ROOT / "render.json", report)
+    for source in manifests:
+        write_json(RENDER_ROOT / source / "render.json", {**report, "frames_this_source": manifests[source]["frames"]})
     raise_if_failed(failed, "shard")
     return report
 

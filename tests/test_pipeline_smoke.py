@@ -86,13 +86,14 @@ def test_render_has_cf_rows_from_the_relabel_linked_to_their_anchors(fresh_clone
 
     dst, _, _ = fresh_clone
     data = dst / "data"
-    manifest = json.loads((data / "sensors" / "manifest.json").read_text())
+    manifests = {m.parent.name: json.loads(m.read_text()) for m in (data / "sensors").glob("*/manifest.json")}
     samples = pl.concat([pl.read_parquet(p) for p in sorted((data / "counterfactuals").rglob("cf_samples.parquet"))])
     valid = samples.filter(pl.col("valid") & (pl.col("cf_frame") >= 0))
     step1 = sum(pl.read_parquet(p).height for p in (data / "logs" / "step1").rglob("frames.parquet"))
     step2 = sum(pl.read_parquet(p).height for p in (data / "logs" / "step2").rglob("frames.parquet"))
-    assert manifest["frames_by_source"] == {"step1": step1, "step2": step2, "cf": valid.height}
-    assert manifest["frames_by_origin"] == {"original": step1 + step2, "cf": valid.height}
+    assert {k: m["frames"] for k, m in manifests.items()} == {"step1": step1, "step2": step2, "cf": valid.height}
+    assert [manifests[k]["frames_by_origin"] for k in ("step1", "step2", "cf")] == [
+        {"original": step1}, {"original": step2}, {"cf": valid.height}]
     assert valid.height > 0, "the smoke run realised no valid CF: nothing to check the CF rows against"
     ds = SensorDataset(data / "sensors", columns=["sample_id", "origin", "source", "route_id", "anchor_frame", "cf_id",
                                                   "anchor_sample_id", "action_class", "waypoints"], verify=True)

@@ -8,7 +8,7 @@ lazily per process, so the dataset works with ``DataLoader(num_workers > 0)``.
 A shard that is unreadable raises :class:`ShardError` naming it; with
 ``on_corrupt="skip"`` it is left out with a warning (listed in ``skipped``) and the
 other shards stay usable. ``verify=True`` also compares each shard's SHA-256 with a
-manifest (``manifest.json`` beside the shards, written by the render flow), which catches
+manifest (``manifest.json`` of each source, written by the render flow), which catches
 damage inside tensor data that Arrow's structural checks cannot see.
 """
 
@@ -55,11 +55,14 @@ class SensorDataset(Dataset):
         self.skipped: list[tuple[Path, str]] = []
         digests = {}
         if verify:
-            manifest = Path(manifest) if manifest else (root / "manifest.json" if root else None)
-            if manifest is None or not manifest.exists():
-                raise ShardError(f"verify=True needs a manifest (the render flow's manifest.json); {manifest} does not exist")
-            base = manifest.parent.resolve()
-            digests = {str((base / k).resolve()): v["sha256"] for k, v in json.loads(manifest.read_text())["shards"].items()}
+            # one manifest, or every per-source manifest under the root (data/sensors/<source>/manifest.json)
+            manifests = [Path(manifest)] if manifest else (sorted(root.rglob("manifest.json")) if root else [])
+            if not manifests or not all(m.exists() for m in manifests):
+                raise ShardError(f"verify=True needs a manifest (the render flow's manifest.json); none found "
+                                 f"{'at ' + str(manifest) if manifest else 'under ' + str(root)}")
+            for m in manifests:
+                base = m.parent.resolve()
+                digests.update({str((base / k).resolve()): v["sha256"] for k, v in json.loads(m.read_text())["shards"].items()})
         self.paths: list[Path] = []
         batch_rows: list[np.ndarray] = []
         self.specs = None
