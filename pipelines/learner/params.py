@@ -99,11 +99,11 @@ class ControllerParams(Strict):
     stop_sign_threshold: float = Field(0.6, ge=0, le=1)
     stop_sign_hold_s: float = Field(2.0, ge=0, description="standstill at a stop sign before it may go")
     stop_sign_release_s: float = Field(4.0, ge=0, description="after serving a stop sign, ignore it this long")
-    standstill_speed: float = Field(0.1, gt=0, description="m/s below which the ego counts as standing still (a full stop)")
+    standstill_speed: float = Field(0.1, gt=0, description="m/s below which the ego stands still (a full stop)")
     ego_half_width: float = Field(0.95, gt=0, description="m; the ego's half width in the conflict check")
     ego_half_length: float = Field(2.3, gt=0, description="m; the ego's half length in the conflict check")
-    merge_radius_m: float = Field(1.0, ge=0, description="map cells whose decoded object centres are this close are one object")
-    min_heading_step_m: float = Field(0.2, ge=0, description="a predicted path step shorter than this keeps the previous heading")
+    merge_radius_m: float = Field(1.0, ge=0, description="map cells whose object centres are this close are one object")
+    min_heading_step_m: float = Field(0.2, ge=0, description="a path step shorter than this keeps the previous heading")
 
 
 class LearnerParams(Strict):

@@ -1,0 +1,85 @@
+"""The learner behind the leaderboard's agent interface: sensors -> model -> InterFuser's safety controller.
+
+A SENSORS-track agent: it reads only a :class:`~pipelines.leaderboard.agents.SensorObservation`
+(its rendered sensors, the speedometer, the target point and command), never the world state.
+The observation goes through :func:`pipelines.learner.spec.model_inputs`, the transform training
+uses, so the model sees its training distribution.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from pipelines.leaderboard.agents import Agent, RouteInfo, SensorObservation
+from pipelines.learner.checkpoint import Checkpoint, load_checkpoint
+from pipelines.learner.controller import SafetyController
+from pipelines.learner.params import ControllerParams
+from pipelines.learner.spec import SpecError, model_inputs
+from pipelines.sensors.params import SensorsParams
+from pipelines.world.state import Control
+
+
+class LearnerAgent(Agent):
+    """A trained learner checkpoint driving through :class:`SafetyController`."""
+
+    name = "learner"
+    track = "sensors"
+
+    def __init__(self, checkpoint: Checkpoint, controller_params: ControllerParams | None = None):
+        self.checkpoint = checkpoint
+        self.model = checkpoint.model.eval()
+        self.spec = checkpoint.spec
+        self.controller_params = controller_params or ControllerParams()
+        # the map grid the checkpoint's training targets were made on
+        self.grid = SensorsParams.model_validate(checkpoint.sensors).targets
+        if self.grid.grid_cells != self.spec.grid_cells:
+            raise SpecError(f"checkpoint {checkpoint.path}: its sensors' density map is {self.grid.grid_cells} cells "
+                            f"wide, its model's {self.spec.grid_cells}")
+        self.controller: SafetyController | None = None
+        self.last_debug: dict = {}
+        self._last_time: float | None = None
+
+    @classmethod
+    def from_checkpoint(cls, path: Path, controller_params: ControllerParams | None = None) -> LearnerAgent:
+        """The agent of the checkpoint at ``path``."""
+        return cls(load_checkpoint(path), controller_params)
+
+    def required_sensors(self) -> tuple[str, ...]:
+        """The rendered arrays ``obs.sensors`` must hold."""
+        return self.spec.sensor_keys()
+
+    def setup(self, route: RouteInfo) -> None:
+        """Start a route: a fresh controller at the route's control period."""
+        super().setup(route)
+        self.controller = SafetyController(self.controller_params, 1.0 / route.control_hz, self.grid)
+        self.last_debug = {}
+        self._last_time = None
+
+    def predict(self, obs: SensorObservation) -> dict[str, np.ndarray]:
+        """The model's outputs for one observation, as numpy arrays of that one sample."""
+        missing = [k for k in self.required_sensors() if k not in obs.sensors]
+        if missing:
+            raise SpecError(f"sensor observation lacks {missing} (the learner reads {list(self.required_sensors())}; "
+                            f"got {sorted(obs.sensors)})")
+        batch = {k: np.asarray(obs.sensors[k])[None] for k in self.required_sensors()}
+        batch.update(speed=np.array([obs.speed], np.float32), command=np.array([int(obs.command)]),
+                     target_point=np.asarray(obs.target_point, np.float32)[None])
+        with torch.inference_mode():
+            outputs = self.model(model_inputs(batch, self.spec))
+        return {k: v[0].numpy() for k, v in outputs.items()}
+
+    def run_step(self, obs: SensorObservation) -> Control:
+        """One control decision from a sensor observation (anything else is refused)."""
+        if not isinstance(obs, SensorObservation):
+            raise TypeError(f"the learner is a sensors-track agent: it takes a SensorObservation, not {type(obs).__name__}")
+        if self.controller is None:
+            raise RuntimeError("LearnerAgent.run_step before setup(route)")
+        pred = self.predict(obs)
+        dt = None if self._last_time is None else obs.time - self._last_time
+        self._last_time = obs.time
+        control, debug = self.controller.step(pred, float(obs.speed), dt)
+        self.last_debug = {**debug, "waypoints": pred["waypoints"].copy()}
+        return control

@@ -1,0 +1,285 @@
+"""InterFuser's safety controller: the learner's predictions -> steer, throttle and brake (pure numpy).
+
+Decision rules (every constant is a field of :class:`~pipelines.learner.params.ControllerParams`):
+
+* lateral: aim at the mean of waypoints 0 and 1 (ego frame, x forward, y left); the aim angle
+  ``atan2(y, x)`` divided by 90 degrees (InterFuser's normalisation) goes through the turn PID;
+  the steer is its output clipped to [-1, 1] (positive = left);
+* waypoint speed: ``|waypoint 1 - waypoint 0| / waypoint_dt`` (TransFuser's and InterFuser's rule),
+  capped at ``max_speed``;
+* objects: the density map (sigmoid on the occupancy logit, attributes de-normalised) is read
+  as the cells with prob > ``object_threshold``, each an object at cell centre + (dx, dy);
+  cells whose centres are within ``merge_radius_m`` merge into the most probable one. Objects
+  whose centre is behind the ego (x < 0) are dropped;
+* conflicts: at t = 0, ``rollout_dt``, ... ``horizon_s`` each object moves at its speed along its
+  yaw, and the ego is at its predicted path at the same time (its centre now at t = 0, waypoint
+  k at ``(k + 1) * waypoint_dt``, linear in between, heading along the path). In the frame of the
+  ego's path at that time, an object is in conflict when its box (projected on the path axes)
+  comes within ``ego_half_width + safety_margin_m`` laterally and ``ego_half_length``
+  longitudinally. The conflict distance ``d`` is the arc length along the path to where the
+  ego's front meets that box (the smallest over all conflicts); the speed cap is
+  ``sqrt(2 * comfort_decel * max(d - stop_margin_m, 0))``;
+* red light: softmax prob of class 1 (red) > ``light_threshold`` -> desired speed 0;
+* stop sign: sigmoid > ``stop_sign_threshold`` latches a stop (desired speed 0) until the ego has
+  stood still (speed < ``standstill_speed``) for ``stop_sign_hold_s`` without moving; then stop
+  signs are ignored for ``stop_sign_release_s``;
+* longitudinal: the speed PID of ``clip(desired - speed, 0, clip_delta)`` clipped to
+  [0, ``max_throttle``]; full brake (and no throttle) when desired < ``brake_speed`` or
+  speed > desired * ``brake_ratio``.
+
+The reason of a decision is the binding rule: ``red_light``, then ``stop_sign``, then ``object``
+(the conflict cap is below the waypoint speed), then ``waypoints`` (the waypoints ask for less
+than ``max_speed``), else ``cruise``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipelines.learner.params import ControllerParams
+from pipelines.sensors.params import TargetsParams
+from pipelines.sensors.targets import LIGHT_RED, grid_centres
+from pipelines.world.state import Control, wrap_angle
+
+# InterFuser's normalisation of the density-map attributes (pipelines.sensors.targets.interfuser_encoding)
+_OFFSET_SCALE = 3.5
+_HALF_LENGTH_SCALE = 3.5
+_HALF_WIDTH_SCALE = 2.0
+_SPEED_SCALE = 8.0
+_AIM_ANGLE_SCALE = math.pi / 2  # InterFuser feeds the aim angle in degrees / 90 to the turn PID
+
+REASONS = ("cruise", "waypoints", "object", "stop_sign", "red_light")  # of SafetyController.step, least binding first
+
+
+def sigmoid(x):
+    """The logistic function, without overflow for large logits."""
+    return np.exp(-np.logaddexp(0.0, -np.asarray(x, np.float64)))
+
+
+def softmax(logits) -> np.ndarray:
+    """Class probabilities from a vector of logits."""
+    z = np.asarray(logits, np.float64)
+    e = np.exp(z - z.max())
+    return e / e.sum()
+
+
+class PID:
+    """InterFuser's PIDController: the integral is the mean of the last ``window`` errors (zeros at first)."""
+
+    def __init__(self, kp: float, ki: float, kd: float, window: int):
+        self.kp, self.ki, self.kd, self.window = kp, ki, kd, window
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget past errors."""
+        self._errors = deque([0.0] * self.window, maxlen=self.window)
+
+    def step(self, error: float) -> float:
+        """The control for this error."""
+        self._errors.append(float(error))
+        integral = float(np.mean(self._errors))
+        derivative = self._errors[-1] - self._errors[-2] if len(self._errors) >= 2 else 0.0
+        return self.kp * error + self.ki * integral + self.kd * derivative
+
+
+def decode_interfuser(encoded: np.ndarray) -> np.ndarray:
+    """InterFuser's normalised map channels -> physical units; the inverse of ``interfuser_encoding``.
+
+    Channel 0 (the occupancy probability) is kept; cells with prob <= 0 stay zero, as encoded.
+    """
+    enc = np.asarray(encoded, np.float64)
+    out = np.zeros_like(enc)
+    out[..., 0] = enc[..., 0]
+    out[..., 1] = enc[..., 1] * _OFFSET_SCALE
+    out[..., 2] = enc[..., 2] * _OFFSET_SCALE
+    out[..., 3] = wrap_angle(enc[..., 3] * 2.0 * np.pi)
+    out[..., 4] = enc[..., 4] * _HALF_LENGTH_SCALE * 2.0
+    out[..., 5] = enc[..., 5] * _HALF_WIDTH_SCALE * 2.0
+    out[..., 6] = enc[..., 6] * _SPEED_SCALE
+    out[~(enc[..., 0] > 0)] = 0.0
+    return out
+
+
+@dataclass(frozen=True)
+class MapObjects:
+    """Objects read from a density map, column-wise, in the ego frame (x forward, y left, yaw relative)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    yaw: np.ndarray
+    length: np.ndarray
+    width: np.ndarray
+    speed: np.ndarray
+    prob: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+    def select(self, mask) -> MapObjects:
+        """The objects where ``mask`` holds."""
+        return MapObjects(*(getattr(self, f)[mask] for f in ("x", "y", "yaw", "length", "width", "speed", "prob")))
+
+
+def find_objects(physical: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float) -> MapObjects:
+    """Objects of a physical-unit density map: cells with prob > ``threshold``, centres within ``merge_radius_m`` merged.
+
+    Greedy in order of decreasing prob (ties by cell order), so the most probable cell describes its object.
+    """
+    n = grid.grid_cells
+    if physical.shape != (n, n, 7):
+        raise ValueError(f"density map has shape {physical.shape}, the grid is {(n, n, 7)}")
+    xs, ys = grid_centres(grid)
+    rows, cols = np.nonzero(physical[..., 0] > threshold)
+    cells = physical[rows, cols]
+    order = np.argsort(-cells[:, 0], kind="stable")
+    cx = xs[rows] + cells[:, 1]
+    cy = ys[cols] + cells[:, 2]
+    near = np.hypot(cx[:, None] - cx[None, :], cy[:, None] - cy[None, :]) <= merge_radius_m
+    is_kept = np.zeros(len(cells), bool)
+    for k in order:
+        is_kept[k] = not (near[k] & is_kept).any()
+    idx = order[is_kept[order]]
+    c = cells[idx]
+    # a model may predict negative sizes or speeds: read them as zero
+    return MapObjects(x=cx[idx], y=cy[idx], yaw=c[:, 3], length=np.maximum(c[:, 4], 0.0),
+                      width=np.maximum(c[:, 5], 0.0), speed=np.maximum(c[:, 6], 0.0), prob=c[:, 0])
+
+
+def decode_density_map(raw: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float) -> MapObjects:
+    """The model's density map (channel 0 a logit, 1..6 InterFuser-normalised) -> its objects."""
+    encoded = np.array(raw, np.float64)
+    encoded[..., 0] = sigmoid(encoded[..., 0])
+    return find_objects(decode_interfuser(encoded), threshold, grid, merge_radius_m)
+
+
+@dataclass(frozen=True)
+class EgoPath:
+    """The ego's predicted motion sampled at the rollout times: position, heading and arc length."""
+
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    s: np.ndarray
+
+
+def ego_path(waypoints: np.ndarray, times: np.ndarray, waypoint_dt: float, min_heading_step_m: float) -> EgoPath:
+    """The ego at ``times``: at its centre at t = 0, at waypoint k at (k + 1) * waypoint_dt, linear in between.
+
+    A step shorter than ``min_heading_step_m`` (standing still) keeps the previous heading, so noise in
+    the waypoints of a stopped car does not turn its footprint.
+    """
+    pts = np.concatenate([np.zeros((1, 2)), np.asarray(waypoints, np.float64)])
+    steps = np.diff(pts, axis=0)
+    step_len = np.hypot(steps[:, 0], steps[:, 1])
+    headings = np.zeros(len(steps))
+    previous = 0.0  # the ego's own heading in its frame
+    for k, (dx, dy) in enumerate(steps):
+        if step_len[k] >= min_heading_step_m:
+            previous = math.atan2(dy, dx)
+        headings[k] = previous
+    pt_times = waypoint_dt * np.arange(len(pts))
+    s = np.concatenate([[0.0], np.cumsum(step_len)])
+    seg = np.clip(np.searchsorted(pt_times, times, side="right") - 1, 0, len(steps) - 1)
+    return EgoPath(np.interp(times, pt_times, pts[:, 0]), np.interp(times, pt_times, pts[:, 1]), headings[seg],
+                   np.interp(times, pt_times, s))
+
+
+def conflict_distance(objects: MapObjects, waypoints: np.ndarray, p: ControllerParams) -> float | None:
+    """Arc length along the ego's path to its first contact with a rolled-forward object (None without conflict).
+
+    Only objects whose centre is ahead of the ego (x >= 0) count. See the module docstring for the rule.
+    """
+    ahead = objects.select(objects.x >= 0.0)
+    if len(ahead) == 0:
+        return None
+    times = np.arange(0.0, p.horizon_s + p.rollout_dt / 2, p.rollout_dt)
+    path = ego_path(waypoints, times, p.waypoint_dt, p.min_heading_step_m)
+    ox = ahead.x[:, None] + ahead.speed[:, None] * np.cos(ahead.yaw)[:, None] * times
+    oy = ahead.y[:, None] + ahead.speed[:, None] * np.sin(ahead.yaw)[:, None] * times
+    c, s = np.cos(path.heading), np.sin(path.heading)
+    lon = c * (ox - path.x) + s * (oy - path.y)  # (objects, times), in the frame of the ego's path
+    lat = -s * (ox - path.x) + c * (oy - path.y)
+    rel = ahead.yaw[:, None] - path.heading
+    half_l, half_w = ahead.length[:, None] / 2, ahead.width[:, None] / 2
+    extent_lon = np.abs(half_l * np.cos(rel)) + np.abs(half_w * np.sin(rel))
+    extent_lat = np.abs(half_l * np.sin(rel)) + np.abs(half_w * np.cos(rel))
+    reach_lon = extent_lon + p.ego_half_length
+    conflict = (np.abs(lat) < extent_lat + p.ego_half_width + p.safety_margin_m) & (np.abs(lon) < reach_lon)
+    if not conflict.any():
+        return None
+    contact = np.maximum(path.s + lon - reach_lon, 0.0)  # where the ego's front meets the object's box
+    return float(contact[conflict].min())
+
+
+class SafetyController:
+    """InterFuser's controller of one route: predictions of one sample + the speed -> a Control and why."""
+
+    def __init__(self, params: ControllerParams, step_dt: float, grid: TargetsParams | None = None):
+        """``step_dt``: the control period, used as the interval of a step whose caller measured none."""
+        self.params, self.step_dt, self.grid = params, float(step_dt), grid or TargetsParams()
+        p = params
+        self.turn_pid = PID(p.turn_kp, p.turn_ki, p.turn_kd, p.turn_window)
+        self.speed_pid = PID(p.speed_kp, p.speed_ki, p.speed_kd, p.speed_window)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the previous route: PID histories and the stop-sign state."""
+        self.turn_pid.reset()
+        self.speed_pid.reset()
+        self.stop_sign_active = False  # a stop sign is being served
+        self.standstill_s = 0.0  # time stood still while serving it
+        self.stop_sign_ignore_s = 0.0  # time left during which stop signs are ignored
+
+    def _stop_sign(self, prob: float, speed: float, dt: float) -> bool:
+        """Advance the stop-sign state; True while the ego must stay stopped for a stop sign."""
+        p = self.params
+        self.stop_sign_ignore_s = max(0.0, self.stop_sign_ignore_s - dt)
+        if not self.stop_sign_active and self.stop_sign_ignore_s <= 0.0 and prob > p.stop_sign_threshold:
+            self.stop_sign_active, self.standstill_s = True, 0.0
+        if not self.stop_sign_active:
+            return False
+        self.standstill_s = self.standstill_s + dt if speed < p.standstill_speed else 0.0
+        if self.standstill_s >= p.stop_sign_hold_s:
+            self.stop_sign_active, self.stop_sign_ignore_s = False, p.stop_sign_release_s
+            return False
+        return True
+
+    def step(self, pred: dict, speed: float, dt_since_last: float | None = None) -> tuple[Control, dict]:
+        """One decision from one sample's predictions (numpy; see the module docstring) and the ego's speed (m/s)."""
+        p = self.params
+        dt = self.step_dt if dt_since_last is None else float(dt_since_last)
+        waypoints = np.asarray(pred["waypoints"], np.float64)
+
+        aim = (waypoints[0] + waypoints[1]) / 2.0
+        aim_angle = math.atan2(aim[1], aim[0])
+        steer = float(np.clip(self.turn_pid.step(aim_angle / _AIM_ANGLE_SCALE), -1.0, 1.0))
+
+        waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt
+        desired, reason = (waypoint_speed, "waypoints") if waypoint_speed < p.max_speed else (p.max_speed, "cruise")
+        objects = decode_density_map(pred["density_map"], p.object_threshold, self.grid, p.merge_radius_m)
+        distance = conflict_distance(objects, waypoints, p)
+        if distance is not None:
+            cap = math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
+            if cap < desired:
+                desired, reason = cap, "object"
+        red_prob = float(softmax(pred["light"])[LIGHT_RED])
+        stop_prob = float(sigmoid(pred["stop_sign"]))
+        # the stop-sign state advances every step, even under a red light, so its timers stay true
+        if self._stop_sign(stop_prob, speed, dt):
+            desired, reason = 0.0, "stop_sign"
+        if red_prob > p.light_threshold:
+            desired, reason = 0.0, "red_light"
+
+        delta = float(np.clip(desired - speed, 0.0, p.clip_delta))
+        throttle = float(np.clip(self.speed_pid.step(delta), 0.0, p.max_throttle))
+        brake = desired < p.brake_speed or speed > desired * p.brake_ratio
+        control = Control(steer=steer, throttle=0.0 if brake else throttle, brake=1.0 if brake else 0.0)
+        debug = {"desired_speed": desired, "reason": reason, "waypoint_speed": waypoint_speed,
+                 "conflict_distance": distance, "n_objects": len(objects), "aim_angle": aim_angle,
+                 "red_light_prob": red_prob, "stop_sign_prob": stop_prob, "junction_prob": float(sigmoid(pred["junction"])),
+                 "stop_sign_active": self.stop_sign_active}
+        return control, debug

@@ -1,0 +1,289 @@
+"""The learner's safety controller on hand-made predictions, and the learner agent on a tiny real model."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from pipelines.leaderboard.agents import PrivilegedObservation, RouteInfo, RoadOption, SensorObservation, sensor_observation
+from pipelines.learner.agent import LearnerAgent
+from pipelines.learner.checkpoint import Checkpoint
+from pipelines.learner.controller import (
+    REASONS, MapObjects, SafetyController, conflict_distance, decode_density_map, decode_interfuser,
+)
+from pipelines.learner.model import LearnerModel
+from pipelines.learner.params import ControllerParams, ModelSize
+from pipelines.learner.spec import InputSpec, SpecError
+from pipelines.sensors.params import SensorsParams, TargetsParams
+from pipelines.sensors.targets import density_map, interfuser_encoding, route_keypoints
+from pipelines.world.route import LaneSpan, Route, RoutePlan
+from pipelines.world.state import Actors, Control, ControlKind, EgoState, TrafficControl, WorldState
+from pipelines.world.static_map import LaneGeom, StaticMap
+
+torch.set_num_threads(1)
+
+P = ControllerParams()
+GRID = TargetsParams()
+DT = 0.25  # control period of these tests (binary-exact, so timer counts are exact)
+NO_LIGHT = np.array([5.0, 0.0, 0.0, 0.0])
+RED_LIGHT = np.array([0.0, 5.0, 0.0, 0.0])
+NO_LOGIT, YES_LOGIT = -8.0, 8.0
+
+
+# --------------------------------------------------------------------------- hand-made predictions
+def straight(speed: float) -> np.ndarray:
+    """Waypoints straight ahead at ``speed`` m/s."""
+    return np.stack([speed * P.waypoint_dt * np.arange(1, 11), np.zeros(10)], 1)
+
+
+def car(x, y, yaw=0.0, speed=0.0, length=4.6, width=1.9) -> dict:
+    return {"id": f"car{x}_{y}", "kind": 0, "x": x, "y": y, "yaw": yaw, "speed": speed, "length": length,
+            "width": width, "height": 1.5}
+
+
+def ego_state(actors=(), speed=0.0) -> WorldState:
+    """The ego at the origin heading +x (so world = ego frame) among ``actors``."""
+    return WorldState(time=0.0, step=0, town="T", ego=EgoState(x=0.0, y=0.0, yaw=0.0, speed=speed),
+                      actors=Actors.from_records(list(actors)))
+
+
+def model_map(*actors) -> np.ndarray:
+    """The density map a perfect model would output for ``actors``: the true map, encoded, prob as a logit."""
+    physical = density_map(ego_state(actors), None, GRID).astype(np.float64)
+    raw = interfuser_encoding(physical)
+    prob = np.clip(physical[..., 0], 1e-6, 1 - 1e-6)
+    raw[..., 0] = np.where(physical[..., 0] > 0, np.log(prob / (1 - prob)), NO_LOGIT)
+    return raw
+
+
+def prediction(waypoints, dmap=None, light=NO_LIGHT, stop_sign=NO_LOGIT) -> dict:
+    return {"waypoints": np.asarray(waypoints, np.float64), "density_map": model_map() if dmap is None else dmap,
+            "light": light, "stop_sign": np.float64(stop_sign), "junction": np.float64(NO_LOGIT)}
+
+
+def decide(pred: dict, speed: float) -> tuple[Control, dict]:
+    """One step of a fresh controller."""
+    return SafetyController(P, DT).step(pred, speed, DT)
+
+
+def objects(*rows) -> MapObjects:
+    """Objects from (x, y, yaw, speed) rows, car-sized."""
+    a = np.array(rows, np.float64).reshape(-1, 4)
+    n = len(a)
+    return MapObjects(x=a[:, 0], y=a[:, 1], yaw=a[:, 2], length=np.full(n, 4.6), width=np.full(n, 1.9),
+                      speed=a[:, 3], prob=np.ones(n))
+
+
+# --------------------------------------------------------------------------- density map decoding
+def test_decode_interfuser_inverts_interfuser_encoding_on_random_occupied_cells():
+    rng = np.random.default_rng(0)
+    physical = np.zeros((20, 20, 7))
+    occupied = rng.random((20, 20)) < 0.3
+    n = int(occupied.sum())
+    physical[occupied] = np.stack([
+        rng.uniform(0.05, 1.0, n), rng.uniform(-3, 3, n), rng.uniform(-3, 3, n), np.pi - rng.uniform(0, 2 * np.pi, n),
+        rng.uniform(0.5, 12, n), rng.uniform(0.5, 3, n), rng.uniform(0, 15, n)], 1)
+    np.testing.assert_allclose(decode_interfuser(interfuser_encoding(physical)), physical, atol=1e-9)
+
+
+def test_the_map_of_two_cars_decodes_to_two_objects_at_their_places():
+    dmap = model_map(car(8.0, 0.3, yaw=0.1, speed=3.0), car(4.0, -4.0, yaw=-1.2, speed=0.0, length=4.0, width=1.8))
+    found = decode_density_map(dmap, P.object_threshold, GRID, P.merge_radius_m)
+    assert len(found) == 2
+    order = np.argsort(-found.x)
+    np.testing.assert_allclose(np.stack([found.x, found.y], 1)[order], [[8.0, 0.3], [4.0, -4.0]], atol=1e-4)
+    np.testing.assert_allclose(found.yaw[order], [0.1, -1.2], atol=1e-4)
+    np.testing.assert_allclose(found.length[order], [4.6, 4.0], atol=1e-4)
+    np.testing.assert_allclose(found.speed[order], [3.0, 0.0], atol=1e-4)
+
+
+# --------------------------------------------------------------------------- longitudinal
+def test_a_car_ahead_in_the_lane_makes_it_brake():
+    control, why = decide(prediction(straight(8.0), model_map(car(6.0, 0.0))), speed=8.0)
+    assert control.brake == 1.0 and control.throttle == 0.0
+    assert why["reason"] == "object" and why["desired_speed"] < P.brake_speed and why["n_objects"] == 1
+
+
+def test_an_empty_map_lets_it_drive_on():
+    control, why = decide(prediction(straight(8.0)), speed=2.0)
+    assert control.throttle > 0.0 and control.brake == 0.0
+    assert why["reason"] == "cruise" and why["desired_speed"] == pytest.approx(P.max_speed)
+    assert why["conflict_distance"] is None and why["n_objects"] == 0
+
+
+def test_slow_waypoints_set_the_speed():
+    _, why = decide(prediction(straight(3.0)), speed=3.0)
+    assert why["reason"] == "waypoints" and why["desired_speed"] == pytest.approx(3.0)
+
+
+def test_an_object_crossing_the_path_later_is_a_conflict_one_moving_away_is_not():
+    path = straight(8.0)  # the ego is at x = 12 at t = 1.5 s
+    assert conflict_distance(objects((12.0, 8.0, 0.0, 0.0)), path, P) is None  # standing 8 m left: clear
+    crossing = conflict_distance(objects((12.0, 8.0, -np.pi / 2, 4.0)), path, P)  # reaches y = 2 at t = 1.5 s
+    assert crossing is not None and 0.0 < crossing < 12.0
+    assert conflict_distance(objects((12.0, 3.5, np.pi / 2, 0.0)), path, P) is not None  # standing across, 3.5 m left
+    assert conflict_distance(objects((12.0, 3.5, np.pi / 2, 4.0)), path, P) is None  # walking away to the left
+    control, why = decide(prediction(path, model_map(car(12.0, 8.0, yaw=-np.pi / 2, speed=4.0))), speed=8.0)
+    assert why["reason"] == "object" and control.brake == 1.0
+
+
+def test_objects_behind_are_ignored():
+    faster_behind = car(-1.5, 0.0, speed=12.0)  # rolled forward it would run into the ego's path
+    control, why = decide(prediction(straight(8.0), model_map(faster_behind)), speed=2.0)
+    assert why["n_objects"] == 1 and why["conflict_distance"] is None
+    assert control.throttle > 0.0 and control.brake == 0.0
+
+
+def test_a_red_light_stops_it_and_a_green_one_does_not():
+    control, why = decide(prediction(straight(8.0), light=RED_LIGHT), speed=5.0)
+    assert why["reason"] == "red_light" and why["desired_speed"] == 0.0 and control.brake == 1.0
+    green = np.array([0.0, 0.0, 0.0, 5.0])
+    control, why = decide(prediction(straight(8.0), light=green), speed=5.0)
+    assert why["reason"] == "cruise" and control.brake == 0.0
+
+
+def test_a_stop_sign_stops_it_for_the_hold_time_then_is_ignored_for_the_release_time():
+    controller = SafetyController(P, DT)
+    at_stop_sign = prediction(straight(8.0), stop_sign=YES_LOGIT)
+    control, why = controller.step(at_stop_sign, 5.0, DT)
+    assert why["reason"] == "stop_sign" and control.brake == 1.0
+    hold_steps = round(P.stop_sign_hold_s / DT)
+    for _ in range(hold_steps - 1):  # standing still, not yet long enough
+        control, why = controller.step(at_stop_sign, 0.0, DT)
+        assert why["reason"] == "stop_sign" and control.brake == 1.0
+    control, why = controller.step(at_stop_sign, 0.0, DT)  # the hold time is reached: go
+    assert why["reason"] == "cruise" and control.throttle > 0.0 and control.brake == 0.0
+    release_steps = round(P.stop_sign_release_s / DT)
+    for _ in range(release_steps - 1):  # the same stop sign, still predicted, is ignored while driving off
+        control, why = controller.step(at_stop_sign, 3.0, DT)
+        assert why["reason"] == "cruise" and control.brake == 0.0
+    _, why = controller.step(at_stop_sign, 3.0, DT)  # the release time is over: a stop sign counts again
+    assert why["reason"] == "stop_sign"
+
+
+def test_waypoints_curving_left_steer_left_and_right_steer_right():
+    x = np.arange(1, 11) * 2.0
+    left = np.stack([x, 0.08 * x ** 2], 1)
+    steer_left = decide(prediction(left), 4.0)[0].steer
+    steer_right = decide(prediction(left * [1.0, -1.0]), 4.0)[0].steer
+    steer_straight = decide(prediction(straight(4.0)), 4.0)[0].steer
+    assert 0.0 < steer_left <= 1.0 and steer_right == pytest.approx(-steer_left) and steer_straight == 0.0
+
+
+def test_the_controller_is_deterministic_and_reset_forgets_the_route():
+    rng = np.random.default_rng(1)
+    preds = [prediction(straight(6.0) + rng.normal(0, 0.3, (10, 2)), rng.normal(-2, 2, (20, 20, 7)),
+                        rng.normal(0, 1, 4), rng.normal()) for _ in range(5)]
+    controller = SafetyController(P, DT)
+    first = [controller.step(p, 4.0, DT) for p in preds]
+    controller.reset()
+    again = [controller.step(p, 4.0, DT) for p in preds]
+    fresh = SafetyController(P, DT)
+    assert first == again == [fresh.step(p, 4.0, DT) for p in preds]
+    assert all(why["reason"] in REASONS for _, why in first)
+
+
+# --------------------------------------------------------------------------- the agent
+SPEC = InputSpec(cameras=(("front", 32, 48),), lidar_shape=(2, 32, 32), lidar_hist_max=5, n_commands=6,
+                 speed_scale=10.0, n_waypoints=10, grid_cells=GRID.grid_cells)
+SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16), map_block=2,
+                 gru_hidden=16)
+
+
+def tiny_agent() -> LearnerAgent:
+    torch.manual_seed(0)
+    model = LearnerModel(SIZE, SPEC).eval()
+    checkpoint = Checkpoint(model, SPEC, "tiny", SIZE, SensorsParams().model_dump(mode="json"), {}, {},
+                            Path("tiny.pt"), "")
+    return LearnerAgent(checkpoint, P)
+
+
+def straight_plan(length=100.0) -> RoutePlan:
+    n = int(length) + 1
+    pts = np.stack([np.linspace(0.0, length, n), np.zeros(n)], 1)
+    return RoutePlan(Route("R0", "T", "short", ("e0",), length, (0.0, 0.0), (length, 0.0)), pts,
+                     np.linspace(0.0, length, n), [LaneSpan(0.0, length, "e0_0", "e0", 0, 3.2, 13.9)])
+
+
+def road_map(length=100.0) -> StaticMap:
+    lanes = [LaneGeom("e0_0", "e0", "road", np.array([[-20.0, 0.0], [length + 20.0, 0.0]]), 3.2)]
+    return StaticMap("T", lanes, {}, [], np.zeros(0), np.zeros((0, 4)), np.zeros((0, 6)), [], (-20, -20, length + 20, 20))
+
+
+def route_info(plan: RoutePlan) -> RouteInfo:
+    kp = route_keypoints(plan, GRID)
+    return RouteInfo("R0", "T", "short", plan.length, kp.xy, tuple(RoadOption(int(c)) for c in kp.command), 0.05, 10.0)
+
+
+def sensors(seed: int) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return {"front_rgb": rng.integers(0, 256, (32, 48, 3), dtype=np.uint8),
+            "lidar_bev": rng.integers(0, 6, (2, 32, 32), dtype=np.uint8)}
+
+
+def world(t: float) -> WorldState:
+    """The ego on the route at 5 m/s behind a car, under a red signal ahead."""
+    ego = EgoState(x=10.0 + 5.0 * t, y=0.0, yaw=0.0, speed=5.0, route_s=10.0 + 5.0 * t)
+    red = TrafficControl(kind=ControlKind.SIGNAL, s=60.0, x=60.0, y=0.0, yaw=0.0, state="r", junction="J", tls_id="tl",
+                         link_index=0)
+    return WorldState(time=t, step=int(round(t * 20)), town="T", ego=ego,
+                      actors=Actors.from_records([car(30.0, 0.0)]), controls=(red,), tls_states={"tl": "r"})
+
+
+def runner_observation(t: float, seed: int = 0) -> SensorObservation:
+    """The observation the runner builds for a sensors-track agent."""
+    return sensor_observation(world(t), route_keypoints(straight_plan(), GRID), GRID, sensors(seed))
+
+
+def privileged_objects(value, seen=None) -> list[str]:
+    """Paths of every WorldState / EgoState / Actors / TrafficControl / RoutePlan / StaticMap reachable from ``value``."""
+    seen = set() if seen is None else seen
+    if id(value) in seen:
+        return []
+    seen.add(id(value))
+    if isinstance(value, (WorldState, EgoState, Actors, TrafficControl, RoutePlan, StaticMap)):
+        return [type(value).__name__]
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        children = [(f.name, getattr(value, f.name)) for f in dataclasses.fields(value)]
+    elif isinstance(value, dict):
+        children = [(repr(k), v) for k, v in value.items()] + [(f"key {k!r}", k) for k in value]
+    elif isinstance(value, (list, tuple, set)):
+        children = list(enumerate(value))
+    else:
+        return []
+    return [f"{name}.{path}" for name, child in children for path in privileged_objects(child, seen)]
+
+
+def test_the_runner_gives_a_sensor_agent_nothing_privileged():
+    obs = runner_observation(0.0)
+    assert privileged_objects(obs) == []
+    assert set(obs.sensors) == {"front_rgb", "lidar_bev"}
+    assert privileged_objects(PrivilegedObservation(world(0.0), straight_plan(), road_map()))  # the walk does find them
+
+
+def test_the_agent_drives_from_a_sensor_observation_with_a_real_tiny_model():
+    agent = tiny_agent()
+    assert agent.name == "learner" and agent.track == "sensors"
+    assert agent.required_sensors() == SPEC.sensor_keys() == ("front_rgb", "lidar_bev")
+    agent.setup(route_info(straight_plan()))
+    for k, t in enumerate((0.0, 0.1)):
+        control = agent.run_step(runner_observation(t, seed=k))
+        assert isinstance(control, Control) and control.validated() is control
+        assert agent.last_debug["reason"] in REASONS and agent.last_debug["waypoints"].shape == (10, 2)
+
+
+def test_the_agent_refuses_privileged_observations_and_missing_sensors():
+    agent = tiny_agent()
+    agent.setup(route_info(straight_plan()))
+    with pytest.raises(TypeError, match="WorldState"):
+        agent.run_step(world(0.0))
+    with pytest.raises(TypeError, match="PrivilegedObservation"):
+        agent.run_step(PrivilegedObservation(world(0.0), straight_plan(), road_map()))
+    obs = runner_observation(0.0)
+    del obs.sensors["lidar_bev"]
+    with pytest.raises(SpecError, match="lidar_bev"):
+        agent.run_step(obs)
