@@ -2,8 +2,8 @@
 
 A checkpoint records the model size (name and every width), the input spec (camera and
 LiDAR shapes, dataset format), the sensors params the data was rendered with (so the
-closed loop renders the same views), the optimiser, scheduler and RNG states, the
-epoch/step counters and the training history. Writes are atomic (temporary name, then
+closed loop renders the same views), the trainer's state (optimiser, schedule, step and
+epoch counters, torch RNG) and the training history. Writes are atomic (temporary name, then
 rename), so a killed run keeps the last complete checkpoint.
 """
 
@@ -36,21 +36,20 @@ class Checkpoint:
     size: ModelSize
     sensors: dict  # SensorsParams the training data was rendered with (JSON)
     meta: dict  # epoch, step, history, data, params...
-    raw: dict  # the full saved dict (optimiser and RNG states for resuming)
+    raw: dict  # the full saved dict (its train_state resumes a Trainer)
     path: Path
     sha256: str
 
 
-def save_checkpoint(path: Path, model, size_name: str, sensors_json: dict, meta: dict, optimizer=None, scheduler=None,
-                    rng: dict | None = None) -> Path:
-    """Write a checkpoint atomically; returns the path."""
+def save_checkpoint(path: Path, model, size_name: str, sensors_json: dict, meta: dict,
+                    train_state: dict | None = None) -> Path:
+    """Write a checkpoint atomically (``train_state``: the Trainer's, to resume); returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     doc = {
         "format": CHECKPOINT_FORMAT, "size_name": size_name, "size": model.size.model_dump(mode="json"),
         "spec": model.spec.to_json(), "sensors": sensors_json, "meta": meta, "state_dict": model.state_dict(),
-        "optimizer": optimizer.state_dict() if optimizer is not None else None,
-        "scheduler": scheduler.state_dict() if scheduler is not None else None, "rng": rng,
+        "train_state": train_state,
     }
     tmp = path.with_name(path.name + ".tmp")
     torch.save(doc, tmp)

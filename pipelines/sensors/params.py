@@ -84,7 +84,7 @@ class TargetsParams(Strict):
     cell_m: float = Field(1.0, gt=0)
     grid_behind_m: float = Field(2.0, ge=0, description="InterFuser's map spans 2 m behind to 18 m ahead")
     light_distance_m: float = Field(30.0, gt=0, description="a signal farther than this does not affect the ego yet")
-    stop_sign_distance_m: float = Field(20.0, gt=0)
+    stop_sign_distance_m: float = Field(6.0, gt=0, description="the stop_sign target marks the last metres before the line, where the learner must stop")
     target_spacing_m: float = Field(50.0, gt=1, description="spacing of the sparse route points (leaderboard downsampling)")
     target_reached_m: float = Field(7.5, gt=0, description="a route point closer than this is considered passed")
     turn_threshold_deg: float = Field(30.0, gt=0)

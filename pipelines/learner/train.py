@@ -1,0 +1,143 @@
+"""Training the learner: AdamW, warm-up then cosine schedule, gradient clipping, epoch by epoch, resumable.
+
+One code path serves pre-training (a model from scratch on the step-1 frames) and
+fine-tuning (a model loaded from a checkpoint, on another frame set, for a fixed number
+of optimiser steps). An epoch's batch order is drawn from ``(seed, epoch)`` alone, so a
+run resumed from the checkpoint of epoch ``e`` takes exactly the steps an uninterrupted
+run takes from there (bit-exact on one thread). Nothing here reads or writes files.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from pipelines.learner.frames import FrameSet
+from pipelines.learner.losses import learner_loss, validation_metrics
+from pipelines.learner.params import LossParams, TrainParams
+from pipelines.learner.spec import InputSpec, model_inputs, model_targets
+
+
+def schedule(step: int, warmup: int, total: int, min_ratio: float) -> float:
+    """The learning-rate factor at ``step``: linear warm-up, then cosine down to ``min_ratio``."""
+    if warmup and step < warmup:
+        return (step + 1) / warmup
+    progress = min(1.0, (step - warmup) / max(1, total - warmup))
+    return min_ratio + (1.0 - min_ratio) * 0.5 * (1.0 + math.cos(math.pi * progress))
+
+
+def steps_per_epoch(n_train: int, batch_size: int) -> int:
+    return max(1, math.ceil(n_train / batch_size))
+
+
+def total_steps(n_train: int, params: TrainParams) -> int:
+    """Optimiser steps of the whole run: every epoch's batches, capped at ``max_steps``."""
+    n = params.epochs * steps_per_epoch(n_train, params.batch_size)
+    return min(n, params.max_steps) if params.max_steps else n
+
+
+def epochs_needed(n_train: int, params: TrainParams) -> int:
+    """Epochs to run: all of them, or as many as ``max_steps`` reaches into."""
+    return math.ceil(total_steps(n_train, params) / steps_per_epoch(n_train, params.batch_size))
+
+
+@dataclass
+class EpochStats:
+    """Mean loss terms of one epoch, its samples and throughput."""
+
+    epoch: int
+    steps: int
+    samples: int
+    seconds: float
+    terms: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def samples_per_s(self) -> float:
+        return self.samples / self.seconds if self.seconds > 0 else 0.0
+
+
+class Trainer:
+    """Owns the optimiser and schedule of one model; ``run_epoch`` and ``validate`` over in-memory frames."""
+
+    def __init__(self, model: torch.nn.Module, spec: InputSpec, params: TrainParams, loss: LossParams, n_train: int):
+        self.model, self.spec, self.params, self.loss = model, spec, params, loss
+        self.total_steps = total_steps(n_train, params)
+        self.optimizer = torch.optim.AdamW(model.parameters(), lr=params.lr, weight_decay=params.weight_decay)
+        self.scheduler = torch.optim.lr_scheduler.LambdaLR(
+            self.optimizer, lambda s: schedule(s, params.warmup_steps, self.total_steps, params.min_lr_ratio))
+        self.step = 0
+        self.epoch = 0  # epochs completed
+
+    def batch_order(self, train_index: np.ndarray, epoch: int) -> np.ndarray:
+        """The epoch's shuffled rows, from (seed, epoch) only."""
+        return np.random.default_rng([self.params.seed, epoch]).permutation(train_index)
+
+    def train_step(self, frames: FrameSet, rows: np.ndarray) -> dict[str, float]:
+        """One optimiser step on ``rows``; raises NonFiniteLoss (before any update) if the loss is not finite."""
+        self.model.train()
+        batch = frames.batch(rows)
+        outputs = self.model(model_inputs(batch, self.spec))
+        total, terms = learner_loss(outputs, model_targets(batch), self.loss)
+        self.optimizer.zero_grad(set_to_none=True)
+        total.backward()
+        terms["grad_norm"] = float(torch.nn.utils.clip_grad_norm_(self.model.parameters(), self.params.grad_clip))
+        self.optimizer.step()
+        self.scheduler.step()
+        self.step += 1
+        terms["lr"] = self.scheduler.get_last_lr()[0]
+        return terms
+
+    def run_epoch(self, frames: FrameSet, train_index: np.ndarray, progress=None) -> EpochStats:
+        """The next epoch's steps (fewer if ``max_steps`` is reached); ``progress`` is a tqdm bar over steps."""
+        epoch = self.epoch + 1
+        order = self.batch_order(train_index, epoch)
+        bs = self.params.batch_size
+        sums: dict[str, float] = {}
+        steps = samples = 0
+        t0 = time.perf_counter()
+        for start in range(0, len(order), bs):
+            if self.step >= self.total_steps:
+                break
+            rows = np.sort(order[start:start + bs])  # sorted rows: faster gathers, same batch
+            terms = self.train_step(frames, rows)
+            for k, v in terms.items():
+                sums[k] = sums.get(k, 0.0) + v
+            steps += 1
+            samples += len(rows)
+            if progress is not None:
+                progress.update(1)
+                progress.set_postfix(loss=f"{terms['loss']:.3f}", refresh=False)
+        self.epoch = epoch
+        return EpochStats(epoch, steps, samples, time.perf_counter() - t0, {k: v / max(steps, 1) for k, v in sums.items()})
+
+    @torch.inference_mode()
+    def validate(self, frames: FrameSet, index: np.ndarray, batch_size: int = 128) -> dict[str, float]:
+        """Validation metrics and loss terms over ``index``, weighted by batch size."""
+        self.model.eval()
+        sums: dict[str, float] = {}
+        for start in range(0, len(index), batch_size):
+            rows = index[start:start + batch_size]
+            batch = frames.batch(rows)
+            outputs = self.model(model_inputs(batch, self.spec))
+            targets = model_targets(batch)
+            _, terms = learner_loss(outputs, targets, self.loss)
+            values = {**{f"loss_{k}" if k != "loss" else "loss": v for k, v in terms.items()},
+                      **validation_metrics(outputs, targets)}
+            for k, v in values.items():
+                sums[k] = sums.get(k, 0.0) + v * len(rows)
+        return {k: v / max(len(index), 1) for k, v in sums.items()}
+
+    def state(self) -> dict:
+        """What a checkpoint needs to resume: optimiser, schedule, counters and the torch RNG."""
+        return {"optimizer": self.optimizer.state_dict(), "scheduler": self.scheduler.state_dict(),
+                "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state()}
+
+    def load_state(self, state: dict) -> None:
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.scheduler.load_state_dict(state["scheduler"])
+        self.step, self.epoch = int(state["step"]), int(state["epoch"])
+        torch.set_rng_state(state["torch_rng"])
