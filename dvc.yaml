@@ -182,3 +182,54 @@ stages:
     outs:
       - data/eval:
           persist: true        # finished routes survive a killed run (resume)
+
+  pretrain:                    # the InterFuser-style learner from scratch on the step-1 frames
+    cmd: python -m flows.train pretrain
+    deps:
+      - data/sensors/step1
+      - flows/train.py
+      - flows/common.py
+      - pipelines/learner
+      - pipelines/sensors
+    params:
+      - profile
+      - sensors
+      - learner
+      - profiles.smoke.sensors
+      - profiles.smoke.learner
+    outs:
+      - data/learner/pretrained/model.pt
+      - data/learner/pretrained/last.pt:
+          persist: true        # the last finished epoch: a killed run resumes from it
+    metrics:
+      - data/learner/pretrained/metrics.json:
+          cache: false
+    plots:
+      - data/learner/pretrained/history.csv:
+          cache: false
+          x: epoch
+          y: [train_loss, val_loss]
+
+  evaluate_learner:            # each trained policy in closed loop on the held-out town, seeing only its sensors
+    foreach: [pretrained]
+    do:
+      cmd: python -m flows.evaluate --agents learner --checkpoint data/learner/${item}/model.pt --out data/eval_learner/${item}
+      deps:
+        - data/towns
+        - data/learner/${item}/model.pt
+        - flows/evaluate.py
+        - flows/common.py
+        - pipelines/leaderboard
+        - pipelines/learner
+        - pipelines/sensors
+        - pipelines/world
+      params:
+        - profile
+        - world
+        - evaluate
+        - learner.controller
+        - profiles.smoke.world
+        - profiles.smoke.evaluate
+      outs:
+        - data/eval_learner/${item}:
+            persist: true      # finished routes survive a killed run (resume)

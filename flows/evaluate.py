@@ -3,6 +3,7 @@
     python -m flows.evaluate                          # the profile's agents on the held-out town
     python -m flows.evaluate --agents expert --kinds long
     python -m flows.evaluate --net my_city.net.xml --routes my_routes.rou.xml
+    python -m flows.evaluate --agents learner --checkpoint data/learner/pretrained/model.pt --out data/eval_learner/pretrained
 
 Outputs, under ``data/eval/<town>/<agent>/<route set>/``: ``results.json`` in the
 leaderboard 1.0 layout, ``routes.parquet`` (one row per route), ``routes/<route id>/``
@@ -10,6 +11,11 @@ leaderboard 1.0 layout, ``routes.parquet`` (one row per route), ``routes/<route 
 ``replays/<route id>.gif``; ``data/eval/<town>/<agent>/summary.png``; and
 ``data/eval/<town>/leaderboard.json`` with one row per agent and route set. Every
 (agent, route set) is an MLflow run named ``<agent>/<town>/<route set>``.
+
+The learner (``--agents learner --checkpoint PATH``) is a sensors-track agent: every control
+step the flow renders the sensors its checkpoint was trained on (the checkpoint's own sensors
+params, only the views the model reads) and the agent sees those and the speedometer, route
+target and command, never the world state; its results carry the checkpoint's SHA-256.
 
 A killed evaluation started again skips the routes it finished (leaderboard
 ``--resume``); a route whose SUMO process dies is retried once, then recorded as
@@ -30,6 +36,7 @@ from flows.common import (DATA, code_fingerprint, fingerprint, load, run_cli, ru
 
 EVAL_ROOT = DATA / "eval"
 TOWN_ROOT = DATA / "towns"
+USER_TOWNS = EVAL_ROOT / "_towns"  # towns built for a user's network, shared by every output root
 
 
 # --------------------------------------------------------------------------- params and inputs
@@ -52,7 +59,7 @@ def resolve_routes(params, ep):
         else:
             routes = parse_sumo_routes(routes_path.read_text(), net, name, source=str(routes_path))
         plan_all(net, routes)  # a route naming edges not in the network fails here, before any route runs
-        town_dir = EVAL_ROOT / "_towns" / f"{name}-{fingerprint(str(net_path.resolve()), params.towns.model_dump(mode='json'))}"
+        town_dir = USER_TOWNS / f"{name}-{fingerprint(str(net_path.resolve()), params.towns.model_dump(mode='json'))}"
         if not (town_dir / "summary.json").exists():
             build_town(name, net_path, params.towns, town_dir)  # layout and traffic for the user's network
         return name, town_dir, routes
@@ -98,7 +105,6 @@ def _evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_jso
                     shard: str, fp: str, seed: int, replay_path: str | None) -> dict:
     from tqdm import tqdm
 
-    from pipelines.leaderboard.agents import make_agent
     from pipelines.leaderboard.params import EvaluateParams
     from pipelines.leaderboard.replay import render_replay, write_gif
     from pipelines.leaderboard.runner import run_route
@@ -113,10 +119,12 @@ def _evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_jso
     route = Route.from_json(route_json)
     town = TownFiles(Path(town_dir))
     plan = plan_route(read_net(town.net), route)
-    agent = make_agent(agent_name, ep, getattr(params, "expert", None))
+    agent, suite, targets = build_agent(agent_name, ep, params)
     with World(town, params.world, seed=seed) as world:
+        render = (lambda state: suite.render(state, world.static_map)) if suite is not None else None
         with tqdm(total=round(plan.length), desc=f"{agent_name} {route.id}", unit="m", leave=False, mininterval=2.0) as bar:
-            outcome, trace = run_route(world, plan, agent, ep, params.world.step_length, progress=bar)
+            outcome, trace = run_route(world, plan, agent, ep, params.world.step_length, sensor_suite=render, progress=bar,
+                                       targets=targets)
         static_map = world.static_map
     tables = trace.tables()
     meta = {"fingerprint": fp, "outcome": outcome.to_json(), "agent": agent_name, "seed": seed}
@@ -128,6 +136,31 @@ def _evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_jso
         write_gif(frames, replay_path, ep.replay_fps)
         meta["replay_s"] = time.perf_counter() - t0
     return meta
+
+
+def build_agent(name: str, ep, params):
+    """(agent, sensor suite or None, route-target params) for an agent name; the learner's from its checkpoint."""
+    from pipelines.leaderboard.agents import make_agent
+
+    if name != "learner":
+        return make_agent(name, ep, params.expert), None, params.sensors.targets
+    from pipelines.learner.agent import LearnerAgent
+    from pipelines.sensors.params import SensorsParams
+    from pipelines.sensors.suite import SensorSuite
+
+    agent = LearnerAgent.from_checkpoint(Path(ep.checkpoint), params.learner.controller)
+    trained_on = SensorsParams.model_validate(agent.checkpoint.sensors)
+    return agent, SensorSuite(trained_on, only=agent.required_sensors()), trained_on.targets
+
+
+def checkpoint_sha(ep) -> str | None:
+    from pipelines.learner.checkpoint import file_sha256
+
+    if ep.checkpoint is None or "learner" not in ep.agents:
+        return None
+    if not Path(ep.checkpoint).exists():
+        raise FileNotFoundError(f"evaluate: checkpoint {ep.checkpoint} does not exist")
+    return file_sha256(Path(ep.checkpoint))
 
 
 def crashed_outcome(route, reason: str):
@@ -158,26 +191,29 @@ def evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_json
 
 
 # --------------------------------------------------------------------------- the flow
-def out_dir(town: str, agent: str, route_set: str) -> Path:
-    return EVAL_ROOT / town / agent / route_set
+def out_dir(root: Path, town: str, agent: str, route_set: str) -> Path:
+    return root / town / agent / route_set
 
 
-def route_fingerprint(route, agent: str, params, ep) -> str:
+def route_fingerprint(route, agent: str, params, ep, ckpt_sha: str | None) -> str:
     scored = ep.model_dump(mode="json", include={"control_hz", "constant_speed_mps", "seed", "criteria", "trace_every_steps"})
-    expert = params.expert.model_dump(mode="json") if agent == "expert" and getattr(params, "expert", None) else None
-    return fingerprint(route.to_json(), agent, params.world.model_dump(mode="json"), scored, expert,
+    expert = params.expert.model_dump(mode="json") if agent == "expert" else None
+    learner = (ckpt_sha, params.learner.controller.model_dump(mode="json"), code_fingerprint("pipelines/learner")) \
+        if agent == "learner" else None
+    return fingerprint(route.to_json(), agent, params.world.model_dump(mode="json"), scored, expert, learner,
                        code_fingerprint(*stage_code("evaluate")))
 
 
-def log_mlflow(doc: dict, agent: str, town: str, route_set: str, files: list[Path]) -> str:
+def log_mlflow(doc: dict, agent: str, town: str, route_set: str, files: list[Path], label: str, ckpt: dict | None) -> str:
     from flows.common import mlflow_run
     from pipelines.leaderboard.scoring import summary_row
 
-    with mlflow_run("evaluate", f"{agent}/{town}/{route_set}", tags={"agent": agent, "town": town, "route_set": route_set}) as run:
+    tags = {"agent": agent, "town": town, "route_set": route_set, **({"checkpoint_sha256": ckpt["sha256"]} if ckpt else {})}
+    with mlflow_run("evaluate", f"{label}/{town}/{route_set}", tags=tags) as run:
         import mlflow
 
         mlflow.log_params({"agent": agent, "town": town, "route_set": route_set,
-                           "routes": len(doc["_checkpoint"]["records"])})
+                           "routes": len(doc["_checkpoint"]["records"]), **({"checkpoint": ckpt["path"]} if ckpt else {})})
         mlflow.log_metrics(summary_row(doc))
         for f in files:
             if Path(f).exists():
@@ -188,7 +224,8 @@ def log_mlflow(doc: dict, agent: str, town: str, route_set: str, files: list[Pat
 @flow(name="evaluate")
 def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, kinds: list[str] | None = None,
                   town: str | None = None, net_path: str | None = None, routes_path: str | None = None,
-                  replay: bool | None = None, max_routes_per_kind: int | None = None, mlflow: bool = True) -> dict:
+                  replay: bool | None = None, max_routes_per_kind: int | None = None, mlflow: bool = True,
+                  checkpoint: str | None = None, out: str | None = None) -> dict:
     """Evaluate every agent on every route of the route sets; returns the leaderboard rows."""
     import polars as pl
     from tqdm import tqdm
@@ -200,10 +237,15 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     params = load(profile)
     ep = params.evaluate
     over = {k: v for k, v in {"agents": agents, "route_kinds": kinds, "town": town, "net_path": net_path,
-                               "routes_path": routes_path, "replay": replay, "max_routes_per_kind": max_routes_per_kind}.items()
+                               "routes_path": routes_path, "replay": replay, "max_routes_per_kind": max_routes_per_kind,
+                               "checkpoint": checkpoint}.items()
             if v is not None}
     if over:
         ep = type(ep).model_validate({**ep.model_dump(), **over})
+    root = Path(out) if out else EVAL_ROOT
+    ckpt_sha = checkpoint_sha(ep)
+    ckpt = {"path": str(ep.checkpoint), "sha256": ckpt_sha} if ckpt_sha else None
+    label = {"learner": f"learner[{Path(str(ep.checkpoint)).parent.name}]"} if ckpt else {}
     town_name, town_dir, routes = resolve_routes(params, ep)
     sets = select_routes(routes, ep)
     if not sets:
@@ -212,9 +254,9 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     jobs = []
     for agent in ep.agents:
         for kind, rs in sets.items():
-            od = out_dir(town_name, agent, kind)
+            od = out_dir(root, town_name, agent, kind)
             for r in rs:
-                fp = route_fingerprint(r, agent, params, ep)
+                fp = route_fingerprint(r, agent, params, ep, ckpt_sha if agent == "learner" else None)
                 jobs.append((agent, kind, r, od / "routes" / r.id, fp, od / "replays" / f"{r.id}.gif"))
     todo = [j for j in jobs if not shard_complete(j[3], j[4])]
     futures = [evaluate_route.submit(str(town_dir), r.to_json(), agent, params_json, eval_json, str(shard), fp,
@@ -229,37 +271,41 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     for agent in ep.agents:
         docs = {}
         for kind, rs in sets.items():
-            od = out_dir(town_name, agent, kind)
+            od = out_dir(root, town_name, agent, kind)
             records = []
             for i, r in enumerate(rs):
                 meta = json.loads((od / "routes" / r.id / "meta.json").read_text())
                 records.append(route_record(RouteOutcome.from_json(meta["outcome"]), i))
             doc = results_document(records, len(rs), agent=agent, town=town_name, route_set=kind)
+            if agent == "learner":
+                doc["checkpoint"] = ckpt
             write_json_atomic(od / "results.json", doc)
             table = routes_table(records, agent)
             tmp = od / "routes.parquet.tmp"
             table.write_parquet(tmp)
             tmp.replace(od / "routes.parquet")
             docs[kind] = doc
-            row = {"agent": agent, "town": town_name, "route_set": kind, **summary_row(doc)}
+            row = {"agent": agent, "town": town_name, "route_set": kind, **summary_row(doc),
+                   **({"checkpoint_sha256": ckpt_sha} if agent == "learner" else {})}
             if mlflow:
-                row["mlflow_run_id"] = log_mlflow(doc, agent, town_name, kind, [od / "results.json", od / "routes.parquet"])
+                row["mlflow_run_id"] = log_mlflow(doc, agent, town_name, kind, [od / "results.json", od / "routes.parquet"],
+                                                  label.get(agent, agent), ckpt if agent == "learner" else None)
             rows.append(row)
         fig = summary_figure(docs, agent)
-        png = EVAL_ROOT / town_name / agent / "summary.png"
+        png = root / town_name / agent / "summary.png"
         fig.savefig(png.with_name("summary.tmp.png"), dpi=90)
         png.with_name("summary.tmp.png").replace(png)
         import matplotlib.pyplot as plt
 
         plt.close(fig)
-    board_path = EVAL_ROOT / town_name / "leaderboard.json"
+    board_path = root / town_name / "leaderboard.json"
     if board_path.exists():  # keep the rows of agents / route sets this run did not evaluate
         done = {(r["agent"], r["route_set"]) for r in rows}
         rows = [r for r in json.loads(board_path.read_text()).get("rows", []) if (r["agent"], r["route_set"]) not in done] + rows
     board = {"town": town_name, "rows": rows,
              "per_km": "pooled over routes: sum(count) / sum(RC/100 * km) (leaderboard 2.0); lb1_formula_* is the 1.0 code's"}
     write_json(board_path, board)
-    pl.DataFrame(rows).write_csv(EVAL_ROOT / town_name / "leaderboard.csv")
+    pl.DataFrame(rows).write_csv(root / town_name / "leaderboard.csv")
     return board
 
 
@@ -284,7 +330,9 @@ def print_board(board: dict) -> None:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", help="params profile (default: params.yaml's 'profile')")
-    ap.add_argument("--agents", nargs="*", help="agents to evaluate (expert, constant_speed, standstill)")
+    ap.add_argument("--agents", nargs="*", help="agents to evaluate (expert, constant_speed, standstill, learner)")
+    ap.add_argument("--checkpoint", help="the learner's checkpoint (with --agents learner)")
+    ap.add_argument("--out", help="output root (default data/eval)")
     ap.add_argument("--kinds", nargs="*", help="route sets (long, short, tiny)")
     ap.add_argument("--town", help="town under data/towns (default: the held-out town)")
     ap.add_argument("--net", help="a SUMO network of your own (with --routes)")
@@ -295,7 +343,8 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     board = evaluate(args.profile, agents=args.agents, kinds=args.kinds, town=args.town, net_path=args.net,
                      routes_path=args.routes, replay=False if args.no_replay else None,
-                     max_routes_per_kind=args.max_routes, mlflow=not args.no_mlflow)
+                     max_routes_per_kind=args.max_routes, mlflow=not args.no_mlflow, checkpoint=args.checkpoint,
+                     out=args.out)
     print_board(board)
 
 

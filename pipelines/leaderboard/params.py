@@ -13,7 +13,7 @@ from pydantic import Field, model_validator
 
 from pipelines.base import Strict, TaskRunnerParams
 
-AGENT_NAMES = ("expert", "constant_speed", "standstill")
+AGENT_NAMES = ("expert", "constant_speed", "standstill", "learner")
 
 
 class CriteriaParams(Strict):
@@ -56,7 +56,8 @@ class EvaluateParams(Strict):
                                      "the town's layout and traffic are built for the network with the towns params")
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
     max_routes_per_kind: int | None = Field(None, ge=1)
-    agents: list[Literal["expert", "constant_speed", "standstill"]] = ["expert", "constant_speed", "standstill"]
+    agents: list[Literal["expert", "constant_speed", "standstill", "learner"]] = ["expert", "constant_speed", "standstill"]
+    checkpoint: Path | None = Field(None, description="the learner's checkpoint (needed when agents has 'learner')")
     control_hz: float = Field(10.0, gt=0, description="agent calls per simulated second; must divide the world step rate")
     constant_speed_mps: float = Field(8.0, gt=0, description="speed of the constant-speed reference agent")
     seed: int = 5
@@ -71,4 +72,6 @@ class EvaluateParams(Strict):
     def _custom_town(self):
         if (self.net_path is None) != (self.routes_path is None):
             raise ValueError("net_path and routes_path go together: give both for a network of your own, or neither")
+        if "learner" in self.agents and self.checkpoint is None:
+            raise ValueError("agent 'learner' needs a checkpoint (evaluate.checkpoint or --checkpoint)")
         return self

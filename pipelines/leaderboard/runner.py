@@ -146,19 +146,30 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     except Exception as e:  # noqa: BLE001 - any agent failure is recorded, the evaluation goes on
         failure = f"agent setup failed: {type(e).__name__}: {e}"
     last_s = 0
+    timing = {"world": 0.0, "sensors": 0.0, "agent": 0.0, "criteria": 0.0}  # wall seconds per part of the loop
+    clock = time.perf_counter
     while not criteria.ended and not failure:
         if state.step % every == 0:
             try:
                 if privileged:
                     obs = PrivilegedObservation(state, plan, static_map)
                 else:
-                    obs = sensor_observation(state, keypoints, targets, sensor_suite(state) if sensor_suite else None)
+                    t = clock()
+                    rendered = sensor_suite(state) if sensor_suite else None
+                    timing["sensors"] += clock() - t
+                    obs = sensor_observation(state, keypoints, targets, rendered)
+                t = clock()
                 control = checked_control(agent.run_step(obs))
+                timing["agent"] += clock() - t
             except Exception as e:  # noqa: BLE001
                 failure = f"agent failed at t={state.time:.1f} s: {type(e).__name__}: {e}"
                 break
+        t = clock()
         state = world.step(control)
+        timing["world"] += clock() - t
+        t = clock()
         new = criteria.update(state)
+        timing["criteria"] += clock() - t
         trace.record(state, control, new, plan)
         if progress is not None:  # whole metres, like collect's bars
             s = int(criteria.completion.percentage * plan.length / 100.0)
@@ -175,4 +186,5 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
                               duration_system=time.perf_counter() - t_wall)
     outcome.meta["agent"] = agent.name
     outcome.meta["steps"] = state.step
+    outcome.meta["timing_s"] = {**timing, **{f"agent_{k}": v for k, v in getattr(agent, "timings", {}).items()}}
     return outcome, trace

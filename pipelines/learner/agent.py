@@ -8,6 +8,7 @@ uses, so the model sees its training distribution.
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +42,7 @@ class LearnerAgent(Agent):
         self.controller: SafetyController | None = None
         self.last_debug: dict = {}
         self._last_time: float | None = None
+        self.timings = {"model": 0.0, "controller": 0.0}  # wall seconds over the route, for the closed-loop bench
 
     @classmethod
     def from_checkpoint(cls, path: Path, controller_params: ControllerParams | None = None) -> LearnerAgent:
@@ -57,6 +59,7 @@ class LearnerAgent(Agent):
         self.controller = SafetyController(self.controller_params, 1.0 / route.control_hz, self.grid)
         self.last_debug = {}
         self._last_time = None
+        self.timings = {"model": 0.0, "controller": 0.0}
 
     def predict(self, obs: SensorObservation) -> dict[str, np.ndarray]:
         """The model's outputs for one observation, as numpy arrays of that one sample."""
@@ -77,9 +80,13 @@ class LearnerAgent(Agent):
             raise TypeError(f"the learner is a sensors-track agent: it takes a SensorObservation, not {type(obs).__name__}")
         if self.controller is None:
             raise RuntimeError("LearnerAgent.run_step before setup(route)")
+        t0 = time.perf_counter()
         pred = self.predict(obs)
+        t1 = time.perf_counter()
         dt = None if self._last_time is None else obs.time - self._last_time
         self._last_time = obs.time
         control, debug = self.controller.step(pred, float(obs.speed), dt)
+        self.timings["model"] += t1 - t0
+        self.timings["controller"] += time.perf_counter() - t1
         self.last_debug = {**debug, "waypoints": pred["waypoints"].copy()}
         return control

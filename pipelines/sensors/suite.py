@@ -42,9 +42,16 @@ class FrameMeta:
 
 
 class SensorSuite:
-    def __init__(self, params: SensorsParams):
+    """The sensors of a params set (or only those producing the arrays named in ``only``) and the learner's targets."""
+
+    def __init__(self, params: SensorsParams, only: tuple[str, ...] | None = None):
         self.params = params
         self.sensors = build_sensors(params)
+        if only is not None:  # the closed loop renders just what the learner reads
+            self.sensors = [s for s in self.sensors if set(s.spec()) & set(only)]
+            missing = set(only) - {k for s in self.sensors for k in s.spec()}
+            if missing:
+                raise SensorError(f"no sensor of these params renders {sorted(missing)}")
         self.targets = LearnerTargets(params.targets)
         self.timings: dict[str, list[float]] = {}
 
