@@ -208,7 +208,7 @@ stages:
       - data/learner/pretrained/history.csv:
           cache: false
           x: epoch
-          y: [train_loss, val_loss]
+          y: val_loss
 
   evaluate_learner:            # each trained policy in closed loop on the held-out town, seeing only its sensors
     foreach: [pretrained]
