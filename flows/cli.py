@@ -14,6 +14,7 @@ STAGES = {
     "student": "flows.student",
     "counterfactuals": "flows.counterfactuals",
     "render": "flows.render",
+    "train": "flows.train",
     "evaluate": "flows.evaluate",
 }
 

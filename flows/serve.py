@@ -24,6 +24,7 @@ def deployments(profile: str | None = None) -> list:
     from flows.render import render_flow
     from flows.student import student_flow
     from flows.towns import towns_flow
+    from flows.train import train_flow
 
     params = load(profile)
     runner = task_runner(params.collect.task_runner)
@@ -36,8 +37,11 @@ def deployments(profile: str | None = None) -> list:
             name="counterfactuals", description="step-2 drive, DiCE CFs realised in SUMO and relabelled"),
         render_flow.with_options(task_runner=task_runner(params.sensors.task_runner)).to_deployment(
             name="render", description="sensors and learner targets of every frame and CF"),
+        train_flow.to_deployment(name="train", description="pre-train the learner on step-1 frames, or fine-tune "
+                                                          "a checkpoint (mode, init, sources, name)"),
         evaluate_flow.with_options(task_runner=task_runner(params.evaluate.task_runner)).to_deployment(
-            name="evaluate", description="closed-loop leaderboard on the held-out town"),
+            name="evaluate", description="closed-loop leaderboard on the held-out town (agents learner + checkpoint "
+                                         "for a trained policy)"),
     ]
 
 

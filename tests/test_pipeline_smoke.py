@@ -114,3 +114,26 @@ def test_render_has_cf_rows_from_the_relabel_linked_to_their_anchors(fresh_clone
         f = edited[(s["route_id"], s["cf_frame"])]
         assert r["action_class"] == s["expert_class"] == f["action_class"]  # the expert's relabel of the edited world
         np.testing.assert_allclose(r["waypoints"].numpy(), np.stack([f["wp_x"], f["wp_y"]], 1), atol=1e-4)
+
+
+def test_learner_pretrained_and_driven_in_closed_loop_on_its_sensors(fresh_clone):
+    """pretrain wrote a checkpoint and finite validation metrics; evaluate_learner drove every route with it, its
+    results carrying the checkpoint's hash, without an agent error."""
+    import hashlib
+    import math
+
+    from pipelines.leaderboard.criteria import END_AGENT_ERROR, END_SIMULATION_ERROR
+
+    dst, _, _ = fresh_clone
+    data = dst / "data"
+    metrics = json.loads((data / "learner" / "pretrained" / "metrics.json").read_text())
+    assert metrics["steps"] > 0 and math.isfinite(metrics["wp_l2_1"]) and metrics["val_frames"] > 0
+    sha = hashlib.sha256((data / "learner" / "pretrained" / "model.pt").read_bytes()).hexdigest()
+    results = sorted((data / "eval_learner" / "pretrained").glob("*/learner/*/results.json"))
+    assert results, "evaluate_learner@pretrained wrote no results"
+    for path in results:
+        doc = json.loads(path.read_text())
+        assert doc["checkpoint"]["sha256"] == sha
+        records = doc["_checkpoint"]["records"]
+        assert records and all(r["meta"]["end"] not in (END_AGENT_ERROR, END_SIMULATION_ERROR) for r in records), \
+            [(r["status"], r["meta"].get("failure_reason")) for r in records]

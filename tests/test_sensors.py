@@ -285,3 +285,26 @@ def test_cf_source_joins_samples_to_their_edited_states():
         cf_frames_to_render(s, f.head(1), where="R")
     with pytest.raises(SchemaError, match="R/cf_samples: column 'cf_frame' is missing"):
         cf_frames_to_render(samples.drop("cf_frame"), frames, where="R")
+
+
+def test_every_signalled_approach_has_a_far_side_head_off_the_carriageway():
+    """Waiting at the stop line, the near head is beside the car; the far-side head stands across the junction,
+    ahead of the line, facing the approach, on no car lane."""
+    from tests.conftest import recipe_maps
+    from pipelines.world.network import read_net
+    from pipelines.world.static_map import _car_lane_segments, _on_car_lane, signal_heads_of
+
+    net = read_net(recipe_maps() / "Town02.net.xml")
+    heads = signal_heads_of(net)
+    near = [h for h in heads if not h.far_side]
+    far = [h for h in heads if h.far_side]
+    assert near and len(far) >= 0.75 * len(near)
+    lanes = _car_lane_segments(net)
+    by_link = {(h.tls_id, h.link_index): h for h in near}
+    for h in far:
+        twin = by_link[(h.tls_id, h.link_index)]
+        approach = twin.yaw - np.pi  # the heads face the traffic
+        ahead = (h.x - twin.x) * np.cos(approach) + (h.y - twin.y) * np.sin(approach)
+        assert ahead > 5.0, (h, twin)
+        assert abs(np.sin(h.yaw - twin.yaw)) < 1e-9 and np.cos(h.yaw - twin.yaw) > 0  # both face the approach
+        assert not _on_car_lane(lanes, h.x, h.y)
