@@ -1,0 +1,135 @@
+"""Statistics of the experiment report: t intervals, paired tests, bootstrapped per-km rates, what n can resolve.
+
+Definitions (documented in the README):
+
+- ``mean_ci``: Student's t interval, mean ± t(1 - alpha/2, n-1) * sd / sqrt(n), sd with ddof=1.
+- ``paired_test``: on d = a - b, the t interval of mean(d), the two-sided paired t-test and the
+  two-sided Wilcoxon signed-rank test (zeros discarded, scipy's ``method="auto"``: exact null
+  distribution for n <= 50 without ties or zeros, exhaustive permutations for n <= 13 with them,
+  the normal approximation otherwise).
+- ``pooled_rate_ci``: sum(counts) / sum(km), with a percentile bootstrap over routes.
+- ``detectable_difference``: the exact power of the two-sided paired t-test from the noncentral t
+  distribution (both rejection tails), solved for the mean difference.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import optimize, stats
+
+NAN = float("nan")
+
+
+def half_width(sd: float, n: int, level: float = 0.95) -> float:
+    """Half-width of the Student's t interval of a mean of n values with sample sd ``sd`` (nan for n < 2)."""
+    if n < 2:
+        return NAN
+    return float(stats.t.ppf((1.0 + level) / 2.0, n - 1) * sd / math.sqrt(n))
+
+
+def mean_ci(values, level: float = 0.95) -> tuple[float, float, float]:
+    """(mean, low, high): the mean and its Student's t interval; the interval is nan for n < 2, all nan for n = 0."""
+    x = np.asarray(values, dtype=float)
+    if x.size == 0:
+        return NAN, NAN, NAN
+    mean = float(x.mean())
+    if x.size == 1:  # one value says nothing about the spread: no interval rather than a zero-width one
+        return mean, NAN, NAN
+    hw = half_width(float(x.std(ddof=1)), x.size, level)
+    return mean, mean - hw, mean + hw
+
+
+def paired_test(a, b, level: float = 0.95) -> dict:
+    """Compare paired samples (same (route, seed) pairs, same order): mean of a - b, its t interval, t and Wilcoxon p."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape or a.ndim != 1:
+        raise ValueError(f"paired_test: the samples must be 1-D and of equal length, got {a.shape} and {b.shape}")
+    d = a - b
+    n = d.size
+    mean, low, high = mean_ci(d, level)
+    sd = float(d.std(ddof=1)) if n > 1 else NAN
+    return {
+        "n": n,
+        "mean_diff": mean,
+        "ci_low": low,
+        "ci_high": high,
+        "sd_diff": sd,
+        "p_ttest": _paired_t_p(d),
+        "p_wilcoxon": _wilcoxon_p(d),
+        "n_a_greater": int((d > 0).sum()),
+        "n_a_less": int((d < 0).sum()),
+        "n_equal": int((d == 0).sum()),
+    }
+
+
+def _paired_t_p(d: np.ndarray) -> float:
+    """Two-sided p of the one-sample t-test of d against 0; a zero-spread d is decided without dividing by 0."""
+    n = d.size
+    if n < 2:
+        return NAN
+    sd = float(d.std(ddof=1))
+    mean = float(d.mean())
+    if sd == 0.0:  # every pair differs by the same amount: no evidence if it is 0, t = ±inf otherwise
+        return 1.0 if mean == 0.0 else 0.0
+    t_stat = mean / (sd / math.sqrt(n))
+    return float(2.0 * stats.t.sf(abs(t_stat), n - 1))
+
+
+def _wilcoxon_p(d: np.ndarray) -> float:
+    """Two-sided Wilcoxon signed-rank p (zeros discarded); 1.0 when every difference is 0 (scipy gives nan)."""
+    if d.size == 0:
+        return NAN
+    if not np.any(d != 0):
+        return 1.0
+    return float(stats.wilcoxon(d, zero_method="wilcox", alternative="two-sided", method="auto").pvalue)
+
+
+def pooled_rate_ci(counts, km, level: float = 0.95, n_boot: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """(rate, low, high): sum(counts) / sum(km) over routes and its percentile bootstrap interval, resampling routes.
+
+    0 km in total gives nan; fewer than 2 routes give a nan interval (a resample of one route has no
+    spread). Resamples that drew only 0-km routes have no rate and are left out of the percentiles.
+    """
+    counts, km = np.asarray(counts, dtype=float), np.asarray(km, dtype=float)
+    if counts.shape != km.shape or counts.ndim != 1:
+        raise ValueError(f"pooled_rate_ci: counts and km must be 1-D and of equal length, got {counts.shape} and {km.shape}")
+    total_km = float(km.sum())
+    if counts.size == 0 or total_km <= 0.0:
+        return NAN, NAN, NAN
+    rate = float(counts.sum()) / total_km
+    if counts.size < 2:
+        return rate, NAN, NAN
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, counts.size, size=(n_boot, counts.size))
+    boot_km = km[idx].sum(axis=1)
+    drawn = boot_km > 0.0
+    boot = counts[idx].sum(axis=1)[drawn] / boot_km[drawn]
+    alpha = 1.0 - level
+    low, high = np.percentile(boot, [100.0 * alpha / 2.0, 100.0 * (1.0 - alpha / 2.0)])
+    return rate, float(low), float(high)
+
+
+def detectable_difference(sd_diff: float, n: float, level: float = 0.95, power: float = 0.8) -> float:
+    """Smallest paired mean difference the two-sided paired t-test at ``level`` detects with ``power``, for n pairs.
+
+    Exact: power(delta) = P(|T'| > t(1 - alpha/2, n-1)) with T' noncentral t (df n-1, noncentrality
+    delta * sqrt(n) / sd_diff), solved for delta. nan for n < 2.
+    """
+    if n < 2:
+        return NAN
+    if sd_diff == 0.0:
+        return 0.0
+    df = n - 1
+    t_crit = stats.t.ppf((1.0 + level) / 2.0, df)
+
+    def shortfall(ncp: float) -> float:
+        far_tail = stats.nct.cdf(-t_crit, df, ncp)  # scipy gives nan once this underflows far below 1e-40
+        return stats.nct.sf(t_crit, df, ncp) + (far_tail if math.isfinite(far_tail) else 0.0) - power
+
+    upper = t_crit + stats.norm.ppf(power) + 1.0
+    while shortfall(upper) < 0.0:  # few degrees of freedom need a noncentrality well above the normal guess
+        upper *= 2.0
+    ncp = optimize.brentq(shortfall, 0.0, upper, xtol=1e-10)
+    return float(ncp * sd_diff / math.sqrt(n))

@@ -1,0 +1,154 @@
+"""The report's tables from route records: DS/RC/IS with t intervals (Table 1), per-km rates with bootstrap CIs (Table 2).
+
+Input records are the leaderboard 1.0 route records of ``results.json["_checkpoint"]["records"]``
+(``pipelines.leaderboard.scoring.route_record``), each extended by the caller with ``"seed"`` and
+``"route_set"``. The statistical unit is the route: a route run under several seeds is one unit
+(its scores averaged over the seeds, its infractions and km summed), so repeated seeds of a route
+do not pass for independent routes.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+import polars as pl
+
+from pipelines.leaderboard.criteria import INFRACTION_KEYS
+from pipelines.leaderboard.scoring import SCORE_KEYS, km_driven
+from pipelines.report.stats import mean_ci, paired_test, pooled_rate_ci
+
+ALL_ROUTES = "all"
+SCORE_COLUMNS = {"DS": "score_composed", "RC": "score_route", "IS": "score_penalty"}
+# Table 2's columns, in the leaderboard's order
+INFRACTION_LABELS = {
+    "collisions_pedestrian": "Ped. coll.",
+    "collisions_vehicle": "Veh. coll.",
+    "collisions_layout": "Layout coll.",
+    "red_light": "Red light",
+    "stop_infraction": "Stop sign",
+    "outside_route_lanes": "Off-road",
+    "route_dev": "Route dev.",
+    "route_timeout": "Timeout",
+    "vehicle_blocked": "Blocked",
+}
+
+
+def _required(record: dict, key: str):
+    if key not in record:
+        raise ValueError(f"route record {record.get('route_id')!r} has no {key!r} "
+                         "(the caller adds it to the results.json record)")
+    return record[key]
+
+
+def _route_units(records: list[dict]) -> list[dict]:
+    """One unit per (route set, route id): scores averaged over its seeds, counts and km summed."""
+    groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for r in records:
+        groups[(str(_required(r, "route_set")), str(r["route_id"]))].append(r)
+    units = []
+    for key in sorted(groups):
+        runs = groups[key]
+        unit = {name: float(np.mean([r["scores"][score] for r in runs])) for name, score in SCORE_COLUMNS.items()}
+        unit["km"] = km_driven(runs)  # sum(RC/100 * route km), the scoring code's pooling
+        unit.update({k: sum(len(r["infractions"][k]) for r in runs) for k in INFRACTION_KEYS})
+        units.append(unit)
+    return units
+
+
+def _row(policy: str, route_set: str, records: list[dict], level: float, n_boot: int, seed: int) -> dict:
+    units = _route_units(records)
+    row = {"policy": policy, "route_set": route_set, "n_routes": len(units), "n_runs": len(records),
+           "km_driven": sum(u["km"] for u in units)}
+    for name in SCORE_COLUMNS:
+        row[name], row[f"{name}_low"], row[f"{name}_high"] = mean_ci([u[name] for u in units], level)
+    km = [u["km"] for u in units]
+    for k in INFRACTION_KEYS:
+        counts = [u[k] for u in units]
+        row[f"{k}_count"] = int(sum(counts))
+        row[f"{k}_per_km"], row[f"{k}_per_km_low"], row[f"{k}_per_km_high"] = pooled_rate_ci(counts, km, level, n_boot, seed)
+    return row
+
+
+def policy_rows(records_by_policy: dict[str, list[dict]], level: float = 0.95, n_boot: int = 2000,
+                seed: int = 0) -> pl.DataFrame:
+    """One row per (policy, route set) and an ``"all"`` row per policy: DS/RC/IS means with t intervals, per-km rates.
+
+    Rows follow the dict's policy order, route sets sorted, ``"all"`` last. Columns: ``n_routes``
+    (units), ``n_runs`` (records), ``km_driven``, ``DS``/``RC``/``IS`` with ``_low``/``_high``, and
+    per infraction key ``<key>_count``, ``<key>_per_km`` with ``_low``/``_high`` (bootstrap over routes).
+    """
+    rows = []
+    for policy, records in records_by_policy.items():
+        by_set: dict[str, list[dict]] = defaultdict(list)
+        for r in records:
+            by_set[str(_required(r, "route_set"))].append(r)
+        if ALL_ROUTES in by_set:
+            raise ValueError(f"policy {policy!r}: route set name {ALL_ROUTES!r} is reserved for the pooled row")
+        for route_set in sorted(by_set):
+            rows.append(_row(policy, route_set, by_set[route_set], level, n_boot, seed))
+        if records:
+            rows.append(_row(policy, ALL_ROUTES, records, level, n_boot, seed))
+    return pl.DataFrame(rows)
+
+
+def _plus_minus(mean: float, low: float, high: float, digits: int) -> str:
+    if not np.isfinite(low):  # fewer than 2 routes: no interval to show
+        return f"{mean:.{digits}f} ± –"
+    return f"{mean:.{digits}f} ± {(high - low) / 2.0:.{digits}f}"
+
+
+def _bracket(value: float, low: float, high: float, digits: int) -> str:
+    if not np.isfinite(value):
+        return "–"
+    if not np.isfinite(low):
+        return f"{value:.{digits}f}"
+    return f"{value:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def _markdown(header: list[str], body: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] * 2 + ["---:"] * (len(header) - 2)) + "|"]
+    lines += ["| " + " | ".join(cells) + " |" for cells in body]
+    return "\n".join(lines) + "\n"
+
+
+def table1_markdown(rows: pl.DataFrame) -> str:
+    """Table 1: policy | route set | routes | DS | RC | IS, each "mean ± half-width of the 95% t interval"."""
+    body = [[r["policy"], r["route_set"], str(r["n_routes"]),
+             _plus_minus(r["DS"], r["DS_low"], r["DS_high"], 2), _plus_minus(r["RC"], r["RC_low"], r["RC_high"], 2),
+             _plus_minus(r["IS"], r["IS_low"], r["IS_high"], 3)]
+            for r in rows.iter_rows(named=True)]
+    return _markdown(["Policy", "Route set", "Routes", "DS", "RC", "IS"], body)
+
+
+def table2_markdown(rows: pl.DataFrame) -> str:
+    """Table 2: infractions per km driven, each "pooled rate [bootstrap interval]", one column per infraction kind."""
+    body = [[r["policy"], r["route_set"], f"{r['km_driven']:.2f}",
+             *(_bracket(r[f"{k}_per_km"], r[f"{k}_per_km_low"], r[f"{k}_per_km_high"], 2) for k in INFRACTION_LABELS)]
+            for r in rows.iter_rows(named=True)]
+    return _markdown(["Policy", "Route set", "km", *INFRACTION_LABELS.values()], body)
+
+
+def _by_pair(records: list[dict], side: str) -> dict[tuple[str, object], dict]:
+    out = {}
+    for r in records:
+        key = (str(r["route_id"]), _required(r, "seed"))
+        if key in out:
+            raise ValueError(f"paired_comparison: records {side} hold (route, seed) {key} twice")
+        out[key] = r
+    return out
+
+
+def paired_comparison(records_a: list[dict], records_b: list[dict], metric: str = "score_composed",
+                      level: float = 0.95) -> dict:
+    """Paired test of a route score between two policies over the same (route id, seed) pairs (see ``paired_test``)."""
+    if metric not in SCORE_KEYS:
+        raise ValueError(f"paired_comparison: metric {metric!r} is not one of {SCORE_KEYS}")
+    a, b = _by_pair(records_a, "a"), _by_pair(records_b, "b")
+    if a.keys() != b.keys():
+        only_a, only_b = sorted(a.keys() - b.keys(), key=str), sorted(b.keys() - a.keys(), key=str)
+        raise ValueError(f"paired_comparison: the (route, seed) pairs differ; only in a: {only_a}; only in b: {only_b}")
+    keys = sorted(a, key=str)
+    result = paired_test([a[k]["scores"][metric] for k in keys], [b[k]["scores"][metric] for k in keys], level)
+    result["metric"] = metric
+    return result
