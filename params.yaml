@@ -84,6 +84,9 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   min_target_proba: {GO: 0.6, SLOW: 0.85, STOP: 0.9}  # measured: below these the expert followed about 1 time in 2
   realise_mode: fork      # fork | reload
   max_realisation_error: 2.0
+  random_control: true    # per valid CF a random edit of the same kind at its anchor (the control arm; pipelines/counterfactual/control.py)
+  random_control_seed: 0
+  random_control_attempts: 200
 
 sensors:                  # pipelines/sensors/params.py documents every field
   cameras:                # at the learner's resolution; the focus view (narrow, pitched up) shows the far-side signal head
@@ -112,6 +115,7 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
     val_route_fraction: 0.15
     threads: 2
     seed: 0
+  controller: {}          # InterFuser's safety controller: the defaults of ControllerParams (pipelines/learner/params.py)
 
 evaluate:                 # closed loop on the held-out town (pipelines/leaderboard/params.py)
   town: null              # null = towns.test (the held-out town)
