@@ -113,7 +113,7 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
     warmup_steps: 200
     grad_clip: 5.0
     val_route_fraction: 0.15
-    threads: 2
+    threads: 1             # bit-exact; under load 2 threads fell to 1/10 of their speed here (OpenMP spinning)
     seed: 0
   controller: {}          # InterFuser's safety controller: the defaults of ControllerParams (pipelines/learner/params.py)
 
