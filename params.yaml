@@ -99,7 +99,7 @@ sensors:                  # pipelines/sensors/params.py documents every field
   shard_batch_rows: 4     # rows per Arrow record batch: a shuffled read decompresses one batch
   compression: lz4        # 12 MB per 1,000 frames on real shards (none: 275 MB, zero-copy memory-mapped)
   sources: [step1, step2, cf]
-  cf_valid_only: true     # render only CFs whose expert relabel matches their target class
+  cf_valid_only: true     # render only CFs whose expert relabel matches their target class and not the null edit's
   task_runner: {kind: process, max_workers: 2, retries: 1}
 
 learner:                  # the InterFuser-style learner (pipelines/learner/params.py documents every field)

@@ -5,8 +5,10 @@
 Per training-town route (its own process, like collect; world seed offset so traffic
 differs from step 1): ``data/logs/step2/<town>/<route>/`` the factual raw log (step-1
 schema) and ``data/counterfactuals/<town>/<route>/`` with ``cf_samples.parquet``,
-``queries.parquet`` and the edited WorldStates as a raw log (``frames``/``actors``/
-``controls``/``signals``, frame = ``cf_frame``). Then ``data/cf_report/quality.json``
+``queries.parquet`` and the edited WorldStates as a raw log (``cf_frames``/``cf_actors``/
+``cf_controls``/``cf_signals``, frame = ``cf_frame``); the random-edit control likewise
+(``random_samples.parquet``, ``random_frames``/... with frame = ``random_frame``; empty
+tables when ``counterfactual.random_control`` is off). Then ``data/cf_report/quality.json``
 (DVC metrics), figures in ``data/cf_report/figures/`` and MLflow.
 """
 
@@ -40,7 +42,7 @@ def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json
     from pipelines.counterfactual.drive import drive_with_counterfactuals
     from pipelines.counterfactual.params import CFParams
     from pipelines.counterfactual.project import Projector
-    from pipelines.counterfactual.samples import QUERY_SCHEMA, cf_samples_schema
+    from pipelines.counterfactual.samples import QUERY_SCHEMA, cf_samples_schema, random_samples_schema
     from pipelines.counterfactual.search import CFSearcher
     from pipelines.expert import Expert
     from pipelines.observe.params import ObserveParams
@@ -65,7 +67,7 @@ def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json
         world.start(plan)
         with tqdm(total=round(plan.length), desc=route.id, unit="m", leave=False, mininterval=1.0) as bar:
             res = drive_with_counterfactuals(world, plan, Expert(params.expert), student, searcher, params.collect.log_hz,
-                                             obs, cf, scale, progress=bar)
+                                             obs, cf, scale, progress=bar, route_seed=seed)
         restarts = searcher.restarts
     meta = {"fingerprint": fp, "summary": res.summary.to_json(), "n_anchors": res.n_anchors, "dice_restarts": restarts,
             "timings": res.timings, "wall_s": time.perf_counter() - t0}
@@ -73,6 +75,8 @@ def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json
     cf_tables = {f"cf_{k}": v for k, v in res.cf_states.tables().items()}
     cf_tables["cf_samples"] = pl.DataFrame(res.cf_rows, schema=cf_samples_schema(obs.n_slots))
     cf_tables["queries"] = pl.DataFrame(res.query_rows, schema=QUERY_SCHEMA)
+    cf_tables.update({f"random_{k}": v for k, v in res.random_states.tables().items()})
+    cf_tables["random_samples"] = pl.DataFrame(res.random_rows, schema=random_samples_schema(obs.n_slots))
     write_shard(Path(cf_shard), cf_tables, meta)
     return meta
 
@@ -131,15 +135,20 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
     import polars as pl
 
     from pipelines.counterfactual.quality import cf_quality, flat_metrics
-    from pipelines.counterfactual.samples import QUERY_SCHEMA, check_queries, check_samples
+    from pipelines.counterfactual.samples import (QUERY_SCHEMA, cf_samples_schema, check_queries, check_random_samples,
+                                                  check_samples, random_samples_schema)
 
-    samples = pl.concat([check_samples(pl.read_parquet(cs / "cf_samples.parquet"), obs.n_slots, str(cs)) for *_, cs in done]) \
-        if done else pl.DataFrame(schema=__import__("pipelines.counterfactual.samples", fromlist=["x"]).cf_samples_schema(obs.n_slots))
-    queries = pl.concat([check_queries(pl.read_parquet(cs / "queries.parquet"), str(cs)) for *_, cs in done]) \
-        if done else pl.DataFrame(schema=QUERY_SCHEMA)
+    def table(name, check, schema):
+        parts = [check(pl.read_parquet(cs / f"{name}.parquet"), str(cs)) for *_, cs in done]
+        return pl.concat(parts) if parts else pl.DataFrame(schema=schema)
+
+    samples = table("cf_samples", lambda df, w: check_samples(df, obs.n_slots, w), cf_samples_schema(obs.n_slots))
+    queries = table("queries", check_queries, QUERY_SCHEMA)
+    randoms = table("random_samples", lambda df, w: check_random_samples(df, obs.n_slots, w),
+                    random_samples_schema(obs.n_slots))
     metas = [json.loads((cs / "meta.json").read_text()) for *_, cs in done]
     n_anchors = sum(m["n_anchors"] for m in metas)
-    rep = cf_quality(samples, queries, n_anchors, scale, obs.n_slots, cf.max_realisation_error)
+    rep = cf_quality(samples, queries, n_anchors, scale, obs.n_slots, cf.max_realisation_error, randoms)
     factual_frames = sum(m["summary"]["frames"] for m in metas)
     rep["factual_frames"] = factual_frames
     # CF share of the fine-tuning set (the paper's 32,711 of 267,447): valid CFs / (valid CFs + factual step-2
@@ -229,9 +238,13 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     params = load(args.profile)
     rep = counterfactuals_flow.with_options(task_runner=task_runner(params.collect.task_runner))(profile=args.profile, towns=args.towns)
+    rnd = rep["random_control"]
     print(f"{rep['routes']} routes, {rep['n_anchors']} anchors, {rep['n_cfs']} CFs: student validity {rep['student_validity']:.3f}, "
           f"expert validity {rep['expert_validity']:.3f} (realised {rep['expert_validity_realised']:.3f}), "
-          f"{rep['valid_per_anchor']:.2f} valid per anchor, valid CF share {rep['valid_cf_share_of_finetune_set']:.3f}")
+          f"{rep['valid_per_anchor']:.2f} valid per anchor, valid CF share {rep['valid_cf_share_of_finetune_set']:.3f}; "
+          f"{rep['n_valid']} valid of {rep['n_valid_unattributed']} by the target alone (the null edit removed "
+          f"{rep['n_removed_by_null_edit']}); {rnd['n_realised']} random edits realised of {rnd['n_controls']}, "
+          f"{rnd['decision_changed_share']:.2f} of them changed the decision")
 
 
 if __name__ == "__main__":

@@ -36,9 +36,14 @@ from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run,
 
 RENDER_ROOT = DATA / "sensors"
 TOWN_ROOT = DATA / "towns"
-SOURCE_ROOTS = {"step1": DATA / "logs" / "step1", "step2": DATA / "logs" / "step2", "cf": DATA / "counterfactuals"}
+# random: the random-edit control of the CFs, in the counterfactual stage's shards beside them (random_* tables)
+SOURCE_ROOTS = {"step1": DATA / "logs" / "step1", "step2": DATA / "logs" / "step2", "cf": DATA / "counterfactuals",
+                "random": DATA / "counterfactuals"}
 ANCHOR_SOURCE = "step2"  # CFs are made at anchor frames of the step-2 drive
-STAGE_OF_SOURCE = {"step1": "render_pretrain", "step2": "render_finetune", "cf": "render_finetune"}  # dvc.yaml
+# dvc.yaml (random is in no stage: rendered on request, with render_finetune's code)
+STAGE_OF_SOURCE = {"step1": "render_pretrain", "step2": "render_finetune", "cf": "render_finetune",
+                   "random": "render_finetune"}
+ORIGIN_OF_SOURCE = {"step1": "original", "step2": "original", "cf": "cf", "random": "random"}
 
 
 class RenderError(RuntimeError):
@@ -46,21 +51,25 @@ class RenderError(RuntimeError):
 
 
 def read_source(shard_dir: Path, source: str, cf_valid_only: bool = True) -> dict:
-    """The four log tables of a source shard; for ``cf`` the edited states of the selected CFs, with their links."""
+    """The four log tables of a source shard; for ``cf`` the edited states of the selected CFs, for ``random``
+    those of the realised random edits, with their links."""
     import polars as pl
 
     from pipelines.collect.schema import LOG_TABLES, SchemaError, read_log, read_table
-    from pipelines.sensors.sources import cf_frames_to_render, missing_anchors
+    from pipelines.sensors.sources import cf_frames_to_render, missing_anchors, random_frames_to_render
 
-    if source != "cf":
+    if ORIGIN_OF_SOURCE[source] == "original":
         return read_log(shard_dir)
-    tables = {n: read_table(shard_dir / f"cf_{n}.parquet", sch) for n, sch in LOG_TABLES.items()}
-    path = shard_dir / "cf_samples.parquet"
+    tables = {n: read_table(shard_dir / f"{source}_{n}.parquet", sch) for n, sch in LOG_TABLES.items()}
+    path = shard_dir / f"{source}_samples.parquet"
     if not path.exists():
         raise SchemaError(f"{path}: file does not exist")
-    frames = cf_frames_to_render(pl.read_parquet(path), tables["frames"], cf_valid_only, str(shard_dir))
+    if source == "cf":
+        frames = cf_frames_to_render(pl.read_parquet(path), tables["frames"], cf_valid_only, str(shard_dir))
+    else:
+        frames = random_frames_to_render(pl.read_parquet(path), tables["frames"], str(shard_dir))
     if frames.height:
-        anchor_dir = SOURCE_ROOTS[ANCHOR_SOURCE] / shard_dir.relative_to(SOURCE_ROOTS["cf"])
+        anchor_dir = SOURCE_ROOTS[ANCHOR_SOURCE] / shard_dir.relative_to(SOURCE_ROOTS[source])
         anchors = read_table(anchor_dir / "frames.parquet", LOG_TABLES["frames"])
         lost = missing_anchors(frames, anchors)
         if lost:
@@ -104,14 +113,15 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
         raise RenderError(f"shard {shard_dir}: route {route_id!r} is not in {files.routes}")
     plan = plan_route(net, routes[route_id])
     suite = SensorSuite(params)
-    is_cf = source == "cf"
+    origin = ORIGIN_OF_SOURCE[source]
+    is_cf = origin != "original"  # an edited world (cf or random), linked to its anchor
 
     def rows():
         for row, state in tqdm(world_states(tables), total=frames.height, desc=f"{source}/{route_id}", unit="frame",
                                leave=False, mininterval=1.0):
             # a CF row's targets are the expert's relabel of the edited world (its frame row in cf_frames)
             meta = FrameMeta(source=source, route_id=route_id, frame=int(row["frame"]),
-                             origin="cf" if is_cf else "original",
+                             origin=origin,
                              anchor_frame=int(row["anchor_frame"]) if is_cf else -1,
                              cf_id=str(row["cf_id"]) if is_cf else "", anchor_source=ANCHOR_SOURCE if is_cf else "",
                              expert_brake=float(row["brake"]),
@@ -122,7 +132,7 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
     n = write_shard(out, rows(), shard_schema(suite.spec()), params.shard_batch_rows, params.compression)
     wall = time.perf_counter() - t0
     meta = {"fingerprint": fp, "rows": n, "bytes": out.stat().st_size, "sha256": file_sha256(out), "source": source,
-            "origins": {"cf" if is_cf else "original": n},
+            "origins": {origin: n},
             "town": town, "route_id": route_id, "wall_s": wall, "fps": n / wall if n else 0.0}
     write_json(out.with_suffix(".json"), meta)
     return meta

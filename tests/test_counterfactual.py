@@ -424,7 +424,8 @@ def test_quality_report_counts_on_a_hand_built_samples_table():
             ("a", True, "realised", False, 2, 3.0, "vehicle_moved"), ("b", True, "refused", False, -1, math.inf, "inserted"),
             ("b", False, "not_checked", False, -1, math.inf, ""), ("b", False, "not_checked", False, -1, math.inf, "")]):
         rows.append({**base, "query_key": qk, "cf_index": j, "target_class": 2, "passes_check": passes, "status": status,
-                     "valid": valid, "student_realised": s_re, "realisation_error_m": err, "edit_kind": kind,
+                     "valid": valid, "valid_unattributed": valid,
+                     "student_realised": s_re, "realisation_error_m": err, "edit_kind": kind,
                      "check_reason": "" if passes else "surplus: beyond", "l1": 1.0, "l2": 0.5, "sparsity": 2,
                      "cf_s0_x": float(j), "route_id": "r", "town": "T", "reason": "", "edits_json": "[]",
                      "expert_hazard": ""})

@@ -6,6 +6,11 @@ the student's class on it is in ``anchor_classes`` and its observation has at le
 ``anchor_min_actors`` non-padding slots. The factual run is the step-2 raw log
 (the same schema as step 1); the edited WorldStates go to a second log of the same
 schema (``frame`` = ``cf_frame`` of the CF row), so sensors render both alike.
+Every anchor with CFs to realise also realises the null edit (a CF is valid only
+where the edit caused the expert's decision, :mod:`~pipelines.counterfactual.realise`),
+and with ``random_control`` every valid CF gets a random edit of the same kind
+(:mod:`~pipelines.counterfactual.control`): a row of its own and its edited
+WorldState in a third log (``frame`` = ``random_frame``).
 """
 
 from __future__ import annotations
@@ -20,10 +25,11 @@ import pandas as pd
 
 from pipelines.collect.drive import DriveSummary, route_outcome, route_time_budget
 from pipelines.collect.schema import LogBuilder
+from pipelines.counterfactual.control import realise_random_controls
 from pipelines.counterfactual.edits import edits_to_json
 from pipelines.counterfactual.params import CFParams
 from pipelines.counterfactual.quality import proximity
-from pipelines.counterfactual.realise import realise_at_anchor
+from pipelines.counterfactual.realise import Realisation, edit_caused, realise_at_anchor
 from pipelines.counterfactual.search import CFSearcher, make_query
 from pipelines.observe.observe import StopMemory, observe
 from pipelines.observe.params import ObserveParams
@@ -35,8 +41,10 @@ from pipelines.student.model import class_names
 class Step2Result:
     factual: LogBuilder
     cf_states: LogBuilder
+    random_states: LogBuilder
     cf_rows: list[dict] = field(default_factory=list)
     query_rows: list[dict] = field(default_factory=list)
+    random_rows: list[dict] = field(default_factory=list)
     summary: DriveSummary | None = None
     n_anchors: int = 0
     timings: dict = field(default_factory=dict)
@@ -59,18 +67,22 @@ def _obs_cols(prefix: str, names, row) -> dict:
 
 
 def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearcher, log_hz: float,
-                               obs: ObserveParams, cf: CFParams, scale: np.ndarray, progress=None) -> Step2Result:
+                               obs: ObserveParams, cf: CFParams, scale: np.ndarray, progress=None,
+                               route_seed: int = 0) -> Step2Result:
+    """The expert's step-2 drive of one route with CFs at its anchor frames (``route_seed``: the world's seed,
+    which also seeds the random-edit control)."""
     names = feature_names(obs.n_slots)
     route_id, town = plan.route.id, plan.route.town
     dt = world.params.step_length
     every = max(int(round(1.0 / (log_hz * dt))), 1)
     budget = route_time_budget(plan.length)
-    res = Step2Result(LogBuilder(route_id, town), LogBuilder(f"{route_id}#cf", town))
-    timings = {"search": 0.0, "realise": 0.0, "drive": 0.0}
+    res = Step2Result(LogBuilder(route_id, town), LogBuilder(f"{route_id}#cf", town),
+                      LogBuilder(f"{route_id}#random", town))
+    timings = {"search": 0.0, "realise": 0.0, "random_control": 0.0, "drive": 0.0}
     memory = None  # the expert starts with an empty memory (ExpertMemory)
     stop_memory = StopMemory(obs)
     state = world.state()
-    frame, cf_frame, last_anchor = 0, 0, -math.inf
+    frame, last_anchor = 0, -math.inf
     still, outcome = 0.0, "timeout"
     while True:
         t0 = time.perf_counter()
@@ -84,8 +96,8 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
             if is_anchor(row, sc, state.time, last_anchor, cf, obs.n_slots):
                 last_anchor = state.time
                 res.n_anchors += 1
-                cf_frame = _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_frame, student,
-                                   searcher, obs, cf, scale, res, timings)
+                _anchor(world, plan, expert, memory, state, action, served, o, frame, student, searcher, obs, cf, scale,
+                        route_seed, res, timings)
             frame += 1
         timings["drive"] += time.perf_counter() - t0
         outcome, still = route_outcome(state, plan, budget, still, dt)
@@ -101,8 +113,8 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
     return res
 
 
-def _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_frame, student, searcher, obs, cf, scale,
-            res: Step2Result, timings) -> int:
+def _anchor(world, plan, expert, memory, state, action, served, o, frame, student, searcher, obs, cf, scale, route_seed,
+            res: Step2Result, timings) -> None:
     names = feature_names(obs.n_slots)
     route_id, town = plan.route.id, plan.route.town
     key = f"{route_id}:{frame}"
@@ -115,41 +127,73 @@ def _anchor(world, plan, expert, memory, state, action, served, o, frame, cf_fra
     passing = [c for c in qr.candidates if c.passes]
     items = [(q.row, c.raw, q.slot_ids, q.target_class) for c in passing]
     reals = realise_at_anchor(world, plan, expert, memory, state, action.control, served, items, obs,
-                              id_prefix=f"cf{frame}", mode=cf.realise_mode, timeout_s=cf.detour_timeout_s) if items else []
+                              id_prefix=f"cf{frame}", mode=cf.realise_mode, timeout_s=cf.detour_timeout_s)
+    null_class = reals[0].null_class if reals else -1  # every realisation of the anchor carries it
     timings["realise"] += time.perf_counter() - t1
     real_of = {id(c): r for c, r in zip(passing, reals)}
-    n_valid = 0
+    controlled = []  # (cf_id, realisation) of the valid CFs: each gets a random edit of the same kind
     for j, c in enumerate(qr.candidates):
         r = real_of.get(id(c))
         l1, l2, sp = proximity(q.row, c.raw, scale)
-        this_cf_frame = -1
-        if r is not None and r.edited_state is not None:
-            res.cf_states.add(cf_frame, r.edited_state, r.expert_action)
-            this_cf_frame = cf_frame
-            cf_frame += 1
-        re_row = r.observation if r is not None else None
-        s_re = -1
-        if re_row is not None:
-            s_re = int(student.predict(pd.DataFrame(re_row[None, :], columns=list(names)))[0])
-        valid = bool(r is not None and r.valid)
-        n_valid += valid
+        if r is not None and r.valid:
+            controlled.append((f"{key}:{j}", r))
         res.cf_rows.append({
-            "route_id": route_id, "town": town, "frame": frame, "query_key": key, "cf_index": j, "cf_frame": this_cf_frame,
+            "route_id": route_id, "town": town, "frame": frame, "query_key": key, "cf_index": j,
+            "cf_frame": _add_state(res.cf_states, r),
             "query_class": q.query_class, "target_class": q.target_class, "student_class": c.student_class,
             "passes_check": c.passes, "check_reason": "; ".join(c.reasons),
-            "status": r.status if r is not None else "not_checked", "reason": r.reason if r is not None else "",
-            "edit_kind": r.edit_kind if r is not None else "", "n_edits": len(r.edits) if r is not None else 0,
-            "edits_json": json.dumps(edits_to_json(r.edits)) if r is not None else "[]",
-            "expert_class": r.expert_class if r is not None else -1, "expert_hazard": r.expert_hazard if r is not None else "",
-            "valid": valid, "realisation_error_m": r.realisation_error_m if r is not None else math.inf,
-            "student_realised": s_re, "l1": l1, "l2": l2, "sparsity": sp,
+            **_realisation_cols(r, student, names), "null_class": null_class,
+            "valid": bool(r is not None and r.valid), "valid_unattributed": bool(r is not None and r.reaches_target),
+            "l1": l1, "l2": l2, "sparsity": sp,
             "projection_m": c.projection_m, "target_proba": c.target_proba, "edited_slots": c.edited_slots,
-            **_obs_cols("q", names, q.row), **_obs_cols("cf", names, c.raw), **_obs_cols("re", names, re_row),
-            **_obs_cols("dice", names, c.dice_raw),
+            **_obs_cols("q", names, q.row), **_obs_cols("cf", names, c.raw),
+            **_obs_cols("re", names, r.observation if r is not None else None), **_obs_cols("dice", names, c.dice_raw),
         })
     res.query_rows.append({
         "route_id": route_id, "town": town, "frame": frame, "query_key": key, "query_class": q.query_class,
         "expert_class": int(action.action_class), "target_class": q.target_class, "status": qr.status, "reason": qr.reason,
-        "elapsed_s": qr.elapsed_s, "n_returned": len(qr.candidates), "n_passing": len(passing), "n_valid": n_valid,
+        "elapsed_s": qr.elapsed_s, "n_returned": len(qr.candidates), "n_passing": len(passing),
+        "n_valid": len(controlled), "null_class": null_class,
     })
-    return cf_frame
+    if cf.random_control and controlled:
+        t2 = time.perf_counter()
+        controls = realise_random_controls(world, plan, expert, memory, state, action.control, served, q, controlled,
+                                           searcher.projector, cf, obs, route_seed, null_class, id_prefix=f"rnd{frame}")
+        timings["random_control"] += time.perf_counter() - t2
+        for (cf_id, cf_real), (draw, r) in zip(controlled, controls):
+            l1, l2, sp = proximity(q.row, draw.row, scale) if draw.row is not None else (math.nan, math.nan, 0)
+            res.random_rows.append({
+                "route_id": route_id, "town": town, "frame": frame, "query_key": key,
+                "cf_index": int(cf_id.rsplit(":", 1)[1]), "random_frame": _add_state(res.random_states, r),
+                "query_class": q.query_class, "cf_edit_kind": cf_real.edit_kind, "cf_expert_class": cf_real.expert_class,
+                "attempts": draw.attempts,
+                **(_realisation_cols(r, student, names) if r is not None
+                   else {**_realisation_cols(None, student, names), "status": "not_drawn", "reason": draw.reason}),
+                "null_class": null_class,
+                "decision_changed": bool(r is not None and edit_caused(r.expert_class, null_class)),
+                "l1": l1, "l2": l2, "sparsity": sp, "projection_m": draw.projection_m, "edited_slots": len(draw.pattern),
+                **_obs_cols("q", names, q.row), **_obs_cols("rnd", names, draw.row),
+                **_obs_cols("re", names, r.observation if r is not None else None),
+            })
+
+
+def _add_state(log: LogBuilder, r: Realisation | None) -> int:
+    """Log the edited world of a realisation; its frame in ``log`` (-1: nothing to log)."""
+    if r is None or r.edited_state is None:
+        return -1
+    frame = len(log.frames)
+    log.add(frame, r.edited_state, r.expert_action)
+    return frame
+
+
+def _realisation_cols(r: Realisation | None, student, names) -> dict:
+    """The columns a CF or random row takes from its realisation (``r`` None: not realised, the CF not checked)."""
+    if r is None:
+        return {"status": "not_checked", "reason": "", "edit_kind": "", "n_edits": 0, "edits_json": "[]",
+                "expert_class": -1, "expert_hazard": "", "realisation_error_m": math.inf, "student_realised": -1}
+    s_re = -1
+    if r.observation is not None:
+        s_re = int(student.predict(pd.DataFrame(r.observation[None, :], columns=list(names)))[0])
+    return {"status": r.status, "reason": r.reason, "edit_kind": r.edit_kind, "n_edits": len(r.edits),
+            "edits_json": json.dumps(edits_to_json(r.edits)), "expert_class": r.expert_class,
+            "expert_hazard": r.expert_hazard, "realisation_error_m": r.realisation_error_m, "student_realised": s_re}

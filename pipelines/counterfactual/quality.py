@@ -5,16 +5,19 @@ All metrics are computed from the CF samples table (one row per CF; see
 
 * ``student_validity``: share of the CFs DiCE returned that pass the constraint check
   and that the student (asked again on the canonical CF) puts in the target class;
-* ``expert_validity``: share of those passing CFs whose realisation makes the expert
-  choose the target class (refused edits count as not valid); ``expert_validity_realised``
-  the same among the CFs SUMO accepted;
+* ``expert_validity``: share of those passing CFs that are ``valid``: their realisation makes the
+  expert choose the target class, and another class than on the anchor's null edit (the edit
+  caused it; refused edits count as not valid); ``expert_validity_realised`` the same among the
+  CFs SUMO accepted; ``expert_validity_unattributed`` / ``n_valid_unattributed`` the paper's rule
+  (the target class, whatever the null edit gives) and ``n_removed_by_null_edit`` the formerly
+  valid CFs the null edit removes (so per edit kind as well);
 * ``proximity_l1`` / ``proximity_l2``: distance query -> CF, each feature divided by its
   range in the training data;
 * ``sparsity``: mean number of features changed;
 * ``diversity``: mean pairwise normalised L1 distance among one query's passing CFs;
 * ``realisation_error_m``: median and 90th percentile (finite values), and the share of
   realised CFs within ``max_realisation_error``;
-* ``student_error_share_of_invalid``: of the realised CFs the expert did not follow, the share
+* ``student_error_share_of_invalid``: of the realised CFs whose expert class is not the target, the share
   the student still puts in the target class on the edited world's observation
   (``student_realised``): the student's error off the factual data, not a failed realisation;
 * ``valid_per_anchor``: expert-valid CFs per anchor frame (the yield);
@@ -24,7 +27,12 @@ All metrics are computed from the CF samples table (one row per CF; see
   sidewalk for an actor or an overlap after projection; ``student``: the student does not give the
   target class, or not with ``min_target_proba``, on the projected canonical CF; ``surplus`` /
   ``duplicate``: beyond the ``total_cfs`` sparsest of the query; ``constraint``: a frozen feature or a
-  range broken by DiCE itself); ``projection_m_median``: how far the projection moved actors of passing CFs.
+  range broken by DiCE itself); ``projection_m_median``: how far the projection moved actors of passing CFs;
+* ``random_control`` (with the random-control table): per valid CF one random edit of the same kind
+  (:mod:`~pipelines.counterfactual.control`): how many were drawn and realised, the share of realised ones
+  whose expert class differs from the null edit's (``decision_changed_share``: what an edit of that kind does
+  by chance; the valid CFs have 1 by definition) and reaches the CF's own class (``same_class_as_cf_share``),
+  the expert's classes, and the same per edit kind.
 
 Denominators: a CF *passes the constraint check* when it passed every step above; expert validity is
 over those, and a refused or crashed realisation counts as not valid.
@@ -67,14 +75,17 @@ def _block(df: pl.DataFrame, max_err: float) -> dict:
     passing = df.filter(pl.col("passes_check"))
     realised = passing.filter(pl.col("status") == "realised")
     valid = passing.filter(pl.col("valid"))
-    invalid = realised.filter(~pl.col("valid"))
+    unattributed = passing.filter(pl.col("valid_unattributed"))
+    missed = realised.filter(~pl.col("valid_unattributed"))  # the expert did not give the target class
     err = realised["realisation_error_m"].to_numpy() if realised.height else np.zeros(0)
     fin = err[np.isfinite(err)]
     return {
         "n_cfs": n, "n_passing": passing.height, "n_realised": realised.height, "n_valid": valid.height,
+        "n_valid_unattributed": unattributed.height, "n_removed_by_null_edit": unattributed.height - valid.height,
         "student_validity": _share(passing.height, n),
         "expert_validity": _share(valid.height, passing.height),
         "expert_validity_realised": _share(valid.height, realised.height),
+        "expert_validity_unattributed": _share(unattributed.height, passing.height),
         "proximity_l1": float(passing["l1"].mean()) if passing.height else float("nan"),
         "proximity_l2": float(passing["l2"].mean()) if passing.height else float("nan"),
         "sparsity": float(passing["sparsity"].mean()) if passing.height else float("nan"),
@@ -82,13 +93,13 @@ def _block(df: pl.DataFrame, max_err: float) -> dict:
         "realisation_error_m_p90": float(np.percentile(fin, 90)) if len(fin) else float("nan"),
         "realised_within_tolerance": _share(int((err <= max_err).sum()), realised.height),
         "student_error_share_of_invalid": _share(
-            int((invalid["student_realised"] == invalid["target_class"]).sum()), invalid.height),
+            int((missed["student_realised"] == missed["target_class"]).sum()), missed.height),
     }
 
 
 def cf_quality(samples: pl.DataFrame, queries: pl.DataFrame, n_anchors: int, scale: np.ndarray,
-               n_slots: int, max_realisation_error: float) -> dict:
-    """The quality report (a flat-ish dict for DVC metrics and MLflow)."""
+               n_slots: int, max_realisation_error: float, random_samples: pl.DataFrame | None = None) -> dict:
+    """The quality report (a flat-ish dict for DVC metrics and MLflow); ``random_samples``: the random control's."""
     out = _block(samples, max_realisation_error)
     names = feature_names(n_slots)
     cf_cols = [f"cf_{n}" for n in names]
@@ -117,6 +128,30 @@ def cf_quality(samples: pl.DataFrame, queries: pl.DataFrame, n_anchors: int, sca
         qt = queries.filter(pl.col("target_class") == t)
         blk["queries"], blk["queries_found"] = qt.height, int((qt["status"] == "found").sum())
         out["by_target_class"][cn[int(t)]] = blk
+    if random_samples is not None:
+        out["random_control"] = random_control_quality(random_samples)
+    return out
+
+
+def _random_block(df: pl.DataFrame) -> dict:
+    realised = df.filter(pl.col("status") == "realised")
+    changed = realised.filter(pl.col("decision_changed"))
+    same = changed.filter(pl.col("expert_class") == pl.col("cf_expert_class"))
+    return {"n_controls": df.height, "n_drawn": df.filter(pl.col("status") != "not_drawn").height,
+            "n_realised": realised.height, "n_decision_changed": changed.height,
+            "decision_changed_share": _share(changed.height, realised.height),
+            "same_class_as_cf_share": _share(same.height, realised.height)}
+
+
+def random_control_quality(random_samples: pl.DataFrame) -> dict:
+    """The random-edit control's counts: overall, the expert's classes and per edit kind of the CF it controls."""
+    out = _random_block(random_samples)
+    realised = random_samples.filter(pl.col("status") == "realised")
+    cn = class_names()
+    out["expert_classes"] = {cn[c]: int((realised["expert_class"] == c).sum()) for c in range(len(cn))}
+    out["attempts_median"] = float(random_samples["attempts"].median()) if random_samples.height else float("nan")
+    out["by_edit_kind"] = {kind: _random_block(grp) for (kind,), grp in
+                           random_samples.group_by(["cf_edit_kind"], maintain_order=True)}
     return out
 
 

@@ -18,8 +18,17 @@ the factual world is restored either way.
 Realisation error (metres): for every moved / inserted actor, the distance between
 where it is after the detour and where the CF put it advanced by its speed for
 the detour's steps; a removed actor still present or a signal not showing the CF state counts as
-``inf``. The CF's ``valid`` flag is the paper's: the expert's class in the edited
-world equals the CF's target class.
+``inf``.
+
+Validity. The detour's steps move the world too, so the expert's decision on the edited
+world can change for reasons the edit cannot explain (a pedestrian moved away from the
+road, and the decision still turns from SLOW to STOP because a car cut in meanwhile).
+At every anchor :func:`realise_at_anchor` therefore also realises the *null edit* (the
+same detour with nothing changed) and records the expert's class on it (``null_class``).
+``reaches_target`` is the paper's criterion (the expert's class on the edited world is the
+target class); a CF is ``valid`` only when it also differs from the null edit's class
+(:func:`edit_caused`). A null edit that could not be realised leaves every CF of the
+anchor not valid: the change cannot be attributed.
 """
 
 from __future__ import annotations
@@ -42,6 +51,7 @@ from pipelines.world.state import WorldState, sumo_angle_from_yaw
 
 NETWORK_TOLERANCE_M = {"passenger": 4.0, "bicycle": 4.0, "pedestrian": 4.0}
 DETOUR_STEPS = 2
+NO_TARGET = -1  # the target of a null edit or a random edit: none (reaches_target is then always false)
 
 
 class EditRefused(RuntimeError):
@@ -56,7 +66,9 @@ class Realisation:
     edit_kind: str = "none"
     expert_class: int = -1
     expert_hazard: str = ""
-    valid: bool = False
+    reaches_target: bool = False  # the paper's validity: the expert's class on the edited world is the target
+    null_class: int = -1  # the expert's class on the null edit of the same anchor (-1: not realised)
+    valid: bool = False  # reaches_target and the edit caused it (edit_caused)
     realisation_error_m: float = math.inf
     observation: np.ndarray | None = None  # filtered observation of the edited world
     slot_ids: tuple[str, ...] = ()
@@ -185,6 +197,8 @@ def _detour(world, plan, expert, memory, factual: WorldState, factual_control, s
     try:
         for e in edits:
             apply_edit(e, factual, programs, force_insert)
+        if force_insert and any(isinstance(e, InsertActor) for e in edits):
+            world.resync_actors()  # a vehicle placed at once departs without SUMO reporting it
         # two steps: SUMO reports a moved person's jump as its speed for one step
         for _ in range(DETOUR_STEPS):
             world.advance(factual_control)
@@ -194,7 +208,7 @@ def _detour(world, plan, expert, memory, factual: WorldState, factual_control, s
         rec.status = "realised"
         rec.expert_class = int(action.action_class)
         rec.expert_hazard = getattr(action.hazard, "name", str(action.hazard)).lower()
-        rec.valid = rec.expert_class == int(target)
+        rec.reaches_target = rec.expert_class == int(target)
         rec.realisation_error_m = realisation_error(edits, edited, world.params.step_length, DETOUR_STEPS)
         rec.observation, rec.slot_ids = o.features.astype(np.float64), o.slot_ids
         rec.edited_state, rec.expert_action = edited, action
@@ -254,24 +268,50 @@ def _in_forked_child(fn, timeout_s: float) -> Realisation | str:
         return f"detour result unreadable: {type(e).__name__}: {e}"
 
 
+def edit_caused(expert_class: int, null_class: int) -> bool:
+    """Whether the expert's decision on the edited world differs from its decision on the (realised) null edit."""
+    return null_class >= 0 and expert_class >= 0 and expert_class != null_class
+
+
 def realise_at_anchor(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool,
                       items: list[tuple[np.ndarray, np.ndarray, tuple[str, ...], int]], obs: ObserveParams,
                       id_prefix: str, state_dir: Path | None = None, mode: str = "fork",
-                      timeout_s: float = 30.0) -> list[Realisation]:
-    """Realise every ``(query_row, cf_row, slot_ids, target_class)`` of one anchor frame.
+                      timeout_s: float = 30.0, null_class: int | None = None) -> list[Realisation]:
+    """Realise every ``(query_row, cf_row, slot_ids, target_class)`` of one anchor frame, each attributed
+    against the null edit (module docstring): realised here first, unless the caller gives its class
+    ``null_class`` from an earlier batch at the same anchor.
 
     ``mode="fork"`` (default) runs each detour in a forked copy of this process, so the
     factual simulation is never edited at all and a SUMO crash in a detour costs only
     that CF; ``mode="reload"`` edits this simulation and restores it with
     ``World.checkpoint`` / ``load_state`` (DESIGN section 7's recipe). In both modes the
     caller then advances the factual run as usual."""
-    out: list[Realisation] = []
-    planned = []
+    planned: list[tuple[list[Edit] | str, int]] = []
     for j, (qrow, cfrow, slot_ids, target) in enumerate(items):
         try:
             planned.append((plan_edits(qrow, cfrow, slot_ids, factual.ego, obs, new_id_prefix=f"{id_prefix}_{j}"), target))
         except EditPlanError as e:
             planned.append((str(e), target))
+    if not planned:
+        return []
+    if null_class is None:
+        planned.insert(0, ([], NO_TARGET))  # the null edit: the same detour, nothing changed
+    out = _realise_planned(world, plan, expert, memory, factual, factual_control, stop_served, obs, planned, state_dir,
+                           mode, timeout_s)
+    if null_class is None:
+        null = out.pop(0)
+        null_class = null.expert_class if null.status == "realised" else -1
+    for rec in out:
+        rec.null_class = null_class
+        rec.valid = rec.reaches_target and edit_caused(rec.expert_class, null_class)
+    return out
+
+
+def _realise_planned(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool,
+                     obs: ObserveParams, planned: list[tuple[list[Edit] | str, int]], state_dir: Path | None,
+                     mode: str, timeout_s: float) -> list[Realisation]:
+    """One detour per planned edit list (a string: the reason it could not be planned), in forks or with reloads."""
+    out: list[Realisation] = []
     if mode == "fork":
         for edits, target in planned:
             if isinstance(edits, str):

@@ -415,7 +415,7 @@ class CFSearcher:
         self.n_queries += 1
         if q.spec.empty:
             return QueryResult(q, "no_realisable_feature", 0.0, "no slot holds an editable actor, signal or padding")
-        ctx = self.projector.context(factual, q.slot_ids) if self.projector is not None and factual is not None else None
+        ctx = projection_context(self.projector, q, factual)
         t0 = time.perf_counter()
         missed = []
         targets = (q.target_class, *q.fallback_classes)
@@ -435,24 +435,11 @@ class CFSearcher:
         return QueryResult(qt, "found", elapsed, note, cands)
 
     def verify(self, q: Query, raw: np.ndarray, ctx=None) -> Candidate:
-        """Constraint check of DiCE's row; then (a projector and ``ctx``) its projection onto the world,
-        re-checked with the edited slots' heading free; then the student on the canonical CF, which must
-        give the target class with probability >= ``min_target_proba``."""
+        """:func:`realisable`, then the student on the canonical CF, which must give the target class with
+        probability >= ``min_target_proba``."""
         n = self.obs.n_slots
-        names = feature_names(n)
-        raw = round_features(raw, names, np.float64)
-        dice_raw = raw.copy()
-        if self.cf.method == "kdtree":
-            raw = project_to_spec(q.row, raw, q.spec, n)
-        reasons = check_counterfactual(q.row, raw, q.spec, n, self.cf)
-        moved_m = 0.0
-        if not reasons and self.projector is not None and ctx is not None:
-            try:
-                raw, moved_m, slots = self.projector.one(q.row, raw, ctx)
-            except ProjectionFailed as e:
-                reasons.append(f"not realisable: {e}")
-            else:
-                reasons += check_counterfactual(q.row, raw, with_headings_free(q.spec, slots, n), n, self.cf)
+        dice_raw = round_features(raw, feature_names(n), np.float64)
+        raw, moved_m, reasons = realisable(q, dice_raw, self.projector, ctx, self.cf, self.obs)
         reserve = (ctx.reserve, ctx.reserve_ids) if ctx is not None else (None, ())
         can, ids = canonical(raw, q.slot_ids, n, self.obs, *reserve)
         proba = self.canonical_student.predict_proba(raw[None, :], reserve[0])[0]
@@ -465,6 +452,32 @@ class CFSearcher:
                            f"< min_target_proba {self.min_proba[q.target_class]:g}")
         return Candidate(raw, can, ids, sc, reasons, dice_raw, moved_m, p_target, edited_slots(q.row, raw, n),
                          int((np.abs(raw - q.row) > 1e-4).sum()))
+
+
+def projection_context(projector, q: Query, factual=None):
+    """The projection context of ``q``'s anchor frame (None without a projector or a frame: nothing is projected)."""
+    return projector.context(factual, q.slot_ids) if projector is not None and factual is not None else None
+
+
+def realisable(q: Query, raw: np.ndarray, projector, ctx, cf: CFParams, obs: ObserveParams
+               ) -> tuple[np.ndarray, float, list[str]]:
+    """A CF row as the world can realise it: rounded, checked against ``q``'s spec and (a projector and ``ctx``)
+    projected onto the world and re-checked with the edited slots' heading free. Returns the row, the largest
+    projection distance (m) and the reasons it breaks the rules (empty: it keeps them)."""
+    n = obs.n_slots
+    raw = round_features(raw, feature_names(n), np.float64)
+    if cf.method == "kdtree":
+        raw = project_to_spec(q.row, raw, q.spec, n)
+    reasons = check_counterfactual(q.row, raw, q.spec, n, cf)
+    moved_m = 0.0
+    if not reasons and projector is not None and ctx is not None:
+        try:
+            raw, moved_m, slots = projector.one(q.row, raw, ctx)
+        except ProjectionFailed as e:
+            reasons.append(f"not realisable: {e}")
+        else:
+            reasons += check_counterfactual(q.row, raw, with_headings_free(q.spec, slots, n), n, cf)
+    return raw, moved_m, reasons
 
 
 def with_headings_free(spec: QuerySpec, slots: list[int], n_slots: int) -> QuerySpec:

@@ -6,8 +6,9 @@ tensors are read zero-copy straight from the page cache). Tensor columns are
 variable ``list<float32>`` of x, y, z, class quadruples. The schema's metadata holds the
 format tag and every tensor's shape and dtype, so a reader reshapes without guessing.
 
-Columns: see :func:`shard_schema`; ``origin`` is ``original`` or ``cf``, a CF row carries its
-``anchor_frame`` (the original frame it was made from), ``cf_id`` and ``anchor_sample_id``
+Columns: see :func:`shard_schema`; ``origin`` is ``original``, ``cf`` or ``random`` (the
+random-edit control of a CF), an edited row carries its ``anchor_frame`` (the original frame
+it was made from), ``cf_id`` (a random row: the CF it controls for) and ``anchor_sample_id``
 (the ``sample_id`` of the step-2 row of its anchor frame; empty for original rows).
 """
 

@@ -103,9 +103,11 @@ class SensorsParams(Strict):
     shard_batch_rows: int = Field(32, ge=1, description="rows per Arrow record batch inside a shard")
     compression: Literal["none", "lz4", "zstd"] = Field(
         "none", description="Arrow IPC buffer compression; 'none' keeps shards zero-copy memory-mappable")
-    sources: list[Literal["step1", "step2", "cf"]] = Field(
-        ["step1", "step2", "cf"], description="which logs to render (a source whose directory is absent is skipped)")
-    cf_valid_only: bool = Field(True, description="render only valid CFs (the expert's decision changed as proposed); "
+    sources: list[Literal["step1", "step2", "cf", "random"]] = Field(
+        ["step1", "step2", "cf"], description="which logs to render (a source whose directory is absent is skipped; "
+        "random: the random-edit control of the CFs, rendered on request)")
+    cf_valid_only: bool = Field(True, description="render only valid CFs (the expert's decision changed as proposed, "
+                                                 "and not on the null edit); "
                                                  "false renders every CF with an edited world state")
     task_runner: TaskRunnerParams = TaskRunnerParams()
 

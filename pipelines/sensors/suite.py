@@ -25,11 +25,14 @@ def build_sensors(params: SensorsParams) -> list[Sensor]:
     return sensors
 
 
+ORIGINS = ("original", "cf", "random")  # random: the random-edit control of a CF (pipelines.counterfactual.control)
+
+
 @dataclass(frozen=True)
 class FrameMeta:
-    """Where a row comes from. ``origin`` is ``original`` or ``cf``; a CF row links to its anchor frame."""
+    """Where a row comes from. ``origin`` is one of ORIGINS; an edited (cf or random) row links to its anchor frame."""
 
-    source: str  # step1 | step2 | cf
+    source: str  # step1 | step2 | cf | random
     route_id: str
     frame: int
     origin: str = "original"
@@ -78,19 +81,20 @@ class SensorSuite:
     def row(self, state: WorldState, static_map: StaticMap, plan: RoutePlan, expert_waypoints, meta: FrameMeta,
             waypoint_frame: str = "world", timed: bool = False) -> dict:
         """One dataset row: sensors + targets + where it came from (see :mod:`pipelines.sensors.dataset`)."""
-        if meta.origin not in ("original", "cf"):
-            raise SensorError(f"frame {frame_label(state)}: origin must be 'original' or 'cf', not {meta.origin!r}")
-        if meta.origin == "cf" and meta.anchor_frame < 0:
-            raise SensorError(f"frame {frame_label(state)}: a CF row needs its anchor frame")
+        if meta.origin not in ORIGINS:
+            raise SensorError(f"frame {frame_label(state)}: origin must be one of {ORIGINS}, not {meta.origin!r}")
+        edited = meta.origin != "original"
+        if edited and meta.anchor_frame < 0:
+            raise SensorError(f"frame {frame_label(state)}: a {meta.origin} row needs its anchor frame")
         row = self.render(state, static_map, timed=timed)
         t0 = time.perf_counter()
         row.update(self.targets.compute(state, static_map, plan, expert_waypoints, waypoint_frame))
         if timed:
             self.timings.setdefault("targets", []).append(time.perf_counter() - t0)
-        row.update(sample_id=f"{meta.source}/{meta.route_id}/{meta.frame}" + (f"/cf/{meta.cf_id}" if meta.origin == "cf" else ""),
+        row.update(sample_id=f"{meta.source}/{meta.route_id}/{meta.frame}" + (f"/{meta.origin}/{meta.cf_id}" if edited else ""),
                    source=meta.source, route_id=meta.route_id, town=state.town, frame=int(meta.frame), step=int(state.step),
                    time=float(state.time), origin=meta.origin, anchor_frame=int(meta.anchor_frame), cf_id=meta.cf_id,
-                   anchor_sample_id=(f"{meta.anchor_source}/{meta.route_id}/{meta.anchor_frame}" if meta.origin == "cf" else ""),
+                   anchor_sample_id=(f"{meta.anchor_source}/{meta.route_id}/{meta.anchor_frame}" if edited else ""),
                    expert_brake=float(meta.expert_brake), expert_target_speed=float(meta.expert_target_speed),
                    action_class=int(meta.action_class))
         return row

@@ -159,6 +159,11 @@ class World:
         self._live[True].update(sim.getDepartedPersonIDList())
         self._live[True].difference_update(sim.getArrivedPersonIDList())
 
+    def resync_actors(self) -> None:
+        """Re-read the live actor ids from SUMO: after an edit that inserts an actor at once (``vehicle.moveTo``
+        of a pending vehicle), for which SUMO reports no departure."""
+        self._resync_live()
+
     def _resync_live(self) -> None:
         ls = _libsumo()
         self._live = {False: set(ls.vehicle.getIDList()), True: set(ls.person.getIDList())}
