@@ -117,6 +117,15 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
     seed: 0
   controller: {}          # InterFuser's safety controller: the defaults of ControllerParams (pipelines/learner/params.py)
 
+finetune:                 # the experiment: each arm fine-tuned from the pre-trained learner at an equal budget (FinetuneParams)
+  arms: [finetuned, cfdriver, random]   # DVC's finetune matrix reads these two lists here, never from a profile (dvc.yaml)
+  seeds: [0, 1, 2]
+  budget: null            # frames per arm; null = every step-2 original of the training routes
+  cf_share: null          # share of the budget replaced by CFs (random: by random edits); null = the data's share
+  steps: 2000             # optimiser steps of every arm
+  lr: 0.0001
+  warmup_steps: 100
+
 evaluate:                 # closed loop on the held-out town (pipelines/leaderboard/params.py)
   town: null              # null = towns.test (the held-out town)
   net_path: null          # a SUMO network of your own, with routes_path (routes.json or .rou.xml)
@@ -133,6 +142,13 @@ evaluate:                 # closed loop on the held-out town (pipelines/leaderbo
   trace_every_steps: 1
   task_runner: {kind: process, max_workers: 2, dask_address: null, retries: 1}
   criteria: {}            # leaderboard 1.0 constants (CriteriaParams); change only for sensitivity studies
+
+report:                   # data/report: tables, paired comparisons, figures (pipelines/report/params.py)
+  level: 0.95
+  power: 0.8
+  n_boot: 2000
+  seed: 0
+  comparisons: [[cfdriver, finetuned], [cfdriver, random]]   # paired DS tests, a - b
 
 profiles:
   smoke:
@@ -167,6 +183,9 @@ profiles:
       lidar: {channels: 16, points_per_second: 81920, bev_cell_m: 1.0}
     learner:
       train: {epochs: 2, warmup_steps: 5, batch_size: 16}
+    finetune: {steps: 8, warmup_steps: 2}   # the seeds: the smoke test sets the top-level finetune.seeds to [0]
     evaluate:
       max_routes_per_kind: 2
       replay_max_frames: 100
+    report:
+      n_boot: 500

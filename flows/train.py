@@ -1,7 +1,16 @@
 """Step 3: train the InterFuser-style learner: pre-train on the step-1 frames, or fine-tune a checkpoint.
 
     python -m flows.train pretrain                                   # from scratch on data/sensors/step1
+    python -m flows.train finetune --arm cfdriver --seed 0           # one arm of the experiment (dvc.yaml: finetune)
     python -m flows.train finetune --init data/learner/pretrained/model.pt --sources step2 cf --name finetuned
+
+An arm (``--arm finetuned|cfdriver|random --seed S``, name ``<arm>_s<seed>``) starts from
+``data/learner/pretrained/model.pt`` and trains on its frames at the experiment's equal budget
+(:mod:`pipelines.learner.arms`, from the step-2, CF and random-edit frames) for exactly
+``finetune.steps`` optimiser steps with the ``finetune`` learning rate and warm-up and the rest
+of ``learner.train``'s schedule; the seed sets the dropped originals and the batch order. Its
+metrics.json and checkpoint meta record the frames by origin, k, cf_share, seed and the init
+checkpoint's SHA-256.
 
 Writes, under ``data/learner/<name>/`` (``pretrained`` for pre-training):
 ``model.pt`` (the final checkpoint), ``last.pt`` (the checkpoint of the last finished
@@ -27,6 +36,8 @@ from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, 
 
 LEARNER_ROOT = DATA / "learner"
 SENSOR_ROOT = DATA / "sensors"
+PRETRAINED = LEARNER_ROOT / "pretrained" / "model.pt"
+ARM_SOURCES = ["step2", "cf", "random"]  # every arm reads all three: k is the same for every arm
 HEADLINE = ("wp_l2_1", "wp_l2_5", "wp_l2_10", "light_acc", "red_light_acc", "stop_sign_acc", "junction_acc",
             "map_prob_l1", "map_iou", "loss")
 
@@ -59,10 +70,16 @@ def write_history(path: Path, history: list[dict]) -> None:
     tmp.replace(path)
 
 
+def arm_name(arm: str, seed: int) -> str:
+    return f"{arm}_s{seed}"
+
+
 @flow(name="train")
 def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | None = None,
-               sources: list[str] | None = None, name: str | None = None, max_steps: int | None = None) -> dict:
-    """Pre-train (``mode='pretrain'``) or fine-tune (``'finetune'``, from ``init``); returns the final metrics."""
+               sources: list[str] | None = None, name: str | None = None, max_steps: int | None = None,
+               arm: str | None = None, seed: int | None = None) -> dict:
+    """Pre-train (``mode='pretrain'``), fine-tune (``'finetune'``, from ``init``) or fine-tune one ``arm`` of the
+    experiment at ``seed``; returns the final metrics."""
     import numpy as np
     import torch
     from tqdm import tqdm
@@ -75,6 +92,11 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
 
     if mode not in ("pretrain", "finetune"):
         raise ValueError(f"mode must be 'pretrain' or 'finetune', not {mode!r}")
+    if arm is not None:
+        if mode != "finetune" or seed is None or sources or name:
+            raise ValueError("--arm is a fine-tune with --seed, its sources and name are the arm's "
+                             "(finetune --arm ARM --seed S)")
+        init, sources, name = init or str(PRETRAINED), ARM_SOURCES, arm_name(arm, seed)
     if mode == "finetune" and not init:
         raise ValueError("finetune needs --init, the checkpoint to start from")
     params = load(profile)
@@ -84,22 +106,40 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
     name = name or ("pretrained" if mode == "pretrain" else "finetuned")
     out = LEARNER_ROOT / name
     spec = input_spec(params.sensors, lp.inputs.cameras, lp.inputs.lidar, lp.inputs.n_commands, lp.inputs.speed_scale)
-    torch.set_num_threads(tp.threads)
-    torch.manual_seed(tp.seed)
 
     shards = source_shards(sources)
     t_load = time.perf_counter()
     frames = load_frames(shards, spec)
     load_s = time.perf_counter() - t_load
-    train_idx, val_idx = split_by_route(frames, tp.val_route_fraction, tp.seed)
+    plan = None
+    if arm is None:
+        train_idx, val_idx = split_by_route(frames, tp.val_route_fraction, tp.seed)
+    else:  # the arm's frames at the equal budget, then the arm's schedule: the same steps for every arm
+        from pipelines.learner.arms import arm_plan, design
+        from pipelines.learner.train import steps_per_epoch
+
+        fp = params.finetune
+        d = design(frames.meta, fp.arms, fp.budget, fp.cf_share, tp.val_route_fraction, tp.seed)
+        plan = arm_plan(frames.meta, d, arm, seed)
+        frames = frames.subset(np.concatenate([plan.train, plan.val]))  # frees the frames no arm row uses
+        train_idx, val_idx = np.arange(len(plan.train)), np.arange(len(plan.train), len(frames))
+        steps = max_steps or fp.steps
+        tp = tp.model_copy(update={"lr": fp.lr, "warmup_steps": fp.warmup_steps, "max_steps": steps, "seed": seed,
+                                   "epochs": -(-steps // steps_per_epoch(len(train_idx), tp.batch_size))})
+        print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, k {plan.k}, cf_share {d.cf_share:.4f} "
+              f"from the {d.cf_share_source}), {steps} steps")
+    torch.set_num_threads(tp.threads)
+    torch.manual_seed(tp.seed)
     init_sha = ""
     if mode == "pretrain":
         model = LearnerModel(lp.model_size, spec)
     else:
         ck = load_checkpoint(Path(init), lp.size, lp.model_size, spec)
         model, init_sha = ck.model, ck.sha256
+    arm_meta = plan.summary() if plan is not None else None
     run_fp = fingerprint(mode, lp.model_dump(mode="json"), tp.model_dump(mode="json"), params.sensors.model_dump(mode="json"),
-                         data_fingerprint(shards), init_sha, code_fingerprint("flows/train.py", "pipelines/learner"))
+                         data_fingerprint(shards), init_sha, code_fingerprint("flows/train.py", "pipelines/learner"),
+                         *([arm_meta] if arm_meta else []))
     trainer = Trainer(model, spec, tp, lp.loss, len(train_idx))
     history: list[dict] = []
     last = out / "last.pt"
@@ -115,11 +155,17 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
                  "train_frames": int(len(train_idx)), "val_frames": int(len(val_idx)),
                  "val_routes": sorted(set(frames.meta["route_id"][val_idx].tolist())),
                  "frames_by_origin": {str(k): int(v) for k, v in zip(*np.unique(frames.meta["origin"][train_idx], return_counts=True))},
-                 "parameters": count_parameters(model), "size": lp.size}
+                 "parameters": count_parameters(model), "size": lp.size,
+                 **({"arm": arm_meta} if arm_meta else {})}
     t0 = time.perf_counter()
     with mlflow_run("learner", name, tags={"stage": "train", "mode": mode, "profile": params.profile}) as run:
         import mlflow
 
+        if arm_meta:
+            mlflow.set_tags({"arm": arm, "seed": str(seed)})
+            mlflow.log_params({"arm": arm, "seed": seed, "budget": arm_meta["budget"], "k": arm_meta["k"],
+                               "cf_share": arm_meta["cf_share"], "init_sha256": init_sha,
+                               **{f"frames.{o}": n for o, n in arm_meta["frames_by_origin"].items()}})
         mlflow.log_params({"mode": mode, "size": lp.size, "sources": ",".join(sources), "init": init or "",
                            "train_frames": len(train_idx), "val_frames": len(val_idx), "parameters": meta_base["parameters"],
                            **{f"train.{k}": v for k, v in tp.model_dump().items()},
@@ -141,7 +187,11 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         final = history[-1] if history else {}
         metrics = {**{k: final.get(f"val_{k}") for k in HEADLINE}, "epochs": trainer.epoch, "steps": trainer.step,
                    "train_samples_per_s": float(np.mean([h["train_samples_per_s"] for h in history])) if history else 0.0,
-                   "train_wall_s": wall, "decode_s": load_s, "train_frames": int(len(train_idx)), "val_frames": int(len(val_idx))}
+                   "train_wall_s": wall, "decode_s": load_s, "train_frames": int(len(train_idx)), "val_frames": int(len(val_idx)),
+                   "frames_by_origin": meta_base["frames_by_origin"], "init_sha256": init_sha}
+        if arm_meta:
+            metrics.update({k: arm_meta[k] for k in ("arm", "seed", "budget", "k", "k_experiment", "cf_share",
+                                                     "cf_share_source")})
         save_checkpoint(out / "model.pt", model, lp.size, params.sensors.model_dump(mode="json"),
                         {**meta_base, "history": history, "epoch": trainer.epoch, "step": trainer.step, "metrics": metrics})
         write_json(out / "metrics.json", metrics)
@@ -166,12 +216,17 @@ def main(argv=None) -> None:
     ap.add_argument("mode", choices=["pretrain", "finetune"])
     ap.add_argument("--profile", help="params profile (default: params.yaml's 'profile')")
     ap.add_argument("--init", help="checkpoint to fine-tune from")
-    ap.add_argument("--sources", nargs="*", choices=["step1", "step2", "cf"], help="rendered frame sets to train on")
+    ap.add_argument("--sources", nargs="*", choices=["step1", "step2", "cf", "random"], help="rendered frame sets to train on")
     ap.add_argument("--name", help="output name under data/learner/ (default: pretrained / finetuned)")
-    ap.add_argument("--max-steps", type=int, help="cap on optimiser steps")
+    ap.add_argument("--max-steps", type=int, help="cap on optimiser steps (an arm: instead of finetune.steps)")
+    ap.add_argument("--arm", choices=["finetuned", "cfdriver", "random"],
+                    help="fine-tune one arm of the experiment (with --seed), into data/learner/<arm>_s<seed>")
+    ap.add_argument("--seed", type=int, help="the arm's seed: dropped originals and batch order")
     args = ap.parse_args(argv)
+    if (args.arm is None) != (args.seed is None):
+        ap.error("--arm and --seed go together")
     try:
-        m = train_flow(args.mode, args.profile, args.init, args.sources, args.name, args.max_steps)
+        m = train_flow(args.mode, args.profile, args.init, args.sources, args.name, args.max_steps, args.arm, args.seed)
     except (SpecError, ShardError, NonFiniteLoss) as e:  # bad data, a mismatched checkpoint, a diverged run
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)

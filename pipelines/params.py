@@ -21,8 +21,9 @@ from pipelines.base import Strict, TaskRunnerParams
 from pipelines.counterfactual.params import CFParams
 from pipelines.expert.params import ExpertParams
 from pipelines.leaderboard.params import EvaluateParams
-from pipelines.learner.params import LearnerParams
+from pipelines.learner.params import FinetuneParams, LearnerParams
 from pipelines.observe.params import ObserveParams
+from pipelines.report.params import ReportParams
 from pipelines.sensors.params import SensorsParams
 from pipelines.student.params import StudentParams
 from pipelines.world.params import LayoutParams, RouteGenParams
@@ -113,8 +114,22 @@ class Params(Strict):
     counterfactual: CFParams = CFParams()
     sensors: SensorsParams = SensorsParams()
     learner: LearnerParams = LearnerParams()
+    finetune: FinetuneParams = FinetuneParams()
     evaluate: EvaluateParams = EvaluateParams()
+    report: ReportParams = ReportParams()
     profiles: dict[str, dict] = {}
+
+    @field_validator("profiles")
+    @classmethod
+    def _no_matrix_overlay(cls, v):
+        # dvc.yaml expands its finetune matrix from the top-level finetune.arms / finetune.seeds of params.yaml: an
+        # overlay cannot change what DVC expands, so a profile that set them would train other seeds than DVC tracks
+        for name, over in v.items():
+            for key in ("arms", "seeds"):
+                if key in ((over or {}).get("finetune") or {}):
+                    raise ValueError(f"profile {name!r} sets finetune.{key}: DVC expands the finetune stages from the "
+                                     f"top-level finetune.{key}; set that instead (dvc exp run -S 'finetune.{key}=[...]')")
+        return v
 
 
 def deep_merge(base: dict, over: dict) -> dict:

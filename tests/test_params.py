@@ -63,3 +63,10 @@ def test_bad_value_inside_a_profile_is_caught(tmp_path):
     load_params(path)  # the default profile does not read the overlay
     with pytest.raises(ParamsError, match="towns.demand.pedestrians_per_hour"):
         load_params(path, profile="smoke")
+
+
+@pytest.mark.parametrize("key", ["seeds", "arms"])
+def test_a_profile_cannot_set_the_lists_dvc_expands(tmp_path, key):
+    path = write(tmp_path, lambda d: d["profiles"]["smoke"].setdefault("finetune", {}).__setitem__(key, [0]))
+    with pytest.raises(ParamsError, match=f"sets finetune.{key}: DVC expands"):
+        load_params(path)

@@ -21,12 +21,12 @@ from pipelines.sensors.dataset import ShardError, open_shard, tensor_specs
 
 TARGET_TENSORS = ("waypoints", "density_map")
 SCALAR_COLUMNS = {"command": np.int8, "light_state": np.int8, "stop_sign": np.bool_, "at_junction": np.bool_}
-META_KEEP = ("sample_id", "route_id", "town", "origin", "source")
+META_KEEP = ("sample_id", "route_id", "town", "origin", "source", "cf_id")
 
 
 @dataclass
 class FrameSet:
-    """Frames as arrays: ``arrays`` maps column -> (N, ...) array; ``meta`` holds sample id, route, town, origin."""
+    """Frames as arrays: ``arrays`` maps column -> (N, ...) array; ``meta`` holds sample id, route, town, origin, source, cf id."""
 
     arrays: dict[str, np.ndarray]
     meta: dict[str, np.ndarray]

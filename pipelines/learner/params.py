@@ -116,3 +116,33 @@ class LearnerParams(Strict):
     @property
     def model_size(self) -> ModelSize:
         return SIZES[self.size]
+
+
+ARM_NAMES = ("finetuned", "cfdriver", "random")
+
+
+class FinetuneParams(Strict):
+    """The fine-tuning experiment (``finetune`` section): arms at an exactly equal budget, seeds, one schedule for all.
+
+    Every arm starts from the pre-trained checkpoint and takes exactly ``steps`` optimiser steps
+    on ``budget`` frames (``pipelines/learner/arms.py``); the rest of the schedule (batch size,
+    weight decay, cosine floor, clipping, validation share) is ``learner.train``'s.
+    """
+
+    arms: list[Literal["finetuned", "cfdriver", "random"]] = Field(
+        list(ARM_NAMES), min_length=1, description="finetuned: originals only; cfdriver: k originals replaced by valid CFs; "
+                                                   "random: the same k replaced by random-edit controls")
+    seeds: list[int] = Field([0, 1, 2], min_length=1, description="one fine-tune per arm and seed (dropped originals, order)")
+    budget: int | None = Field(None, ge=1, description="frames per arm; None = every training original of step 2 (at most that)")
+    cf_share: float | None = Field(None, ge=0, le=1, description="share of the budget replaced; None = the data's, "
+                                                                 "n_cf / (n_original + n_cf)")
+    steps: int = Field(2000, ge=1, description="optimiser steps of every fine-tune (the same for every arm)")
+    lr: float = Field(1e-4, gt=0, description="peak learning rate of the fine-tune")
+    warmup_steps: int = Field(100, ge=0)
+
+    @model_validator(mode="after")
+    def _unique(self):
+        for name, values in (("arms", self.arms), ("seeds", self.seeds)):
+            if len(set(values)) != len(values):
+                raise ValueError(f"{name} lists a value twice: {values}")
+        return self

@@ -1,0 +1,149 @@
+"""The fine-tuning arms of the experiment at an exactly equal data budget, chosen from frame metadata alone.
+
+The pool is the step-2 original frames (``origin`` original) of the training routes; the
+validation routes are held out of it first with :func:`~pipelines.learner.frames.split_by_route`
+(the learner's own split, seeded by ``learner.train.seed``, not by the arm's seed), so every arm
+and every seed validates on the same step-2 routes, and no frame of a held-out route (original,
+CF or random edit) is trained on.
+
+With ``N`` the budget (the pool's size, or ``finetune.budget`` when smaller) and ``k`` the frames
+replaced:
+
+* **finetuned**: ``N`` originals;
+* **cfdriver**: ``N - k`` of those originals and ``k`` valid CF frames;
+* **random**: the same ``N - k`` originals (the same ``k`` dropped) and the random-edit controls of
+  exactly those ``k`` CFs (one control per CF, same anchor and edit kind: :mod:`pipelines.counterfactual.control`).
+
+``k = round(cf_share * N)``, ``cf_share`` None meaning the share the data gives,
+``n_cf / (n_original + n_cf)`` over the training routes; ``k`` is capped by the CFs available,
+and when the random arm is in the experiment, by the CFs that have a realised random control
+(the CF frames are drawn among those, so each random frame is paired with a CF frame the
+cfdriver arm trains on and both arms have the same ``k``). The seed draws (one stream, the same
+draws whatever the arm) the ``N`` originals when the budget is smaller than the pool, the ``k``
+dropped among them and the ``k`` CFs; the Trainer's batch order takes the seed too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pipelines.learner.frames import FrameSet, split_by_route
+from pipelines.learner.params import ARM_NAMES
+
+SELECTION_STREAM = 271_828  # the selection's random stream, apart from the Trainer's (seed, epoch) batch orders
+
+
+@dataclass(frozen=True)
+class Design:
+    """What every arm of one experiment shares: the split, the pool, the budget and k."""
+
+    val: np.ndarray  # rows of the validation originals (held-out routes)
+    val_routes: list[str]
+    pool: np.ndarray  # rows of the training originals
+    cfs: np.ndarray  # rows of the CF frames k is drawn from (paired with a control when the random arm is on)
+    controls: np.ndarray  # rows of the random control of each of ``cfs`` (same order), or empty
+    budget: int  # N
+    k: int
+    cf_share: float  # the share k was computed from
+    cf_share_source: str  # "params" or "data"
+    available: dict[str, int]  # training-route frames by kind: original, cf, random, cf_with_control
+
+
+@dataclass(frozen=True)
+class ArmPlan:
+    """One arm at one seed: the rows it trains and validates on (indices into the metadata given)."""
+
+    arm: str
+    seed: int
+    train: np.ndarray
+    val: np.ndarray
+    dropped: np.ndarray  # the originals the cfdriver and random arms replace (empty for finetuned)
+    k: int  # frames of this arm that are not originals (0 for finetuned)
+    design: Design
+    frames_by_origin: dict[str, int] = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """JSON-able record of the plan (checkpoint meta, metrics.json)."""
+        d = self.design
+        return {"arm": self.arm, "seed": self.seed, "budget": d.budget, "k": self.k, "k_experiment": d.k,
+                "cf_share": d.cf_share, "cf_share_source": d.cf_share_source, "available": dict(d.available),
+                "frames_by_origin": dict(self.frames_by_origin), "train_frames": int(len(self.train)),
+                "val_frames": int(len(self.val)), "val_routes": list(d.val_routes)}
+
+
+def _check_meta(meta: dict) -> int:
+    need = ("origin", "route_id", "town", "cf_id", "sample_id")
+    missing = [k for k in need if k not in meta]
+    if missing:
+        raise ValueError(f"arms: frame metadata has no {missing} (frames.META_KEEP)")
+    sizes = {k: len(meta[k]) for k in need}
+    if len(set(sizes.values())) != 1:
+        raise ValueError(f"arms: metadata columns differ in length: {sizes}")
+    return sizes["origin"]
+
+
+def design(meta: dict, arms: list[str], budget: int | None, cf_share: float | None, val_fraction: float,
+           split_seed: int) -> Design:
+    """The split, the pool, N and k of an experiment with ``arms`` (see the module docstring)."""
+    n = _check_meta(meta)
+    unknown = [a for a in arms if a not in ARM_NAMES]
+    if unknown:
+        raise ValueError(f"arms: unknown arm(s) {unknown} (known: {', '.join(ARM_NAMES)})")
+    origin = np.asarray(meta["origin"]).astype(str)
+    routes = np.asarray(meta["route_id"]).astype(str)
+    originals = np.flatnonzero(origin == "original")
+    if not len(originals):
+        raise ValueError("arms: no original frames to fine-tune on")
+    sub = FrameSet({}, {k: np.asarray(meta[k])[originals] for k in ("sample_id", "route_id", "town")})
+    tr, va = split_by_route(sub, val_fraction, split_seed)
+    pool, val = np.sort(originals[tr]), np.sort(originals[va])
+    val_routes = sorted(set(routes[val].tolist()))
+    held = np.isin(routes, val_routes)
+    cf_rows = np.flatnonzero((origin == "cf") & ~held)
+    random_rows = np.flatnonzero((origin == "random") & ~held)
+    cf_ids = np.asarray(meta["cf_id"]).astype(str)
+    for rows, what in ((cf_rows, "CF"), (random_rows, "random-edit")):
+        ids, counts = np.unique(cf_ids[rows], return_counts=True)
+        if (counts > 1).any():
+            raise ValueError(f"arms: {what} frames share the cf_id {ids[counts > 1][0]!r}")
+    if "random" in arms:
+        control_of = {c: r for c, r in zip(cf_ids[random_rows], random_rows)}
+        cfs = np.array([r for r in cf_rows if cf_ids[r] in control_of], dtype=np.int64)
+        controls = np.array([control_of[cf_ids[r]] for r in cfs], dtype=np.int64)
+    else:
+        cfs, controls = cf_rows.astype(np.int64), np.zeros(0, np.int64)
+    big_n = len(pool) if budget is None else min(budget, len(pool))
+    if cf_share is None:
+        share, source = (len(cf_rows) / (len(pool) + len(cf_rows))), "data"
+    else:
+        share, source = float(cf_share), "params"
+    k = min(int(np.floor(share * big_n + 0.5)), len(cfs), big_n)
+    available = {"original": int(len(pool)), "cf": int(len(cf_rows)), "random": int(len(random_rows)),
+                 "cf_with_control": int(len(controls)) if "random" in arms else None}
+    return Design(val, val_routes, pool, cfs, controls, big_n, k, share, source,
+                  {a: v for a, v in available.items() if v is not None})
+
+
+def arm_plan(meta: dict, d: Design, arm: str, seed: int) -> ArmPlan:
+    """The rows of ``arm`` at ``seed``: every arm draws the same (originals, dropped, CFs) from the seed."""
+    if arm not in ARM_NAMES:
+        raise ValueError(f"arms: unknown arm {arm!r} (known: {', '.join(ARM_NAMES)})")
+    if arm == "random" and d.k and not len(d.controls):
+        raise ValueError("arms: the random arm needs the design made with it (its controls are paired with the CFs)")
+    rng = np.random.default_rng([int(seed), SELECTION_STREAM])
+    order = rng.permutation(d.pool)  # the budget's originals first, the dropped ones the last k of them
+    pick = rng.permutation(len(d.cfs))[: d.k]
+    kept, dropped = order[: d.budget - d.k], order[d.budget - d.k: d.budget]
+    if arm == "finetuned":
+        train, dropped, k = order[: d.budget], np.zeros(0, np.int64), 0
+    elif arm == "cfdriver":
+        train, k = np.concatenate([kept, d.cfs[pick]]), d.k
+    else:
+        train, k = np.concatenate([kept, d.controls[pick]]), d.k
+    train = np.sort(train)
+    origin = np.asarray(meta["origin"]).astype(str)
+    names, counts = np.unique(origin[train], return_counts=True)
+    return ArmPlan(arm, int(seed), train, d.val, np.sort(dropped), int(k), d,
+                   {str(a): int(c) for a, c in zip(names, counts)})

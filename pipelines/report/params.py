@@ -1,0 +1,16 @@
+"""Params of the experiment report (``report`` section of params.yaml)."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from pipelines.base import Strict
+
+
+class ReportParams(Strict):
+    level: float = Field(0.95, gt=0, lt=1, description="confidence level of every interval and of the detectable difference")
+    power: float = Field(0.8, gt=0, lt=1, description="power at which detectable_difference is solved")
+    n_boot: int = Field(2000, ge=100, description="bootstrap resamples of the per-km intervals (over routes)")
+    seed: int = Field(0, description="seed of the bootstrap")
+    comparisons: list[tuple[str, str]] = Field([("cfdriver", "finetuned"), ("cfdriver", "random")],
+                                               description="paired tests of DS, (a, b): a - b over the same (route, seed) pairs")

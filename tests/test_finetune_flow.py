@@ -1,0 +1,105 @@
+"""flows/train.py finetune --arm: every arm from the pre-trained checkpoint, at the same budget and number of steps."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from pipelines.learner.checkpoint import file_sha256, read_checkpoint, save_checkpoint
+from pipelines.learner.model import LearnerModel
+from pipelines.learner.spec import input_spec
+from pipelines.sensors.base import TensorSpec
+from pipelines.sensors.dataset import META_COLUMNS, shard_schema, write_shard
+
+torch.set_num_threads(1)
+
+
+def tensors(spec) -> dict[str, TensorSpec]:
+    t = {f"{n}_rgb": TensorSpec((h, w, 3), "uint8") for n, h, w in spec.cameras}
+    t.update({"lidar_bev": TensorSpec(spec.lidar_shape, "uint8"), "speed": TensorSpec((1,), "float32"),
+              "waypoints": TensorSpec((spec.n_waypoints, 2), "float32"),
+              "density_map": TensorSpec((spec.grid_cells, spec.grid_cells, 7), "float32"),
+              "target_point": TensorSpec((2,), "float32")})
+    return t
+
+
+def shard_rows(spec, source: str, origin: str, route: str, town: str, n: int, rng) -> list[dict]:
+    out = []
+    for i in range(n):
+        cf_id = f"{route}@{i}:0" if origin != "original" else ""
+        row = {k: 0 for k in META_COLUMNS}
+        row.update(sample_id=f"{source}/{route}/{i}", source=source, route_id=route, town=town, frame=i, step=i,
+                   time=i * 0.5, origin=origin, anchor_frame=i if cf_id else -1, cf_id=cf_id,
+                   anchor_sample_id=f"step2/{route}/{i}" if cf_id else "", expert_brake=0.0, expert_target_speed=5.0,
+                   action_class=0, light_state=3, is_red_light=False, stop_sign=False, at_junction=False, command=4)
+        for name, ts in tensors(spec).items():
+            row[name] = (rng.integers(0, 200, ts.shape).astype(np.uint8) if ts.dtype == "uint8"
+                         else rng.normal(0, 1, ts.shape).astype(np.float32))
+        out.append(row)
+    return out
+
+
+@pytest.fixture()
+def data(tmp_path, monkeypatch):
+    import flows.train as ft
+    from pipelines.params import load_params
+
+    from .conftest import REPO
+
+    base = load_params(REPO / "params.yaml", profile="smoke")
+    params = base.model_copy(update={
+        "learner": base.learner.model_copy(update={"train": base.learner.train.model_copy(update={"batch_size": 8,
+                                                                                                    "threads": 1})}),
+        "finetune": base.finetune.model_copy(update={"steps": 3, "seeds": [0]})})
+    spec = input_spec(params.sensors, params.learner.inputs.cameras, params.learner.inputs.lidar,
+                      params.learner.inputs.n_commands, params.learner.inputs.speed_scale)
+    sensors, learner = tmp_path / "sensors", tmp_path / "learner"
+    rng = np.random.default_rng(0)
+    for town in ("TownA", "TownB"):
+        for r in range(3):
+            route = f"{town}_short_{r}"
+            for source, origin, n in (("step2", "original", 12), ("cf", "cf", 3), ("random", "random", 2)):
+                write_shard(sensors / source / town / f"{route}.arrow",
+                            shard_rows(spec, source, origin, route, town, n, rng), shard_schema(tensors(spec)),
+                            batch_rows=4, compression="lz4")
+    model = LearnerModel(params.learner.model_size, spec)
+    save_checkpoint(learner / "pretrained" / "model.pt", model, params.learner.size, params.sensors.model_dump(mode="json"),
+                    {"epoch": 0})
+    monkeypatch.setattr(ft, "load", lambda profile=None: params)
+    monkeypatch.setattr(ft, "SENSOR_ROOT", sensors)
+    monkeypatch.setattr(ft, "LEARNER_ROOT", learner)
+    monkeypatch.setattr(ft, "PRETRAINED", learner / "pretrained" / "model.pt")
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'mlflow.db'}")
+    return ft, learner
+
+
+def test_every_arm_takes_the_same_steps_on_the_same_budget(data):
+    ft, learner = data
+    init = file_sha256(learner / "pretrained" / "model.pt")
+    m = {arm: ft.train_flow.fn("finetune", arm=arm, seed=0) for arm in ("finetuned", "cfdriver", "random")}
+    # 6 routes, one per town held out: 4 training routes of 12 originals, 3 CFs and 2 controls
+    for arm, x in m.items():
+        assert x["steps"] == 3 and x["train_frames"] == x["budget"] == 48 and x["init_sha256"] == init
+        assert x["arm"] == arm and x["seed"] == 0 and x["val_frames"] == 24
+        saved = json.loads((learner / f"{arm}_s0" / "metrics.json").read_text())
+        assert saved["frames_by_origin"] == x["frames_by_origin"]
+        meta = read_checkpoint(learner / f"{arm}_s0" / "model.pt")["meta"]
+        assert meta["step"] == 3 and meta["init_sha256"] == init and meta["arm"]["k"] == x["k"]
+    k = m["cfdriver"]["k"]
+    assert k == m["random"]["k"] == m["cfdriver"]["k_experiment"] > 0 and m["finetuned"]["k"] == 0
+    assert m["cfdriver"]["frames_by_origin"] == {"original": 48 - k, "cf": k}
+    assert m["random"]["frames_by_origin"] == {"original": 48 - k, "random": k}
+    # the arms' dropped originals are the same
+    dropped = {a: read_checkpoint(learner / f"{a}_s0" / "model.pt")["meta"]["arm"] for a in ("cfdriver", "random")}
+    assert dropped["cfdriver"]["val_routes"] == dropped["random"]["val_routes"]
+
+
+def test_arm_refuses_sources_and_name(data):
+    ft, _ = data
+    with pytest.raises(ValueError, match="--arm"):
+        ft.train_flow.fn("finetune", arm="cfdriver", seed=0, name="other")
+    with pytest.raises(ValueError, match="--arm"):
+        ft.train_flow.fn("pretrain", arm="cfdriver", seed=0)
