@@ -141,8 +141,8 @@ stages:
       - data/sensors/step1:
           persist: true        # finished shards survive a killed run; the flow re-renders stale ones
 
-  render_finetune:             # the step-2 frames and the valid CFs made at their anchors: the fine-tuning data
-    cmd: python -m flows.render --sources step2 cf
+  render_finetune:             # the step-2 frames, the valid CFs made at their anchors and their random-edit controls
+    cmd: python -m flows.render --sources step2 cf random
     deps:
       - data/logs/step2
       - data/counterfactuals
@@ -160,6 +160,8 @@ stages:
       - data/sensors/step2:
           persist: true
       - data/sensors/cf:
+          persist: true
+      - data/sensors/random:
           persist: true
 
   evaluate:
@@ -233,3 +235,121 @@ stages:
       outs:
         - data/eval_learner/${item}:
             persist: true      # finished routes survive a killed run (resume)
+
+  # The experiment: one stage per (arm, seed), expanded from the top-level finetune.arms and finetune.seeds of
+  # params.yaml. DVC expands a matrix from params.yaml's own keys, never from a profile's overlay, so the two lists
+  # are not profile settings: pipelines/params.py refuses them under profiles, and a smaller run sets them directly
+  # (dvc exp run -S profile=smoke -S 'finetune.seeds=[0]', as the smoke test does). Each (arm, seed) is then its own
+  # DVC stage, cached and rerun alone (dvc repro finetune@cfdriver-1); adding a seed adds stages and leaves the
+  # finished ones up to date, since no stage depends on the seeds list (finetune.arms is a param: it sets k).
+  finetune:
+    matrix:
+      arm: ${finetune.arms}
+      seed: ${finetune.seeds}
+    cmd: python -m flows.train finetune --arm ${item.arm} --seed ${item.seed}
+    deps:
+      - data/learner/pretrained/model.pt
+      - data/sensors/step2
+      - data/sensors/cf
+      - data/sensors/random
+      - flows/train.py
+      - flows/common.py
+      - pipelines/learner
+      - pipelines/sensors
+    params:
+      - profile
+      - sensors
+      - learner
+      - finetune.arms
+      - finetune.budget
+      - finetune.cf_share
+      - finetune.steps
+      - finetune.lr
+      - finetune.warmup_steps
+      - profiles.smoke.sensors
+      - profiles.smoke.learner
+      - profiles.smoke.finetune
+    outs:
+      - data/learner/${item.arm}_s${item.seed}/model.pt
+      - data/learner/${item.arm}_s${item.seed}/last.pt:
+          persist: true
+    metrics:
+      - data/learner/${item.arm}_s${item.seed}/metrics.json:
+          cache: false
+    plots:
+      - data/learner/${item.arm}_s${item.seed}/history.csv:
+          cache: false
+          x: epoch
+          y: val_loss
+
+  evaluate_finetuned:          # every fine-tuned arm and seed in closed loop, as evaluate_learner the pre-trained one
+    matrix:
+      arm: ${finetune.arms}
+      seed: ${finetune.seeds}
+    cmd: python -m flows.evaluate --agents learner --checkpoint data/learner/${item.arm}_s${item.seed}/model.pt --out data/eval_learner/${item.arm}_s${item.seed}
+    deps:
+      - data/towns
+      - data/learner/${item.arm}_s${item.seed}/model.pt
+      - flows/evaluate.py
+      - flows/common.py
+      - pipelines/leaderboard
+      - pipelines/learner
+      - pipelines/sensors
+      - pipelines/world
+    params:
+      - profile
+      - world
+      - evaluate
+      - learner.controller
+      - profiles.smoke.world
+      - profiles.smoke.evaluate
+    outs:
+      - data/eval_learner/${item.arm}_s${item.seed}:
+          persist: true
+
+  report:                      # Tables 1 and 2, the paired comparisons, data sizes, figures; headline metrics
+    cmd: python -m flows.report
+    deps:
+      - data/eval                # the expert's rows
+      - data/eval_learner        # every policy's (the evaluate_learner and evaluate_finetuned outs)
+      - data/learner             # each arm's metrics.json: frames by origin
+      - data/cf_report/quality.json
+      - flows/report.py
+      - flows/common.py
+      - pipelines/report
+      - pipelines/leaderboard/scoring.py
+    params:
+      - profile
+      - towns.test
+      - evaluate.town
+      - finetune.arms
+      - finetune.seeds
+      - report
+      - profiles.smoke.towns
+      - profiles.smoke.report
+    outs:
+      - data/report/table1.md:
+          cache: false
+      - data/report/table2.md:
+          cache: false
+      - data/report/policies.csv:
+          cache: false
+      - data/report/comparisons.json:
+          cache: false
+      - data/report/data_sizes.json:
+          cache: false
+      - data/report/figures
+    metrics:
+      - data/report/metrics.json:
+          cache: false
+    plots:
+      - data/report/ds_by_policy.csv:
+          cache: false
+          template: bar_horizontal
+          x: DS
+          y: policy
+      - data/report/infractions_by_policy.csv:
+          cache: false
+          template: bar_horizontal
+          x: per_km
+          y: policy

@@ -16,6 +16,7 @@ STAGES = {
     "render": "flows.render",
     "train": "flows.train",
     "evaluate": "flows.evaluate",
+    "report": "flows.report",
 }
 
 

@@ -177,12 +177,19 @@ def mlflow_uri() -> str:
     return os.environ.get("MLFLOW_TRACKING_URI", f"sqlite:///{REPO / 'mlflow.db'}")
 
 
+# MLflow 3 opens an experiment without this tag on its GenAI (traces) view; ours are model-training experiments,
+# shown on the runs table (the UI's ExperimentKind.CUSTOM_MODEL_DEVELOPMENT)
+EXPERIMENT_KIND_TAG, EXPERIMENT_KIND = "mlflow.experimentKind", "custom_model_development"
+
+
 @contextlib.contextmanager
 def mlflow_run(experiment: str, run_name: str, tags: dict | None = None):
     import mlflow
 
     mlflow.set_tracking_uri(mlflow_uri())
-    mlflow.set_experiment(experiment)
+    exp = mlflow.set_experiment(experiment)
+    if exp.tags.get(EXPERIMENT_KIND_TAG) != EXPERIMENT_KIND:
+        mlflow.set_experiment_tag(EXPERIMENT_KIND_TAG, EXPERIMENT_KIND)
     with mlflow.start_run(run_name=run_name, tags=tags or {}) as run:
         yield run
 

@@ -40,7 +40,7 @@ TOWN_ROOT = DATA / "towns"
 SOURCE_ROOTS = {"step1": DATA / "logs" / "step1", "step2": DATA / "logs" / "step2", "cf": DATA / "counterfactuals",
                 "random": DATA / "counterfactuals"}
 ANCHOR_SOURCE = "step2"  # CFs are made at anchor frames of the step-2 drive
-# dvc.yaml (random is in no stage: rendered on request, with render_finetune's code)
+# dvc.yaml: render_finetune renders step 2, the CFs and their random-edit controls
 STAGE_OF_SOURCE = {"step1": "render_pretrain", "step2": "render_finetune", "cf": "render_finetune",
                    "random": "render_finetune"}
 ORIGIN_OF_SOURCE = {"step1": "original", "step2": "original", "cf": "cf", "random": "random"}

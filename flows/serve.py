@@ -22,6 +22,7 @@ def deployments(profile: str | None = None) -> list:
     from flows.evaluate import evaluate_flow
     from flows.observe import observe_flow
     from flows.render import render_flow
+    from flows.report import report_flow
     from flows.student import student_flow
     from flows.towns import towns_flow
     from flows.train import train_flow
@@ -37,11 +38,14 @@ def deployments(profile: str | None = None) -> list:
             name="counterfactuals", description="step-2 drive, DiCE CFs realised in SUMO and relabelled"),
         render_flow.with_options(task_runner=task_runner(params.sensors.task_runner)).to_deployment(
             name="render", description="sensors and learner targets of every frame and CF"),
-        train_flow.to_deployment(name="train", description="pre-train the learner on step-1 frames, or fine-tune "
-                                                          "a checkpoint (mode, init, sources, name)"),
+        train_flow.to_deployment(name="train", description="pre-train the learner on step-1 frames, fine-tune "
+                                                          "a checkpoint (mode, init, sources, name) or one arm "
+                                                          "of the experiment (mode finetune, arm, seed)"),
         evaluate_flow.with_options(task_runner=task_runner(params.evaluate.task_runner)).to_deployment(
             name="evaluate", description="closed-loop leaderboard on the held-out town (agents learner + checkpoint "
                                          "for a trained policy)"),
+        report_flow.to_deployment(name="report", description="Tables 1 and 2, the arms' paired comparisons, data "
+                                                            "sizes and figures from every evaluation"),
     ]
 
 

@@ -32,6 +32,7 @@ def fresh_clone(tmp_path_factory):
             shutil.copy2(REPO / f, dst / f)
     params = yaml.safe_load((dst / "params.yaml").read_text())
     params["profile"] = "smoke"
+    params["finetune"]["seeds"] = [0]  # DVC expands the fine-tunes from the top-level list, not a profile (dvc.yaml)
     (dst / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
            "MLFLOW_TRACKING_URI": f"sqlite:///{dst / 'mlflow.db'}"}
@@ -49,8 +50,9 @@ def fresh_clone(tmp_path_factory):
 def test_repro_builds_every_stage_output(fresh_clone):
     dst, _, out = fresh_clone
     stages = yaml.safe_load((dst / "dvc.yaml").read_text())["stages"]
-    for name in stages:
-        assert f"Running stage '{name}'" in out
+    for name, stage in stages.items():
+        generated = "foreach" in stage or "matrix" in stage  # run as name@key
+        assert f"Running stage '{name}{'@' if generated else chr(39)}" in out, name
     for town in ("Mini01", "Mini02", "Mini03"):
         assert (dst / "data" / "towns" / town / "routes.json").exists()
     report = json.loads((dst / "data" / "logs" / "step1" / "collection.json").read_text())
@@ -91,16 +93,26 @@ def test_render_has_cf_rows_from_the_relabel_linked_to_their_anchors(fresh_clone
     valid = samples.filter(pl.col("valid") & (pl.col("cf_frame") >= 0))
     step1 = sum(pl.read_parquet(p).height for p in (data / "logs" / "step1").rglob("frames.parquet"))
     step2 = sum(pl.read_parquet(p).height for p in (data / "logs" / "step2").rglob("frames.parquet"))
-    assert {k: m["frames"] for k, m in manifests.items()} == {"step1": step1, "step2": step2, "cf": valid.height}
-    assert [manifests[k]["frames_by_origin"] for k in ("step1", "step2", "cf")] == [
-        {"original": step1}, {"original": step2}, {"cf": valid.height}]
+    # the random-edit control: one frame per valid CF whose random edit was realised
+    controls = pl.concat([pl.read_parquet(p) for p in sorted((data / "counterfactuals").rglob("random_samples.parquet"))])
+    realised = controls.filter(pl.col("random_frame") >= 0)
+    assert {k: m["frames"] for k, m in manifests.items()} == {"step1": step1, "step2": step2, "cf": valid.height,
+                                                              "random": realised.height}
+    assert [manifests[k]["frames_by_origin"] for k in ("step1", "step2", "cf", "random")] == [
+        {"original": step1}, {"original": step2}, {"cf": valid.height}, {"random": realised.height}]
     assert valid.height > 0, "the smoke run realised no valid CF: nothing to check the CF rows against"
+    assert controls.height == valid.height and realised.height > 0
     ds = SensorDataset(data / "sensors", columns=["sample_id", "origin", "source", "route_id", "anchor_frame", "cf_id",
                                                   "anchor_sample_id", "action_class", "waypoints"], verify=True)
     rows = [ds[i] for i in range(len(ds))]
     by_id = {r["sample_id"]: r for r in rows}
     cfs = [r for r in rows if r["origin"] == "cf"]
     assert len(cfs) == valid.height and all(r["source"] == "cf" for r in cfs)
+    randoms = [r for r in rows if r["origin"] == "random"]
+    assert len(randoms) == realised.height and all(r["source"] == "random" for r in randoms)
+    cf_ids = {r["cf_id"] for r in cfs}
+    for r in randoms:  # each control is of a rendered valid CF, at the same step-2 anchor
+        assert r["cf_id"] in cf_ids and by_id[r["anchor_sample_id"]]["source"] == "step2"
     edited = {}
     for p in (data / "counterfactuals").rglob("cf_frames.parquet"):
         for f in pl.read_parquet(p).iter_rows(named=True):
@@ -137,3 +149,33 @@ def test_learner_pretrained_and_driven_in_closed_loop_on_its_sensors(fresh_clone
         records = doc["_checkpoint"]["records"]
         assert records and all(r["meta"]["end"] not in (END_AGENT_ERROR, END_SIMULATION_ERROR) for r in records), \
             [(r["status"], r["meta"].get("failure_reason")) for r in records]
+
+
+def test_every_arm_fine_tuned_at_the_same_budget_and_steps_and_reported(fresh_clone):
+    """finetune@<arm>-0: every arm from the pre-trained checkpoint, the same frames count and optimiser steps,
+    cfdriver and random replacing the same k originals; the report's headline metrics are finite numbers."""
+    import hashlib
+    import math
+
+    dst, _, _ = fresh_clone
+    data = dst / "data"
+    init = hashlib.sha256((data / "learner" / "pretrained" / "model.pt").read_bytes()).hexdigest()
+    arms = yaml.safe_load((dst / "params.yaml").read_text())["finetune"]["arms"]
+    m = {a: json.loads((data / "learner" / f"{a}_s0" / "metrics.json").read_text()) for a in arms}
+    assert len({x["steps"] for x in m.values()}) == 1 and m[arms[0]]["steps"] > 0
+    assert len({x["train_frames"] for x in m.values()}) == 1 and len({x["val_frames"] for x in m.values()}) == 1
+    assert all(x["init_sha256"] == init and x["seed"] == 0 for x in m.values())
+    assert sum(m["finetuned"]["frames_by_origin"].values()) == m["finetuned"]["train_frames"]
+    k = m["cfdriver"]["k"]
+    assert k > 0 and m["cfdriver"]["frames_by_origin"]["cf"] == m["random"]["frames_by_origin"]["random"] == k
+    assert m["cfdriver"]["frames_by_origin"]["original"] == m["random"]["frames_by_origin"]["original"] == \
+        m["finetuned"]["train_frames"] - k
+    for a in arms:
+        assert sorted((data / "eval_learner" / f"{a}_s0").glob("*/learner/*/results.json")), a
+    head = json.loads((data / "report" / "metrics.json").read_text())
+    assert {"expert", "pretrained", *arms, "cfdriver_vs_finetuned"} <= set(head)
+    values = [v for d in head.values() for v in d.values()]
+    assert values and all(isinstance(v, (int, float)) and math.isfinite(v) for v in values), head
+    for f in ("table1.md", "table2.md", "policies.csv", "comparisons.json", "data_sizes.json",
+              "figures/ds_by_policy.png", "figures/infractions_per_km.png"):
+        assert (data / "report" / f).exists(), f

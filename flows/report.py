@@ -1,0 +1,279 @@
+"""The experiment's report: Tables 1 and 2, paired comparisons of the arms, data sizes, figures, headline metrics.
+
+    python -m flows.report
+
+Reads ``data/eval/<town>/expert/<set>/results.json`` (the expert's rows),
+``data/eval_learner/<policy>/<town>/learner/<set>/results.json`` for ``pretrained`` and every
+``<arm>_s<seed>`` of ``finetune.arms`` x ``finetune.seeds`` (each route's traffic seed from
+``routes/<id>/meta.json``), each arm's ``data/learner/<arm>_s<seed>/metrics.json`` and
+``data/cf_report/quality.json``; ``<town>`` is ``evaluate.town`` or the held-out town. Writes
+under ``data/report/``:
+
+* ``table1.md`` (DS / RC / IS, mean ± half-width of the t interval over routes, per policy and
+  route set, then per seed), ``table2.md`` (infractions per km, bootstrap intervals),
+  ``policies.csv`` (every row of :func:`~pipelines.report.tables.policy_rows`: families, then
+  each seed alone);
+* ``comparisons.json``: paired DS tests (``report.comparisons``, cfdriver vs finetuned and vs random
+  by default) over the same (route, seed) pairs, with the interval's half-width and the
+  detectable difference;
+* ``data_sizes.json``: frames by origin, budget, k and CF share per fine-tuned policy, CF validity;
+* ``ds_by_policy.csv`` and ``infractions_by_policy.csv`` (DVC plots), ``figures/*.png``;
+* ``metrics.json`` (DVC metrics): DS / RC / IS per policy over all routes, each paired DS
+  difference and its p-value.
+
+MLflow: one parent run in the ``cf-driver`` experiment with a nested run per policy, and under
+each arm a nested run per seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from prefect import flow
+
+from flows.common import DATA, load, mlflow_run, run_cli, write_json
+
+REPORT_ROOT = DATA / "report"
+EVAL_ROOT = DATA / "eval"
+EVAL_LEARNER_ROOT = DATA / "eval_learner"
+LEARNER_ROOT = DATA / "learner"
+QUALITY = DATA / "cf_report" / "quality.json"
+EXPERIMENT = "cf-driver"
+
+
+def policy_roots(params) -> list[tuple[str, Path]]:
+    """(policy, directory holding its ``<set>/results.json``) of every policy of the experiment, in report order."""
+    town = params.evaluate.town or params.towns.test
+    roots = [("expert", EVAL_ROOT / town / "expert"), ("pretrained", EVAL_LEARNER_ROOT / "pretrained" / town / "learner")]
+    fp = params.finetune
+    for arm in fp.arms:
+        for seed in fp.seeds:
+            name = f"{arm}_s{seed}"
+            roots.append((name, EVAL_LEARNER_ROOT / name / town / "learner"))
+    return roots
+
+
+def read_policy(policy: str, root: Path) -> list[tuple[str, dict, dict[str, int]]]:
+    """``(policy, results document, {route id: traffic seed})`` per route set under ``root``."""
+    files = sorted(Path(root).glob("*/results.json"))
+    if not files:
+        raise FileNotFoundError(f"{root}: no <route set>/results.json for policy {policy} (run its evaluation first)")
+    out = []
+    for f in files:
+        doc = json.loads(f.read_text())
+        seeds = {}
+        for r in doc["_checkpoint"]["records"]:
+            meta = f.parent / "routes" / str(r["route_id"]) / "meta.json"
+            if meta.exists():
+                seeds[str(r["route_id"])] = int(json.loads(meta.read_text())["seed"])
+        out.append((policy, doc, seeds))
+    return out
+
+
+def clean(obj):
+    """JSON without NaN / inf (null instead): strict readers and DVC take it."""
+    if isinstance(obj, dict):
+        return {str(k): clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [clean(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if hasattr(obj, "item"):  # numpy scalars
+        return clean(obj.item())
+    return obj
+
+
+def ds_figure(ds_rows):
+    """DS per policy (families) and route set, with the t intervals."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    policies = list(dict.fromkeys(ds_rows["policy"].to_list()))
+    sets = list(dict.fromkeys(ds_rows["route_set"].to_list()))
+    fig, ax = plt.subplots(figsize=(1.6 + 1.4 * len(policies), 3.6))
+    width = 0.8 / max(1, len(sets))
+    for j, route_set in enumerate(sets):
+        sub = {r["policy"]: r for r in ds_rows.filter(ds_rows["route_set"] == route_set).iter_rows(named=True)}
+        x = np.arange(len(policies)) + (j - (len(sets) - 1) / 2) * width
+        mean = np.array([sub[p]["DS"] if p in sub else np.nan for p in policies], float)
+        low = np.array([sub[p]["low"] if p in sub and sub[p]["low"] is not None else np.nan for p in policies], float)
+        high = np.array([sub[p]["high"] if p in sub and sub[p]["high"] is not None else np.nan for p in policies], float)
+        err = np.vstack([np.nan_to_num(mean - low), np.nan_to_num(high - mean)])
+        ax.bar(x, mean, width, yerr=err, capsize=3, label=route_set)
+    ax.set_xticks(np.arange(len(policies)), policies)
+    ax.set_ylabel("driving score (95% t interval)")
+    ax.set_ylim(0, 105)
+    ax.legend(fontsize=8, ncols=len(sets))
+    fig.tight_layout()
+    return fig
+
+
+def infractions_figure(inf_rows):
+    """Per-km rates per infraction kind and policy (families, all routes), bootstrap intervals."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from pipelines.report.tables import INFRACTION_LABELS
+
+    policies = list(dict.fromkeys(inf_rows["policy"].to_list()))
+    kinds = [k for k in INFRACTION_LABELS if k in set(inf_rows["infraction"].to_list())]
+    fig, ax = plt.subplots(figsize=(2 + 1.1 * len(kinds), 3.6))
+    width = 0.8 / max(1, len(policies))
+    for j, policy in enumerate(policies):
+        sub = {r["infraction"]: r for r in inf_rows.filter(inf_rows["policy"] == policy).iter_rows(named=True)}
+        x = np.arange(len(kinds)) + (j - (len(policies) - 1) / 2) * width
+        val = np.array([sub[k]["per_km"] if sub[k]["per_km"] is not None else np.nan for k in kinds], float)
+        low = np.array([sub[k]["low"] if sub[k]["low"] is not None else np.nan for k in kinds], float)
+        high = np.array([sub[k]["high"] if sub[k]["high"] is not None else np.nan for k in kinds], float)
+        err = np.vstack([np.nan_to_num(np.clip(val - low, 0, None)), np.nan_to_num(np.clip(high - val, 0, None))])
+        ax.bar(x, np.nan_to_num(val), width, yerr=err, capsize=2, label=policy)
+    ax.set_xticks(np.arange(len(kinds)), [INFRACTION_LABELS[k] for k in kinds], rotation=30, ha="right")
+    ax.set_ylabel("per km driven (95% bootstrap)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _save(fig, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".tmp.png")
+    fig.savefig(tmp, dpi=100)
+    tmp.replace(path)
+    plt.close(fig)
+
+
+def _write_csv(df, path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    df.write_csv(tmp)
+    tmp.replace(path)
+
+
+def _write_text(text: str, path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def _finite(d: dict) -> dict[str, float]:
+    return {k: float(v) for k, v in d.items()
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))}
+
+
+def log_mlflow(params, rows, comps: dict, metrics: dict, files: list[Path]) -> str:
+    """One parent run in ``cf-driver``; a nested run per policy (the "all" row), under each arm one per seed."""
+    import mlflow
+
+    from pipelines.report.experiment import family_rows, parse_policy
+    from pipelines.report.tables import ALL_ROUTES
+
+    fp, rp = params.finetune, params.report
+    all_rows = {r["policy"]: r for r in rows.filter(rows["route_set"] == ALL_ROUTES).iter_rows(named=True)}
+    by_set = {}
+    for r in rows.iter_rows(named=True):
+        if r["route_set"] != ALL_ROUTES:
+            by_set.setdefault(r["policy"], {}).update({f"{r['route_set']}.{k}": r[k] for k in ("DS", "RC", "IS")})
+
+    def policy_metrics(name: str) -> dict[str, float]:
+        r = all_rows[name]
+        keep = {k: v for k, v in r.items() if k not in ("policy", "route_set")}
+        return _finite({**keep, **by_set.get(name, {})})
+
+    town = params.evaluate.town or params.towns.test
+    with mlflow_run(EXPERIMENT, f"experiment/{params.profile}", tags={"stage": "report", "profile": params.profile,
+                                                                        "town": town}) as parent:
+        mlflow.log_params({"arms": ",".join(fp.arms), "seeds": ",".join(map(str, fp.seeds)), "town": town,
+                           "budget": fp.budget, "cf_share": fp.cf_share, "steps": fp.steps, "level": rp.level})
+        for name, c in comps.items():
+            mlflow.log_metrics({f"{name}.{k}": v for k, v in _finite(c["by_route_set"][ALL_ROUTES]).items()})
+        for f in files:
+            if f.exists():
+                mlflow.log_artifact(str(f), artifact_path="figures" if f.suffix == ".png" else None)
+        fams = family_rows(rows)
+        for policy in fams.filter(fams["route_set"] == ALL_ROUTES)["policy"].to_list():
+            with mlflow.start_run(run_name=policy, nested=True, tags={"policy": policy, "kind": "policy"}):
+                mlflow.log_metrics(policy_metrics(policy))
+                for seeded in [p for p in all_rows if parse_policy(p)[1] is not None and parse_policy(p)[0] == policy]:
+                    seed = parse_policy(seeded)[1]
+                    with mlflow.start_run(run_name=seeded, nested=True,
+                                          tags={"policy": policy, "arm": policy, "seed": str(seed), "kind": "seed"}):
+                        mlflow.log_params({"arm": policy, "seed": seed})
+                        mlflow.log_metrics(policy_metrics(seeded))
+        return parent.info.run_id
+
+
+@flow(name="report")
+def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
+    """Read every evaluation of the experiment and write the report; returns the headline metrics."""
+    from pipelines.report import experiment as ex
+    from pipelines.report.tables import table1_markdown, table2_markdown
+
+    params = load(profile)
+    rp = params.report
+    entries = [e for policy, root in policy_roots(params) for e in read_policy(policy, root)]
+    records = ex.collect(entries)
+    rows = ex.report_rows(records, rp.level, rp.n_boot, rp.seed)
+    fams = ex.family_rows(rows)
+    seeded = rows.filter(rows["policy"].str.contains(r"_s\d+$"))
+    comps = ex.comparisons(records, rp.comparisons, rp.level, rp.power)
+    arm_metrics = {}
+    for arm in params.finetune.arms:
+        for seed in params.finetune.seeds:
+            path = LEARNER_ROOT / f"{arm}_s{seed}" / "metrics.json"
+            if not path.exists():
+                raise FileNotFoundError(f"{path} does not exist: fine-tune {arm} seed {seed} first")
+            arm_metrics[f"{arm}_s{seed}"] = json.loads(path.read_text())
+    quality = json.loads(QUALITY.read_text()) if QUALITY.exists() else None
+    sizes = ex.data_sizes(arm_metrics, quality)
+    metrics = ex.headline(rows, comps)
+
+    out = REPORT_ROOT
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    level = f"{rp.level:.0%}"
+    t1 = (f"# Table 1: driving score, route completion, infraction score\n\nmean ± half-width of the {level} t interval "
+          f"over routes (a route's seeds averaged)\n\n{table1_markdown(fams)}")
+    if seeded.height:
+        t1 += f"\n## Per seed\n\n{table1_markdown(seeded)}"
+    _write_text(t1, out / "table1.md")
+    _write_text(f"# Table 2: infractions per km driven\n\npooled rate [{level} bootstrap interval over routes]\n\n"
+                f"{table2_markdown(fams)}", out / "table2.md")
+    _write_csv(rows, out / "policies.csv")
+    ds_rows, inf_rows = ex.ds_plot_rows(rows), ex.infraction_plot_rows(rows)
+    _write_csv(ds_rows, out / "ds_by_policy.csv")
+    _write_csv(inf_rows, out / "infractions_by_policy.csv")
+    write_json(out / "comparisons.json", clean(comps))
+    write_json(out / "data_sizes.json", clean(sizes))
+    _save(ds_figure(ds_rows), out / "figures" / "ds_by_policy.png")
+    _save(infractions_figure(inf_rows), out / "figures" / "infractions_per_km.png")
+    write_json(out / "metrics.json", clean(metrics))
+    if mlflow:
+        files = [out / n for n in ("table1.md", "table2.md", "policies.csv", "comparisons.json", "data_sizes.json",
+                                   "metrics.json")] + sorted((out / "figures").glob("*.png"))
+        metrics = {**metrics, "mlflow_run_id": log_mlflow(params, rows, comps, metrics, files)}
+    return metrics
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--profile", help="params profile (default: params.yaml's 'profile')")
+    ap.add_argument("--no-mlflow", action="store_true")
+    args = ap.parse_args(argv)
+    m = report_flow(args.profile, mlflow=not args.no_mlflow)
+    print((REPORT_ROOT / "table1.md").read_text())
+    for name, v in m.items():
+        if "_vs_" in name:
+            print(f"{name}: DS difference {v['DS_diff']}, p {v['p_ttest']} over {v['n_pairs']} pairs")
+
+
+if __name__ == "__main__":
+    run_cli(main)

@@ -1,0 +1,192 @@
+"""The experiment report: its numbers equal the evaluation files they come from (a tiny fake eval tree)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from pipelines.leaderboard.criteria import END_COMPLETED, END_TIMEOUT, Infraction, RouteOutcome
+from pipelines.leaderboard.scoring import results_document, route_record, write_json_atomic
+from pipelines.report import experiment as ex
+from pipelines.report.tables import ALL_ROUTES
+
+TOWN = "Town05"
+ROUTES = {"short": [("Town05_short_000", 500.0), ("Town05_short_001", 800.0), ("Town05_short_002", 600.0)],
+          "tiny": [("Town05_tiny_000", 200.0), ("Town05_tiny_001", 250.0)]}
+ARMS, SEEDS = ["finetuned", "cfdriver", "random"], [0, 1]
+KINDS = ["collisions_vehicle", "red_light", "collisions_pedestrian", "stop_infraction", "collisions_layout"]
+
+
+def traffic_seed(route_id: str) -> int:
+    return 1000 + sum(map(ord, route_id))
+
+
+def outcome(route_id: str, kind: str, length: float, rng) -> RouteOutcome:
+    rc = float(rng.choice([100.0, rng.uniform(20, 99)]))
+    infractions = [Infraction(k, 0.0, 0, 0.0, 0.0, k) for k in rng.choice(KINDS, rng.integers(0, 3), replace=False)]
+    return RouteOutcome(route_id, TOWN, kind, length, infractions, rc, rc >= 100.0,
+                        END_COMPLETED if rc >= 100.0 else END_TIMEOUT, 60.0)
+
+
+def write_policy(root, rng) -> None:
+    """``root/<set>/results.json`` and ``routes/<id>/meta.json`` as flows/evaluate.py writes them."""
+    for kind, routes in ROUTES.items():
+        od = root / kind
+        records = []
+        for i, (rid, length) in enumerate(routes):
+            o = outcome(rid, kind, length, rng)
+            records.append(route_record(o, i))
+            meta = od / "routes" / rid / "meta.json"
+            meta.parent.mkdir(parents=True)
+            meta.write_text(json.dumps({"fingerprint": "x", "outcome": o.to_json(), "agent": "learner",
+                                        "seed": traffic_seed(rid)}))
+        write_json_atomic(od / "results.json", results_document(records, len(routes), agent="learner", town=TOWN,
+                                                                route_set=kind))
+
+
+@pytest.fixture(scope="module")
+def tree(tmp_path_factory):
+    data = tmp_path_factory.mktemp("data")
+    rng = np.random.default_rng(11)
+    roots = [("expert", data / "eval" / TOWN / "expert"), ("pretrained", data / "eval_learner" / "pretrained" / TOWN / "learner")]
+    roots += [(f"{a}_s{s}", data / "eval_learner" / f"{a}_s{s}" / TOWN / "learner") for a in ARMS for s in SEEDS]
+    for _, root in roots:
+        write_policy(root, rng)
+    for a in ARMS:
+        for s in SEEDS:
+            k = 0 if a == "finetuned" else 7
+            origin = {"original": 100} if a == "finetuned" else {"original": 93, ("cf" if a == "cfdriver" else "random"): 7}
+            m = {"arm": a, "seed": s, "budget": 100, "k": k, "k_experiment": 7, "cf_share": 0.07, "cf_share_source": "data",
+                 "frames_by_origin": origin, "train_frames": 100, "val_frames": 20, "steps": 8, "init_sha256": "ab"}
+            (data / "learner" / f"{a}_s{s}").mkdir(parents=True)
+            (data / "learner" / f"{a}_s{s}" / "metrics.json").write_text(json.dumps(m))
+    (data / "cf_report").mkdir()
+    (data / "cf_report" / "quality.json").write_text(json.dumps({"n_cfs": 40, "n_valid": 9, "expert_validity": 0.225,
+                                                                 "random_control": {"n_controls": 9, "n_realised": 8}}))
+    return data, roots
+
+
+def file_records(root) -> dict[str, list[dict]]:
+    return {p.parent.name: json.loads(p.read_text())["_checkpoint"]["records"] for p in sorted(root.glob("*/results.json"))}
+
+
+def collected(roots):
+    from flows.report import read_policy
+
+    return ex.collect([e for policy, root in roots for e in read_policy(policy, root)])
+
+
+def test_records_carry_route_set_and_the_right_seed(tree):
+    _, roots = tree
+    records = collected(roots)
+    assert list(records) == [p for p, _ in roots]
+    for r in records["expert"]:
+        assert r["seed"] == r["traffic_seed"] == traffic_seed(r["route_id"])
+    for r in records["cfdriver_s1"]:
+        assert r["seed"] == 1 and r["traffic_seed"] == traffic_seed(r["route_id"])
+    assert {r["route_set"] for r in records["random_s0"]} == set(ROUTES)
+
+
+def test_rows_equal_the_evaluation_files(tree):
+    _, roots = tree
+    rows = ex.report_rows(collected(roots), n_boot=200)
+    by = {(r["policy"], r["route_set"]): r for r in rows.iter_rows(named=True)}
+    roots = dict(roots)
+    for policy in ("expert", "pretrained", "cfdriver_s0", "random_s1"):
+        files = file_records(roots[policy])
+        for kind, recs in files.items():
+            row = by[(policy, kind)]
+            assert row["n_routes"] == row["n_runs"] == len(recs)
+            for name, key in (("DS", "score_composed"), ("RC", "score_route"), ("IS", "score_penalty")):
+                assert row[name] == pytest.approx(np.mean([r["scores"][key] for r in recs]))
+            doc = json.loads((roots[policy] / kind / "results.json").read_text())
+            assert row["DS"] == pytest.approx(doc["_checkpoint"]["global_record"]["scores"]["score_composed"])
+        everything = [r for recs in files.values() for r in recs]
+        km = sum(r["scores"]["score_route"] / 100 * r["meta"]["route_length"] / 1000 for r in everything)
+        assert by[(policy, ALL_ROUTES)]["km_driven"] == pytest.approx(km)
+        assert by[(policy, ALL_ROUTES)]["red_light_count"] == sum(len(r["infractions"]["red_light"]) for r in everything)
+    # an arm pools its seeds: a route is one unit, its DS the mean over the seeds
+    for arm in ARMS:
+        per_seed = [file_records(roots[f"{arm}_s{s}"]) for s in SEEDS]
+        for kind, routes in ROUTES.items():
+            unit = [np.mean([next(r for r in f[kind] if r["route_id"] == rid)["scores"]["score_composed"] for f in per_seed])
+                    for rid, _ in routes]
+            row = by[(arm, kind)]
+            assert row["DS"] == pytest.approx(np.mean(unit)) and row["n_routes"] == len(routes)
+            assert row["n_runs"] == len(routes) * len(SEEDS) and row["seeds"] == len(SEEDS)
+    assert by[("expert", ALL_ROUTES)]["seeds"] == 1
+
+
+def test_paired_comparisons_pair_route_and_seed(tree):
+    _, roots = tree
+    roots_d = dict(roots)
+    comps = ex.comparisons(collected(roots), [("cfdriver", "finetuned"), ("cfdriver", "random")])
+    assert set(comps) == {"cfdriver_vs_finetuned", "cfdriver_vs_random"}
+    for b in ("finetuned", "random"):
+        diffs = []
+        for s in SEEDS:
+            fa, fb = file_records(roots_d[f"cfdriver_s{s}"]), file_records(roots_d[f"{b}_s{s}"])
+            for kind in ROUTES:
+                ds_b = {r["route_id"]: r["scores"]["score_composed"] for r in fb[kind]}
+                diffs += [r["scores"]["score_composed"] - ds_b[r["route_id"]] for r in fa[kind]]
+        res = comps[f"cfdriver_vs_{b}"]["by_route_set"][ALL_ROUTES]
+        assert res["n"] == len(diffs) == 5 * len(SEEDS)
+        assert res["mean_diff"] == pytest.approx(np.mean(diffs))
+        assert res["half_width"] == pytest.approx((res["ci_high"] - res["ci_low"]) / 2)
+        assert res["detectable_difference"] > 0 and math.isfinite(res["p_ttest"])
+        assert comps[f"cfdriver_vs_{b}"]["by_route_set"]["tiny"]["n"] == 2 * len(SEEDS)
+
+
+def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_path):
+    import polars as pl
+
+    import flows.report as fr
+    from pipelines.params import load_params
+
+    from .conftest import REPO
+
+    data, roots = tree
+    base = load_params(REPO / "params.yaml")
+    params = base.model_copy(update={"finetune": base.finetune.model_copy(update={"seeds": SEEDS}),
+                                     "report": base.report.model_copy(update={"n_boot": 200})})
+    monkeypatch.setattr(fr, "load", lambda profile=None: params)
+    for name, path in (("EVAL_ROOT", data / "eval"), ("EVAL_LEARNER_ROOT", data / "eval_learner"),
+                       ("LEARNER_ROOT", data / "learner"), ("QUALITY", data / "cf_report" / "quality.json"),
+                       ("REPORT_ROOT", tmp_path / "report")):
+        monkeypatch.setattr(fr, name, path)
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'mlflow.db'}")
+    metrics = fr.report_flow.fn(mlflow=True)
+    out = tmp_path / "report"
+    for f in ("table1.md", "table2.md", "policies.csv", "comparisons.json", "data_sizes.json", "ds_by_policy.csv",
+              "infractions_by_policy.csv", "metrics.json", "figures/ds_by_policy.png", "figures/infractions_per_km.png"):
+        assert (out / f).exists(), f
+    head = json.loads((out / "metrics.json").read_text())
+    expert = [r for recs in file_records(dict(roots)["expert"]).values() for r in recs]
+    assert head["expert"]["DS"] == pytest.approx(np.mean([r["scores"]["score_composed"] for r in expert]))
+    assert set(head) == {"expert", "pretrained", *ARMS, "cfdriver_vs_finetuned", "cfdriver_vs_random"}
+    assert all(math.isfinite(v) for d in head.values() for v in d.values())
+    policies = pl.read_csv(out / "policies.csv")
+    assert set(policies["policy"]) == {"expert", "pretrained", *ARMS, *(f"{a}_s{s}" for a in ARMS for s in SEEDS)}
+    sizes = json.loads((out / "data_sizes.json").read_text())
+    assert sizes["equal_budget"] and sizes["equal_steps"] and sizes["arms"]["random_s1"]["frames_by_origin"]["random"] == 7
+    assert sizes["cf_validity"]["n_valid"] == 9
+    assert "| cfdriver | all |" in (out / "table1.md").read_text()
+    ds = pl.read_csv(out / "ds_by_policy.csv")
+    assert set(ds["policy"]) == {"expert", "pretrained", *ARMS}
+    # MLflow: the parent run with a nested run per policy and per seed, the experiment on the runs table
+    import mlflow
+
+    client = mlflow.MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    exp = client.get_experiment_by_name("cf-driver")
+    assert exp.tags["mlflow.experimentKind"] == "custom_model_development"
+    runs = client.search_runs([exp.experiment_id])
+    parent = next(r for r in runs if r.info.run_id == metrics["mlflow_run_id"])
+    children = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
+    assert {r.info.run_name for r in children} == {"expert", "pretrained", *ARMS}
+    cfd = next(r for r in children if r.info.run_name == "cfdriver")
+    seeds = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == cfd.info.run_id]
+    assert sorted(r.data.tags["seed"] for r in seeds) == ["0", "1"]
+    assert cfd.data.metrics["DS"] == pytest.approx(head["cfdriver"]["DS"])
