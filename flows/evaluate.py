@@ -144,10 +144,15 @@ def build_agent(name: str, ep, params):
 
     if name != "learner":
         return make_agent(name, ep, params.expert), None, params.sensors.targets
+    import torch
+
     from pipelines.learner.agent import LearnerAgent
     from pipelines.sensors.params import SensorsParams
     from pipelines.sensors.suite import SensorSuite
 
+    # one thread per route process: routes fan out over processes, and two OpenMP threads on a shared
+    # core spun for ~1.4 s per 4 ms forward pass here
+    torch.set_num_threads(1)
     agent = LearnerAgent.from_checkpoint(Path(ep.checkpoint), params.learner.controller)
     trained_on = SensorsParams.model_validate(agent.checkpoint.sensors)
     return agent, SensorSuite(trained_on, only=agent.required_sensors()), trained_on.targets
