@@ -347,9 +347,9 @@ stages:
           cache: false
           template: bar_horizontal
           x: DS
-          y: policy
+          y: label             # policy / route set
       - data/report/infractions_by_policy.csv:
           cache: false
           template: bar_horizontal
           x: per_km
-          y: policy
+          y: label             # policy / infraction
