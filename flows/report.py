@@ -272,7 +272,7 @@ def main(argv=None) -> None:
     print((REPORT_ROOT / "table1.md").read_text())
     for name, v in m.items():
         if "_vs_" in name:
-            print(f"{name}: DS difference {v['DS_diff']}, p {v['p_ttest']} over {v['n_pairs']} pairs")
+            print(f"{name}: DS difference {v['DS_diff']}, paired t-test p {v['p_ttest']}")
 
 
 if __name__ == "__main__":

@@ -154,5 +154,5 @@ def headline(rows: pl.DataFrame, comps: dict) -> dict:
         out[r["policy"]] = {k: _num(r[k]) for k in ("DS", "RC", "IS")}
     for name, c in comps.items():
         res = c["by_route_set"][ALL_ROUTES]
-        out[name] = {"DS_diff": _num(res["mean_diff"]), "p_ttest": _num(res["p_ttest"]), "n_pairs": res["n"]}
+        out[name] = {"DS_diff": _num(res["mean_diff"]), "p_ttest": _num(res["p_ttest"])}  # n and the rest: comparisons.json
     return out
