@@ -19,7 +19,7 @@ from pipelines.learner.model import LearnerModel
 from pipelines.learner.params import ControllerParams, ModelSize
 from pipelines.learner.spec import InputSpec, SpecError
 from pipelines.sensors.params import SensorsParams, TargetsParams
-from pipelines.sensors.targets import density_map, interfuser_encoding, route_keypoints
+from pipelines.sensors.targets import density_map, grid_centres, interfuser_encoding, route_keypoints
 from pipelines.world.route import LaneSpan, Route, RoutePlan
 from pipelines.world.state import Actors, Control, ControlKind, EgoState, TrafficControl, WorldState
 from pipelines.world.static_map import LaneGeom, StaticMap
@@ -287,3 +287,18 @@ def test_the_agent_refuses_privileged_observations_and_missing_sensors():
     del obs.sensors["lidar_bev"]
     with pytest.raises(SpecError, match="lidar_bev"):
         agent.run_step(obs)
+
+
+def test_objects_are_read_at_the_maps_local_maxima():
+    """A warm blob around one peak is one object at the peak, however small the merge radius."""
+    from pipelines.learner.controller import find_objects
+
+    dmap = np.zeros((20, 20, 7))
+    dmap[8:11, 9:12, 0] = 0.8
+    dmap[9, 10, 0] = 0.95
+    dmap[..., 4], dmap[..., 5] = 4.5, 1.8
+    peaks = find_objects(dmap, 0.75, GRID, 0.0, peaks_only=True)
+    cells = find_objects(dmap, 0.75, GRID, 0.0, peaks_only=False)
+    xs, ys = grid_centres(GRID)
+    assert len(peaks) == 1 and (peaks.x[0], peaks.y[0]) == (xs[9], ys[10]) and peaks.prob[0] == 0.95
+    assert len(cells) == 9

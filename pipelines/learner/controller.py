@@ -8,7 +8,7 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
 * waypoint speed: ``|waypoint 1 - waypoint 0| / waypoint_dt`` (TransFuser's and InterFuser's rule),
   capped at ``max_speed``;
 * objects: the density map (sigmoid on the occupancy logit, attributes de-normalised) is read
-  as the cells with prob > ``object_threshold``, each an object at cell centre + (dx, dy);
+  as the 3x3 local maxima with prob > ``object_threshold``, each an object at cell centre + (dx, dy);
   cells whose centres are within ``merge_radius_m`` merge into the most probable one. Objects
   whose centre is behind the ego (x < 0) are dropped;
 * conflicts: at t = 0, ``rollout_dt``, ... ``horizon_s`` each object moves at its speed along its
@@ -124,8 +124,10 @@ class MapObjects:
         return MapObjects(*(getattr(self, f)[mask] for f in ("x", "y", "yaw", "length", "width", "speed", "prob")))
 
 
-def find_objects(physical: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float) -> MapObjects:
-    """Objects of a physical-unit density map: cells with prob > ``threshold``, centres within ``merge_radius_m`` merged.
+def find_objects(physical: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float,
+                 peaks_only: bool = False) -> MapObjects:
+    """Objects of a physical-unit density map: cells with prob > ``threshold`` (only 3x3 local maxima with
+    ``peaks_only``), centres within ``merge_radius_m`` merged.
 
     Greedy in order of decreasing prob (ties by cell order), so the most probable cell describes its object.
     """
@@ -133,7 +135,12 @@ def find_objects(physical: np.ndarray, threshold: float, grid: TargetsParams, me
     if physical.shape != (n, n, 7):
         raise ValueError(f"density map has shape {physical.shape}, the grid is {(n, n, 7)}")
     xs, ys = grid_centres(grid)
-    rows, cols = np.nonzero(physical[..., 0] > threshold)
+    prob = physical[..., 0]
+    if peaks_only:  # InterFuser reads detections at the map's local maxima, not every warm cell around them
+        padded = np.pad(prob, 1, constant_values=-np.inf)
+        neighbourhood = np.stack([padded[1 + di:1 + di + n, 1 + dj:1 + dj + n] for di in (-1, 0, 1) for dj in (-1, 0, 1)])
+        prob = np.where(prob >= neighbourhood.max(0), prob, 0.0)
+    rows, cols = np.nonzero(prob > threshold)
     cells = physical[rows, cols]
     order = np.argsort(-cells[:, 0], kind="stable")
     cx = xs[rows] + cells[:, 1]
@@ -149,11 +156,12 @@ def find_objects(physical: np.ndarray, threshold: float, grid: TargetsParams, me
                       width=np.maximum(c[:, 5], 0.0), speed=np.maximum(c[:, 6], 0.0), prob=c[:, 0])
 
 
-def decode_density_map(raw: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float) -> MapObjects:
-    """The model's density map (channel 0 a logit, 1..6 InterFuser-normalised) -> its objects."""
+def decode_density_map(raw: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float,
+                       peaks_only: bool = True) -> MapObjects:
+    """The model's density map (channel 0 a logit, 1..6 InterFuser-normalised) -> its objects (local maxima)."""
     encoded = np.array(raw, np.float64)
     encoded[..., 0] = sigmoid(encoded[..., 0])
-    return find_objects(decode_interfuser(encoded), threshold, grid, merge_radius_m)
+    return find_objects(decode_interfuser(encoded), threshold, grid, merge_radius_m, peaks_only)
 
 
 @dataclass(frozen=True)

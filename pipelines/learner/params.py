@@ -89,7 +89,10 @@ class ControllerParams(Strict):
     brake_ratio: float = Field(1.1, ge=1, description="brake when speed > desired * brake_ratio")
     clip_delta: float = Field(0.35, gt=0, description="max speed error fed to the speed PID")
     waypoint_dt: float = Field(0.5, gt=0, description="s between predicted waypoints")
-    object_threshold: float = Field(0.3, ge=0, le=1, description="map cells with prob above this hold an object")
+    object_threshold: float = Field(0.75, ge=0, le=1, description=(
+        "map peaks with prob above this hold an object; bench/map_decoding.py: the cpu model's map pre-trained on the "
+        "default profile has precision <= 0.12 at every threshold on held-out routes, and at 0.3 put ~1.3 phantom "
+        "objects per frame in the ego's lane (it stopped for them on every route); at 0.75, 0.003"))
     horizon_s: float = Field(3.0, gt=0, description="objects and the ego's path rolled forward this far")
     rollout_dt: float = Field(0.25, gt=0, description="s between rollout samples (0.5 missed fast crossing objects)")
     safety_margin_m: float = Field(0.6, ge=0, description="lateral clearance between the ego's path and an object (a car parallel in the next 3.2 m lane must not count)")
