@@ -90,9 +90,10 @@ class ControllerParams(Strict):
     clip_delta: float = Field(0.35, gt=0, description="max speed error fed to the speed PID")
     waypoint_dt: float = Field(0.5, gt=0, description="s between predicted waypoints")
     object_threshold: float = Field(0.75, ge=0, le=1, description=(
-        "map peaks with prob above this hold an object; bench/map_decoding.py: the cpu model's map pre-trained on the "
-        "default profile has precision <= 0.12 at every threshold on held-out routes, and at 0.3 put ~1.3 phantom "
-        "objects per frame in the ego's lane (it stopped for them on every route); at 0.75, 0.003"))
+        "map peaks with prob above this hold an object. bench/map_decoding.py on the cpu model pre-trained on the "
+        "default profile: precision <= 0.12 at every threshold on held-out routes; every warm cell above 0.3 gave 5.0 "
+        "phantom objects per frame in the ego's lane (it stopped for them on every Town05 route); peaks above 0.75 "
+        "give 0.003 and recall 0: braking is then left to the predicted waypoints until the map head improves"))
     horizon_s: float = Field(3.0, gt=0, description="objects and the ego's path rolled forward this far")
     rollout_dt: float = Field(0.25, gt=0, description="s between rollout samples (0.5 missed fast crossing objects)")
     safety_margin_m: float = Field(0.6, ge=0, description="lateral clearance between the ego's path and an object (a car parallel in the next 3.2 m lane must not count)")
