@@ -302,3 +302,17 @@ def test_objects_are_read_at_the_maps_local_maxima():
     xs, ys = grid_centres(GRID)
     assert len(peaks) == 1 and (peaks.x[0], peaks.y[0]) == (xs[9], ys[10]) and peaks.prob[0] == 0.95
     assert len(cells) == 9
+
+
+def test_a_learner_standing_with_nothing_to_stop_for_creeps_forward_but_not_at_a_red_light():
+    """InterFuser's deadlock breaker: standing waypoints alone do not hold the car for ever; a red light does."""
+    standing = prediction(straight(0.0))
+    for light, want_unblock in ((NO_LIGHT, True), (RED_LIGHT, False)):
+        controller = SafetyController(P, DT, GRID)
+        steps = int(round(P.unblock_after_s / DT))
+        reasons = [controller.step({**standing, "light": light}, 0.0, DT)[1]["reason"] for _ in range(steps + 1)]
+        assert ("unblock" in reasons) == want_unblock
+        if want_unblock:
+            assert reasons.index("unblock") == steps - 1 and reasons[0] == "waypoints"
+            control, why = controller.step(standing, 0.0, DT)
+            assert why["reason"] == "unblock" and why["desired_speed"] == P.creep_speed and control.throttle > 0

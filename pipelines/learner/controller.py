@@ -27,6 +27,10 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   [0, ``max_throttle``]; full brake (and no throttle) when desired < ``brake_speed`` or
   speed > desired * ``brake_ratio``.
 
+* unblock (InterFuser's deadlock breaker): after ``unblock_after_s`` standing still with no red light,
+  stop sign or object predicted, the desired speed is at least ``creep_speed`` for ``unblock_for_s``
+  (a learner fed its own speed of 0 tends to predict standing waypoints after a light turns green).
+
 The reason of a decision is the binding rule: ``red_light``, then ``stop_sign``, then ``object``
 (the conflict cap is below the waypoint speed), then ``waypoints`` (the waypoints ask for less
 than ``max_speed``), else ``cruise``.
@@ -52,7 +56,7 @@ _HALF_WIDTH_SCALE = 2.0
 _SPEED_SCALE = 8.0
 _AIM_ANGLE_SCALE = math.pi / 2  # InterFuser feeds the aim angle in degrees / 90 to the turn PID
 
-REASONS = ("cruise", "waypoints", "object", "stop_sign", "red_light")  # of SafetyController.step, least binding first
+REASONS = ("cruise", "waypoints", "unblock", "object", "stop_sign", "red_light")  # of SafetyController.step, least binding first
 
 
 def sigmoid(x):
@@ -241,6 +245,8 @@ class SafetyController:
         self.stop_sign_active = False  # a stop sign is being served
         self.standstill_s = 0.0  # time stood still while serving it
         self.stop_sign_ignore_s = 0.0  # time left during which stop signs are ignored
+        self.still_s = 0.0  # time stood still with no red light or stop sign predicted
+        self.forced_s = 0.0  # time left of a forced creep forward
 
     def _stop_sign(self, prob: float, speed: float, dt: float) -> bool:
         """Advance the stop-sign state; True while the ego must stay stopped for a stop sign."""
@@ -281,6 +287,15 @@ class SafetyController:
             desired, reason = 0.0, "stop_sign"
         if red_prob > p.light_threshold:
             desired, reason = 0.0, "red_light"
+        # InterFuser's deadlock breaker: a learner that stood still with nothing predicted to stop for (its
+        # waypoints copy its own standstill) creeps forward; a red light, stop sign or object still wins
+        self.forced_s = max(0.0, self.forced_s - dt)
+        waiting = reason in ("red_light", "stop_sign", "object")
+        self.still_s = self.still_s + dt if speed < p.standstill_speed and not waiting else 0.0
+        if self.still_s >= p.unblock_after_s:
+            self.forced_s, self.still_s = p.unblock_for_s, 0.0
+        if self.forced_s > 0.0 and not waiting and desired < p.creep_speed:
+            desired, reason = p.creep_speed, "unblock"
 
         delta = float(np.clip(desired - speed, 0.0, p.clip_delta))
         throttle = float(np.clip(self.speed_pid.step(delta), 0.0, p.max_throttle))

@@ -102,6 +102,10 @@ class ControllerParams(Strict):
     light_threshold: float = Field(0.5, ge=0, le=1, description="red-light probability above which it stops")
     stop_sign_threshold: float = Field(0.6, ge=0, le=1)
     stop_sign_hold_s: float = Field(2.0, ge=0, description="standstill at a stop sign before it may go")
+    unblock_after_s: float = Field(20.0, gt=0, description="standing this long with nothing predicted to stop for, "
+                                   "it creeps forward (InterFuser's deadlock breaker)")
+    unblock_for_s: float = Field(1.5, gt=0, description="length of the forced creep")
+    creep_speed: float = Field(2.0, gt=0, description="m/s desired during the forced creep")
     stop_sign_release_s: float = Field(4.0, ge=0, description="after serving a stop sign, ignore it this long")
     standstill_speed: float = Field(0.1, gt=0, description="m/s below which the ego stands still (a full stop)")
     ego_half_width: float = Field(0.95, gt=0, description="m; the ego's half width in the conflict check")
