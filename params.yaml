@@ -185,6 +185,7 @@ profiles:
       train: {epochs: 2, warmup_steps: 5, batch_size: 16}
     finetune: {steps: 8, warmup_steps: 2}   # the seeds: the smoke test sets the top-level finetune.seeds to [0]
     evaluate:
+      route_kinds: [tiny]   # a barely trained smoke learner drives a short route to its timeout (~70 s of CI each)
       max_routes_per_kind: 2
       replay_max_frames: 100
     report:
