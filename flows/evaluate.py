@@ -159,7 +159,7 @@ def build_agent(name: str, ep, params):
 
 
 def checkpoint_sha(ep) -> str | None:
-    from pipelines.learner.checkpoint import file_sha256
+    from pipelines.sensors.dataset import file_sha256
 
     if ep.checkpoint is None or "learner" not in ep.agents:
         return None

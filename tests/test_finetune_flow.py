@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import torch
 
-from pipelines.learner.checkpoint import file_sha256, read_checkpoint, save_checkpoint
+from pipelines.learner.checkpoint import read_checkpoint, save_checkpoint
+from pipelines.sensors.dataset import file_sha256
 from pipelines.learner.model import LearnerModel
 from pipelines.learner.spec import input_spec
 from pipelines.sensors.base import TensorSpec

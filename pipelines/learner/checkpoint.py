@@ -9,7 +9,6 @@ rename), so a killed run keeps the last complete checkpoint.
 
 from __future__ import annotations
 
-import hashlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +17,7 @@ import torch
 
 from pipelines.learner.params import ModelSize
 from pipelines.learner.spec import InputSpec, SpecError
+from pipelines.sensors.dataset import file_sha256
 
 CHECKPOINT_FORMAT = "cfd-learner/1"
 
@@ -55,14 +55,6 @@ def save_checkpoint(path: Path, model, size_name: str, sensors_json: dict, meta:
     torch.save(doc, tmp)
     os.replace(tmp, path)
     return path
-
-
-def file_sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        while block := f.read(1 << 22):
-            h.update(block)
-    return h.hexdigest()
 
 
 def read_checkpoint(path: Path) -> dict:

@@ -46,14 +46,10 @@ import numpy as np
 
 from pipelines.learner.params import ControllerParams
 from pipelines.sensors.params import TargetsParams
-from pipelines.sensors.targets import LIGHT_RED, grid_centres
+from pipelines.sensors.targets import (ENC_HALF_LENGTH_SCALE, ENC_HALF_WIDTH_SCALE, ENC_OFFSET_SCALE, ENC_SPEED_SCALE,
+                                       LIGHT_RED, grid_centres)
 from pipelines.world.state import Control, wrap_angle
 
-# InterFuser's normalisation of the density-map attributes (pipelines.sensors.targets.interfuser_encoding)
-_OFFSET_SCALE = 3.5
-_HALF_LENGTH_SCALE = 3.5
-_HALF_WIDTH_SCALE = 2.0
-_SPEED_SCALE = 8.0
 _AIM_ANGLE_SCALE = math.pi / 2  # InterFuser feeds the aim angle in degrees / 90 to the turn PID
 
 REASONS = ("cruise", "waypoints", "unblock", "object", "stop_sign", "red_light")  # of SafetyController.step, least binding first
@@ -98,12 +94,12 @@ def decode_interfuser(encoded: np.ndarray) -> np.ndarray:
     enc = np.asarray(encoded, np.float64)
     out = np.zeros_like(enc)
     out[..., 0] = enc[..., 0]
-    out[..., 1] = enc[..., 1] * _OFFSET_SCALE
-    out[..., 2] = enc[..., 2] * _OFFSET_SCALE
+    out[..., 1] = enc[..., 1] * ENC_OFFSET_SCALE
+    out[..., 2] = enc[..., 2] * ENC_OFFSET_SCALE
     out[..., 3] = wrap_angle(enc[..., 3] * 2.0 * np.pi)
-    out[..., 4] = enc[..., 4] * _HALF_LENGTH_SCALE * 2.0
-    out[..., 5] = enc[..., 5] * _HALF_WIDTH_SCALE * 2.0
-    out[..., 6] = enc[..., 6] * _SPEED_SCALE
+    out[..., 4] = enc[..., 4] * ENC_HALF_LENGTH_SCALE * 2.0
+    out[..., 5] = enc[..., 5] * ENC_HALF_WIDTH_SCALE * 2.0
+    out[..., 6] = enc[..., 6] * ENC_SPEED_SCALE
     out[~(enc[..., 0] > 0)] = 0.0
     return out
 

@@ -42,6 +42,8 @@ from pipelines.world.static_map import StaticMap
 LEFT, RIGHT, STRAIGHT, LANEFOLLOW = 1, 2, 3, 4
 LIGHT_NONE, LIGHT_RED, LIGHT_YELLOW, LIGHT_GREEN = 0, 1, 2, 3
 DENSITY_CHANNELS = ("prob", "dx", "dy", "yaw", "length", "width", "speed")
+# InterFuser's normalisation of the map attributes (det_utils.generate_det_data); the controller inverts it
+ENC_OFFSET_SCALE, ENC_HALF_LENGTH_SCALE, ENC_HALF_WIDTH_SCALE, ENC_SPEED_SCALE = 3.5, 3.5, 2.0, 8.0
 _SUB = 5  # samples per cell and axis
 
 
@@ -127,12 +129,12 @@ def interfuser_encoding(dmap: np.ndarray) -> np.ndarray:
     out = np.zeros_like(dmap)
     occ = dmap[..., 0] > 0
     out[..., 0] = dmap[..., 0]
-    out[..., 1] = dmap[..., 1] / 3.5
-    out[..., 2] = dmap[..., 2] / 3.5
+    out[..., 1] = dmap[..., 1] / ENC_OFFSET_SCALE
+    out[..., 2] = dmap[..., 2] / ENC_OFFSET_SCALE
     out[..., 3] = ((dmap[..., 3] / np.pi + 2.0) % 2.0) / 2.0
-    out[..., 4] = dmap[..., 4] / 2.0 / 3.5
-    out[..., 5] = dmap[..., 5] / 2.0 / 2.0
-    out[..., 6] = dmap[..., 6] / 8.0
+    out[..., 4] = dmap[..., 4] / 2.0 / ENC_HALF_LENGTH_SCALE
+    out[..., 5] = dmap[..., 5] / 2.0 / ENC_HALF_WIDTH_SCALE
+    out[..., 6] = dmap[..., 6] / ENC_SPEED_SCALE
     out[~occ] = 0.0
     return out
 
