@@ -171,6 +171,26 @@ def write_json(path: Path, doc) -> None:
     os.replace(tmp, path)
 
 
+def write_text(path: Path, text: str) -> None:
+    """Write a text file atomically (temporary name, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def write_csv(path: Path, table) -> None:
+    """Write a polars DataFrame (or a list of row dicts) as CSV atomically."""
+    import polars as pl
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    (table if isinstance(table, pl.DataFrame) else pl.DataFrame(table)).write_csv(tmp)
+    os.replace(tmp, path)
+
+
 # -- MLflow -------------------------------------------------------------------
 def mlflow_uri() -> str:
     """Local store in the repo unless MLFLOW_TRACKING_URI says otherwise (absolute: survives dvc exp --temp)."""

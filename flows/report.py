@@ -34,7 +34,7 @@ from pathlib import Path
 
 from prefect import flow
 
-from flows.common import DATA, load, mlflow_run, run_cli, write_json
+from flows.common import DATA, load, mlflow_run, run_cli, write_csv, write_json, write_text
 
 REPORT_ROOT = DATA / "report"
 EVAL_ROOT = DATA / "eval"
@@ -153,18 +153,6 @@ def _save(fig, path: Path) -> None:
     plt.close(fig)
 
 
-def _write_csv(df, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    df.write_csv(tmp)
-    tmp.replace(path)
-
-
-def _write_text(text: str, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
-
-
 def _finite(d: dict) -> dict[str, float]:
     return {k: float(v) for k, v in d.items()
             if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))}
@@ -244,13 +232,13 @@ def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
           f"over routes (a route's seeds averaged)\n\n{table1_markdown(fams)}")
     if seeded.height:
         t1 += f"\n## Per seed\n\n{table1_markdown(seeded)}"
-    _write_text(t1, out / "table1.md")
-    _write_text(f"# Table 2: infractions per km driven\n\npooled rate [{level} bootstrap interval over routes]\n\n"
-                f"{table2_markdown(fams)}", out / "table2.md")
-    _write_csv(rows, out / "policies.csv")
+    write_text(out / "table1.md", t1)
+    write_text(out / "table2.md", f"# Table 2: infractions per km driven\n\npooled rate [{level} bootstrap interval "
+                                  f"over routes]\n\n{table2_markdown(fams)}")
+    write_csv(out / "policies.csv", rows)
     ds_rows, inf_rows = ex.ds_plot_rows(rows), ex.infraction_plot_rows(rows)
-    _write_csv(ds_rows, out / "ds_by_policy.csv")
-    _write_csv(inf_rows, out / "infractions_by_policy.csv")
+    write_csv(out / "ds_by_policy.csv", ds_rows)
+    write_csv(out / "infractions_by_policy.csv", inf_rows)
     write_json(out / "comparisons.json", clean(comps))
     write_json(out / "data_sizes.json", clean(sizes))
     _save(ds_figure(ds_rows), out / "figures" / "ds_by_policy.png")

@@ -32,7 +32,7 @@ from pathlib import Path
 
 from prefect import flow
 
-from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, run_cli, write_json
+from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, run_cli, write_csv, write_json
 
 LEARNER_ROOT = DATA / "learner"
 SENSOR_ROOT = DATA / "sensors"
@@ -60,14 +60,6 @@ def data_fingerprint(shards: list[Path]) -> str:
         side = p.with_suffix(".json")
         parts.append((str(p.relative_to(SENSOR_ROOT)), json.loads(side.read_text())["sha256"] if side.exists() else ""))
     return fingerprint(parts)
-
-
-def write_history(path: Path, history: list[dict]) -> None:
-    import polars as pl
-
-    tmp = path.with_name(path.name + ".tmp")
-    pl.DataFrame(history).write_csv(tmp)
-    tmp.replace(path)
 
 
 def arm_name(arm: str, seed: int) -> str:
@@ -195,7 +187,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         save_checkpoint(out / "model.pt", model, lp.size, params.sensors.model_dump(mode="json"),
                         {**meta_base, "history": history, "epoch": trainer.epoch, "step": trainer.step, "metrics": metrics})
         write_json(out / "metrics.json", metrics)
-        write_history(out / "history.csv", history)
+        write_csv(out / "history.csv", history)
         mlflow.log_metrics({f"final_{k}": float(v) for k, v in metrics.items() if isinstance(v, (int, float))})
         mlflow.log_artifact(str(out / "metrics.json"))
         mlflow.log_artifact(str(out / "history.csv"))
