@@ -18,7 +18,7 @@ pipeline: setup
 # the same pipeline on the tiny smoke profile, without editing params.yaml
 smoke: setup
 	$(VENV)/python -m flows.inputs
-	$(VENV)/dvc exp run -S profile=smoke
+	$(VENV)/dvc exp run -S profile=smoke -S 'finetune.seeds=[0]'
 
 test: setup
 	$(VENV)/python -m pytest -q

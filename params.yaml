@@ -75,10 +75,10 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   isolation: process
   sample_size: 150         # measured: 0.39 s per query vs 0.65 s at 300, as many passing CFs (80 queries)
   max_barren_rounds: 6     # give a target up after 6 rounds with no sample of it (DiCE: every round, ~11 here)
-  posthoc_sparsity: "off"
+  posthoc_sparsity: none   # none | binary | linear
   genetic_maxiterations: 100
   background_rows: 4000
-  anchor_every_s: 1.0
+  anchor_every_s: 2.0     # s between DiCE anchors along a step-2 route (1.0: 12,316 anchors, ~2x the stage's time)
   project: true           # snap moved actors onto lanes/sidewalks of their direction before the re-check
   snap_max_dist: 8.0
   min_target_proba: {GO: 0.6, SLOW: 0.85, STOP: 0.9}  # measured: below these the expert followed about 1 time in 2
@@ -120,9 +120,9 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
 finetune:                 # the experiment: each arm fine-tuned from the pre-trained learner at an equal budget (FinetuneParams)
   arms: [finetuned, cfdriver, random]   # DVC's finetune matrix reads these two lists here, never from a profile (dvc.yaml)
   seeds: [0, 1, 2]
-  budget: null            # frames per arm; null = every step-2 original of the training routes
+  budget: 8000            # frames per arm (null = every step-2 original of the training routes); 500 steps of 32 = 2 epochs of it
   cf_share: null          # share of the budget replaced by CFs (random: by random edits); null = the data's share
-  steps: 2000             # optimiser steps of every arm
+  steps: 500              # optimiser steps of every arm
   lr: 0.0001
   warmup_steps: 100
 
@@ -131,6 +131,7 @@ evaluate:                 # closed loop on the held-out town (pipelines/leaderbo
   net_path: null          # a SUMO network of your own, with routes_path (routes.json or .rou.xml)
   routes_path: null
   route_kinds: [long, short, tiny]
+  learner_route_kinds: [short]   # the learners' sets: on tiny routes every policy scores ~100, long ones cost 2x the wall time
   max_routes_per_kind: null
   agents: [expert, constant_speed, standstill]
   control_hz: 10.0
@@ -185,7 +186,8 @@ profiles:
       train: {epochs: 2, warmup_steps: 5, batch_size: 16}
     finetune: {steps: 8, warmup_steps: 2}   # the seeds: the smoke test sets the top-level finetune.seeds to [0]
     evaluate:
-      route_kinds: [tiny]   # a barely trained smoke learner drives a short route to its timeout (~70 s of CI each)
+      route_kinds: [tiny]
+      learner_route_kinds: [tiny]   # a barely trained smoke learner drives a short route to its timeout (~70 s of CI each)
       max_routes_per_kind: 2
       replay_max_frames: 100
     report:

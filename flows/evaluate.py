@@ -158,6 +158,14 @@ def build_agent(name: str, ep, params):
     return agent, SensorSuite(trained_on, only=agent.required_sensors()), trained_on.targets
 
 
+def with_overrides(ep, **over):
+    """``ep`` with the CLI's non-None values; a learner drives ``learner_route_kinds`` unless the sets are given."""
+    over = {k: v for k, v in over.items() if v is not None}
+    if "route_kinds" not in over and ep.learner_route_kinds and "learner" in over.get("agents", ep.agents):
+        over["route_kinds"] = ep.learner_route_kinds
+    return type(ep).model_validate({**ep.model_dump(), **over}) if over else ep
+
+
 def checkpoint_sha(ep) -> str | None:
     from pipelines.sensors.dataset import file_sha256
 
@@ -240,13 +248,9 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     from pipelines.leaderboard.scoring import results_document, route_record, routes_table, summary_row, write_json_atomic
 
     params = load(profile)
-    ep = params.evaluate
-    over = {k: v for k, v in {"agents": agents, "route_kinds": kinds, "town": town, "net_path": net_path,
-                               "routes_path": routes_path, "replay": replay, "max_routes_per_kind": max_routes_per_kind,
-                               "checkpoint": checkpoint}.items()
-            if v is not None}
-    if over:
-        ep = type(ep).model_validate({**ep.model_dump(), **over})
+    ep = with_overrides(params.evaluate, agents=agents, route_kinds=kinds, town=town, net_path=net_path,
+                        routes_path=routes_path, replay=replay, max_routes_per_kind=max_routes_per_kind,
+                        checkpoint=checkpoint)
     root = Path(out) if out else EVAL_ROOT
     ckpt_sha = checkpoint_sha(ep)
     ckpt = {"path": str(ep.checkpoint), "sha256": ckpt_sha} if ckpt_sha else None

@@ -70,3 +70,34 @@ def test_a_profile_cannot_set_the_lists_dvc_expands(tmp_path, key):
     path = write(tmp_path, lambda d: d["profiles"]["smoke"].setdefault("finetune", {}).__setitem__(key, [0]))
     with pytest.raises(ParamsError, match=f"sets finetune.{key}: DVC expands"):
         load_params(path)
+
+
+def test_no_string_in_params_changes_type_when_unquoted():
+    """`dvc exp run -S` rewrites params.yaml and drops quotes: every string must read back as itself unquoted
+    (a bare off, yes, no or null would come back as a boolean or None)."""
+    def strings(node, path=""):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                yield from strings(v, f"{path}.{k}")
+        elif isinstance(node, list):
+            for i, v in enumerate(node):
+                yield from strings(v, f"{path}[{i}]")
+        elif isinstance(node, str):
+            yield path, node
+
+    found = list(strings(yaml.safe_load((REPO / "params.yaml").read_text())))
+    assert found
+    misread = [(p, v, yaml.safe_load(v)) for p, v in found if yaml.safe_load(v) != v]
+    assert not misread, misread
+
+
+def test_learners_drive_their_own_route_sets_unless_told():
+    from flows.evaluate import with_overrides
+
+    ep = load_params(REPO / "params.yaml", profile="default").evaluate.model_copy(
+        update={"route_kinds": ["long", "short", "tiny"], "learner_route_kinds": ["short"]})
+    assert with_overrides(ep, agents=["expert"]).route_kinds == ["long", "short", "tiny"]
+    assert with_overrides(ep, agents=["learner"], checkpoint="m.pt").route_kinds == ["short"]
+    assert with_overrides(ep, agents=["learner"], checkpoint="m.pt", route_kinds=["tiny"]).route_kinds == ["tiny"]
+    assert with_overrides(ep.model_copy(update={"learner_route_kinds": None}), agents=["learner"],
+                          checkpoint="m.pt").route_kinds == ["long", "short", "tiny"]

@@ -1,4 +1,5 @@
-"""One smoke run of the whole DAG: a fresh copy of the repository, `dvc repro` on the smoke profile, twice."""
+"""One smoke run of the whole DAG: a fresh copy of the repository, `dvc exp run -S profile=smoke` (the README's
+path, as `make smoke`), then `dvc repro`, which must find nothing to do."""
 
 from __future__ import annotations
 
@@ -23,18 +24,16 @@ def _run(cmd, cwd, env, timeout=1200):
 
 @pytest.fixture(scope="module")
 def fresh_clone(tmp_path_factory):
-    """The committed tree (as CI's clone) in a new directory, its params switched to the smoke profile."""
+    """The committed tree (as CI's clone) in a new directory, run by ``dvc exp run -S profile=smoke``: DVC rewrites
+    params.yaml to set it, so a value YAML misreads once DVC drops its quotes fails here."""
     dst = tmp_path_factory.mktemp("clone") / "repo"
     files = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, check=True).stdout.decode().split("\0")
     for f in filter(None, files):
         if (REPO / f).is_file():
             (dst / f).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(REPO / f, dst / f)
-    params = yaml.safe_load((dst / "params.yaml").read_text())
-    params["profile"] = "smoke"
-    params["finetune"]["seeds"] = [0]  # DVC expands the fine-tunes from the top-level list, not a profile (dvc.yaml)
-    (dst / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+    env = {**os.environ, "GIT_AUTHOR_NAME": "ci", "GIT_AUTHOR_EMAIL": "ci@localhost", "GIT_COMMITTER_NAME": "ci",
+           "GIT_COMMITTER_EMAIL": "ci@localhost", "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
            "MLFLOW_TRACKING_URI": f"sqlite:///{dst / 'mlflow.db'}"}
     for var in ("CFD_DATA", "CFD_PARAMS", "PREFECT_API_URL"):
         env.pop(var, None)
@@ -43,7 +42,8 @@ def fresh_clone(tmp_path_factory):
     _run([*git, "add", "-A"], dst, env)
     _run([*git, "commit", "-qm", "clone"], dst, env)
     _run([sys.executable, "-m", "flows.inputs"], dst, env)
-    out = _run([sys.executable, "-m", "dvc", "repro"], dst, env)
+    # DVC expands the fine-tunes from the top-level seeds list, not a profile's (dvc.yaml): set it too, as `make smoke`
+    out = _run([sys.executable, "-m", "dvc", "exp", "run", "-S", "profile=smoke", "-S", "finetune.seeds=[0]"], dst, env)
     return dst, env, out
 
 

@@ -26,7 +26,7 @@ class CFParams(Strict):
     sample_size: int = Field(150, ge=10, description="random method: samples per feature-count round (DiCE default 1000)")
     max_barren_rounds: int | None = Field(None, ge=1, description="random method with projection: give a target up "
                                           "after this many rounds without one sample of it (null: DiCE's every round)")
-    posthoc_sparsity: Literal["off", "binary", "linear"] = "off"
+    posthoc_sparsity: Literal["none", "binary", "linear"] = "none"  # not "off": YAML 1.1 reads a bare off as false, and DVC drops the quotes when it rewrites params.yaml
     posthoc_sparsity_param: float = Field(0.1, ge=0, le=1)
     genetic_maxiterations: int = Field(100, ge=1, description="genetic method iterations (DiCE default 500)")
     background_rows: int = Field(4000, ge=50, description="training rows DiCE gets for feature ranges and MADs")

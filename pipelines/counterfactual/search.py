@@ -122,8 +122,8 @@ def dice_background(features: pd.DataFrame, model, rows: int, seed: int) -> pd.D
 
 def tuned_generate_kwargs(p: CFParams) -> dict:
     """Our DiCE settings per method (see the module docstring for why)."""
-    kw: dict = {"posthoc_sparsity_param": None if p.posthoc_sparsity == "off" else p.posthoc_sparsity_param}
-    if p.posthoc_sparsity != "off":
+    kw: dict = {"posthoc_sparsity_param": None if p.posthoc_sparsity == "none" else p.posthoc_sparsity_param}
+    if p.posthoc_sparsity != "none":
         kw["posthoc_sparsity_algorithm"] = p.posthoc_sparsity
     if p.method == "random":
         kw["sample_size"] = p.sample_size

@@ -55,6 +55,8 @@ class EvaluateParams(Strict):
     routes_path: Path | None = Field(None, description="routes.json (cfd-routes/1) or a SUMO route file (.rou.xml) for net_path; "
                                      "the town's layout and traffic are built for the network with the towns params")
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
+    learner_route_kinds: list[Literal["long", "short", "tiny"]] | None = Field(None, description=(
+        "route sets the learner policies drive (the experiment's evaluations); None = route_kinds"))
     max_routes_per_kind: int | None = Field(None, ge=1)
     agents: list[Literal["expert", "constant_speed", "standstill", "learner"]] = ["expert", "constant_speed", "standstill"]
     checkpoint: Path | None = Field(None, description="the learner's checkpoint (needed when agents has 'learner')")

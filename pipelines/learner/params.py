@@ -22,7 +22,9 @@ class ModelSize(Strict):
     ffn: int = Field(128, ge=8, description="feed-forward width of every transformer layer")
     encoder_layers: int = Field(2, ge=1)
     decoder_layers: int = Field(1, ge=1)
-    stem_channels: tuple[int, ...] = Field((16, 32, 64), description="conv stem channels; each stage halves the resolution")
+    stem_channels: tuple[int, ...] = Field((16, 32, 64, 64), description=(
+        "conv stem channels; each stage halves the resolution (4 stages: 48 tokens from the 128x96 front camera, about "
+        "InterFuser's 49 per view; 3 stages gave 4x as many, and attention over them dominated the step)"))
     map_block: int = Field(2, ge=1, description="each map query predicts a map_block x map_block block of cells")
     gru_hidden: int = Field(64, ge=8)
     dropout: float = Field(0.0, ge=0, lt=1)
