@@ -336,6 +336,8 @@ stages:
           cache: false
       - data/report/comparisons.json:
           cache: false
+      - data/report/comparisons.md:
+          cache: false
       - data/report/data_sizes.json:
           cache: false
       - data/report/figures

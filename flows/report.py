@@ -204,7 +204,7 @@ def log_mlflow(params, rows, comps: dict, metrics: dict, files: list[Path]) -> s
 def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     """Read every evaluation of the experiment and write the report; returns the headline metrics."""
     from pipelines.report import experiment as ex
-    from pipelines.report.tables import table1_markdown, table2_markdown
+    from pipelines.report.tables import comparisons_markdown, table1_markdown, table2_markdown
 
     params = load(profile)
     rp = params.report
@@ -213,7 +213,7 @@ def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     rows = ex.report_rows(records, rp.level, rp.n_boot, rp.seed)
     fams = ex.family_rows(rows)
     seeded = rows.filter(rows["policy"].str.contains(r"_s\d+$"))
-    comps = ex.comparisons(records, rp.comparisons, rp.level, rp.power)
+    comps = ex.comparisons(records, rp.comparisons, rp.level, rp.power, rp.target_difference)
     arm_metrics = {}
     for arm in params.finetune.arms:
         for seed in params.finetune.seeds:
@@ -240,12 +240,17 @@ def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     write_csv(out / "ds_by_policy.csv", ds_rows)
     write_csv(out / "infractions_by_policy.csv", inf_rows)
     write_json(out / "comparisons.json", clean(comps))
+    write_text(out / "comparisons.md", (
+        f"# Paired comparisons of DS over the same (route, seed) pairs\n\nmean of a − b [{level} t interval]; "
+        f"'Detectable': the smallest difference the paired t-test finds with power {rp.power:.0%} at this spread and "
+        f"these pairs; 'Pairs for {rp.target_difference:g}': the pairs the same spread needs for a difference of "
+        f"{rp.target_difference:g} DS points (the paper's gain)\n\n{comparisons_markdown(comps)}"))
     write_json(out / "data_sizes.json", clean(sizes))
     _save(ds_figure(ds_rows), out / "figures" / "ds_by_policy.png")
     _save(infractions_figure(inf_rows), out / "figures" / "infractions_per_km.png")
     write_json(out / "metrics.json", clean(metrics))
     if mlflow:
-        files = [out / n for n in ("table1.md", "table2.md", "policies.csv", "comparisons.json", "data_sizes.json",
+        files = [out / n for n in ("table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
                                    "metrics.json")] + sorted((out / "figures").glob("*.png"))
         metrics = {**metrics, "mlflow_run_id": log_mlflow(params, rows, comps, metrics, files)}
     return metrics
@@ -258,6 +263,7 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     m = report_flow(args.profile, mlflow=not args.no_mlflow)
     print((REPORT_ROOT / "table1.md").read_text())
+    print((REPORT_ROOT / "comparisons.md").read_text())
     for name, v in m.items():
         if "_vs_" in name:
             print(f"{name}: DS difference {v['DS_diff']}, paired t-test p {v['p_ttest']}")

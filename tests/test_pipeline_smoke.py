@@ -176,6 +176,6 @@ def test_every_arm_fine_tuned_at_the_same_budget_and_steps_and_reported(fresh_cl
     assert {"expert", "pretrained", *arms, "cfdriver_vs_finetuned"} <= set(head)
     values = [v for d in head.values() for v in d.values()]
     assert values and all(isinstance(v, (int, float)) and math.isfinite(v) for v in values), head
-    for f in ("table1.md", "table2.md", "policies.csv", "comparisons.json", "data_sizes.json",
+    for f in ("table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
               "figures/ds_by_policy.png", "figures/infractions_per_km.png"):
         assert (data / "report" / f).exists(), f

@@ -11,7 +11,7 @@ from scipy import stats
 
 from pipelines.leaderboard.criteria import END_COMPLETED, END_TIMEOUT, INFRACTION_KEYS, Infraction, RouteOutcome
 from pipelines.leaderboard.scoring import results_document, route_record
-from pipelines.report.stats import detectable_difference, half_width, mean_ci, paired_test, pooled_rate_ci
+from pipelines.report.stats import detectable_difference, half_width, mean_ci, paired_test, pairs_needed, pooled_rate_ci
 from pipelines.report.tables import INFRACTION_LABELS, paired_comparison, policy_rows, table1_markdown, table2_markdown
 
 T_975_DF1 = 12.706204736  # t(0.975, 1), from tables
@@ -221,3 +221,13 @@ def test_paired_comparison_refuses_mismatched_pairs():
         paired_comparison(BASELINE + BASELINE[:1], CF)
     with pytest.raises(ValueError, match="metric"):
         paired_comparison(BASELINE, CF, metric="DS")
+
+
+def test_pairs_needed_is_the_first_n_that_reaches_the_target():
+    # detectable_difference(1.0, 9.93785) == 1.0 (above): 10 pairs detect a difference of one sd, 9 do not
+    assert pairs_needed(1.0, 1.0) == 10
+    assert detectable_difference(1.0, 9) > 1.0 >= detectable_difference(1.0, 10)
+    n = pairs_needed(30.0, 11.0)
+    assert detectable_difference(30.0, n) <= 11.0 < detectable_difference(30.0, n - 1)
+    assert pairs_needed(30.0, 5.5) > 3.5 * n  # half the difference: about 4x the pairs
+    assert math.isnan(pairs_needed(math.nan, 11.0))

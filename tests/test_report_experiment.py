@@ -160,7 +160,7 @@ def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_p
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'mlflow.db'}")
     metrics = fr.report_flow.fn(mlflow=True)
     out = tmp_path / "report"
-    for f in ("table1.md", "table2.md", "policies.csv", "comparisons.json", "data_sizes.json", "ds_by_policy.csv",
+    for f in ("table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json", "ds_by_policy.csv",
               "infractions_by_policy.csv", "metrics.json", "figures/ds_by_policy.png", "figures/infractions_per_km.png"):
         assert (out / f).exists(), f
     head = json.loads((out / "metrics.json").read_text())
@@ -170,6 +170,12 @@ def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_p
     assert all(math.isfinite(v) for d in head.values() for v in d.values())
     policies = pl.read_csv(out / "policies.csv")
     assert set(policies["policy"]) == {"expert", "pretrained", *ARMS, *(f"{a}_s{s}" for a in ARMS for s in SEEDS)}
+    comps = json.loads((out / "comparisons.json").read_text())
+    md_rows = [line for line in (out / "comparisons.md").read_text().splitlines() if line.startswith("| cfdriver")]
+    assert len(md_rows) == sum(len(c["by_route_set"]) for c in comps.values())
+    for (name, c), cells in zip(((n, c) for n, c in comps.items() for _ in c["by_route_set"]), md_rows):
+        route_set, r = next((k, v) for k, v in c["by_route_set"].items() if f"| {k} |" in cells)
+        assert cells.startswith(f"| {c['a']} − {c['b']} | {route_set} | {r['n']} | {r['mean_diff']:.2f} "), (name, cells)
     sizes = json.loads((out / "data_sizes.json").read_text())
     assert sizes["equal_budget"] and sizes["equal_steps"] and sizes["arms"]["random_s1"]["frames_by_origin"]["random"] == 7
     assert sizes["cf_validity"]["n_valid"] == 9

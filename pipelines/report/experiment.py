@@ -18,7 +18,7 @@ import re
 import polars as pl
 
 from pipelines.leaderboard.criteria import INFRACTION_KEYS
-from pipelines.report.stats import detectable_difference
+from pipelines.report.stats import detectable_difference, pairs_needed
 from pipelines.report.tables import ALL_ROUTES, INFRACTION_LABELS, paired_comparison, policy_rows
 
 SEEDED = re.compile(r"^(?P<arm>.+)_s(?P<seed>\d+)$")
@@ -78,13 +78,15 @@ def family_rows(rows: pl.DataFrame) -> pl.DataFrame:
     return rows.filter(~pl.col("policy").str.contains(r"_s\d+$"))
 
 
-def comparisons(records: dict[str, list[dict]], pairs, level: float = 0.95, power: float = 0.8) -> dict:
+def comparisons(records: dict[str, list[dict]], pairs, level: float = 0.95, power: float = 0.8,
+                target: float = 11.0) -> dict:
     """Paired DS tests of ``a`` vs ``b`` over the same (route, seed) pairs, per route set and over all of them.
 
     Each entry is :func:`~pipelines.report.tables.paired_comparison` (mean difference a - b, its t
     interval, t and Wilcoxon p) with ``half_width`` of that interval and ``detectable_difference``,
     the smallest mean difference the paired t-test at ``level`` finds with ``power`` given the
-    observed spread of the differences and n pairs: what this experiment can resolve.
+    observed spread of the differences and n pairs: what this experiment can resolve; and
+    ``pairs_for_target``, the pairs the same spread needs to detect a difference of ``target``.
     """
     fams = by_family(records)
     out = {}
@@ -100,9 +102,10 @@ def comparisons(records: dict[str, list[dict]], pairs, level: float = 0.95, powe
             res["half_width"] = (res["ci_high"] - res["ci_low"]) / 2.0
             sd = res["sd_diff"]
             res["detectable_difference"] = detectable_difference(sd, res["n"], level, power) if math.isfinite(sd) else math.nan
+            res["pairs_for_target"] = pairs_needed(sd, target, level, power)
             by_set[route_set] = res
         out[f"{a}_vs_{b}"] = {"a": a, "b": b, "metric": "DS", "difference": "a - b", "level": level, "power": power,
-                              "by_route_set": by_set}
+                              "target_difference": target, "by_route_set": by_set}
     return out
 
 

@@ -133,3 +133,21 @@ def detectable_difference(sd_diff: float, n: float, level: float = 0.95, power: 
         upper *= 2.0
     ncp = optimize.brentq(shortfall, 0.0, upper, xtol=1e-10)
     return float(ncp * sd_diff / math.sqrt(n))
+
+
+def pairs_needed(sd_diff: float, target: float, level: float = 0.95, power: float = 0.8, max_pairs: int = 100_000) -> float:
+    """Fewest pairs at which :func:`detectable_difference` is at most ``target``: the (route, seed) pairs an
+    experiment needs to detect a mean difference of ``target`` with ``power``. nan if the spread is unknown."""
+    if not (math.isfinite(sd_diff) and target > 0):
+        return NAN
+    if sd_diff == 0.0:
+        return 2.0
+    low, high = 2, 4
+    while detectable_difference(sd_diff, high, level, power) > target:
+        if high >= max_pairs:
+            return math.inf
+        low, high = high, min(2 * high, max_pairs)
+    while high - low > 1:  # detectable_difference falls with n: bisect for the first n that reaches the target
+        mid = (low + high) // 2
+        low, high = (mid, high) if detectable_difference(sd_diff, mid, level, power) > target else (low, mid)
+    return float(high if detectable_difference(sd_diff, low, level, power) > target else low)

@@ -129,6 +129,24 @@ def table2_markdown(rows: pl.DataFrame) -> str:
     return _markdown(["Policy", "Route set", "km", *INFRACTION_LABELS.values()], body)
 
 
+def comparisons_markdown(comps: dict) -> str:
+    """The paired DS comparisons (``comparisons`` of pipelines/report/experiment.py) as one table: per comparison
+    and route set, the pairs, mean difference with its interval, p-values, what the experiment can resolve."""
+    def num(v, digits=2):
+        return f"{v:.{digits}f}" if v is not None and np.isfinite(v) else "–"
+
+    body = []
+    for c in comps.values():
+        for route_set, r in c["by_route_set"].items():
+            body.append([f"{c['a']} − {c['b']}", route_set, str(r["n"]),
+                         _bracket(r["mean_diff"], r["ci_low"], r["ci_high"], 2), num(r["half_width"]),
+                         num(r["p_ttest"], 3), num(r["p_wilcoxon"], 3), f"{r['n_a_greater']}/{r['n_a_less']}/{r['n_equal']}",
+                         num(r["detectable_difference"]), num(r["pairs_for_target"], 0)])
+    target = next(iter(comps.values()))["target_difference"] if comps else float("nan")
+    return _markdown(["Comparison (DS)", "Route set", "Pairs", "Mean difference [interval]", "Half-width",
+                      "p (paired t)", "p (Wilcoxon)", "a>b / a<b / tie", "Detectable", f"Pairs for {target:g}"], body)
+
+
 def _by_pair(records: list[dict], side: str) -> dict[tuple[str, object], dict]:
     out = {}
     for r in records:
