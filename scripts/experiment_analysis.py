@@ -1,0 +1,131 @@
+"""Why the arms drive as they do: what each arm trained on, what it learned offline, how its routes ended.
+
+Reads a finished experiment (the finetune and evaluate_finetuned outputs of ``dvc repro``) and
+writes ``docs/results/experiment_analysis.json`` with, per arm (over its seeds):
+
+* the expert's action classes (GO / SLOW / STOP) and red-light share of the frames it trained on,
+  recomputed from shard metadata with the arm selection the fine-tune used (``pipelines.learner.arms``),
+  and of the k frames it swapped in against the k originals it dropped;
+* its validation metrics on the held-out step-2 routes (``data/learner/<arm>_s<seed>/metrics.json``);
+* how its closed-loop routes ended (completed, blocked, timeout, deviation, ...) and its infractions by kind;
+* the CF yield of the counterfactual stage (``data/cf_report/quality.json``).
+
+    python scripts/experiment_analysis.py [--data data] [--out docs/results/experiment_analysis.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import os
+import statistics
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+META = ("sample_id", "route_id", "town", "origin", "source", "cf_id", "action_class", "is_red_light")
+VAL_KEYS = ("loss", "wp_l2_1", "wp_l2_5", "wp_l2_10", "light_acc", "red_light_acc", "stop_sign_acc", "junction_acc",
+            "map_iou")
+
+
+def shard_meta(sensor_root: Path, sources: list[str]) -> dict[str, np.ndarray]:
+    """The metadata columns of every shard, in the row order the fine-tune's ``load_frames`` builds."""
+    from pipelines.sensors.dataset import open_shard
+
+    cols: dict[str, list] = {k: [] for k in META}
+    for source in sources:
+        for path in sorted((sensor_root / source).rglob("*.arrow")):
+            reader = open_shard(path)
+            for b in range(reader.num_record_batches):
+                batch = reader.get_batch(b)
+                for k in META:
+                    cols[k] += batch.column(k).to_pylist()
+    return {k: np.array(v, dtype=object) for k, v in cols.items()}
+
+
+def class_shares(meta: dict, rows: np.ndarray, names: tuple[str, ...]) -> dict[str, float]:
+    classes = np.asarray(meta["action_class"][rows], dtype=int)
+    out = {name: float(np.mean(classes == i)) if len(rows) else float("nan") for i, name in enumerate(names)}
+    out["red_light"] = float(np.mean(np.asarray(meta["is_red_light"][rows], dtype=bool))) if len(rows) else float("nan")
+    out["frames"] = int(len(rows))
+    return out
+
+
+def route_outcomes(eval_root: Path) -> dict:
+    ends, infractions, rc = collections.Counter(), collections.Counter(), []
+    for meta in sorted(eval_root.glob("*/learner/*/routes/*/meta.json")):
+        o = json.loads(meta.read_text())["outcome"]
+        ends[o["end"]] += 1
+        rc.append(o["route_completion"])
+        for inf in o["infractions"]:
+            infractions[inf["kind"]] += 1
+    return {"routes": len(rc), "ends": dict(ends), "infractions": dict(infractions),
+            "rc_mean": statistics.fmean(rc) if rc else float("nan")}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", default=os.environ.get("CFD_DATA", str(REPO / "data")))
+    ap.add_argument("--out", default=str(REPO / "docs" / "results" / "experiment_analysis.json"))
+    args = ap.parse_args()
+    data = Path(args.data)
+
+    from pipelines.learner.arms import arm_plan, design
+    from pipelines.params import load_params
+    from pipelines.student.model import DEFAULT_CLASS_NAMES
+
+    params = load_params()
+    fp, tp = params.finetune, params.learner.train
+    meta = shard_meta(data / "sensors", ["step2", "cf", "random"])  # flows.train.ARM_SOURCES
+    d = design(meta, fp.arms, fp.budget, fp.cf_share, tp.val_route_fraction, tp.seed)
+    arms: dict[str, dict] = {}
+    for arm in fp.arms:
+        per_seed = []
+        for seed in fp.seeds:
+            plan = arm_plan(meta, d, arm, seed)
+            swapped_in = plan.train[np.asarray(meta["origin"][plan.train]) != "original"]
+            metrics_path = data / "learner" / f"{arm}_s{seed}" / "metrics.json"
+            metrics = json.loads(metrics_path.read_text()) if metrics_path.exists() else {}
+            per_seed.append({
+                "seed": seed,
+                "train": class_shares(meta, plan.train, DEFAULT_CLASS_NAMES),
+                "swapped_in": class_shares(meta, swapped_in, DEFAULT_CLASS_NAMES),
+                "dropped": class_shares(meta, plan.dropped, DEFAULT_CLASS_NAMES),
+                "validation": {k: metrics.get(k) for k in VAL_KEYS},
+                "closed_loop": route_outcomes(data / "eval_learner" / f"{arm}_s{seed}"),
+            })
+        arms[arm] = {"seeds": per_seed}
+    pretrained = route_outcomes(data / "eval_learner" / "pretrained")
+    quality_path = data / "cf_report" / "quality.json"
+    quality = json.loads(quality_path.read_text()) if quality_path.exists() else {}
+    doc = {"budget": d.budget, "k": d.k, "cf_share": d.cf_share, "cf_share_source": d.cf_share_source,
+           "available": d.available, "arms": arms, "pretrained_closed_loop": pretrained,
+           "cf_yield": {k: quality.get(k) for k in ("n_anchors", "n_queries", "n_cfs", "n_realised", "n_valid",
+                                                     "n_valid_unattributed", "n_removed_by_null_edit", "expert_validity",
+                                                     "expert_validity_unattributed", "valid_per_anchor", "by_edit_kind",
+                                                     "by_target_class", "random_control")}}
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(doc, indent=1, default=float))
+
+    print(f"budget {d.budget}, k {d.k} (cf_share {d.cf_share:.4f} from the {d.cf_share_source}); available {d.available}")
+    print("| arm | seed | train GO/SLOW/STOP | red | swapped in GO/SLOW/STOP | dropped GO/SLOW/STOP | val wp L2@10 | "
+          "red acc | routes completed | ends |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for arm, a in arms.items():
+        for s in a["seeds"]:
+            t, w, dr, v, c = s["train"], s["swapped_in"], s["dropped"], s["validation"], s["closed_loop"]
+            def trio(x):
+                return "/".join(f"{x[n]:.2f}" if x["frames"] else "–" for n in DEFAULT_CLASS_NAMES)
+            print(f"| {arm} | {s['seed']} | {trio(t)} | {t['red_light']:.2f} | {trio(w)} | {trio(dr)} | "
+                  f"{v.get('wp_l2_10') or float('nan'):.2f} | {v.get('red_light_acc') or float('nan'):.2f} | "
+                  f"{c['ends'].get('completed', 0)}/{c['routes']} | {c['ends']} |")
+    print(f"pretrained: {pretrained}")
+
+
+if __name__ == "__main__":
+    main()
