@@ -138,6 +138,7 @@ evaluate:                 # closed loop on the held-out town (pipelines/leaderbo
   constant_speed_mps: 8.0
   seed: 5
   replay: true
+  learner_replay: false   # replays took ~40 % of a learner's evaluation; traces are kept (scripts/replay_route.py draws one)
   replay_fps: 5.0
   replay_max_frames: 400
   trace_every_steps: 1

@@ -159,10 +159,14 @@ def build_agent(name: str, ep, params):
 
 
 def with_overrides(ep, **over):
-    """``ep`` with the CLI's non-None values; a learner drives ``learner_route_kinds`` unless the sets are given."""
+    """``ep`` with the CLI's non-None values; a learner drives ``learner_route_kinds`` and draws replays only with
+    ``learner_replay``, unless the CLI says otherwise."""
     over = {k: v for k, v in over.items() if v is not None}
-    if "route_kinds" not in over and ep.learner_route_kinds and "learner" in over.get("agents", ep.agents):
-        over["route_kinds"] = ep.learner_route_kinds
+    if "learner" in over.get("agents", ep.agents):
+        if "route_kinds" not in over and ep.learner_route_kinds:
+            over["route_kinds"] = ep.learner_route_kinds
+        if "replay" not in over:
+            over["replay"] = ep.replay and ep.learner_replay
     return type(ep).model_validate({**ep.model_dump(), **over}) if over else ep
 
 

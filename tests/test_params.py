@@ -101,3 +101,7 @@ def test_learners_drive_their_own_route_sets_unless_told():
     assert with_overrides(ep, agents=["learner"], checkpoint="m.pt", route_kinds=["tiny"]).route_kinds == ["tiny"]
     assert with_overrides(ep.model_copy(update={"learner_route_kinds": None}), agents=["learner"],
                           checkpoint="m.pt").route_kinds == ["long", "short", "tiny"]
+    ep = ep.model_copy(update={"replay": True, "learner_replay": False})
+    assert with_overrides(ep, agents=["expert"]).replay and not with_overrides(ep, agents=["learner"], checkpoint="m").replay
+    assert with_overrides(ep.model_copy(update={"learner_replay": True}), agents=["learner"], checkpoint="m").replay
+    assert not with_overrides(ep, agents=["expert"], replay=False).replay

@@ -64,6 +64,9 @@ class EvaluateParams(Strict):
     constant_speed_mps: float = Field(8.0, gt=0, description="speed of the constant-speed reference agent")
     seed: int = 5
     replay: bool = True
+    learner_replay: bool = Field(False, description=(
+        "GIF replays of the learner policies' routes too (a replay took ~40 % of a learner route's evaluation, and "
+        "the experiment evaluates ~10 policies); their traces are always kept, so scripts/replay_route.py draws any later"))
     replay_fps: float = Field(5.0, gt=0, description="frames per simulated second in the replay GIFs")
     replay_max_frames: int = Field(400, ge=10)
     trace_every_steps: int = Field(1, ge=1, description="trace one step in N (1 = every step)")
