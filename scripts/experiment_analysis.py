@@ -56,15 +56,35 @@ def class_shares(meta: dict, rows: np.ndarray, names: tuple[str, ...]) -> dict[s
     return out
 
 
+TELEPORT_STANDING_S = 119.0  # SUMO's default time-to-teleport (120 s) of the session these runs used
+
+
+def standing_before(trace, time_s: float, speed: float = 0.1) -> float:
+    """Seconds the ego had stood still (below ``speed``) when ``time_s`` came."""
+    t, v = trace["time"].to_numpy(), trace["speed"].to_numpy()
+    moving = t[(t <= time_s) & (v > speed)]
+    return float(time_s - (moving.max() if moving.size else t.min()))
+
+
 def route_outcomes(eval_root: Path) -> dict:
-    ends, infractions, rc = collections.Counter(), collections.Counter(), []
+    """End reasons and infraction counts of every route; vehicle collisions after 2 min standing apart: SUMO
+    teleported the standing ego then (time-to-teleport 120 s), so those hits are the coupling's, not the policy's."""
+    import polars as pl
+
+    ends, infractions, rc, teleport_hits = collections.Counter(), collections.Counter(), [], []
     for meta in sorted(eval_root.glob("*/learner/*/routes/*/meta.json")):
         o = json.loads(meta.read_text())["outcome"]
         ends[o["end"]] += 1
         rc.append(o["route_completion"])
+        trace = None
         for inf in o["infractions"]:
             infractions[inf["kind"]] += 1
+            if inf["kind"] == "collisions_vehicle":
+                trace = trace if trace is not None else pl.read_parquet(meta.parent / "trace.parquet")
+                if standing_before(trace, inf["time"]) >= TELEPORT_STANDING_S:
+                    teleport_hits.append(o["route_id"])
     return {"routes": len(rc), "ends": dict(ends), "infractions": dict(infractions),
+            "vehicle_collisions_after_teleport_standing": len(teleport_hits), "teleport_hit_routes": teleport_hits,
             "rc_mean": statistics.fmean(rc) if rc else float("nan")}
 
 
