@@ -120,11 +120,11 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
 finetune:                 # the experiment: each arm fine-tuned from the pre-trained learner at an equal budget (FinetuneParams)
   arms: [finetuned, cfdriver, random]   # DVC's finetune matrix reads these two lists here, never from a profile (dvc.yaml)
   seeds: [0, 1, 2]
-  budget: 8000            # frames per arm (null = every step-2 original of the training routes); 300 steps of 32 = 1.2 epochs of it
+  budget: 8000            # frames per arm (null = every step-2 original of the training routes); 500 steps of 32 = 2 epochs of it
   cf_share: null          # share of the budget replaced by CFs (random: by random edits); null = the data's share
-  steps: 300              # optimiser steps of every arm (~3 min each here: 9 fine-tunes)
+  steps: 500              # optimiser steps of every arm (pre-training ran at 158 samples/s: ~2 min each)
   lr: 0.0001
-  warmup_steps: 30
+  warmup_steps: 50
 
 evaluate:                 # closed loop on the held-out town (pipelines/leaderboard/params.py)
   town: null              # null = towns.test (the held-out town)
