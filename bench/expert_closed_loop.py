@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from pipelines.expert import Expert, ExpertMemory, ExpertParams
-from pipelines.params import WorldParams
+from pipelines.world.params import WorldParams
 from pipelines.world.geometry import Box, PolygonSet, box_circles_overlap, boxes_overlap
 from pipelines.world.network import cached_net, plan_route
 from pipelines.world.route import read_routes

@@ -20,7 +20,7 @@ TOWN_ROOT = DATA / "towns"
 
 @task(name="build-town", retries=1)
 def build_one(name: str, towns_json: dict) -> dict:
-    from pipelines.params import TownsParams
+    from pipelines.world.params import TownsParams
     from pipelines.world.town import build_town
 
     summary = build_town(name, MAP_ROOT / f"{name}.net.xml", TownsParams.model_validate(towns_json), TOWN_ROOT / name)

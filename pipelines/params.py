@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Literal
 
 import yaml
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import ValidationError, field_validator
 
-from pipelines.base import Strict, TaskRunnerParams
+from pipelines.base import Strict
+from pipelines.collect.params import CollectParams
 from pipelines.counterfactual.params import CFParams
 from pipelines.expert.params import ExpertParams
 from pipelines.leaderboard.params import EvaluateParams
@@ -26,81 +26,13 @@ from pipelines.observe.params import ObserveParams
 from pipelines.report.params import ReportParams
 from pipelines.sensors.params import SensorsParams
 from pipelines.student.params import StudentParams
-from pipelines.world.params import LayoutParams, RouteGenParams
-from pipelines.world.recipes import TOWN_RECIPES
+from pipelines.world.params import TownsParams, WorldParams
 
 DEFAULT_PARAMS = Path("params.yaml")
 
 
 class ParamsError(ValueError):
     """A params file that does not validate: the message names the key and the file."""
-
-
-class WorldParams(Strict):
-    step_length: float = Field(0.1, gt=0, le=0.5, description="simulation step, s")
-    warmup_s: float = Field(60.0, ge=0, description="traffic warm-up before the ego enters, s")
-    seed: int = 42
-    ego_length: float = Field(4.6, gt=0)
-    ego_width: float = Field(1.9, gt=0)
-    state_radius_m: float = Field(150.0, gt=0, description="actors farther from the ego are left out of the WorldState "
-                                  "(the LiDAR sees 85 m, the expert plans 45 m ahead)")
-
-
-class DemandParams(Strict):
-    cars_per_hour: float = Field(ge=0, description="car insertions per hour over the whole town")
-    motorcycles_per_hour: float = Field(ge=0)
-    bicycles_per_hour: float = Field(ge=0)
-    pedestrians_per_hour: float = Field(ge=0)
-    parked_cars_per_km: float = Field(ge=0, description="parked cars per km of kerb")
-    duration_s: float = Field(3600.0, gt=0, description="length of the generated demand")
-
-
-class RouteSetParams(Strict):
-    long: int = Field(ge=0)
-    short: int = Field(ge=0)
-    tiny: int = Field(ge=0)
-
-
-class TownsParams(Strict):
-    train: list[str]
-    test: str
-    seed: int = 7
-    demand: DemandParams
-    routes: RouteSetParams
-    buildings: bool = True
-    poles_per_km: float = Field(8.0, ge=0)
-    layout: LayoutParams = LayoutParams()
-    route_gen: RouteGenParams = RouteGenParams()
-
-    @field_validator("train")
-    @classmethod
-    def _known_train(cls, v):
-        for t in v:
-            if t not in TOWN_RECIPES:
-                raise ValueError(f"town {t!r} does not exist (known: {', '.join(TOWN_RECIPES)})")
-        if not v:
-            raise ValueError("at least one training town is needed")
-        return v
-
-    @field_validator("test")
-    @classmethod
-    def _known_test(cls, v):
-        if v not in TOWN_RECIPES:
-            raise ValueError(f"town {v!r} does not exist (known: {', '.join(TOWN_RECIPES)})")
-        return v
-
-    @model_validator(mode="after")
-    def _held_out(self):
-        if self.test in self.train:
-            raise ValueError(f"test town {self.test!r} is also a training town: it must be held out")
-        return self
-
-
-class CollectParams(Strict):
-    log_hz: float = Field(2.0, gt=0, description="logging rate of the raw expert log")
-    route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
-    max_routes_per_town: int | None = Field(None, ge=1)
-    task_runner: TaskRunnerParams = TaskRunnerParams()
 
 
 class Params(Strict):

@@ -12,7 +12,7 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
-from pipelines.params import TownsParams
+from pipelines.world.params import TownsParams
 from pipelines.world.layout import _box, generate_layout
 from pipelines.world.maps import sumo_binary
 from pipelines.world.network import NetworkError, plan_route, read_net

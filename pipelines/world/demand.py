@@ -26,7 +26,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from pipelines.params import DemandParams
+from pipelines.world.params import DemandParams
 from pipelines.world.maps import normalise_sumo_header, run_tool, sumo_binary, sumo_tool
 
 # id, vClass, length, width, height, maxSpeed (m/s), accel, decel, minGap, share within the car mix

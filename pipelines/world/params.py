@@ -1,14 +1,16 @@
-"""Params of the town build that ``pipelines.params.TownsParams`` does not hold (yet).
+"""Params of the world layer: the simulation (``WorldParams``) and the town build (``TownsParams``).
 
-Every default is the production value. ``build_town`` reads ``towns_params.layout``
-and ``towns_params.route_gen`` when the schema has them, else these defaults.
+``TownsParams`` holds the towns, their traffic demand and route sets, and the static layout
+(``LayoutParams``) and route generation (``RouteGenParams``) of ``build_town``. Every default is
+the production value. ``pipelines.params.Params`` composes these with the other layers' params.
 """
 
 from __future__ import annotations
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from pipelines.base import Strict
+from pipelines.world.recipes import TOWN_RECIPES
 
 
 class LayoutParams(Strict):
@@ -39,3 +41,63 @@ class RouteGenParams(Strict):
     short_range_m: tuple[float, float] = (300.0, 600.0)
     tiny_range_m: tuple[float, float] = Field((20.0, 150.0), description="tiny: under 150 m")
     attempts_per_route: int = Field(400, ge=1, description="candidate draws per requested route before giving up")
+
+
+class WorldParams(Strict):
+    step_length: float = Field(0.1, gt=0, le=0.5, description="simulation step, s")
+    warmup_s: float = Field(60.0, ge=0, description="traffic warm-up before the ego enters, s")
+    seed: int = 42
+    ego_length: float = Field(4.6, gt=0)
+    ego_width: float = Field(1.9, gt=0)
+    state_radius_m: float = Field(150.0, gt=0, description="actors farther from the ego are left out of the WorldState "
+                                  "(the LiDAR sees 85 m, the expert plans 45 m ahead)")
+
+
+class DemandParams(Strict):
+    cars_per_hour: float = Field(ge=0, description="car insertions per hour over the whole town")
+    motorcycles_per_hour: float = Field(ge=0)
+    bicycles_per_hour: float = Field(ge=0)
+    pedestrians_per_hour: float = Field(ge=0)
+    parked_cars_per_km: float = Field(ge=0, description="parked cars per km of kerb")
+    duration_s: float = Field(3600.0, gt=0, description="length of the generated demand")
+
+
+class RouteSetParams(Strict):
+    long: int = Field(ge=0)
+    short: int = Field(ge=0)
+    tiny: int = Field(ge=0)
+
+
+class TownsParams(Strict):
+    train: list[str]
+    test: str
+    seed: int = 7
+    demand: DemandParams
+    routes: RouteSetParams
+    buildings: bool = True
+    poles_per_km: float = Field(8.0, ge=0)
+    layout: LayoutParams = LayoutParams()
+    route_gen: RouteGenParams = RouteGenParams()
+
+    @field_validator("train")
+    @classmethod
+    def _known_train(cls, v):
+        for t in v:
+            if t not in TOWN_RECIPES:
+                raise ValueError(f"town {t!r} does not exist (known: {', '.join(TOWN_RECIPES)})")
+        if not v:
+            raise ValueError("at least one training town is needed")
+        return v
+
+    @field_validator("test")
+    @classmethod
+    def _known_test(cls, v):
+        if v not in TOWN_RECIPES:
+            raise ValueError(f"town {v!r} does not exist (known: {', '.join(TOWN_RECIPES)})")
+        return v
+
+    @model_validator(mode="after")
+    def _held_out(self):
+        if self.test in self.train:
+            raise ValueError(f"test town {self.test!r} is also a training town: it must be held out")
+        return self

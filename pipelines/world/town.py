@@ -27,11 +27,10 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pipelines.params import TownsParams
 from pipelines.world.demand import generate_demand
 from pipelines.world.layout import generate_layout, layout_xml
 from pipelines.world.network import NetworkError, is_car_edge, read_net
-from pipelines.world.params import LayoutParams, RouteGenParams
+from pipelines.world.params import TownsParams
 from pipelines.world.route import ROUTE_KINDS, RouteError, read_routes, write_routes
 from pipelines.world.routes_gen import generate_routes
 
@@ -179,8 +178,7 @@ def build_town(name: str, net_path: Path, towns_params: TownsParams, out_dir: Pa
     t0 = time.perf_counter()
     net_path, out_dir = Path(net_path), Path(out_dir)
     net = read_net(net_path)  # NetworkError on a missing or corrupt map
-    layout_params: LayoutParams = getattr(towns_params, "layout", None) or LayoutParams()
-    route_params: RouteGenParams = getattr(towns_params, "route_gen", None) or RouteGenParams()
+    layout_params, route_params = towns_params.layout, towns_params.route_gen
     seed = town_seed(towns_params.seed, name)
     demand = towns_params.demand
 
