@@ -173,7 +173,7 @@ def test_stop_sign_full_stop_then_go(expert):
     assert served[0] == -math.inf and served[-1] == line
 
 
-def test_stop_sign_latch_is_the_only_memory(expert):
+def test_a_served_stop_sign_is_latched_in_the_memory(expert):
     plan = straight_plan()
     state = WorldState(0.0, 0, "Test", ego_at(plan, 47.0, 0.0), Actors.empty(), (stop_sign(50.0),))
     a_fresh, m1 = expert.act(state, plan, ExpertMemory())
@@ -299,6 +299,9 @@ def test_route_lane_change_waits_for_a_car_approaching_in_the_target_lane(expert
         if e.y < -1.0:  # the ego's side is in the target lane: the car must be past it by then
             assert c.x - 0.5 * c.length[0] > e.x + 0.5 * e.length, f"moved over beside / in front of the car at t={t:.1f}"
     assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "fast" for _, _, a, _ in trace)
+    # the wait is the memory's second part: held while waiting, cleared once the change goes on
+    waits = [m.lane_change_wait_s0 for _, _, a, m in trace if a.hazard == Hazard.LANE_CHANGE]
+    assert waits and all(w == plan.lane_changes[0].s0 for w in waits) and trace[-1][3].lane_change_wait_s0 == -math.inf
     assert abs(ego.y + 3.2) < 0.2 and ego.x > 150.0, "did not complete the change and drive on"
 
     # the same car far behind (100 m more): a safe gap, the ego changes at once without waiting

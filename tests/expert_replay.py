@@ -1,0 +1,97 @@
+"""Recorded expert decisions: the world states of the smoke profile's step-1 drives and what the expert did.
+
+``tests/data/expert_replay.pkl.gz`` holds, for every route the smoke profile's collect stage
+drives (its training towns, route kinds and ``max_routes_per_town``, the same seeds), the route
+plan and, at every control step of the closed-loop drive, the ``WorldState`` the expert saw, the
+``ExpertMemory`` it was given and the ``ExpertAction`` and memory it returned.
+``tests/test_expert_replay.py`` replays every state through today's expert and asserts the same
+decisions to the bit: a refactor of the expert must not change what it does.
+
+Regenerate (only when the expert's behaviour is meant to change, and say so in the commit)::
+
+    nice -n 19 python -m tests.expert_replay
+"""
+
+from __future__ import annotations
+
+import gzip
+import pickle
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+REPLAY = REPO / "tests" / "data" / "expert_replay.pkl.gz"
+
+
+def decision(action, memory) -> dict:
+    """An expert decision as plain values, comparable with ``==`` (waypoints as a tuple of floats)."""
+    return {
+        "waypoints": tuple(float(v) for v in action.waypoints.ravel()),
+        "target_speed": float(action.target_speed),
+        "control": (float(action.control.steer), float(action.control.throttle), float(action.control.brake)),
+        "action_class": int(action.action_class),
+        "hazard": int(action.hazard),
+        "hazard_actor": action.hazard_actor,
+        "hazard_distance": float(action.hazard_distance),
+        "desired_accel": float(action.desired_accel),
+        "memory": (float(memory.stop_served_s), float(memory.lane_change_wait_s0)),
+    }
+
+
+def record(out: Path = REPLAY) -> dict:
+    """Drive the smoke profile's step-1 routes with the expert and store every state and decision."""
+    from flows.collect import route_seed
+    from pipelines.collect.drive import route_outcome, route_time_budget
+    from pipelines.expert import Expert, ExpertMemory
+    from pipelines.params import load_params
+    from pipelines.world.maps import build_map
+    from pipelines.world.network import plan_route, read_net
+    from pipelines.world.recipes import TOWN_RECIPES
+    from pipelines.world.route import read_routes
+    from pipelines.world.session import World
+    from pipelines.world.town import TownFiles, build_town
+
+    params = load_params(REPO / "params.yaml", profile="smoke")
+    expert = Expert(params.expert)
+    root = Path(tempfile.mkdtemp(prefix="cfd-replay-"))
+    routes_out = []
+    for town in params.towns.train:
+        build_map(TOWN_RECIPES[town], root / f"{town}.net.xml")
+        build_town(town, root / f"{town}.net.xml", params.towns, root / town)
+        files = TownFiles(root / town)
+        net = read_net(files.net)
+        routes = [r for r in read_routes(files.routes) if r.kind in params.collect.route_kinds]
+        for route in routes[: params.collect.max_routes_per_town]:
+            plan = plan_route(net, route)
+            frames = []
+            with World(files, params.world, seed=route_seed(params.world.seed, route.id)) as world:
+                world.start(plan)
+                dt, budget, still, memory = params.world.step_length, route_time_budget(plan.length), 0.0, ExpertMemory()
+                state = world.state()
+                while True:
+                    action, new_memory = expert.act(state, plan, memory)
+                    frames.append((state, memory, decision(action, new_memory)))
+                    memory = new_memory
+                    outcome, still = route_outcome(state, plan, budget, still, dt)
+                    if outcome is not None:
+                        break
+                    world.advance(action.control)
+                    state = world.state()
+            routes_out.append({"route": route.id, "town": town, "outcome": outcome, "plan": plan, "frames": frames})
+            print(f"{route.id}: {len(frames)} states, {outcome}")
+    doc = {"profile": "smoke", "expert_params": params.expert.model_dump(mode="json"), "routes": routes_out}
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with gzip.open(out, "wb", compresslevel=9) as f:
+        pickle.dump(doc, f, protocol=pickle.HIGHEST_PROTOCOL)
+    return doc
+
+
+def load(path: Path = REPLAY) -> dict:
+    """The recorded drives (see :func:`record`)."""
+    with gzip.open(path, "rb") as f:
+        return pickle.load(f)
+
+
+if __name__ == "__main__":
+    doc = record()
+    print(f"{REPLAY}: {sum(len(r['frames']) for r in doc['routes'])} states, {REPLAY.stat().st_size / 1e6:.2f} MB")
