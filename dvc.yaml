@@ -12,6 +12,7 @@ stages:
       - pipelines/world/town.py
       - pipelines/world/network.py
       - pipelines/world/route.py
+      - pipelines/world/params.py
     params:
       - profile
       - towns
