@@ -325,7 +325,7 @@ def _edits_for(state, plan):
 
 @pytest.mark.parametrize("mode", ["reload", "fork"])
 def test_each_edit_kind_realised_and_the_factual_run_continues_unchanged(mini_town, smoke_params, mode):
-    from pipelines.counterfactual.realise import _detour, _in_forked_child
+    from pipelines.counterfactual.realise import _detour, _in_forked_child, _restore_programs
     from pipelines.world.network import plan_route
     from pipelines.world.route import read_routes
 
@@ -350,10 +350,10 @@ def test_each_edit_kind_realised_and_the_factual_run_continues_unchanged(mini_to
         else:
             snap = world.checkpoint(Path(tempfile.mkdtemp()) / "a.xml")
             for e in [edits, off_net, inserts]:
-                rec = _detour(world, plan, expert, memory, state, action.control, False, OBS, e, 2, force_insert=False)
-                import libsumo
-                for tls, prog in rec._programs.items():
-                    libsumo.trafficlight.setProgram(tls, prog)
+                programs = {}
+                rec = _detour(world, plan, expert, memory, state, action.control, False, OBS, e, 2, force_insert=False,
+                              programs=programs)
+                _restore_programs(programs)
                 world.load_state(snap)
                 records[len(records)] = rec
         return None
@@ -439,3 +439,13 @@ def test_quality_report_counts_on_a_hand_built_samples_table():
     assert rep["valid_per_anchor"] == 0.5 and rep["rejected"] == {"surplus": 2}
     assert rep["by_edit_kind"]["vehicle_moved"]["expert_validity"] == 0.5
     assert rep["by_target_class"]["STOP"]["queries_found"] == 2
+
+
+def test_a_signal_program_that_cannot_be_restored_is_an_error():
+    """Reload mode puts back the programs of the signals a detour switched; one SUMO refuses is raised, not
+    swallowed (the factual run would go on with the edited signal)."""
+    from pipelines.counterfactual.realise import _restore_programs
+
+    _restore_programs({})  # nothing switched: nothing to do
+    with pytest.raises(RuntimeError, match="no_such_tls"):
+        _restore_programs({"no_such_tls": "0"})

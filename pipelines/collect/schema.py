@@ -95,7 +95,7 @@ class LogBuilder:
             "wp_x": [float(v) for v in action.waypoints[:, 0]], "wp_y": [float(v) for v in action.waypoints[:, 1]],
             "target_speed": float(action.target_speed), "steer": float(action.control.steer),
             "throttle": float(action.control.throttle), "brake": float(action.control.brake),
-            "action_class": int(action.action_class), "hazard": str(getattr(action.hazard, "name", action.hazard)).lower(),
+            "action_class": int(action.action_class), "hazard": action.hazard.name.lower(),
             "hazard_actor": action.hazard_actor or "",
         })
         a = state.actors

@@ -190,9 +190,13 @@ def realisation_error(edits: list[Edit], edited: WorldState, dt: float, steps: i
 
 
 def _detour(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool, obs: ObserveParams,
-            edits: list[Edit], target: int, force_insert: bool = True) -> Realisation:
-    """Apply ``edits``, advance, read and relabel (the caller restores the world, or throws this process away)."""
-    programs: dict[str, str] = {}
+            edits: list[Edit], target: int, force_insert: bool = True, programs: dict[str, str] | None = None
+            ) -> Realisation:
+    """Apply ``edits``, advance, read and relabel (the caller restores the world, or throws this process away).
+
+    ``programs`` (tls id -> program id) receives the program of every signal an edit switched, for the caller to put back.
+    """
+    programs = {} if programs is None else programs
     rec = Realisation("refused", edits=edits, edit_kind=edit_kind(edits))
     try:
         for e in edits:
@@ -207,7 +211,7 @@ def _detour(world, plan, expert, memory, factual: WorldState, factual_control, s
         o = observe(edited, plan, obs, stop_served)
         rec.status = "realised"
         rec.expert_class = int(action.action_class)
-        rec.expert_hazard = getattr(action.hazard, "name", str(action.hazard)).lower()
+        rec.expert_hazard = action.hazard.name.lower()
         rec.reaches_target = rec.expert_class == int(target)
         rec.realisation_error_m = realisation_error(edits, edited, world.params.step_length, DETOUR_STEPS)
         rec.observation, rec.slot_ids = o.features.astype(np.float64), o.slot_ids
@@ -216,7 +220,6 @@ def _detour(world, plan, expert, memory, factual: WorldState, factual_control, s
         rec.reason = str(e)
     except Exception as e:  # a SUMO failure during the detour: recorded, the factual run is restored
         rec.reason = f"detour failed: {type(e).__name__}: {e}"
-    rec._programs = programs  # noqa: SLF001 (reload mode puts the signal programs back)
     return rec
 
 
@@ -234,7 +237,6 @@ def _in_forked_child(fn, timeout_s: float) -> Realisation | str:
         code = 0
         try:
             rec = fn()
-            rec.__dict__.pop("_programs", None)
             data = pickle.dumps(rec, protocol=pickle.HIGHEST_PROTOCOL)
         except BaseException as e:  # noqa: BLE001
             data, code = pickle.dumps(f"detour failed: {type(e).__name__}: {e}"), 1
@@ -330,18 +332,28 @@ def _realise_planned(world, plan, expert, memory, factual: WorldState, factual_c
             if isinstance(edits, str):
                 out.append(Realisation("not_planned", edits))
                 continue
-            rec = None
+            programs: dict[str, str] = {}
             try:
                 rec = _detour(world, plan, expert, memory, factual, factual_control, stop_served, obs, edits, target,
-                              force_insert=False)
+                              force_insert=False, programs=programs)
             finally:
-                ls = _ls()
-                for tls, prog in (getattr(rec, "_programs", None) or {}).items():
-                    try:
-                        ls.trafficlight.setProgram(tls, prog)
-                    except Exception:
-                        pass
-                world.load_state(snap)
-            rec.__dict__.pop("_programs", None)
+                try:
+                    _restore_programs(programs)
+                finally:
+                    world.load_state(snap)
             out.append(rec)
     return out
+
+
+def _restore_programs(programs: dict[str, str]) -> None:
+    """Put back the signal programs a detour switched (tls id -> program id); a signal SUMO will not restore is an
+    error, since the factual run would go on with the edited signal."""
+    ls = _ls()
+    failed = []
+    for tls, prog in programs.items():
+        try:
+            ls.trafficlight.setProgram(tls, prog)
+        except Exception as e:  # libsumo's TraCIException
+            failed.append(f"{tls} -> program {prog!r}: {e}")
+    if failed:
+        raise RuntimeError(f"could not restore the signal program(s) of the factual run: {'; '.join(failed)}")

@@ -15,20 +15,14 @@ import numpy as np
 import pandas as pd
 import polars as pl
 
+from pipelines.expert import ActionClass
 from pipelines.observe.schema import SCHEMA_VERSION, feature_names
 from pipelines.student.params import StudentParams
 
-DEFAULT_CLASS_NAMES = ("GO", "SLOW", "STOP")
-
 
 def class_names() -> tuple[str, ...]:
-    """Names of the action classes by index, from the expert's enum when it is importable."""
-    try:
-        from pipelines.expert import ActionClass  # type: ignore[attr-defined]
-
-        return tuple(m.name for m in sorted(ActionClass, key=int))
-    except Exception:  # the expert package may not export it: the log's int8 codes are 0 GO, 1 SLOW, 2 STOP
-        return DEFAULT_CLASS_NAMES
+    """Names of the action classes by index (the expert's ActionClass: 0 GO, 1 SLOW, 2 STOP)."""
+    return tuple(m.name for m in sorted(ActionClass, key=int))
 
 
 class StudentSchemaError(ValueError):
