@@ -87,6 +87,7 @@ counterfactual:           # DiCE search + realisation in SUMO (pipelines/counter
   random_control: true    # per valid CF a random edit of the same kind at its anchor (the control arm; pipelines/counterfactual/control.py)
   random_control_seed: 0
   random_control_attempts: 200
+  task_runner: {kind: process, max_workers: 2, dask_address: null, retries: 1}   # step-2 routes fan out like collect's
 
 sensors:                  # pipelines/sensors/params.py documents every field
   cameras:                # at the learner's resolution; the focus view (narrow, pitched up) shows the far-side signal head

@@ -16,8 +16,8 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import (DATA, code_fingerprint, fingerprint, load, prune_shards, raise_if_failed, run_cli, run_isolated,
-                          shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
+from flows.common import (DATA, code_fingerprint, fingerprint, load, prune_shards, raise_if_failed, retrying, route_seed,
+                          run_cli, run_isolated, shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
 
 LOG_ROOT = DATA / "logs" / "step1"
 TOWN_ROOT = DATA / "towns"
@@ -51,10 +51,6 @@ def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, sha
     return meta
 
 
-def route_seed(base: int, route_id: str) -> int:
-    return (base * 1_000_003 + int(fingerprint(route_id), 16)) % (2**31 - 1)
-
-
 def plan_collection(params, towns: list[str] | None = None):
     """(town, route, shard path, fingerprint) of every route the collection must log.
 
@@ -81,10 +77,11 @@ def plan_collection(params, towns: list[str] | None = None):
     return jobs
 
 
-@task(name="collect-route", retry_delay_seconds=1)
-def collect_route(town: str, route_json: dict, params_json: dict, shard: str, fp: str, seed: int) -> dict:
-    """One route in its own process (a crashed SUMO takes only that process down)."""
-    return run_isolated(collect_route_worker, str(TOWN_ROOT / town), route_json, params_json, shard, fp, seed)
+@task(name="collect-route")
+def collect_route(town: str, route_json: dict, params_json: dict, shard: str, fp: str, seed: int, retries: int) -> dict:
+    """One route in its own process (a crashed SUMO takes only that process down), tried ``retries`` more times."""
+    return retrying(run_isolated, retries, collect_route_worker, str(TOWN_ROOT / town), route_json, params_json, shard,
+                    fp, seed)
 
 
 @flow(name="collect")
@@ -97,9 +94,9 @@ def collect_flow(profile: str | None = None, towns: list[str] | None = None) -> 
     keep = {str(s) for _, _, s, _ in jobs}
     removed = [p for root in roots for p in prune_shards(root, {str(Path(k).relative_to(root)) for k in keep if Path(k).is_relative_to(root)})]
     todo = [j for j in jobs if not shard_complete(j[2], j[3])]
-    run_route = collect_route.with_options(retries=params.collect.task_runner.retries)
     params_json = params.model_dump(mode="json")
-    futures = [run_route.submit(t, r.to_json(), params_json, str(s), fp, route_seed(params.world.seed, r.id))
+    futures = [collect_route.submit(t, r.to_json(), params_json, str(s), fp, route_seed(params.world.seed, r.id),
+                                    params.collect.task_runner.retries)
                for t, r, s, fp in todo]
     failed = wait_for({r.id: fut for (_, r, _, _), fut in zip(todo, futures)}, len(jobs), "routes", "route")
     metas = [shard_meta(s) for _, _, s, fp in jobs if shard_complete(s, fp)]

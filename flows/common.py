@@ -10,6 +10,8 @@ import os
 import shutil
 from pathlib import Path
 
+from pipelines.files import atomic_path
+
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("CFD_DATA", REPO / "data"))  # tests point it at a temporary directory
 
@@ -84,6 +86,31 @@ def run_isolated(fn, *args, **kwargs):
     if not ok:
         raise WorkerFailed(value)
     return value
+
+
+class RetriesExhausted(RuntimeError):
+    """Every attempt of a job failed: ``errors`` holds each attempt's ``"Type: message"``."""
+
+    def __init__(self, errors: list[str]):
+        super().__init__(f"failed {len(errors)} time(s): " + " | ".join(errors))
+        self.errors = errors
+
+
+def retrying(fn, retries: int, *args, **kwargs):
+    """``fn(*args, **kwargs)``, tried again up to ``retries`` times when it raises (a route whose SUMO
+    process died); :class:`RetriesExhausted` names every attempt's error when none succeeded."""
+    errors = []
+    for _attempt in range(retries + 1):
+        try:
+            return fn(*args, **kwargs)
+        except Exception as e:  # noqa: BLE001 - WorkerDied, WorkerFailed, libsumo's TraCIException...
+            errors.append(f"{type(e).__name__}: {e}")
+    raise RetriesExhausted(errors)
+
+
+def route_seed(base: int, route_id: str) -> int:
+    """The traffic seed of a route: the same for every agent and stage that drives it with the same ``base``."""
+    return (base * 1_000_003 + int(fingerprint(route_id), 16)) % (2**31 - 1)
 
 
 def fingerprint(*parts) -> str:
@@ -164,31 +191,37 @@ def prune_shards(root: Path, keep: set[str]) -> list[str]:
 
 
 def write_json(path: Path, doc) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(doc, indent=1, sort_keys=True, default=float))
-    os.replace(tmp, path)
+    """Write a JSON document atomically (sorted keys; numpy scalars as floats)."""
+    write_text(path, json.dumps(doc, indent=1, sort_keys=True, default=float))
 
 
 def write_text(path: Path, text: str) -> None:
-    """Write a text file atomically (temporary name, then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    """Write a text file atomically (temporary name, then rename: :func:`pipelines.files.atomic_path`)."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def write_csv(path: Path, table) -> None:
     """Write a polars DataFrame (or a list of row dicts) as CSV atomically."""
     import polars as pl
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    (table if isinstance(table, pl.DataFrame) else pl.DataFrame(table)).write_csv(tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        (table if isinstance(table, pl.DataFrame) else pl.DataFrame(table)).write_csv(tmp)
+
+
+def write_parquet(path: Path, table) -> None:
+    """Write a polars DataFrame as Parquet atomically."""
+    with atomic_path(path) as tmp:
+        table.write_parquet(tmp)
+
+
+def save_figure(fig, path: Path, **savefig_kwargs) -> None:
+    """Save a matplotlib figure atomically and close it."""
+    import matplotlib.pyplot as plt
+
+    with atomic_path(path, keep_suffix=True) as tmp:
+        fig.savefig(tmp, **savefig_kwargs)
+    plt.close(fig)
 
 
 # -- MLflow -------------------------------------------------------------------

@@ -21,8 +21,8 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, run_cli, run_isolated,
-                          shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
+from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, retrying, route_seed,
+                          run_cli, run_isolated, shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
 from flows.observe import OBS_ROOT
 from flows.student import STUDENT_ROOT
 
@@ -81,9 +81,10 @@ def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json
     return meta
 
 
-@task(name="counterfactual-route", retry_delay_seconds=1)
-def cf_route(*args) -> dict:
-    return run_isolated(cf_route_worker, *args)
+@task(name="counterfactual-route")
+def cf_route(retries: int, *args) -> dict:
+    """One step-2 route in its own process, tried ``retries`` more times when it dies."""
+    return retrying(run_isolated, retries, cf_route_worker, *args)
 
 
 def dice_inputs(params, obs, cf):
@@ -101,7 +102,7 @@ def dice_inputs(params, obs, cf):
 
 @flow(name="counterfactuals")
 def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = None) -> dict:
-    from flows.collect import plan_collection, route_seed
+    from flows.collect import plan_collection
 
     params = load(profile)
     obs, cf = params.observe, params.counterfactual
@@ -113,11 +114,10 @@ def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = N
     jobs = []
     for town, r, _, _ in plan_collection(params, towns):
         fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz,
-                         obs.model_dump(), cf.model_dump(), model_fp, code)
+                         obs.model_dump(), cf.model_dump(exclude={"task_runner"}), model_fp, code)
         jobs.append((town, r, STEP2_ROOT / town / r.id, CF_ROOT / town / r.id, fp))
     todo = [j for j in jobs if not (shard_complete(j[2], j[4]) and shard_complete(j[3], j[4]))]
-    run = cf_route.with_options(retries=params.collect.task_runner.retries)
-    futures = [run.submit(str(TOWN_ROOT / t), r.to_json(), params_json, obs_json, cf_json, str(STUDENT_ROOT / "student.json"),
+    futures = [cf_route.submit(cf.task_runner.retries, str(TOWN_ROOT / t), r.to_json(), params_json, obs_json, cf_json, str(STUDENT_ROOT / "student.json"),
                           background, scale,
                           str(ls), str(cs), fp, route_seed(params.world.seed + STEP2_SEED_OFFSET, r.id))
                for t, r, ls, cs, fp in todo]
@@ -134,7 +134,7 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
     """CF quality over every finished route, figures, MLflow."""
     import polars as pl
 
-    from pipelines.counterfactual.quality import cf_quality, flat_metrics
+    from pipelines.counterfactual.quality import cf_quality, finetune_shares, flat_metrics
     from pipelines.counterfactual.samples import (QUERY_SCHEMA, cf_samples_schema, check_queries, check_random_samples,
                                                   check_samples, random_samples_schema)
 
@@ -149,15 +149,7 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
     metas = [json.loads((cs / "meta.json").read_text()) for *_, cs in done]
     n_anchors = sum(m["n_anchors"] for m in metas)
     rep = cf_quality(samples, queries, n_anchors, scale, obs.n_slots, cf.max_realisation_error, randoms)
-    factual_frames = sum(m["summary"]["frames"] for m in metas)
-    rep["factual_frames"] = factual_frames
-    # CF share of the fine-tuning set (the paper's 32,711 of 267,447): valid CFs / (valid CFs + factual step-2
-    # frames), i.e. every factual frame kept and every valid CF added; at an exactly equal budget (CF-Driver
-    # drops as many factual frames as it adds CFs) the share would be valid / factual, which is higher.
-    rep["valid_cf_share_of_finetune_set"] = rep["n_valid"] / max(rep["n_valid"] + factual_frames, 1)
-    rep["valid_cf_share_equal_budget"] = rep["n_valid"] / max(factual_frames, 1)
-    rep["anchors_per_factual_frame"] = n_anchors / max(factual_frames, 1)
-    rep["meets_expert_validity_floor"] = bool(rep["expert_validity"] >= 0.6) if rep["n_passing"] else False
+    rep.update(finetune_shares(rep, sum(m["summary"]["frames"] for m in metas)))
     rep["routes"] = len(done)
     figs = REPORT_ROOT / "figures"
     figs.mkdir(parents=True, exist_ok=True)
@@ -167,10 +159,10 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
 
         mlflow.log_params({f"cf.{k}": (json.dumps(v) if isinstance(v, (dict, list)) else v) for k, v in cf.model_dump().items()})
         mlflow.log_metrics(flat_metrics(rep))
-        tmp = REPORT_ROOT / "quality.mlflow.json"
-        tmp.write_text(json.dumps(rep, indent=1, default=float))
-        mlflow.log_artifact(str(tmp))
-        tmp.unlink()
+        artifact = REPORT_ROOT / "quality.mlflow.json"
+        write_json(artifact, rep)
+        mlflow.log_artifact(str(artifact))
+        artifact.unlink()
         for f in rep["figures"]:
             mlflow.log_artifact(f, artifact_path="figures")
     return rep
@@ -237,7 +229,8 @@ def main(argv=None) -> None:
     ap.add_argument("--towns", nargs="*")
     args = ap.parse_args(argv)
     params = load(args.profile)
-    rep = counterfactuals_flow.with_options(task_runner=task_runner(params.collect.task_runner))(profile=args.profile, towns=args.towns)
+    rep = counterfactuals_flow.with_options(task_runner=task_runner(params.counterfactual.task_runner))(profile=args.profile,
+                                                                                                   towns=args.towns)
     rnd = rep["random_control"]
     print(f"{rep['routes']} routes, {rep['n_anchors']} anchors, {rep['n_cfs']} CFs: student validity {rep['student_validity']:.3f}, "
           f"expert validity {rep['expert_validity']:.3f} (realised {rep['expert_validity_realised']:.3f}), "

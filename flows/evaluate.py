@@ -31,8 +31,8 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import (DATA, code_fingerprint, fingerprint, load, run_cli, run_isolated, shard_complete, stage_code,
-                          task_runner, write_json, write_shard)
+from flows.common import (DATA, RetriesExhausted, code_fingerprint, fingerprint, load, raise_if_failed, retrying, route_seed,
+                          run_cli, run_isolated, shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
 
 EVAL_ROOT = DATA / "eval"
 TOWN_ROOT = DATA / "towns"
@@ -81,11 +81,6 @@ def select_routes(routes, ep) -> dict[str, list]:
         if rs:
             out[kind] = rs
     return out
-
-
-def route_seed(base: int, route_id: str) -> int:
-    """The same traffic seed for every agent on a route."""
-    return (base * 1_000_003 + int(fingerprint(route_id), 16)) % (2**31 - 1)
 
 
 # --------------------------------------------------------------------------- one route
@@ -189,13 +184,11 @@ def evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_json
     """One route in its own process; a dead SUMO (or worker) is retried, then recorded as failed, never lost."""
     from pipelines.world.route import Route
 
-    errors = []
-    for _attempt in range(retries + 1):
-        try:
-            return run_isolated(evaluate_route_worker, town_dir, route_json, agent_name, params_json, eval_json,
-                                shard, fp, seed, replay_path)
-        except Exception as e:  # noqa: BLE001 - WorkerDied, SimulationError, libsumo's TraCIException...
-            errors.append(f"{type(e).__name__}: {e}")
+    try:
+        return retrying(run_isolated, retries, evaluate_route_worker, town_dir, route_json, agent_name, params_json,
+                        eval_json, shard, fp, seed, replay_path)
+    except RetriesExhausted as e:
+        errors = e.errors
     route = Route.from_json(route_json)
     outcome = crashed_outcome(route, f"simulation failed {len(errors)} time(s): " + " | ".join(errors))
     meta = {"fingerprint": fp, "outcome": outcome.to_json(), "agent": agent_name, "seed": seed}
@@ -241,7 +234,6 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
                   checkpoint: str | None = None, out: str | None = None) -> dict:
     """Evaluate every agent on every route of the route sets; returns the leaderboard rows."""
     import polars as pl
-    from tqdm import tqdm
 
     from pipelines.leaderboard.criteria import RouteOutcome
     from pipelines.leaderboard.replay import summary_figure
@@ -271,10 +263,8 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     futures = [evaluate_route.submit(str(town_dir), r.to_json(), agent, params_json, eval_json, str(shard), fp,
                                      route_seed(ep.seed, r.id), str(gif) if ep.replay else None, ep.task_runner.retries)
                for agent, kind, r, shard, fp, gif in todo]
-    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="routes", unit="route") as bar:
-        for fut in futures:
-            fut.result()
-            bar.update(1)
+    raise_if_failed(wait_for({f"{j[0]}/{j[2].id}": fut for j, fut in zip(todo, futures)}, len(jobs), "routes", "route"),
+                    "route")
 
     rows = []
     for agent in ep.agents:

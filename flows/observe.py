@@ -11,12 +11,11 @@ writes ``data/observations/step1/<town>/<route>.parquet`` (schema:
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import DATA, load, run_cli, write_json
+from flows.common import DATA, load, run_cli, write_json, write_parquet
 
 LOG_ROOT = DATA / "logs" / "step1"
 TOWN_ROOT = DATA / "towns"
@@ -46,11 +45,7 @@ def observe_shard(shard: str, params_json: dict, out: str) -> dict:
     shard = Path(shard)
     town, rid = shard.parent.name, shard.name
     df = observation_table(read_log(shard), route_plan(town, rid), ObserveParams.model_validate(params_json))
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    df.write_parquet(tmp)
-    os.replace(tmp, out)
+    write_parquet(Path(out), df)
     counts = df["action_class"].value_counts()
     return {"route_id": rid, "town": town, "frames": df.height,
             "classes": {int(r["action_class"]): int(r["count"]) for r in counts.iter_rows(named=True)}}

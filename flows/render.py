@@ -31,8 +31,8 @@ from pathlib import Path
 
 from prefect import flow, task
 
-from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, run_cli, run_isolated,
-                          stage_code, task_runner, wait_for, write_json)
+from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, retrying, run_cli,
+                          run_isolated, stage_code, task_runner, wait_for, write_json)
 
 RENDER_ROOT = DATA / "sensors"
 TOWN_ROOT = DATA / "towns"
@@ -170,9 +170,10 @@ def rendered(out: Path, fp: str) -> bool:
         return False
 
 
-@task(name="render-shard", retry_delay_seconds=1)
-def render_shard(source: str, shard_dir: str, out: str, sensors_json: dict, fp: str) -> dict:
-    return run_isolated(render_worker, source, shard_dir, out, sensors_json, fp)
+@task(name="render-shard")
+def render_shard(source: str, shard_dir: str, out: str, sensors_json: dict, fp: str, retries: int) -> dict:
+    """One shard's sensors in its own process, tried ``retries`` more times when it dies."""
+    return retrying(run_isolated, retries, render_worker, source, shard_dir, out, sensors_json, fp)
 
 
 def write_manifest(jobs, source: str) -> dict:
@@ -204,10 +205,9 @@ def render_flow(profile: str | None = None, sources: list[str] | None = None) ->
     sp = params.sensors
     jobs = plan_render(params, sources)
     todo = [j for j in jobs if not rendered(j[2], j[3])]
-    run = render_shard.with_options(retries=sp.task_runner.retries)
     sensors_json = sp.model_dump(mode="json")
     t0 = time.perf_counter()
-    futures = [run.submit(s, str(d), str(o), sensors_json, fp) for s, d, o, fp in todo]
+    futures = [render_shard.submit(s, str(d), str(o), sensors_json, fp, sp.task_runner.retries) for s, d, o, fp in todo]
     failed = wait_for({str(d): fut for (_, d, _, _), fut in zip(todo, futures)}, len(jobs), "shards", "shard")
     manifests = {source: write_manifest(jobs, source) for source in sorted({j[0] for j in jobs})}
     report = {"shards": sum(len(m["shards"]) for m in manifests.values()), "rendered_now": len(todo) - len(failed),

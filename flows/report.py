@@ -34,7 +34,7 @@ from pathlib import Path
 
 from prefect import flow
 
-from flows.common import DATA, load, mlflow_run, run_cli, write_csv, write_json, write_text
+from flows.common import DATA, load, mlflow_run, run_cli, save_figure, write_csv, write_json, write_text
 
 REPORT_ROOT = DATA / "report"
 EVAL_ROOT = DATA / "eval"
@@ -144,13 +144,7 @@ def infractions_figure(inf_rows):
 
 
 def _save(fig, path: Path) -> None:
-    import matplotlib.pyplot as plt
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=100)
-    tmp.replace(path)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 def _finite(d: dict) -> dict[str, float]:

@@ -34,7 +34,7 @@ def deployments(profile: str | None = None) -> list:
         collect_flow.with_options(task_runner=runner).to_deployment(name="collect", description="step-1 expert logs"),
         observe_flow.to_deployment(name="observe", description="filtered observations of the step-1 logs"),
         student_flow.to_deployment(name="student", description="the XGBoost student and its fidelity"),
-        counterfactuals_flow.with_options(task_runner=runner).to_deployment(
+        counterfactuals_flow.with_options(task_runner=task_runner(params.counterfactual.task_runner)).to_deployment(
             name="counterfactuals", description="step-2 drive, DiCE CFs realised in SUMO and relabelled"),
         render_flow.with_options(task_runner=task_runner(params.sensors.task_runner)).to_deployment(
             name="render", description="sensors and learner targets of every frame and CF"),

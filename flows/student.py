@@ -11,12 +11,11 @@ data: one row per validation frame, expert vs student class) and logs the same t
 from __future__ import annotations
 
 import argparse
-import os
 import time
 
 from prefect import flow
 
-from flows.common import DATA, load, mlflow_run, run_cli, write_json
+from flows.common import DATA, load, mlflow_run, run_cli, write_csv, write_json
 from flows.observe import OBS_ROOT
 
 STUDENT_ROOT = DATA / "student"
@@ -58,9 +57,7 @@ def student_flow(profile: str | None = None) -> dict:
     cn = class_names()
     plot = pl.DataFrame({"route_id": val["route_id"], "frame": val["frame"],
                          "expert": [cn[i] for i in val["action_class"].to_list()], "student": [cn[int(i)] for i in pred]})
-    tmp = STUDENT_ROOT / f".confusion.csv.tmp-{os.getpid()}"
-    plot.write_csv(tmp)
-    os.replace(tmp, STUDENT_ROOT / "confusion.csv")
+    write_csv(STUDENT_ROOT / "confusion.csv", plot)
     with mlflow_run("student", f"student-{params.profile}", {"stage": "student", "profile": params.profile}):
         import mlflow
 

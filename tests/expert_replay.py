@@ -40,7 +40,7 @@ def decision(action, memory) -> dict:
 
 def record(out: Path = REPLAY) -> dict:
     """Drive the smoke profile's step-1 routes with the expert and store every state and decision."""
-    from flows.collect import route_seed
+    from flows.common import route_seed
     from pipelines.collect.drive import route_outcome, route_time_budget
     from pipelines.expert import Expert, ExpertMemory
     from pipelines.params import load_params

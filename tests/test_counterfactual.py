@@ -449,3 +449,15 @@ def test_a_signal_program_that_cannot_be_restored_is_an_error():
     _restore_programs({})  # nothing switched: nothing to do
     with pytest.raises(RuntimeError, match="no_such_tls"):
         _restore_programs({"no_such_tls": "0"})
+
+
+def test_finetune_shares_of_the_valid_cfs():
+    from pipelines.counterfactual.quality import finetune_shares
+
+    rep = {"n_valid": 10, "n_anchors": 40, "n_passing": 20, "expert_validity": 0.5}
+    got = finetune_shares(rep, 90)
+    assert got["valid_cf_share_of_finetune_set"] == 0.1 and got["valid_cf_share_equal_budget"] == 10 / 90
+    assert got["anchors_per_factual_frame"] == 40 / 90 and got["factual_frames"] == 90
+    assert not got["meets_expert_validity_floor"]
+    assert finetune_shares({**rep, "expert_validity": 0.6}, 90)["meets_expert_validity_floor"]
+    assert not finetune_shares({**rep, "n_passing": 0, "expert_validity": 1.0}, 0)["meets_expert_validity_floor"]

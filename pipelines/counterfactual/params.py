@@ -6,7 +6,7 @@ from typing import Literal, get_args
 
 from pydantic import Field, field_validator
 
-from pipelines.base import Strict
+from pipelines.base import Strict, TaskRunnerParams
 
 
 ActionName = Literal["GO", "SLOW", "STOP"]  # the student's classes (pipelines.student.model.class_names)
@@ -60,6 +60,8 @@ class CFParams(Strict):
     random_control_seed: int = Field(0, description="seed of the random edits (with the route's world seed and the CF id)")
     random_control_attempts: int = Field(200, ge=1, description="draws per valid CF until one keeps the search's rules "
                                          "(ranges, projection, no overlaps) and plans to the CF's kinds of edits")
+    # fan-out of the step-2 routes (each in its own process, like collect); not part of the shards' fingerprint
+    task_runner: TaskRunnerParams = TaskRunnerParams()
 
     @field_validator("target_of", mode="before")
     @classmethod

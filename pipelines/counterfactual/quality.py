@@ -97,6 +97,28 @@ def _block(df: pl.DataFrame, max_err: float) -> dict:
     }
 
 
+EXPERT_VALIDITY_FLOOR = 0.6  # the expert validity the fine-tune arm needs to be worth running
+
+
+def finetune_shares(rep: dict, factual_frames: int) -> dict:
+    """How much the valid CFs weigh in the fine-tuning data, from a :func:`cf_quality` report and the step-2 frames.
+
+    * ``valid_cf_share_of_finetune_set``: the CF share of the fine-tuning set (the paper's 32,711 of 267,447):
+      valid CFs / (valid CFs + factual step-2 frames), i.e. every factual frame kept and every valid CF added;
+    * ``valid_cf_share_equal_budget``: valid / factual, the share at an exactly equal budget (CF-Driver drops
+      as many factual frames as it adds CFs), which is higher;
+    * ``anchors_per_factual_frame``; ``meets_expert_validity_floor``: expert validity at least
+      ``EXPERT_VALIDITY_FLOOR`` (False when no CF passed).
+    """
+    return {
+        "factual_frames": factual_frames,
+        "valid_cf_share_of_finetune_set": rep["n_valid"] / max(rep["n_valid"] + factual_frames, 1),
+        "valid_cf_share_equal_budget": rep["n_valid"] / max(factual_frames, 1),
+        "anchors_per_factual_frame": rep["n_anchors"] / max(factual_frames, 1),
+        "meets_expert_validity_floor": bool(rep["expert_validity"] >= EXPERT_VALIDITY_FLOOR) if rep["n_passing"] else False,
+    }
+
+
 def cf_quality(samples: pl.DataFrame, queries: pl.DataFrame, n_anchors: int, scale: np.ndarray,
                n_slots: int, max_realisation_error: float, random_samples: pl.DataFrame | None = None) -> dict:
     """The quality report (a flat-ish dict for DVC metrics and MLflow); ``random_samples``: the random control's."""

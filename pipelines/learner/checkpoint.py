@@ -9,12 +9,12 @@ rename), so a killed run keeps the last complete checkpoint.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import torch
 
+from pipelines.files import atomic_path
 from pipelines.learner.params import ModelSize
 from pipelines.learner.spec import InputSpec, SpecError
 from pipelines.sensors.dataset import file_sha256
@@ -51,9 +51,8 @@ def save_checkpoint(path: Path, model, size_name: str, sensors_json: dict, meta:
         "spec": model.spec.to_json(), "sensors": sensors_json, "meta": meta, "state_dict": model.state_dict(),
         "train_state": train_state,
     }
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(doc, tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        torch.save(doc, tmp)
     return path
 
 

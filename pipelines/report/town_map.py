@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
+from pipelines.files import atomic_path
 from pipelines.world.static_map import StaticMap
 
 JUNCTION_COLOURS = {"signal": "#d62728", "stop": "#ff7f0e", "priority": "#8c8c8c", "other": "#b0b0b0"}
@@ -100,11 +100,9 @@ def draw_town_map(static_map: StaticMap, junctions: dict[str, tuple[str, float, 
     ax.set_ylabel("y (m)")
     ax.set_title(title or static_map.town)
     out_path = Path(out_path)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_path.with_name(out_path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+    with atomic_path(out_path, keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
     plt.close(fig)
-    os.replace(tmp, out_path)
     return out_path
 
 

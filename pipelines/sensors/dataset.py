@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 from typing import Iterable
 
 import numpy as np
 import pyarrow as pa
 
+from pipelines.files import atomic_path
 from pipelines.sensors.base import TensorSpec
 
 SHARD_FORMAT = "cfd-sensors/2"  # 2: anchor_sample_id
@@ -89,12 +89,9 @@ def rows_to_batch(rows: list[dict], schema: pa.Schema) -> pa.RecordBatch:
 def write_shard(path: Path, rows: Iterable[dict], schema: pa.Schema, batch_rows: int = 32,
                 compression: str = "none") -> int:
     """Write rows to ``path`` atomically (temporary name, then rename). Returns the number of rows."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
     opts = pa.ipc.IpcWriteOptions(compression=None if compression == "none" else compression)
     n = 0
-    try:
+    with atomic_path(path) as tmp:
         with pa.OSFile(str(tmp), "wb") as sink, pa.ipc.new_file(sink, schema, options=opts) as w:
             buf: list[dict] = []
             for r in rows:
@@ -106,10 +103,6 @@ def write_shard(path: Path, rows: Iterable[dict], schema: pa.Schema, batch_rows:
             if buf:
                 w.write_batch(rows_to_batch(buf, schema))
                 n += len(buf)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return n
 
 

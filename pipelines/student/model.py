@@ -8,7 +8,6 @@ on load with the columns that differ, rather than silently mis-reading inputs.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +15,7 @@ import pandas as pd
 import polars as pl
 
 from pipelines.expert import ActionClass
+from pipelines.files import atomic_path
 from pipelines.observe.schema import SCHEMA_VERSION, feature_names
 from pipelines.student.params import StudentParams
 
@@ -87,10 +87,8 @@ def train_student(table: pl.DataFrame, labels: np.ndarray, params: StudentParams
 
 
 def save_student(model, path: Path) -> None:
-    path = Path(path)
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)  # xgboost picks the format from the suffix
-    model.save_model(str(tmp))
-    os.replace(tmp, path)
+    with atomic_path(path, keep_suffix=True) as tmp:  # the temporary name keeps the suffix: xgboost picks the format from it
+        model.save_model(str(tmp))
 
 
 def load_student(path: Path, n_slots: int = 4, nthread: int = 1):

@@ -21,13 +21,13 @@ repeated, so their mean is the centre of a pole or a parked car.
 from __future__ import annotations
 
 import math
-import os
 import random
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from pipelines.files import atomic_path
 from pipelines.world.network import car_lanes, is_car_edge
 from pipelines.world.params import LayoutParams
 
@@ -257,7 +257,6 @@ def layout_xml(layout: Layout) -> str:
 
 def write_layout(path: Path, layout: Layout) -> Path:
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(layout_xml(layout))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(layout_xml(layout))
     return path

@@ -6,13 +6,13 @@ generated-on header, which holds a timestamp and the output path, is normalised)
 
 from __future__ import annotations
 
-import os
 import random
 import re
 import subprocess
 import tempfile
 from pathlib import Path
 
+from pipelines.files import atomic_path
 from pipelines.world.recipes import TownRecipe
 
 _HEADER = re.compile(r"<!-- generated on .*?-->\s*", re.S)
@@ -92,7 +92,6 @@ def build_map(recipe: TownRecipe, out_path: Path) -> Path:
                   "--walkingareas", "--tls.default-type", "static", "--junctions.corner-detail", "5",
                   "--no-turnarounds.except-deadend", "--no-warnings", "-o", str(final)], f"netconvert for {recipe.name}")
         text = normalise_sumo_header(final.read_text())
-        tmp_out = out_path.with_name(out_path.name + ".tmp")
-        tmp_out.write_text(text)
-        os.replace(tmp_out, out_path)
+        with atomic_path(out_path) as tmp_out:
+            tmp_out.write_text(text)
     return out_path
