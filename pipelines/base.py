@@ -6,10 +6,14 @@ from pydantic import BaseModel, ConfigDict, Field
 
 
 class Strict(BaseModel):
+    """A params model that refuses unknown keys and is immutable once validated."""
+
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class TaskRunnerParams(Strict):
+    """How a stage fans its routes out: worker processes, threads or a Dask cluster, and retries."""
+
     kind: Literal["process", "thread", "dask"] = "process"
     max_workers: int = Field(2, ge=1)
     dask_address: str | None = Field(None, description="tcp://host:port of a Dask scheduler (kind=dask)")

@@ -36,6 +36,8 @@ class ParamsError(ValueError):
 
 
 class Params(Strict):
+    """The whole ``params.yaml``: every layer's section, validated together."""
+
     profile: str = "default"
     world: WorldParams
     towns: TownsParams
@@ -65,6 +67,7 @@ class Params(Strict):
 
 
 def deep_merge(base: dict, over: dict) -> dict:
+    """``base`` with ``over`` laid on top, nested mappings merged key by key (a profile overlay)."""
     out = dict(base)
     for k, v in over.items():
         out[k] = deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v

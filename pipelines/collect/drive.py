@@ -29,6 +29,8 @@ def route_outcome(state, plan, budget: float, still_s: float, dt: float) -> tupl
 
 @dataclass
 class DriveSummary:
+    """How one expert drive along a route went: its outcome, frames, simulated time and timings."""
+
     route_id: str
     town: str
     outcome: str  # goal | timeout | blocked

@@ -10,6 +10,8 @@ from pipelines.base import Strict, TaskRunnerParams
 
 
 class CollectParams(Strict):
+    """Section ``collect``: the logging rate, which routes are driven and how they fan out."""
+
     log_hz: float = Field(2.0, gt=0, description="logging rate of the raw expert log")
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
     max_routes_per_town: int | None = Field(None, ge=1)

@@ -60,6 +60,7 @@ def check_schema(df: pl.DataFrame, schema: dict, where: str, error: type[Excepti
 
 
 def read_table(path: Path, schema: dict) -> pl.DataFrame:
+    """Read one log table and check it against ``schema``; a missing or mistyped column names the file."""
     path = Path(path)
     if not path.exists():
         raise SchemaError(f"{path}: file does not exist")
@@ -136,6 +137,7 @@ def world_states(tables: dict[str, pl.DataFrame]):
 
 def frame_state(row: dict, actors: pl.DataFrame | None, controls: pl.DataFrame | None,
                 signals: pl.DataFrame | None) -> WorldState:
+    """Rebuild the ``WorldState`` of one logged frame from its row and its actor, control and signal rows."""
     ego = EgoState(x=row["ego_x"], y=row["ego_y"], yaw=row["ego_yaw"], speed=row["ego_speed"], accel=row["ego_accel"],
                    yaw_rate=row["ego_yaw_rate"], steer=row["ego_steer"], length=row["ego_length"],
                    width=row["ego_width"], route_s=row["ego_route_s"], lateral=row["ego_lateral"])

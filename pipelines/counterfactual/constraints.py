@@ -55,6 +55,7 @@ def _speed_max(t: int, p: CFParams) -> float:
 
 
 def query_spec(row: np.ndarray, n_slots: int, cf: CFParams, obs: ObserveParams) -> QuerySpec:
+    """Which features DiCE may vary for this query, and in which ranges (the CF search's rules)."""
     names = feature_names(n_slots)
     val = dict(zip(names, row.tolist()))
     vary: list[str] = []
@@ -190,4 +191,5 @@ def project_to_spec(query: np.ndarray, cf_row: np.ndarray, spec: QuerySpec, n_sl
 
 
 def slot_is_line(row: np.ndarray, k: int, n_slots: int) -> bool:
+    """Whether slot ``k`` of an observation row holds a stop line (signal or sign) rather than an actor."""
     return int(row[feature_names(n_slots).index(slot_col(k, "type"))]) in LINE_TYPES

@@ -39,6 +39,8 @@ from pipelines.student.model import class_names
 
 @dataclass
 class Step2Result:
+    """Everything a step-2 drive produced: the factual log, the edited states and the CF, query and random rows."""
+
     factual: LogBuilder
     cf_states: LogBuilder
     random_states: LogBuilder
@@ -51,6 +53,7 @@ class Step2Result:
 
 
 def is_anchor(obs_row: np.ndarray, student_class: int, t: float, last_anchor_t: float, cf: CFParams, n_slots: int) -> bool:
+    """Whether this frame is an anchor for a CF search (spacing, the student's class, enough actors observed)."""
     if t - last_anchor_t < cf.anchor_every_s:
         return False
     if class_names()[student_class] not in cf.anchor_classes:

@@ -38,6 +38,8 @@ class EditPlanError(ValueError):
 
 @dataclass(frozen=True)
 class MoveActor:
+    """Edit: put an existing actor at another pose and speed."""
+
     actor_id: str
     slot_type: int
     x: float  # world, box centre
@@ -49,6 +51,8 @@ class MoveActor:
 
 @dataclass(frozen=True)
 class InsertActor:
+    """Edit: add a new actor (vehicle, two-wheeler or pedestrian) at a pose and speed."""
+
     actor_id: str
     slot_type: int
     x: float
@@ -60,6 +64,8 @@ class InsertActor:
 
 @dataclass(frozen=True)
 class RemoveActor:
+    """Edit: take an actor out of the world."""
+
     actor_id: str
     slot_type: int
     kind: str = "remove"
@@ -67,6 +73,8 @@ class RemoveActor:
 
 @dataclass(frozen=True)
 class SetSignal:
+    """Edit: switch one link of a traffic light to another state."""
+
     tls_id: str
     link_index: int
     state: str  # SUMO link character
@@ -77,6 +85,7 @@ Edit = MoveActor | InsertActor | RemoveActor | SetSignal
 
 
 def edit_category(e: Edit) -> str:
+    """The category of one edit: signal, inserted, removed, vehicle_moved or pedestrian_moved."""
     if isinstance(e, SetSignal):
         return "signal"
     if isinstance(e, InsertActor):
@@ -87,15 +96,18 @@ def edit_category(e: Edit) -> str:
 
 
 def edit_kind(edits: list[Edit]) -> str:
+    """The kind of a list of edits: their one category, ``mixed``, or ``none`` for the null edit."""
     cats = {edit_category(e) for e in edits}
     return cats.pop() if len(cats) == 1 else ("none" if not cats else "mixed")
 
 
 def edits_to_json(edits: list[Edit]) -> list[dict]:
+    """The edits as JSON-able dicts (stored with every CF sample)."""
     return [asdict(e) for e in edits]
 
 
 def parse_signal_slot(slot_id: str) -> tuple[str, int]:
+    """``(tls id, link index)`` of an observation slot id ``tls:<id>:<link>``."""
     if not slot_id.startswith("tls:"):
         raise EditPlanError(f"slot {slot_id!r} is not a signal")
     tls, link = slot_id[4:].rsplit(":", 1)

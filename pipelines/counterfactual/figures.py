@@ -63,6 +63,7 @@ def draw_bev(ax, state: WorldState, title: str, radius: float = 35.0, lanes=None
 
 def scene_pair(factual: WorldState, edited: WorldState, factual_label: str, edited_label: str, path, lanes=None,
                highlight: set[str] | None = None, suptitle: str = "") -> None:
+    """Draw a factual frame and its edited twin side by side (bird's-eye view) into ``path``."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -13,6 +13,8 @@ ActionName = Literal["GO", "SLOW", "STOP"]  # the student's classes (pipelines.s
 
 
 class CFParams(Strict):
+    """Section ``counterfactual``: the DiCE search, its target classes and checks, the anchors and the realisation."""
+
     method: Literal["random", "genetic", "kdtree"] = "random"
     total_cfs: int = Field(4, ge=1, le=32, description="CFs kept per query (after projection, checks and the sparsest-first pick)")
     dice_total_cfs: int = Field(16, ge=1, le=64, description="DiCE total_CFs per query: candidates projected and checked, "

@@ -62,6 +62,8 @@ class ProjectionFailed(ValueError):
 
 @dataclass(frozen=True)
 class Snap:
+    """Where the projection put an actor: the pose on its lane or sidewalk and how far it moved."""
+
     x: float
     y: float
     yaw: float

@@ -50,16 +50,19 @@ from pipelines.student.model import class_names
 
 
 def feature_scale(train_features: np.ndarray) -> np.ndarray:
+    """Per-feature range in the training data (1 where constant): the scale of every CF distance."""
     rng = np.nanmax(train_features, axis=0) - np.nanmin(train_features, axis=0)
     return np.where(rng > 1e-6, rng, 1.0)
 
 
 def proximity(q: np.ndarray, cf: np.ndarray, scale: np.ndarray) -> tuple[float, float, int]:
+    """``(L1, L2, features changed)`` between a query and its CF, each feature divided by its scale."""
     d = (cf - q) / scale
     return float(np.abs(d).sum()), float(math.sqrt(float((d ** 2).sum()))), int((np.abs(cf - q) > 1e-4).sum())
 
 
 def diversity(cfs: np.ndarray, scale: np.ndarray) -> float:
+    """Mean pairwise scaled L1 distance among one query's CFs (nan for fewer than two)."""
     if len(cfs) < 2:
         return float("nan")
     d = [np.abs((cfs[i] - cfs[j]) / scale).sum() for i in range(len(cfs)) for j in range(i + 1, len(cfs))]
@@ -178,6 +181,7 @@ def random_control_quality(random_samples: pl.DataFrame) -> dict:
 
 
 def rejection_reason(reason: str) -> str:
+    """The category of a CF's check failure (not_realisable, student, surplus, duplicate, constraint)."""
     if reason.startswith("not realisable"):
         return "not_realisable"
     if reason.startswith("student"):
@@ -190,6 +194,7 @@ def rejection_reason(reason: str) -> str:
 
 
 def rejection_counts(samples: pl.DataFrame) -> dict[str, int]:
+    """How many CFs failed their check, by :func:`rejection_reason`."""
     out: dict[str, int] = {}
     for r in samples.filter(~pl.col("passes_check"))["check_reason"].to_list():
         k = rejection_reason(r)

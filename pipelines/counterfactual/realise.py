@@ -60,6 +60,8 @@ class EditRefused(RuntimeError):
 
 @dataclass
 class Realisation:
+    """One CF written into the world: whether SUMO took it, the expert's relabel, validity and the edited state."""
+
     status: str  # realised | refused | not_planned
     reason: str = ""
     edits: list[Edit] = field(default_factory=list)

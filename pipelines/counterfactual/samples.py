@@ -76,14 +76,17 @@ def random_samples_schema(n_slots: int) -> dict:
 
 
 def check_samples(df: pl.DataFrame, n_slots: int, source: str) -> pl.DataFrame:
+    """Check a CF samples table against its schema (a clear error names ``source`` and the column)."""
     return check_frame(df, cf_samples_schema(n_slots), source)
 
 
 def check_queries(df: pl.DataFrame, source: str) -> pl.DataFrame:
+    """Check a queries table against its schema."""
     return check_frame(df, QUERY_SCHEMA, source)
 
 
 def check_random_samples(df: pl.DataFrame, n_slots: int, source: str) -> pl.DataFrame:
+    """Check a random-control samples table against its schema."""
     return check_frame(df, random_samples_schema(n_slots), source)
 
 

@@ -50,6 +50,8 @@ OUTCOME = "action"
 
 @dataclass(frozen=True)
 class Query:
+    """One DiCE query: the anchor's observation, who is in its slots, the student's class and the target class."""
+
     key: str  # "<route_id>:<frame>"
     row: np.ndarray  # float64 features, feature_names order
     slot_ids: tuple[str, ...]
@@ -81,6 +83,8 @@ class Candidate:
 
 @dataclass
 class QueryResult:
+    """What the search gave for one query: its status, time, reason and the candidate CFs."""
+
     query: Query
     status: str  # found | none_found | timeout | error | no_realisable_feature
     elapsed_s: float
@@ -103,6 +107,7 @@ def target_classes_of(query_class: int, params: CFParams) -> tuple[int, ...]:
 
 
 def make_query(key: str, row: np.ndarray, slot_ids: tuple[str, ...], model, cf: CFParams, obs: ObserveParams) -> Query:
+    """Build the query of an anchor row: rounded features, the student's class and the first target class."""
     names = feature_names(obs.n_slots)
     row = np.asarray(row, dtype=np.float64)
     row = round_features(row, names, np.float64)  # float32 artefacts off: DiCE reads precision from the data

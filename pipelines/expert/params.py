@@ -12,6 +12,8 @@ from pipelines.base import Strict
 
 
 class ExpertParams(Strict):
+    """Section ``expert``: target speeds, margins, horizons and controller gains of the rule-based expert."""
+
     # -- target speeds ------------------------------------------------------
     cruise_speed: float = Field(8.0, gt=0, le=20, description="target speed on a clear straight road")
     junction_speed: float = Field(5.5, gt=0, description="cap inside junctions (internal lanes)")

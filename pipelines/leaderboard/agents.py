@@ -59,6 +59,8 @@ class RouteInfo:
 
 @dataclass(frozen=True)
 class PrivilegedObservation:
+    """What a privileged agent (the expert) sees each control step: the world state, its route plan, the map."""
+
     state: WorldState
     plan: RoutePlan
     static_map: StaticMap

@@ -82,6 +82,8 @@ def route_timeout_s(length_m: float, p: CriteriaParams) -> int:
 # --------------------------------------------------------------------------- lanes
 @dataclass(frozen=True)
 class LaneHit:
+    """The lane nearest to a point: its ids, whether it is inside a junction, distance and heading."""
+
     lane: str
     edge: str
     in_junction: bool

@@ -17,6 +17,8 @@ AGENT_NAMES = ("expert", "constant_speed", "standstill", "learner")
 
 
 class CriteriaParams(Strict):
+    """The leaderboard 1.0 constants of every criterion: collisions, lanes, deviation, block, timeout, lights, stops."""
+
     # collisions (CollisionTest)
     collision_same_actor_s: float = Field(5.0, ge=0, description="a repeated hit of the last actor within this time counts once")
     collision_min_area_m: float = Field(3.0, ge=0, description="a hit within this distance of a registered one counts once")
@@ -50,6 +52,8 @@ class CriteriaParams(Strict):
 
 
 class EvaluateParams(Strict):
+    """Section ``evaluate``: which town, routes and agents are scored in closed loop, and how."""
+
     town: str | None = Field(None, description="town to evaluate; None = towns.test (the held-out town)")
     net_path: Path | None = Field(None, description="a SUMO network of your own (with routes_path)")
     routes_path: Path | None = Field(None, description="routes.json (cfd-routes/1) or a SUMO route file (.rou.xml) for net_path; "

@@ -36,6 +36,7 @@ class AgentError(RuntimeError):
 
 
 def control_period_steps(control_hz: float, step_length: float) -> int:
+    """World steps per agent control step; an error when ``control_hz`` does not divide the step rate."""
     k = 1.0 / (control_hz * step_length)
     if k < 1.0 - 1e-9 or abs(k - round(k)) > 1e-6:
         raise ValueError(f"control_hz={control_hz} does not divide the world's step rate {1.0 / step_length:g} Hz")
@@ -43,6 +44,7 @@ def control_period_steps(control_hz: float, step_length: float) -> int:
 
 
 def checked_control(control) -> Control:
+    """The agent's control, checked to be a finite, in-range ``Control`` (an ``AgentError`` otherwise)."""
     if not isinstance(control, Control):
         raise AgentError(f"run_step returned {type(control).__name__}, not a Control")
     try:

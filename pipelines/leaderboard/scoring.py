@@ -221,6 +221,7 @@ ROUTES_TABLE_SCHEMA = _routes_schema()
 
 
 def write_json_atomic(path: Path, doc: dict) -> None:
+    """Write a results document atomically (numpy scalars as plain numbers)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")

@@ -33,10 +33,12 @@ STRING_COLUMNS = ("sample_id", "source", "route_id", "town", "origin", "cf_id", 
 
 
 def find_shards(root: Path) -> list[Path]:
+    """Every sensor shard (``*.arrow``) under ``root``, sorted."""
     return sorted(Path(root).rglob("*.arrow"))
 
 
 class SensorDataset(Dataset):
+    """A torch dataset over rendered sensor shards: memory-mapped, checked, with a few decoded batches cached."""
     def __init__(self, shards: Sequence[Path] | Path, columns: Sequence[str] | None = None, on_corrupt: str = "raise",
                  verify: bool = False, manifest: Path | None = None, transform: Callable[[dict], dict] | None = None,
                  origins: Sequence[str] | None = None, max_cached_batches: int = 4):

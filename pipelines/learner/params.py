@@ -61,6 +61,8 @@ class LossParams(Strict):
 
 
 class TrainParams(Strict):
+    """How the learner trains: batch size, epochs, optimiser, schedule and validation."""
+
     batch_size: int = Field(32, ge=1)
     epochs: int = Field(6, ge=1)
     lr: float = Field(5e-4, gt=0)
@@ -117,6 +119,8 @@ class ControllerParams(Strict):
 
 
 class LearnerParams(Strict):
+    """Section ``learner``: the model size, its inputs, loss weights, training and safety controller."""
+
     size: Literal["cpu", "paper"] = "cpu"
     inputs: InputsParams = InputsParams()
     loss: LossParams = LossParams()

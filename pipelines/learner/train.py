@@ -31,6 +31,7 @@ def schedule(step: int, warmup: int, total: int, min_ratio: float) -> float:
 
 
 def steps_per_epoch(n_train: int, batch_size: int) -> int:
+    """Optimiser steps in one pass over ``n_train`` samples (at least one)."""
     return max(1, math.ceil(n_train / batch_size))
 
 

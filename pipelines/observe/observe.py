@@ -33,6 +33,8 @@ def control_id(c: TrafficControl) -> str:
 
 @dataclass(frozen=True)
 class Observation:
+    """The filtered observation of one frame: the feature vector and who fills each slot."""
+
     features: np.ndarray  # float32, feature_names(n_slots) order
     slot_ids: tuple[str, ...]  # who is in each slot ("" = padding)
     names: tuple[str, ...]

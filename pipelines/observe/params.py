@@ -8,6 +8,8 @@ from pipelines.base import Strict
 
 
 class ObserveParams(Strict):
+    """Section ``observe``: slots, ranges and horizons of the filtered observation."""
+
     n_slots: int = Field(4, ge=1, le=16, description="actor slots: the paper's 4 nearest actors")
     sensor_range: float = Field(50.0, gt=0, description="actors and stop lines farther than this (m) are not observed")
     junction_horizon: float = Field(50.0, gt=0, description="cap of junction_dist, m")

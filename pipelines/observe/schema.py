@@ -84,22 +84,27 @@ ROUNDING = {"x": 1, "y": 1, "yaw": 2, "speed": 1, "type": 0, "state": 0,
 
 
 def state_code(char: str) -> int:
+    """The observation's integer code of a SUMO link state character."""
     return _STATE_OF_CHAR.get(char, STATE_OTHER)
 
 
 def slot_col(k: int, field: str) -> str:
+    """The column name of ``field`` in slot ``k`` (``s<k>_<field>``)."""
     return f"s{k}_{field}"
 
 
 def feature_names(n_slots: int = 4) -> tuple[str, ...]:
+    """Every feature column of an observation with ``n_slots`` slots, in order."""
     return EXTENSION_FEATURES + tuple(slot_col(k, f) for k in range(n_slots) for f in SLOT_FIELDS)
 
 
 def decimals_of(feature: str) -> int:
+    """Decimals a feature is rounded to."""
     return ROUNDING[feature.split("_", 1)[1] if feature[0] == "s" and feature[1].isdigit() else feature]
 
 
 def key_columns(n_slots: int = 4) -> dict[str, pl.DataType]:
+    """The key columns of an observation table (route, town, frame, the slots' actor ids)."""
     cols = {"route_id": pl.String, "town": pl.String, "frame": pl.Int32}
     cols.update({f"slot{k}_id": pl.String for k in range(n_slots)})
     return cols
@@ -125,6 +130,7 @@ def check_frame(df: pl.DataFrame, schema: dict[str, pl.DataType], source: str) -
 
 
 def read_observations(path: Path, n_slots: int = 4, extra: dict[str, pl.DataType] | None = None) -> pl.DataFrame:
+    """Read an observation table and check it against its schema."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"observation file {path} does not exist")

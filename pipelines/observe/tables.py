@@ -15,6 +15,7 @@ LABEL_COLUMNS = {"action_class": pl.Int8, "hazard": pl.String}
 
 
 def observation_schema(n_slots: int) -> dict:
+    """The schema of an observation table with the expert's labels."""
     return table_schema(n_slots, LABEL_COLUMNS)
 
 

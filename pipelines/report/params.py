@@ -8,6 +8,8 @@ from pipelines.base import Strict
 
 
 class ReportParams(Strict):
+    """Section ``report``: confidence level, power, bootstrap and the paired comparisons."""
+
     level: float = Field(0.95, gt=0, lt=1, description="confidence level of every interval and of the detectable difference")
     power: float = Field(0.8, gt=0, lt=1, description="power at which detectable_difference is solved")
     n_boot: int = Field(2000, ge=100, description="bootstrap resamples of the per-km intervals (over routes)")

@@ -14,6 +14,7 @@ ROUTE_COLOURS = {"long": "#1f77b4", "short": "#2ca02c", "tiny": "#9467bd"}
 
 
 def junction_control(node_type: str) -> str:
+    """The control of a junction for the map's legend (signal, stop, priority, other) from its SUMO type."""
     if node_type.startswith("traffic_light"):
         return "signal"
     if node_type in ("allway_stop", "priority_stop"):

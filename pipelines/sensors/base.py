@@ -23,6 +23,8 @@ class SensorError(ValueError):
 
 @dataclass(frozen=True)
 class TensorSpec:
+    """The shape and dtype of one sensor output (a variable first dimension for point clouds)."""
+
     shape: tuple[int, ...]
     dtype: str  # numpy dtype name
 
@@ -43,10 +45,12 @@ class TensorSpec:
 
 
 def frame_label(state: WorldState) -> str:
+    """A frame's name in error messages (town, step, time)."""
     return f"{state.town} step {state.step} (t={state.time:.2f}s)"
 
 
 def require_map(state: WorldState, static_map: StaticMap | None) -> StaticMap:
+    """The static map of the frame's town, or a ``SensorError`` when it is missing or of another town."""
     if static_map is None:
         raise SensorError(f"frame {frame_label(state)}: the town map of {state.town!r} is missing")
     if static_map.town != state.town:
@@ -55,6 +59,8 @@ def require_map(state: WorldState, static_map: StaticMap | None) -> StaticMap:
 
 
 class Sensor(ABC):
+    """A renderer of one sensor: its output specs and what it sees in a world state."""
+
     name: str
 
     @abstractmethod

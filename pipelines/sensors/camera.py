@@ -77,6 +77,7 @@ def gl_context():
 
 
 def gl_available() -> bool:
+    """Whether a headless OpenGL context can be made here (else the CPU renderer is used)."""
     try:
         gl_context()
         return True
@@ -98,6 +99,7 @@ def camera_pose(state: WorldState, p: CameraParams) -> tuple[np.ndarray, np.ndar
 
 
 def intrinsics(p: CameraParams) -> tuple[float, float, float, float]:
+    """The pinhole intrinsics ``(fx, fy, cx, cy)`` of a camera."""
     fx = (p.width / 2.0) / math.tan(math.radians(p.fov_deg) / 2.0)
     return fx, fx, p.width / 2.0, p.height / 2.0
 

@@ -41,6 +41,7 @@ class ShardError(RuntimeError):
 
 
 def shard_schema(tensors: dict[str, TensorSpec]) -> pa.Schema:
+    """The Arrow schema of a sensor shard holding ``tensors`` (shapes and dtypes in its metadata)."""
     fields = [pa.field(k, t, nullable=False) for k, t in META_COLUMNS.items()]
     for name, spec in tensors.items():
         dt = pa.from_numpy_dtype(np.dtype(spec.dtype))
@@ -50,6 +51,7 @@ def shard_schema(tensors: dict[str, TensorSpec]) -> pa.Schema:
 
 
 def tensor_specs(schema: pa.Schema, where: str = "") -> dict[str, TensorSpec]:
+    """The tensor specs stored in a shard's schema; a ``ShardError`` for a file of another format."""
     md = schema.metadata or {}
     if md.get(b"cfd_format", b"").decode() != SHARD_FORMAT:
         raise ShardError(f"{where}: not a {SHARD_FORMAT} shard (format tag {md.get(b'cfd_format')!r})")
@@ -61,6 +63,7 @@ def tensor_specs(schema: pa.Schema, where: str = "") -> dict[str, TensorSpec]:
 
 
 def rows_to_batch(rows: list[dict], schema: pa.Schema) -> pa.RecordBatch:
+    """An Arrow record batch of rendered rows (tensors flattened to lists)."""
     specs = tensor_specs(schema, "schema")
     cols = []
     for f in schema:
@@ -133,6 +136,7 @@ def open_shard(path: Path) -> pa.ipc.RecordBatchFileReader:
 
 
 def file_sha256(path: Path, chunk: int = 1 << 22) -> str:
+    """SHA-256 of a file, read in chunks."""
     h = hashlib.sha256()
     with open(path, "rb") as f:
         while block := f.read(chunk):

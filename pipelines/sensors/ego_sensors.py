@@ -19,6 +19,7 @@ from pipelines.world.static_map import StaticMap
 
 
 def frame_rng(seed: int, state: WorldState) -> np.random.Generator:
+    """The noise generator of one frame: the same for the same seed, town and step."""
     return np.random.default_rng([seed, zlib.crc32(state.town.encode()), max(int(state.step), 0)])
 
 

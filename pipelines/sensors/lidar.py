@@ -238,6 +238,8 @@ def bev_histogram(points_xyz: np.ndarray, p: LidarParams) -> np.ndarray:
 
 
 class Lidar(Sensor):
+    """The LiDAR: rays cast against the scene's actors, buildings and ground, as points and a BEV histogram."""
+
     name = "lidar"
 
     def __init__(self, params: LidarParams):

@@ -15,6 +15,8 @@ from pipelines.base import Strict, TaskRunnerParams
 
 
 class CameraParams(Strict):
+    """One camera: name, resolution, field of view and mounting."""
+
     name: str = Field("front", pattern=r"^[a-z][a-z0-9_]*$")
     width: int = Field(320, ge=16, le=4096)
     height: int = Field(240, ge=16, le=4096)
@@ -29,6 +31,8 @@ class CameraParams(Strict):
 
 
 class LidarParams(Strict):
+    """The LiDAR: channels, field of view, range, rate, mounting and its BEV grid."""
+
     channels: int = Field(32, ge=1, le=256)
     upper_fov_deg: float = 10.0
     lower_fov_deg: float = -30.0
@@ -67,18 +71,24 @@ class LidarParams(Strict):
 
 
 class GnssParams(Strict):
+    """GNSS noise."""
+
     noise_std_m: float = Field(0.5, ge=0)
     heading_noise_std_deg: float = Field(1.0, ge=0)
     seed: int = 11
 
 
 class ImuParams(Strict):
+    """IMU noise."""
+
     accel_noise_std: float = Field(0.05, ge=0, description="m/s^2")
     gyro_noise_std: float = Field(0.005, ge=0, description="rad/s")
     seed: int = 13
 
 
 class TargetsParams(Strict):
+    """The learner's targets: waypoints, the density map grid, the traffic-info distances."""
+
     n_waypoints: int = Field(10, ge=1)
     grid_cells: int = Field(20, ge=2, description="density map is grid_cells x grid_cells")
     cell_m: float = Field(1.0, gt=0)
@@ -91,6 +101,8 @@ class TargetsParams(Strict):
 
 
 class SensorsParams(Strict):
+    """Section ``sensors``: the cameras, the LiDAR, the ego sensors, the targets and the render fan-out."""
+
     cameras: list[CameraParams] = [CameraParams()]
     side_cameras: bool = Field(False, description="add InterFuser's left/right cameras (yaw +-60 deg)")
     side_width: int = Field(160, ge=16)

@@ -318,6 +318,7 @@ def static_boxes(static_map: StaticMap) -> np.ndarray:
 
 
 def build_static_mesh(static_map: StaticMap) -> Mesh:
+    """The town's static geometry (ground, roads, buildings, poles, parked cars) as one mesh."""
     parts: list[Mesh] = []
     xmin, ymin, xmax, ymax = static_map.bounds
     # ground: tiled so culling works and no triangle is huge
@@ -399,11 +400,13 @@ def scene_actors(state: WorldState, static_map: StaticMap) -> Actors:
 
 
 def actor_rgb(kind: np.ndarray) -> np.ndarray:
+    """The RGB colour of each actor kind."""
     table = np.array([KIND_RGB[ActorKind(k)] for k in range(len(ActorKind))], np.float64)
     return table[kind.astype(np.int64)]
 
 
 def actor_sem(kind: np.ndarray) -> np.ndarray:
+    """The semantic class of each actor kind."""
     table = np.array([SEM_OF_KIND[ActorKind(k)] for k in range(len(ActorKind))], np.uint8)
     return table[kind.astype(np.int64)]
 

@@ -72,6 +72,7 @@ def grid_centres(p: TargetsParams) -> tuple[np.ndarray, np.ndarray]:
 
 
 def density_map(state: WorldState, static_map: StaticMap | None, p: TargetsParams) -> np.ndarray:
+    """InterFuser's object density map around the ego: grid cells x 7 channels (prob, offsets, yaw, size, speed)."""
     n, cell = p.grid_cells, p.cell_m
     xs, ys = grid_centres(p)
     out = np.zeros((n, n, 7), np.float32)
@@ -140,6 +141,7 @@ def interfuser_encoding(dmap: np.ndarray) -> np.ndarray:
 
 
 def light_class(state_char: str) -> int:
+    """The learner's traffic-light class of a SUMO link state character."""
     if state_char in ("r", "u"):
         return LIGHT_RED
     if state_char in ("y", "Y"):
@@ -150,6 +152,7 @@ def light_class(state_char: str) -> int:
 
 
 def traffic_info(state: WorldState, plan: RoutePlan, p: TargetsParams) -> dict[str, int]:
+    """The traffic-info targets of a frame: the light ahead, a stop sign ahead, in a junction."""
     s = state.ego.route_s
     light, stop = LIGHT_NONE, 0
     for c in sorted(state.controls, key=lambda c: c.s):
@@ -166,6 +169,8 @@ def traffic_info(state: WorldState, plan: RoutePlan, p: TargetsParams) -> dict[s
 
 @dataclass(frozen=True)
 class RouteKeypoints:
+    """The route's sparse target points with their navigation commands (what the learner is told)."""
+
     s: np.ndarray  # (K,) arc length
     xy: np.ndarray  # (K, 2) world
     command: np.ndarray  # (K,) int8 RoadOption

@@ -87,6 +87,7 @@ def train_student(table: pl.DataFrame, labels: np.ndarray, params: StudentParams
 
 
 def save_student(model, path: Path) -> None:
+    """Write the student model (XGBoost JSON with its schema attributes) atomically."""
     with atomic_path(path, keep_suffix=True) as tmp:  # the temporary name keeps the suffix: xgboost picks the format from it
         model.save_model(str(tmp))
 
@@ -123,6 +124,7 @@ def _with_threads(model, nthread: int):
 
 
 def check_student_schema(model, n_slots: int, source: str) -> None:
+    """Refuse a model trained on another observation schema, naming the columns that differ."""
     booster = model.get_booster()
     expected = list(feature_names(n_slots))
     got = booster.attr("cfd_features")

@@ -8,6 +8,8 @@ from pipelines.base import Strict
 
 
 class StudentParams(Strict):
+    """Section ``student``: the XGBoost hyper-parameters, class balance, validation split and fidelity floors."""
+
     n_estimators: int = Field(300, ge=1)
     max_depth: int = Field(6, ge=1, le=16)
     learning_rate: float = Field(0.1, gt=0, le=1)

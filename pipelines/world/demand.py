@@ -51,6 +51,8 @@ VEHICLE_CLASSES = (("cars_per_hour", "car", "car", "passenger", 200.0),
 
 @dataclass(frozen=True)
 class DemandCounts:
+    """How many vehicles (by type) and persons a generated demand holds."""
+
     vehicles: dict[str, int]  # vType id -> number of vehicles (cars by size)
     persons: int
 
@@ -59,6 +61,7 @@ class DemandCounts:
 
 
 def vtypes_xml() -> str:
+    """The vehicle types of the demand (three car sizes, motorcycle, bicycle) as SUMO XML."""
     cars = "\n".join(f'        <vType id="{i}" vClass="passenger" length="{ln}" width="{w}" height="{h}" minGap="2.5" '
                      f'accel="2.6" decel="4.5" sigma="0" probability="{p}"/>' for i, ln, w, h, p in CAR_TYPES)
     return VTYPES_XML.format(cars=cars)
@@ -125,6 +128,7 @@ def _routes_or_empty(net_path: Path, trips: list[Path], vtypes: Path, out: Path,
 
 
 def count_demand(vehicles_xml: str, persons_xml: str) -> DemandCounts:
+    """Count the vehicles by type and the persons of generated demand files."""
     root = ET.fromstring(vehicles_xml.encode())
     by_type = Counter(v.get("type") for v in root.iter("vehicle"))
     persons = sum(1 for _ in ET.fromstring(persons_xml.encode()).iter("person"))

@@ -14,6 +14,8 @@ from pipelines.world.state import Control, EgoState, wrap_angle
 
 @dataclass(frozen=True)
 class VehicleModel:
+    """The ego's kinematic bicycle with a simple powertrain: steer, throttle and brake to motion."""
+
     wheelbase: float = 2.9  # m
     max_steer: float = 0.6  # rad of front-wheel angle at steer = +-1
     max_accel: float = 3.5  # m/s^2 at full throttle, standing still

@@ -38,6 +38,8 @@ _ROUND = 2  # decimals written to the file; placement checks use the rounded sha
 
 @dataclass(frozen=True)
 class Layout:
+    """A town's static layout: buildings, poles and parked cars."""
+
     buildings: list[np.ndarray]  # polygons (N, 2)
     building_heights: list[float]
     poles: np.ndarray  # (N, 4): x, y, radius, height
@@ -256,6 +258,7 @@ def layout_xml(layout: Layout) -> str:
 
 
 def write_layout(path: Path, layout: Layout) -> Path:
+    """Write a layout as SUMO polygons (an additional file) atomically."""
     path = Path(path)
     with atomic_path(path) as tmp:
         tmp.write_text(layout_xml(layout))

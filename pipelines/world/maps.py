@@ -29,6 +29,7 @@ def sumo_binary(name: str) -> str:
 
 
 def sumo_tool(name: str) -> str:
+    """The path of one of SUMO's tool scripts (e.g. ``randomTrips.py``)."""
     import sumo
 
     path = Path(sumo.SUMO_HOME) / "tools" / name
@@ -43,6 +44,7 @@ def normalise_sumo_header(text: str) -> str:
 
 
 def run_tool(args: list[str], what: str) -> None:
+    """Run a SUMO binary or tool; a non-zero exit raises with the end of its stderr."""
     proc = subprocess.run(args, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"{what} failed ({Path(args[0]).name} exit {proc.returncode}): {proc.stderr.strip()[-800:]}")

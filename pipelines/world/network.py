@@ -34,14 +34,17 @@ def read_net(path: Path):
 
 @lru_cache(maxsize=8)
 def cached_net(path: str):
+    """``read_net`` of a path, read once per process."""
     return read_net(Path(path))
 
 
 def car_lanes(edge) -> list:
+    """The lanes of an edge that cars may use."""
     return [ln for ln in edge.getLanes() if ln.allows(CAR_CLASS)]
 
 
 def is_car_edge(edge) -> bool:
+    """Whether an edge is a normal (not internal) edge with a car lane."""
     return edge.getFunction() == "" and bool(car_lanes(edge))
 
 

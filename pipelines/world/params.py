@@ -14,6 +14,8 @@ from pipelines.world.recipes import TOWN_RECIPES
 
 
 class LayoutParams(Strict):
+    """The static layout's geometry: building sizes and setbacks, parked-car rows, poles."""
+
     building_setback_m: float = Field(3.0, ge=0.5, description="gap between a sidewalk's outer edge and a building front")
     building_frontage_m: tuple[float, float] = (10.0, 24.0)
     building_depth_m: tuple[float, float] = (8.0, 18.0)
@@ -37,6 +39,8 @@ class LayoutParams(Strict):
 
 
 class RouteGenParams(Strict):
+    """Length bands of the long, short and tiny route sets and how hard to search for them."""
+
     long_range_m: tuple[float, float] = Field((1500.0, 2500.0), description="long routes: leaderboard-like, >= 1.5 km")
     short_range_m: tuple[float, float] = (300.0, 600.0)
     tiny_range_m: tuple[float, float] = Field((20.0, 150.0), description="tiny: under 150 m")
@@ -44,6 +48,8 @@ class RouteGenParams(Strict):
 
 
 class WorldParams(Strict):
+    """Section ``world``: the simulation step, warm-up, seed, the ego's size and the state radius."""
+
     step_length: float = Field(0.1, gt=0, le=0.5, description="simulation step, s")
     warmup_s: float = Field(60.0, ge=0, description="traffic warm-up before the ego enters, s")
     seed: int = 42
@@ -54,6 +60,8 @@ class WorldParams(Strict):
 
 
 class DemandParams(Strict):
+    """The traffic of a town: insertion rates per hour by class and parked cars per km."""
+
     cars_per_hour: float = Field(ge=0, description="car insertions per hour over the whole town")
     motorcycles_per_hour: float = Field(ge=0)
     bicycles_per_hour: float = Field(ge=0)
@@ -63,12 +71,16 @@ class DemandParams(Strict):
 
 
 class RouteSetParams(Strict):
+    """How many routes of each kind a town gets."""
+
     long: int = Field(ge=0)
     short: int = Field(ge=0)
     tiny: int = Field(ge=0)
 
 
 class TownsParams(Strict):
+    """Section ``towns``: the training and held-out towns, their demand, route sets, layout and route generation."""
+
     train: list[str]
     test: str
     seed: int = 7

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class TownRecipe:
+    """How one town is generated: its ``netgenerate`` call, seed and the shares of junction controls."""
+
     name: str
     topology: str  # grid | spider | rand
     netgenerate: tuple[str, ...]

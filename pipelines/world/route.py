@@ -35,6 +35,8 @@ class RouteError(ValueError):
 
 @dataclass(frozen=True)
 class Route:
+    """One route: its town, kind, edges and length (the format of ``routes.json``)."""
+
     id: str
     town: str
     kind: str
@@ -57,6 +59,7 @@ class Route:
 
 
 def write_routes(path: Path, town: str, routes: list[Route]) -> None:
+    """Write a town's routes as ``routes.json`` atomically."""
     doc = {"town": town, "format": ROUTE_FORMAT, "routes": [r.to_json() for r in routes]}
     tmp = Path(str(path) + ".tmp")
     tmp.write_text(json.dumps(doc, indent=1))
@@ -64,6 +67,7 @@ def write_routes(path: Path, town: str, routes: list[Route]) -> None:
 
 
 def read_routes(path: Path) -> list[Route]:
+    """Read and check a ``routes.json``."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"route file {path} does not exist")
@@ -125,6 +129,8 @@ class LaneChange:
 
 @dataclass
 class RoutePlan:
+    """A route as a polyline with arc lengths, its lane spans, planned controls and lane changes."""
+
     route: Route
     points: np.ndarray  # (N, 2) polyline, ~1 m spacing
     s: np.ndarray  # (N,) cumulative distance

@@ -31,12 +31,15 @@ log = logging.getLogger(__name__)
 
 @dataclass
 class CarGraph:
+    """The car-drivable edges of a network and how they connect (for drawing routes)."""
+
     edges: list[str]  # sorted car edge ids
     length: dict[str, float]  # length of the edge's first car lane
     succ: dict[str, list[tuple[str, float]]]  # edge -> [(next edge, internal length through the junction)]
 
 
 def car_graph(net) -> CarGraph:
+    """Build the :class:`CarGraph` of a network."""
     edges = sorted(e.getID() for e in net.getEdges() if is_car_edge(e))
     length, succ = {}, {}
     for eid in edges:
@@ -135,10 +138,12 @@ def _make_route(net, town: str, kind: str, index: int, edges: list[str]) -> Rout
 
 
 def kind_range(kind: str, params: RouteGenParams) -> tuple[float, float]:
+    """The length band ``(lo, hi)`` of a route kind."""
     return {"long": params.long_range_m, "short": params.short_range_m, "tiny": params.tiny_range_m}[kind]
 
 
 def in_range(length: float, lo: float, hi: float) -> bool:
+    """Whether a length falls in the band ``[lo, hi)``."""
     return lo <= length < hi
 
 

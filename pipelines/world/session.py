@@ -359,4 +359,5 @@ class World:
 
 
 def sumo_version() -> str:
+    """The version of the SUMO that libsumo runs."""
     return _libsumo().getVersion()[1] if hasattr(_libsumo(), "getVersion") else os.environ.get("SUMO_VERSION", "?")

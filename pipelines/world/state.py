@@ -49,6 +49,8 @@ def wrap_angle(a):
 
 @dataclass(frozen=True)
 class EgoState:
+    """The ego's state: pose, speed, acceleration, steering, size and its position along the route."""
+
     x: float
     y: float
     yaw: float
@@ -168,6 +170,8 @@ class Actors:
 
 
 class ControlKind(IntEnum):
+    """The kind of a stop line on the route: a signal, a stop sign or a yield."""
+
     SIGNAL = 0  # a traffic-light controlled link
     STOP = 1  # stop sign (priority_stop / allway_stop junction): full stop, then go
     YIELD = 2  # unsignalised junction entered from a minor road

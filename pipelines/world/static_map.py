@@ -24,6 +24,8 @@ SIGNAL_HEAD_HEIGHT = 3.0  # m, bottom of the lit lamp
 
 @dataclass(frozen=True)
 class LaneGeom:
+    """One lane's geometry: its centre line, width and kind (road, internal, sidewalk, crossing, walking area)."""
+
     id: str
     edge: str
     kind: str  # road | internal | sidewalk | crossing | walkingarea
@@ -33,6 +35,8 @@ class LaneGeom:
 
 @dataclass(frozen=True)
 class SignalHead:
+    """Where one signal head of a traffic light stands (for the renderers)."""
+
     tls_id: str
     link_index: int
     x: float
@@ -44,6 +48,8 @@ class SignalHead:
 
 @dataclass
 class StaticMap:
+    """Everything of a town that does not move: lanes, junctions, buildings, poles, parked cars, signal heads."""
+
     town: str
     lanes: list[LaneGeom]
     junctions: dict[str, np.ndarray]  # junction id -> polygon (N, 2)
@@ -214,6 +220,7 @@ def _on_car_lane(segments: np.ndarray, x: float, y: float, margin: float = 0.4) 
 
 
 def load_static_map(town: str, net_path: Path, layout_path: Path, net=None) -> StaticMap:
+    """Read a town's static map from its network and layout files."""
     net = net or read_net(net_path)
     lanes = []
     for edge in net.getEdges(withInternal=True):

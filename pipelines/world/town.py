@@ -110,6 +110,8 @@ class TownFiles:
 
 @dataclass
 class TownSummary:
+    """What a built town holds: junction controls, road length, demand and route counts, file hashes."""
+
     town: str
     seed: int
     junctions: dict[str, int]  # control type -> count, over junctions where >= 3 roads meet
@@ -133,6 +135,7 @@ def town_seed(base_seed: int, town: str) -> int:
 
 
 def sha256(path: Path) -> str:
+    """SHA-256 of a file."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
@@ -228,6 +231,7 @@ def _swap_into_place(tmp: Path, out_dir: Path) -> None:
 
 
 def read_summary(files: TownFiles) -> dict:
+    """Read a town's ``summary.json``; a ``TownError`` when it is missing or corrupt."""
     try:
         return json.loads(files.summary.read_text())
     except (OSError, ValueError) as e:
