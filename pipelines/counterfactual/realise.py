@@ -79,9 +79,9 @@ class Realisation:
 
 
 def _ls():
-    import libsumo
+    from pipelines.world.sumo_import import libsumo
 
-    return libsumo
+    return libsumo()
 
 
 def _vclass(slot_type: int) -> str:

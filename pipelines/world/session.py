@@ -46,9 +46,9 @@ class WorldSnapshot:
 
 
 def _libsumo():
-    import libsumo
+    from pipelines.world.sumo_import import libsumo
 
-    return libsumo
+    return libsumo()
 
 
 class World:
