@@ -12,7 +12,7 @@ import argparse
 
 from prefect import flow, task
 
-from flows.common import run_cli, DATA, load, write_json
+from flows.common import DATA, load, raise_if_failed, run_cli, wait_for, write_json
 
 MAP_ROOT = DATA / "inputs" / "maps"
 TOWN_ROOT = DATA / "towns"
@@ -37,6 +37,7 @@ def towns_flow(profile: str | None = None) -> dict:
             raise FileNotFoundError(f"map {MAP_ROOT / (name + '.net.xml')} is missing: run `cfd inputs` first")
     towns_json = params.towns.model_dump(mode="json")
     futures = {n: build_one.submit(n, towns_json) for n in names}
+    raise_if_failed(wait_for(futures, len(names), "towns", "town"), "town")
     result = {n: f.result() for n, f in futures.items()}
     write_json(TOWN_ROOT / "towns.json", {"train": params.towns.train, "test": params.towns.test, "towns": result})
     return result
