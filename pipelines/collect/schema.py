@@ -60,6 +60,7 @@ def check_schema(df: pl.DataFrame, schema: dict, where: str, error: type[Excepti
 
 
 def read_table(path: Path, schema: dict) -> pl.DataFrame:
+    """Read one log table and check it against ``schema``; a missing or mistyped column names the file."""
     path = Path(path)
     if not path.exists():
         raise SchemaError(f"{path}: file does not exist")
@@ -95,7 +96,7 @@ class LogBuilder:
             "wp_x": [float(v) for v in action.waypoints[:, 0]], "wp_y": [float(v) for v in action.waypoints[:, 1]],
             "target_speed": float(action.target_speed), "steer": float(action.control.steer),
             "throttle": float(action.control.throttle), "brake": float(action.control.brake),
-            "action_class": int(action.action_class), "hazard": str(getattr(action.hazard, "name", action.hazard)).lower(),
+            "action_class": int(action.action_class), "hazard": action.hazard.name.lower(),
             "hazard_actor": action.hazard_actor or "",
         })
         a = state.actors
@@ -136,6 +137,7 @@ def world_states(tables: dict[str, pl.DataFrame]):
 
 def frame_state(row: dict, actors: pl.DataFrame | None, controls: pl.DataFrame | None,
                 signals: pl.DataFrame | None) -> WorldState:
+    """Rebuild the ``WorldState`` of one logged frame from its row and its actor, control and signal rows."""
     ego = EgoState(x=row["ego_x"], y=row["ego_y"], yaw=row["ego_yaw"], speed=row["ego_speed"], accel=row["ego_accel"],
                    yaw_rate=row["ego_yaw_rate"], steer=row["ego_steer"], length=row["ego_length"],
                    width=row["ego_width"], route_s=row["ego_route_s"], lateral=row["ego_lateral"])

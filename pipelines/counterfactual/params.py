@@ -6,13 +6,15 @@ from typing import Literal, get_args
 
 from pydantic import Field, field_validator
 
-from pipelines.base import Strict
+from pipelines.base import Strict, TaskRunnerParams
 
 
 ActionName = Literal["GO", "SLOW", "STOP"]  # the student's classes (pipelines.student.model.class_names)
 
 
 class CFParams(Strict):
+    """Section ``counterfactual``: the DiCE search, its target classes and checks, the anchors and the realisation."""
+
     method: Literal["random", "genetic", "kdtree"] = "random"
     total_cfs: int = Field(4, ge=1, le=32, description="CFs kept per query (after projection, checks and the sparsest-first pick)")
     dice_total_cfs: int = Field(16, ge=1, le=64, description="DiCE total_CFs per query: candidates projected and checked, "
@@ -60,6 +62,8 @@ class CFParams(Strict):
     random_control_seed: int = Field(0, description="seed of the random edits (with the route's world seed and the CF id)")
     random_control_attempts: int = Field(200, ge=1, description="draws per valid CF until one keeps the search's rules "
                                          "(ranges, projection, no overlaps) and plans to the CF's kinds of edits")
+    # fan-out of the step-2 routes (each in its own process, like collect); not part of the shards' fingerprint
+    task_runner: TaskRunnerParams = TaskRunnerParams()
 
     @field_validator("target_of", mode="before")
     @classmethod

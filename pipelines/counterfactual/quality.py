@@ -50,16 +50,19 @@ from pipelines.student.model import class_names
 
 
 def feature_scale(train_features: np.ndarray) -> np.ndarray:
+    """Per-feature range in the training data (1 where constant): the scale of every CF distance."""
     rng = np.nanmax(train_features, axis=0) - np.nanmin(train_features, axis=0)
     return np.where(rng > 1e-6, rng, 1.0)
 
 
 def proximity(q: np.ndarray, cf: np.ndarray, scale: np.ndarray) -> tuple[float, float, int]:
+    """``(L1, L2, features changed)`` between a query and its CF, each feature divided by its scale."""
     d = (cf - q) / scale
     return float(np.abs(d).sum()), float(math.sqrt(float((d ** 2).sum()))), int((np.abs(cf - q) > 1e-4).sum())
 
 
 def diversity(cfs: np.ndarray, scale: np.ndarray) -> float:
+    """Mean pairwise scaled L1 distance among one query's CFs (nan for fewer than two)."""
     if len(cfs) < 2:
         return float("nan")
     d = [np.abs((cfs[i] - cfs[j]) / scale).sum() for i in range(len(cfs)) for j in range(i + 1, len(cfs))]
@@ -94,6 +97,28 @@ def _block(df: pl.DataFrame, max_err: float) -> dict:
         "realised_within_tolerance": _share(int((err <= max_err).sum()), realised.height),
         "student_error_share_of_invalid": _share(
             int((missed["student_realised"] == missed["target_class"]).sum()), missed.height),
+    }
+
+
+EXPERT_VALIDITY_FLOOR = 0.6  # the expert validity the fine-tune arm needs to be worth running
+
+
+def finetune_shares(rep: dict, factual_frames: int) -> dict:
+    """How much the valid CFs weigh in the fine-tuning data, from a :func:`cf_quality` report and the step-2 frames.
+
+    * ``valid_cf_share_of_finetune_set``: the CF share of the fine-tuning set (the paper's 32,711 of 267,447):
+      valid CFs / (valid CFs + factual step-2 frames), i.e. every factual frame kept and every valid CF added;
+    * ``valid_cf_share_equal_budget``: valid / factual, the share at an exactly equal budget (CF-Driver drops
+      as many factual frames as it adds CFs), which is higher;
+    * ``anchors_per_factual_frame``; ``meets_expert_validity_floor``: expert validity at least
+      ``EXPERT_VALIDITY_FLOOR`` (False when no CF passed).
+    """
+    return {
+        "factual_frames": factual_frames,
+        "valid_cf_share_of_finetune_set": rep["n_valid"] / max(rep["n_valid"] + factual_frames, 1),
+        "valid_cf_share_equal_budget": rep["n_valid"] / max(factual_frames, 1),
+        "anchors_per_factual_frame": rep["n_anchors"] / max(factual_frames, 1),
+        "meets_expert_validity_floor": bool(rep["expert_validity"] >= EXPERT_VALIDITY_FLOOR) if rep["n_passing"] else False,
     }
 
 
@@ -156,6 +181,7 @@ def random_control_quality(random_samples: pl.DataFrame) -> dict:
 
 
 def rejection_reason(reason: str) -> str:
+    """The category of a CF's check failure (not_realisable, student, surplus, duplicate, constraint)."""
     if reason.startswith("not realisable"):
         return "not_realisable"
     if reason.startswith("student"):
@@ -168,6 +194,7 @@ def rejection_reason(reason: str) -> str:
 
 
 def rejection_counts(samples: pl.DataFrame) -> dict[str, int]:
+    """How many CFs failed their check, by :func:`rejection_reason`."""
     out: dict[str, int] = {}
     for r in samples.filter(~pl.col("passes_check"))["check_reason"].to_list():
         k = rejection_reason(r)

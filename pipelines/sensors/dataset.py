@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 from typing import Iterable
 
 import numpy as np
 import pyarrow as pa
 
+from pipelines.files import atomic_path
 from pipelines.sensors.base import TensorSpec
 
 SHARD_FORMAT = "cfd-sensors/2"  # 2: anchor_sample_id
@@ -41,6 +41,7 @@ class ShardError(RuntimeError):
 
 
 def shard_schema(tensors: dict[str, TensorSpec]) -> pa.Schema:
+    """The Arrow schema of a sensor shard holding ``tensors`` (shapes and dtypes in its metadata)."""
     fields = [pa.field(k, t, nullable=False) for k, t in META_COLUMNS.items()]
     for name, spec in tensors.items():
         dt = pa.from_numpy_dtype(np.dtype(spec.dtype))
@@ -50,6 +51,7 @@ def shard_schema(tensors: dict[str, TensorSpec]) -> pa.Schema:
 
 
 def tensor_specs(schema: pa.Schema, where: str = "") -> dict[str, TensorSpec]:
+    """The tensor specs stored in a shard's schema; a ``ShardError`` for a file of another format."""
     md = schema.metadata or {}
     if md.get(b"cfd_format", b"").decode() != SHARD_FORMAT:
         raise ShardError(f"{where}: not a {SHARD_FORMAT} shard (format tag {md.get(b'cfd_format')!r})")
@@ -61,6 +63,7 @@ def tensor_specs(schema: pa.Schema, where: str = "") -> dict[str, TensorSpec]:
 
 
 def rows_to_batch(rows: list[dict], schema: pa.Schema) -> pa.RecordBatch:
+    """An Arrow record batch of rendered rows (tensors flattened to lists)."""
     specs = tensor_specs(schema, "schema")
     cols = []
     for f in schema:
@@ -89,12 +92,9 @@ def rows_to_batch(rows: list[dict], schema: pa.Schema) -> pa.RecordBatch:
 def write_shard(path: Path, rows: Iterable[dict], schema: pa.Schema, batch_rows: int = 32,
                 compression: str = "none") -> int:
     """Write rows to ``path`` atomically (temporary name, then rename). Returns the number of rows."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
     opts = pa.ipc.IpcWriteOptions(compression=None if compression == "none" else compression)
     n = 0
-    try:
+    with atomic_path(path) as tmp:
         with pa.OSFile(str(tmp), "wb") as sink, pa.ipc.new_file(sink, schema, options=opts) as w:
             buf: list[dict] = []
             for r in rows:
@@ -106,10 +106,6 @@ def write_shard(path: Path, rows: Iterable[dict], schema: pa.Schema, batch_rows:
             if buf:
                 w.write_batch(rows_to_batch(buf, schema))
                 n += len(buf)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return n
 
 
@@ -140,6 +136,7 @@ def open_shard(path: Path) -> pa.ipc.RecordBatchFileReader:
 
 
 def file_sha256(path: Path, chunk: int = 1 << 22) -> str:
+    """SHA-256 of a file, read in chunks."""
     h = hashlib.sha256()
     with open(path, "rb") as f:
         while block := f.read(chunk):

@@ -8,27 +8,21 @@ on load with the columns that differ, rather than silently mis-reading inputs.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import polars as pl
 
+from pipelines.expert import ActionClass
+from pipelines.files import atomic_path
 from pipelines.observe.schema import SCHEMA_VERSION, feature_names
 from pipelines.student.params import StudentParams
 
-DEFAULT_CLASS_NAMES = ("GO", "SLOW", "STOP")
-
 
 def class_names() -> tuple[str, ...]:
-    """Names of the action classes by index, from the expert's enum when it is importable."""
-    try:
-        from pipelines.expert import ActionClass  # type: ignore[attr-defined]
-
-        return tuple(m.name for m in sorted(ActionClass, key=int))
-    except Exception:  # the expert package may not export it: the log's int8 codes are 0 GO, 1 SLOW, 2 STOP
-        return DEFAULT_CLASS_NAMES
+    """Names of the action classes by index (the expert's ActionClass: 0 GO, 1 SLOW, 2 STOP)."""
+    return tuple(m.name for m in sorted(ActionClass, key=int))
 
 
 class StudentSchemaError(ValueError):
@@ -93,10 +87,9 @@ def train_student(table: pl.DataFrame, labels: np.ndarray, params: StudentParams
 
 
 def save_student(model, path: Path) -> None:
-    path = Path(path)
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)  # xgboost picks the format from the suffix
-    model.save_model(str(tmp))
-    os.replace(tmp, path)
+    """Write the student model (XGBoost JSON with its schema attributes) atomically."""
+    with atomic_path(path, keep_suffix=True) as tmp:  # the temporary name keeps the suffix: xgboost picks the format from it
+        model.save_model(str(tmp))
 
 
 def load_student(path: Path, n_slots: int = 4, nthread: int = 1):
@@ -131,6 +124,7 @@ def _with_threads(model, nthread: int):
 
 
 def check_student_schema(model, n_slots: int, source: str) -> None:
+    """Refuse a model trained on another observation schema, naming the columns that differ."""
     booster = model.get_booster()
     expected = list(feature_names(n_slots))
     got = booster.attr("cfd_features")

@@ -6,13 +6,13 @@ generated-on header, which holds a timestamp and the output path, is normalised)
 
 from __future__ import annotations
 
-import os
 import random
 import re
 import subprocess
 import tempfile
 from pathlib import Path
 
+from pipelines.files import atomic_path
 from pipelines.world.recipes import TownRecipe
 
 _HEADER = re.compile(r"<!-- generated on .*?-->\s*", re.S)
@@ -29,6 +29,7 @@ def sumo_binary(name: str) -> str:
 
 
 def sumo_tool(name: str) -> str:
+    """The path of one of SUMO's tool scripts (e.g. ``randomTrips.py``)."""
     import sumo
 
     path = Path(sumo.SUMO_HOME) / "tools" / name
@@ -43,6 +44,7 @@ def normalise_sumo_header(text: str) -> str:
 
 
 def run_tool(args: list[str], what: str) -> None:
+    """Run a SUMO binary or tool; a non-zero exit raises with the end of its stderr."""
     proc = subprocess.run(args, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"{what} failed ({Path(args[0]).name} exit {proc.returncode}): {proc.stderr.strip()[-800:]}")
@@ -92,7 +94,6 @@ def build_map(recipe: TownRecipe, out_path: Path) -> Path:
                   "--walkingareas", "--tls.default-type", "static", "--junctions.corner-detail", "5",
                   "--no-turnarounds.except-deadend", "--no-warnings", "-o", str(final)], f"netconvert for {recipe.name}")
         text = normalise_sumo_header(final.read_text())
-        tmp_out = out_path.with_name(out_path.name + ".tmp")
-        tmp_out.write_text(text)
-        os.replace(tmp_out, out_path)
+        with atomic_path(out_path) as tmp_out:
+            tmp_out.write_text(text)
     return out_path

@@ -1,17 +1,21 @@
-"""Params of the town build that ``pipelines.params.TownsParams`` does not hold (yet).
+"""Params of the world layer: the simulation (``WorldParams``) and the town build (``TownsParams``).
 
-Every default is the production value. ``build_town`` reads ``towns_params.layout``
-and ``towns_params.route_gen`` when the schema has them, else these defaults.
+``TownsParams`` holds the towns, their traffic demand and route sets, and the static layout
+(``LayoutParams``) and route generation (``RouteGenParams``) of ``build_town``. Every default is
+the production value. ``pipelines.params.Params`` composes these with the other layers' params.
 """
 
 from __future__ import annotations
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from pipelines.base import Strict
+from pipelines.world.recipes import TOWN_RECIPES
 
 
 class LayoutParams(Strict):
+    """The static layout's geometry: building sizes and setbacks, parked-car rows, poles."""
+
     building_setback_m: float = Field(3.0, ge=0.5, description="gap between a sidewalk's outer edge and a building front")
     building_frontage_m: tuple[float, float] = (10.0, 24.0)
     building_depth_m: tuple[float, float] = (8.0, 18.0)
@@ -35,7 +39,77 @@ class LayoutParams(Strict):
 
 
 class RouteGenParams(Strict):
+    """Length bands of the long, short and tiny route sets and how hard to search for them."""
+
     long_range_m: tuple[float, float] = Field((1500.0, 2500.0), description="long routes: leaderboard-like, >= 1.5 km")
     short_range_m: tuple[float, float] = (300.0, 600.0)
     tiny_range_m: tuple[float, float] = Field((20.0, 150.0), description="tiny: under 150 m")
     attempts_per_route: int = Field(400, ge=1, description="candidate draws per requested route before giving up")
+
+
+class WorldParams(Strict):
+    """Section ``world``: the simulation step, warm-up, seed, the ego's size and the state radius."""
+
+    step_length: float = Field(0.1, gt=0, le=0.5, description="simulation step, s")
+    warmup_s: float = Field(60.0, ge=0, description="traffic warm-up before the ego enters, s")
+    seed: int = 42
+    ego_length: float = Field(4.6, gt=0)
+    ego_width: float = Field(1.9, gt=0)
+    state_radius_m: float = Field(150.0, gt=0, description="actors farther from the ego are left out of the WorldState "
+                                  "(the LiDAR sees 85 m, the expert plans 45 m ahead)")
+
+
+class DemandParams(Strict):
+    """The traffic of a town: insertion rates per hour by class and parked cars per km."""
+
+    cars_per_hour: float = Field(ge=0, description="car insertions per hour over the whole town")
+    motorcycles_per_hour: float = Field(ge=0)
+    bicycles_per_hour: float = Field(ge=0)
+    pedestrians_per_hour: float = Field(ge=0)
+    parked_cars_per_km: float = Field(ge=0, description="parked cars per km of kerb")
+    duration_s: float = Field(3600.0, gt=0, description="length of the generated demand")
+
+
+class RouteSetParams(Strict):
+    """How many routes of each kind a town gets."""
+
+    long: int = Field(ge=0)
+    short: int = Field(ge=0)
+    tiny: int = Field(ge=0)
+
+
+class TownsParams(Strict):
+    """Section ``towns``: the training and held-out towns, their demand, route sets, layout and route generation."""
+
+    train: list[str]
+    test: str
+    seed: int = 7
+    demand: DemandParams
+    routes: RouteSetParams
+    buildings: bool = True
+    poles_per_km: float = Field(8.0, ge=0)
+    layout: LayoutParams = LayoutParams()
+    route_gen: RouteGenParams = RouteGenParams()
+
+    @field_validator("train")
+    @classmethod
+    def _known_train(cls, v):
+        for t in v:
+            if t not in TOWN_RECIPES:
+                raise ValueError(f"town {t!r} does not exist (known: {', '.join(TOWN_RECIPES)})")
+        if not v:
+            raise ValueError("at least one training town is needed")
+        return v
+
+    @field_validator("test")
+    @classmethod
+    def _known_test(cls, v):
+        if v not in TOWN_RECIPES:
+            raise ValueError(f"town {v!r} does not exist (known: {', '.join(TOWN_RECIPES)})")
+        return v
+
+    @model_validator(mode="after")
+    def _held_out(self):
+        if self.test in self.train:
+            raise ValueError(f"test town {self.test!r} is also a training town: it must be held out")
+        return self

@@ -46,9 +46,9 @@ class WorldSnapshot:
 
 
 def _libsumo():
-    import libsumo
+    from pipelines.world.sumo_import import libsumo
 
-    return libsumo
+    return libsumo()
 
 
 class World:
@@ -359,4 +359,5 @@ class World:
 
 
 def sumo_version() -> str:
+    """The version of the SUMO that libsumo runs."""
     return _libsumo().getVersion()[1] if hasattr(_libsumo(), "getVersion") else os.environ.get("SUMO_VERSION", "?")

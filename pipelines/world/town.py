@@ -27,11 +27,10 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pipelines.params import TownsParams
 from pipelines.world.demand import generate_demand
 from pipelines.world.layout import generate_layout, layout_xml
 from pipelines.world.network import NetworkError, is_car_edge, read_net
-from pipelines.world.params import LayoutParams, RouteGenParams
+from pipelines.world.params import TownsParams
 from pipelines.world.route import ROUTE_KINDS, RouteError, read_routes, write_routes
 from pipelines.world.routes_gen import generate_routes
 
@@ -111,6 +110,8 @@ class TownFiles:
 
 @dataclass
 class TownSummary:
+    """What a built town holds: junction controls, road length, demand and route counts, file hashes."""
+
     town: str
     seed: int
     junctions: dict[str, int]  # control type -> count, over junctions where >= 3 roads meet
@@ -134,6 +135,7 @@ def town_seed(base_seed: int, town: str) -> int:
 
 
 def sha256(path: Path) -> str:
+    """SHA-256 of a file."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
@@ -179,8 +181,7 @@ def build_town(name: str, net_path: Path, towns_params: TownsParams, out_dir: Pa
     t0 = time.perf_counter()
     net_path, out_dir = Path(net_path), Path(out_dir)
     net = read_net(net_path)  # NetworkError on a missing or corrupt map
-    layout_params: LayoutParams = getattr(towns_params, "layout", None) or LayoutParams()
-    route_params: RouteGenParams = getattr(towns_params, "route_gen", None) or RouteGenParams()
+    layout_params, route_params = towns_params.layout, towns_params.route_gen
     seed = town_seed(towns_params.seed, name)
     demand = towns_params.demand
 
@@ -230,6 +231,7 @@ def _swap_into_place(tmp: Path, out_dir: Path) -> None:
 
 
 def read_summary(files: TownFiles) -> dict:
+    """Read a town's ``summary.json``; a ``TownError`` when it is missing or corrupt."""
     try:
         return json.loads(files.summary.read_text())
     except (OSError, ValueError) as e:
