@@ -129,7 +129,9 @@ finetune:                 # the experiment: each arm fine-tuned from the pre-tra
 evaluate:                 # closed loop on the held-out town (pipelines/leaderboard/params.py)
   town: null              # null = towns.test (the held-out town)
   net_path: null          # a SUMO network of your own, with routes_path (routes.json or .rou.xml)
-  routes_path: null
+  routes_path: null       # ego routes (routes.json, or a SUMO route / trip file) for net_path or scenario_path
+  scenario_path: null     # a SUMO scenario (.sumocfg) with its own traffic; ego routes generated on it unless routes_path
+  scenario_traffic: scenario  # scenario | generated (the towns' demand on the scenario's network, to compare)
   route_kinds: [long, short, tiny]
   learner_route_kinds: [short]   # the learners' sets: on tiny routes every policy scores ~100, long ones cost 2x the wall time
   max_routes_per_kind: null

@@ -3,6 +3,8 @@
     python -m flows.evaluate                          # the profile's agents on the held-out town
     python -m flows.evaluate --agents expert --kinds long
     python -m flows.evaluate --net my_city.net.xml --routes my_routes.rou.xml
+    python -m flows.evaluate --agents expert --scenario my_city.sumocfg          # with its own traffic
+    python -m flows.evaluate --agents expert --scenario my_city.sumocfg --scenario-traffic generated
     python -m flows.evaluate --agents learner --checkpoint data/learner/pretrained/model.pt --out data/eval_learner/pretrained
 
 Outputs, under ``data/eval/<town>/<agent>/<route set>/``: ``results.json`` in the
@@ -41,25 +43,30 @@ USER_TOWNS = EVAL_ROOT / "_towns"  # towns built for a user's network, shared by
 
 # --------------------------------------------------------------------------- params and inputs
 def resolve_routes(params, ep):
-    """(town name, town dir, routes) of the route set to evaluate; every route planned (checked) first."""
-    from pipelines.leaderboard.routes import parse_sumo_routes, plan_all
+    """(town name, town dir, routes) of the route set to evaluate; every route planned (checked) first.
+
+    A user's network or scenario gets a town under ``data/eval/_towns/``, cached by a hash of the contents
+    of every file it is built from (an edited network or demand builds a new one) and of the params that
+    shape it.
+    """
+    from pipelines.leaderboard.routes import plan_all
     from pipelines.world.network import read_net
     from pipelines.world.route import read_routes
     from pipelines.world.town import TownFiles, build_town
 
+    if ep.scenario_path is not None:
+        return resolve_scenario(params, ep)
     if ep.net_path is not None:
         net_path, routes_path = Path(ep.net_path), Path(ep.routes_path)
         for p in (net_path, routes_path):
             if not p.exists():
                 raise FileNotFoundError(f"evaluate: {p} does not exist")
         name = net_path.name.split(".")[0]
-        net = read_net(net_path)
-        if routes_path.suffix == ".json":
-            routes = read_routes(routes_path)
-        else:
-            routes = parse_sumo_routes(routes_path.read_text(), net, name, source=str(routes_path))
+        net = read_net(net_path)  # a .sumocfg given as the network: a NetworkError saying to use --scenario
+        routes = user_routes(routes_path, net, name, params)
         plan_all(net, routes)  # a route naming edges not in the network fails here, before any route runs
-        town_dir = USER_TOWNS / f"{name}-{fingerprint(str(net_path.resolve()), params.towns.model_dump(mode='json'))}"
+        key = fingerprint(file_digest(net_path), params.towns.model_dump(mode="json"))
+        town_dir = USER_TOWNS / f"{name}-{key}"
         if not (town_dir / "summary.json").exists():
             build_town(name, net_path, params.towns, town_dir)  # layout and traffic for the user's network
         return name, town_dir, routes
@@ -70,6 +77,67 @@ def resolve_routes(params, ep):
     routes = read_routes(files.routes)
     plan_all(read_net(files.net), routes)
     return name, files.dir, routes
+
+
+def file_digest(path: Path) -> str:
+    from pipelines.sensors.dataset import file_sha256
+
+    return file_sha256(Path(path))
+
+
+def user_routes(routes_path: Path, net, name: str, params) -> list:
+    """The user's ego routes: routes.json as written, a SUMO route / trip file banded like the towns' sets."""
+    from pipelines.leaderboard.routes import parse_sumo_routes
+    from pipelines.world.params import RouteGenParams
+    from pipelines.world.route import read_routes
+
+    if routes_path.suffix == ".json":
+        return read_routes(routes_path)
+    bands = getattr(params.towns, "route_gen", None) or RouteGenParams()
+    return parse_sumo_routes(routes_path.read_text(), net, name, source=str(routes_path), params=bands)
+
+
+def scenario_town_name(ep) -> str:
+    """What a scenario's results, replays and MLflow runs are named after: the .sumocfg's name (with the
+    generated demand instead of its own: ``<name>_generated``)."""
+    name = Path(ep.scenario_path).name.split(".")[0]
+    return name if ep.scenario_traffic == "scenario" else f"{name}_generated"
+
+
+def resolve_scenario(params, ep):
+    """(town name, town dir, routes) of a SUMO scenario: its own traffic, the user's ego routes or generated ones."""
+    from pipelines.leaderboard.routes import plan_all
+    from pipelines.world.network import read_net
+    from pipelines.world.route import RouteError, read_routes
+    from pipelines.world.scenario import content_hash, copy_net, read_scenario
+    from pipelines.world.town import TownFiles, build_scenario_town
+
+    sc = read_scenario(Path(ep.scenario_path))
+    routes = None
+    routes_digest = None
+    if ep.routes_path is not None:
+        routes_path = Path(ep.routes_path)
+        if not routes_path.exists():
+            raise FileNotFoundError(f"evaluate: {routes_path} does not exist")
+        if routes_path.resolve() in sc.route_files:
+            raise RouteError(f"evaluate: {routes_path} is one of the scenario's own route files (its traffic), "
+                              "not ego routes: give a separate route or trip file, or none to generate the ego's routes")
+        routes_digest = file_digest(routes_path)
+        import tempfile
+
+        with tempfile.TemporaryDirectory(prefix="cfd-net-") as tmp:
+            net_copy = Path(tmp) / "net.net.xml"
+            copy_net(sc.net, net_copy)
+            routes = user_routes(routes_path, read_net(net_copy), sc.name, params)
+    key = content_hash(sc, ep.scenario_traffic, routes_digest, params.towns.model_dump(mode="json"),
+                       params.world.model_dump(mode="json", include={"ego_length", "ego_width", "step_length"}))
+    town_dir = USER_TOWNS / f"{scenario_town_name(ep)}-{key}"
+    files = TownFiles(town_dir)
+    if not files.summary.exists():
+        build_scenario_town(sc, params.towns, params.world, town_dir, traffic=ep.scenario_traffic, routes=routes)
+    routes = read_routes(files.routes)
+    plan_all(read_net(files.net), routes)
+    return scenario_town_name(ep), town_dir, routes
 
 
 def select_routes(routes, ep) -> dict[str, list]:
@@ -160,10 +228,21 @@ def build_agent(name: str, ep, params):
 
 def with_overrides(ep, **over):
     """``ep`` with the CLI's non-None values; a learner drives ``learner_route_kinds`` unless the sets are given."""
+    from pydantic import ValidationError
+
+    from pipelines.params import ParamsError
+
     over = {k: v for k, v in over.items() if v is not None}
     if "route_kinds" not in over and ep.learner_route_kinds and "learner" in over.get("agents", ep.agents):
         over["route_kinds"] = ep.learner_route_kinds
-    return type(ep).model_validate({**ep.model_dump(), **over}) if over else ep
+    if not over:
+        return ep
+    try:
+        return type(ep).model_validate({**ep.model_dump(), **over})
+    except ValidationError as e:  # a bad agent name, route set... from the CLI or a deployment: one line each
+        raise ParamsError("; ".join(f"evaluate: {'.'.join(map(str, err['loc'])) or 'params'}: {err['msg']}"
+                                    + (f" (got {err['input']!r})" if err["type"] == "literal_error" else "")
+                                    for err in e.errors())) from None
 
 
 def checkpoint_sha(ep) -> str | None:
@@ -238,7 +317,8 @@ def log_mlflow(doc: dict, agent: str, town: str, route_set: str, files: list[Pat
 def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, kinds: list[str] | None = None,
                   town: str | None = None, net_path: str | None = None, routes_path: str | None = None,
                   replay: bool | None = None, max_routes_per_kind: int | None = None, mlflow: bool = True,
-                  checkpoint: str | None = None, out: str | None = None) -> dict:
+                  checkpoint: str | None = None, out: str | None = None, scenario_path: str | None = None,
+                  scenario_traffic: str | None = None) -> dict:
     """Evaluate every agent on every route of the route sets; returns the leaderboard rows."""
     import polars as pl
     from tqdm import tqdm
@@ -250,12 +330,13 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     params = load(profile)
     ep = with_overrides(params.evaluate, agents=agents, route_kinds=kinds, town=town, net_path=net_path,
                         routes_path=routes_path, replay=replay, max_routes_per_kind=max_routes_per_kind,
-                        checkpoint=checkpoint)
+                        checkpoint=checkpoint, scenario_path=scenario_path, scenario_traffic=scenario_traffic)
     root = Path(out) if out else EVAL_ROOT
     ckpt_sha = checkpoint_sha(ep)
     ckpt = {"path": str(ep.checkpoint), "sha256": ckpt_sha} if ckpt_sha else None
     label = {"learner": f"learner[{Path(str(ep.checkpoint)).parent.name}]"} if ckpt else {}
     town_name, town_dir, routes = resolve_routes(params, ep)
+    scenario = scenario_info(town_dir) if ep.scenario_path is not None else None
     sets = select_routes(routes, ep)
     if not sets:
         raise ValueError(f"town {town_name} has no routes of kinds {ep.route_kinds}")
@@ -288,13 +369,15 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
             doc = results_document(records, len(rs), agent=agent, town=town_name, route_set=kind)
             if agent == "learner":
                 doc["checkpoint"] = ckpt
+            if scenario:
+                doc["scenario"] = scenario
             write_json_atomic(od / "results.json", doc)
             table = routes_table(records, agent)
             tmp = od / "routes.parquet.tmp"
             table.write_parquet(tmp)
             tmp.replace(od / "routes.parquet")
             docs[kind] = doc
-            row = {"agent": agent, "town": town_name, "route_set": kind, **summary_row(doc),
+            row = {"agent": agent, "town": town_name, "route_set": kind, **summary_row(doc), **population_row(records),
                    **({"checkpoint_sha256": ckpt_sha} if agent == "learner" else {})}
             if mlflow:
                 row["mlflow_run_id"] = log_mlflow(doc, agent, town_name, kind, [od / "results.json", od / "routes.parquet"],
@@ -312,17 +395,57 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
         done = {(r["agent"], r["route_set"]) for r in rows}
         rows = [r for r in json.loads(board_path.read_text()).get("rows", []) if (r["agent"], r["route_set"]) not in done] + rows
     board = {"town": town_name, "rows": rows,
-             "per_km": "pooled over routes: sum(count) / sum(RC/100 * km) (leaderboard 2.0); lb1_formula_* is the 1.0 code's"}
+             "per_km": "pooled over routes: sum(count) / sum(RC/100 * km) (leaderboard 2.0); lb1_formula_* is the 1.0 code's",
+             **({"scenario": scenario} if scenario else {})}
     write_json(board_path, board)
     pl.DataFrame(rows).write_csv(root / town_name / "leaderboard.csv")
     return board
 
 
+def scenario_info(town_dir: Path) -> dict:
+    """What the results say of a scenario: its file, traffic (its own or generated), demand, layout source and the
+    options the session overrides (the step length among them)."""
+    summary = json.loads((Path(town_dir) / "summary.json").read_text())
+    sc = summary["scenario"]
+    return {"path": sc["path"], "traffic": sc["traffic"], "begin": sc["begin"], "overridden": sc["overridden"],
+            "demand": summary["demand"], "layout": summary["layout"], "content_sha256": sc["content_sha256"],
+            "note": f"run at step length {sc['overridden']['step-length']['used']} s, overriding the scenario's "
+                    f"{sc['overridden']['step-length']['scenario']} s"}
+
+
+def population_row(records: list[dict]) -> dict:
+    """Mean and max over the routes of the town's vehicles and persons during each run (sampled every second)."""
+    pops = [r["meta"]["population"] for r in records if "population" in r["meta"]]
+    if not pops:
+        return {}
+    return {f"{k}_{stat}": float(max(p[k][stat] for p in pops) if stat == "max" else sum(p[k][stat] for p in pops) / len(pops))
+            for k in ("vehicles", "persons") for stat in ("mean", "max")}
+
+
 def evaluate(profile: str | None = None, **kwargs) -> dict:
     """Run the flow on the task runner named in ``evaluate.task_runner``."""
     params = load(profile)
-    ep = params.evaluate
-    return evaluate_flow.with_options(task_runner=task_runner(ep.task_runner))(profile=profile, **kwargs)
+    # bad input is one line before the flow starts (inside it Prefect would log a traceback first)
+    ep = with_overrides(params.evaluate, agents=kwargs.get("agents"), route_kinds=kwargs.get("kinds"),
+                        town=kwargs.get("town"), net_path=kwargs.get("net_path"), routes_path=kwargs.get("routes_path"),
+                        max_routes_per_kind=kwargs.get("max_routes_per_kind"), checkpoint=kwargs.get("checkpoint"),
+                        scenario_path=kwargs.get("scenario_path"), scenario_traffic=kwargs.get("scenario_traffic"))
+    check_inputs(ep)
+    return evaluate_flow.with_options(task_runner=task_runner(params.evaluate.task_runner))(profile=profile, **kwargs)
+
+
+def check_inputs(ep) -> None:
+    """The files the evaluation is given exist and are what they are given as (a .sumocfg is a scenario, not a network)."""
+    from pipelines.world.network import check_not_a_config
+    from pipelines.world.scenario import read_scenario
+
+    for p in (ep.net_path, ep.routes_path, ep.scenario_path):
+        if p is not None and not Path(p).exists():
+            raise FileNotFoundError(f"evaluate: {p} does not exist")
+    if ep.net_path is not None:
+        check_not_a_config(Path(ep.net_path))
+    if ep.scenario_path is not None:
+        read_scenario(Path(ep.scenario_path))
 
 
 def print_board(board: dict) -> None:
@@ -345,7 +468,11 @@ def main(argv=None) -> None:
     ap.add_argument("--kinds", nargs="*", help="route sets (long, short, tiny)")
     ap.add_argument("--town", help="town under data/towns (default: the held-out town)")
     ap.add_argument("--net", help="a SUMO network of your own (with --routes)")
-    ap.add_argument("--routes", help="routes.json or a SUMO route file for --net")
+    ap.add_argument("--routes", help="routes.json or a SUMO route / trip file: the ego's routes for --net or --scenario")
+    ap.add_argument("--scenario", help="a SUMO scenario (.sumocfg) with its own traffic; ego routes from --routes, "
+                                       "or generated on its network in the towns' length bands")
+    ap.add_argument("--scenario-traffic", choices=["scenario", "generated"],
+                    help="the scenario's own demand (default) or the towns' generated demand on its network")
     ap.add_argument("--max-routes", type=int, help="at most this many routes per route set")
     ap.add_argument("--no-replay", action="store_true", help="skip the GIF replays")
     ap.add_argument("--no-mlflow", action="store_true")
@@ -353,7 +480,7 @@ def main(argv=None) -> None:
     board = evaluate(args.profile, agents=args.agents, kinds=args.kinds, town=args.town, net_path=args.net,
                      routes_path=args.routes, replay=False if args.no_replay else None,
                      max_routes_per_kind=args.max_routes, mlflow=not args.no_mlflow, checkpoint=args.checkpoint,
-                     out=args.out)
+                     out=args.out, scenario_path=args.scenario, scenario_traffic=args.scenario_traffic)
     print_board(board)
 
 

@@ -52,8 +52,14 @@ class CriteriaParams(Strict):
 class EvaluateParams(Strict):
     town: str | None = Field(None, description="town to evaluate; None = towns.test (the held-out town)")
     net_path: Path | None = Field(None, description="a SUMO network of your own (with routes_path)")
-    routes_path: Path | None = Field(None, description="routes.json (cfd-routes/1) or a SUMO route file (.rou.xml) for net_path; "
-                                     "the town's layout and traffic are built for the network with the towns params")
+    routes_path: Path | None = Field(None, description="routes.json (cfd-routes/1) or a SUMO route / trip file (.rou.xml) for "
+                                     "net_path or scenario_path; with net_path the town's layout and traffic are built for "
+                                     "the network with the towns params")
+    scenario_path: Path | None = Field(None, description=(
+        "a SUMO scenario of your own (.sumocfg): its net, demand, additional files and begin time, run at "
+        "world.step_length; the ego drives routes_path, or route sets generated on its network when None"))
+    scenario_traffic: Literal["scenario", "generated"] = Field("scenario", description=(
+        "with scenario_path: the scenario's own demand, or the towns' generated demand on its network instead"))
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
     learner_route_kinds: list[Literal["long", "short", "tiny"]] | None = Field(None, description=(
         "route sets the learner policies drive (the experiment's evaluations); None = route_kinds"))
@@ -72,8 +78,17 @@ class EvaluateParams(Strict):
 
     @model_validator(mode="after")
     def _custom_town(self):
-        if (self.net_path is None) != (self.routes_path is None):
-            raise ValueError("net_path and routes_path go together: give both for a network of your own, or neither")
+        if self.net_path is not None and Path(self.net_path).suffix == ".sumocfg":
+            raise ValueError(f"net_path {self.net_path} is a SUMO configuration (.sumocfg), not a network: give it as "
+                             "scenario_path (--scenario) to drive in it with its own traffic")
+        if self.scenario_path is not None:
+            if self.net_path is not None:
+                raise ValueError("scenario_path and net_path exclude each other: a scenario names its own network")
+            if Path(self.scenario_path).suffix != ".sumocfg":
+                raise ValueError(f"scenario_path {self.scenario_path} is not a .sumocfg")
+        elif (self.net_path is None) != (self.routes_path is None):
+            raise ValueError("net_path and routes_path go together: give both for a network of your own, or neither "
+                             "(or scenario_path for a .sumocfg, with or without routes_path)")
         if "learner" in self.agents and self.checkpoint is None:
             raise ValueError("agent 'learner' needs a checkpoint (evaluate.checkpoint or --checkpoint)")
         return self

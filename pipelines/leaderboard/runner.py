@@ -146,6 +146,10 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     except Exception as e:  # noqa: BLE001 - any agent failure is recorded, the evaluation goes on
         failure = f"agent setup failed: {type(e).__name__}: {e}"
     last_s = 0
+    # the town's population (every vehicle and person SUMO simulates, not only the near ones), once per simulated second
+    population = getattr(world, "population", None)
+    pop_every = max(1, int(round(1.0 / step_length)))
+    pop: list[tuple[int, int]] = [population()] if population else []
     timing = {"world": 0.0, "sensors": 0.0, "agent": 0.0, "criteria": 0.0}  # wall seconds per part of the loop
     clock = time.perf_counter
     while not criteria.ended and not failure:
@@ -171,6 +175,8 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
         new = criteria.update(state)
         timing["criteria"] += clock() - t
         trace.record(state, control, new, plan)
+        if population and state.step % pop_every == 0:
+            pop.append(population())
         if progress is not None:  # whole metres, like collect's bars
             s = int(criteria.completion.percentage * plan.length / 100.0)
             if s > last_s:
@@ -186,5 +192,10 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
                               duration_system=time.perf_counter() - t_wall)
     outcome.meta["agent"] = agent.name
     outcome.meta["steps"] = state.step
+    if pop:
+        arr = np.array(pop, dtype=np.float64)
+        outcome.meta["population"] = {k: {"start": int(arr[0, j]), "mean": round(float(arr[:, j].mean()), 1),
+                                          "min": int(arr[:, j].min()), "max": int(arr[:, j].max())}
+                                      for j, k in enumerate(("vehicles", "persons"))}
     outcome.meta["timing_s"] = {**timing, **{f"agent_{k}": v for k, v in getattr(agent, "timings", {}).items()}}
     return outcome, trace

@@ -26,10 +26,23 @@ def read_net(path: Path):
     path = Path(path)
     if not path.exists():
         raise NetworkError(f"network file {path} does not exist")
+    check_not_a_config(path)
     try:
         return sumolib.net.readNet(str(path), withInternal=True, withPedestrianConnections=True)
     except Exception as e:  # sumolib raises xml.sax errors, ValueError, ...
         raise NetworkError(f"network file {path} is corrupt: {type(e).__name__}: {e}") from e
+
+
+def check_not_a_config(path: Path) -> None:
+    """A SUMO configuration (.sumocfg) given where a network is expected is a NetworkError saying what to do."""
+    path = Path(path)
+    head = b""
+    if path.is_file() and not path.name.endswith(".gz"):
+        with open(path, "rb") as f:
+            head = f.read(4096)
+    if path.suffix == ".sumocfg" or b"<sumoConfiguration" in head or (b"<configuration" in head and b"<net-file" in head):
+        raise NetworkError(f"{path} is a SUMO configuration (.sumocfg), not a network: give it as --scenario {path} "
+                           "(evaluate.scenario_path) to drive in it with its own traffic")
 
 
 @lru_cache(maxsize=8)

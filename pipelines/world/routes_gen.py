@@ -83,6 +83,13 @@ def _shortest(graph: CarGraph, src: str, dst: str, banned: set[str]) -> list[str
     return None
 
 
+def shortest_car_path(graph: CarGraph, src: str, dst: str) -> list[str] | None:
+    """Edges of the shortest path a car may drive from ``src`` to ``dst`` (both included), no U-turns."""
+    if src not in graph.succ or dst not in graph.succ:
+        return None
+    return _shortest(graph, src, dst, set())
+
+
 def _estimate(graph: CarGraph, edges: list[str]) -> list[float]:
     """Cumulative estimated length after each edge (lane lengths + junction-internal lengths)."""
     out, total = [], 0.0

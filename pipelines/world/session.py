@@ -93,6 +93,16 @@ class World:
     def sumo_args(self) -> list[str]:
         from pipelines.world.maps import sumo_binary
 
+        if self.town.is_scenario():
+            # a user's scenario: its own configuration (net, demand, additional files, begin, its processing
+            # options) with the session's coupling options on top (the command line overrides the file)
+            return [
+                sumo_binary("sumo"), "-c", str(self.town.scenario),
+                "--step-length", f"{self.params.step_length}", "--seed", str(self.seed), "--route-steps", "0",
+                "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
+                "--collision.action", "none", "--pedestrian.striping.dawdling", "0",
+                "--save-state.transportables", "true", "--save-state.precision", "8",
+            ]
         return [
             sumo_binary("sumo"), "-n", str(self.town.net), "-r", f"{self.town.vehicles},{self.town.persons}",
             "--step-length", f"{self.params.step_length}", "--seed", str(self.seed), "--route-steps", "0",
@@ -126,7 +136,8 @@ class World:
         self._wait_for_clear_start(x, y)
         self._resync_live()
         ls.route.add("ego_route", list(plan.route.edges))
-        ls.vehicletype.copy("DEFAULT_VEHTYPE", EGO_TYPE)
+        if EGO_TYPE not in ls.vehicletype.getIDList():  # a scenario town defines it (its DEFAULT_VEHTYPE may be a distribution)
+            ls.vehicletype.copy("DEFAULT_VEHTYPE", EGO_TYPE)
         ls.vehicletype.setLength(EGO_TYPE, self.params.ego_length)
         ls.vehicletype.setWidth(EGO_TYPE, self.params.ego_width)
         ls.vehicletype.setMinGap(EGO_TYPE, 0.5)
@@ -158,6 +169,11 @@ class World:
         self._live[False].difference_update(sim.getArrivedIDList())
         self._live[True].update(sim.getDepartedPersonIDList())
         self._live[True].difference_update(sim.getArrivedPersonIDList())
+
+    def population(self) -> tuple[int, int]:
+        """(vehicles, persons) in the simulation now, the ego not counted (the whole town, not only the near ones)."""
+        v = self._live[False]
+        return len(v) - (EGO_ID in v), len(self._live[True])
 
     def resync_actors(self) -> None:
         """Re-read the live actor ids from SUMO: after an edit that inserts an actor at once (``vehicle.moveTo``

@@ -27,6 +27,8 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from pipelines.params import TownsParams
 from pipelines.world.demand import generate_demand
 from pipelines.world.layout import generate_layout, layout_xml
@@ -72,7 +74,17 @@ class TownFiles:
     def summary(self) -> Path:
         return self.dir / "summary.json"
 
+    @property
+    def scenario(self) -> Path:
+        """A scenario town's SUMO configuration (``build_scenario_town``): the session starts it with ``-c``."""
+        return self.dir / "scenario.sumocfg"
+
+    def is_scenario(self) -> bool:
+        return self.scenario.exists()
+
     def hashed(self) -> dict[str, Path]:
+        if self.is_scenario():  # its traffic is the scenario's route files (or generated ones, listed in the cfg)
+            return {"net": self.net, "layout": self.layout, "routes": self.routes, "scenario": self.scenario}
         return {"net": self.net, "layout": self.layout, "vehicles": self.vehicles, "persons": self.persons, "routes": self.routes}
 
     def validate(self, check_hashes: bool = True) -> None:
@@ -80,7 +92,7 @@ class TownFiles:
         a routes file that does not read, or, with ``check_hashes``, bytes that differ from the summary's hash)."""
         if not self.dir.is_dir():
             raise TownError(f"town directory {self.dir} does not exist")
-        roots = {"net": "net", "layout": "additional", "vehicles": "routes", "persons": "routes"}
+        roots = {"net": "net", "layout": "additional", "vehicles": "routes", "persons": "routes", "scenario": "configuration"}
         for key, path in {**self.hashed(), "summary": self.summary}.items():
             if not path.exists():
                 raise TownError(f"town file {path} is missing")
@@ -229,6 +241,101 @@ def _swap_into_place(tmp: Path, out_dir: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
+def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Path, traffic: str = "scenario",
+                        routes=None) -> dict:
+    """A town directory for the SUMO scenario ``sc`` (:mod:`pipelines.world.scenario`), atomically.
+
+    ``traffic="scenario"`` keeps the scenario's own route files as its traffic; ``"generated"`` replaces them
+    by the towns' generated demand on the same network (its additional files, signal programs among them,
+    stay). ``routes`` are the ego's (the user's); None generates route sets on the network in the towns'
+    bands. The summary records the scenario, the options the session overrides and the demand it loads.
+    """
+    from pipelines.world.layout import Layout, network_areas
+    from pipelines.world.scenario import (content_hash, copy_net, demand_counts, ego_vtype_xml, sanitised_additional,
+                                          scenario_buildings, scenario_cfg_xml)
+
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    seed = town_seed(towns_params.seed, sc.name)
+    layout_params: LayoutParams = getattr(towns_params, "layout", None) or LayoutParams()
+    route_params: RouteGenParams = getattr(towns_params, "route_gen", None) or RouteGenParams()
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out_dir.parent / f".{out_dir.name}.tmp-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir()
+    try:
+        files = TownFiles(tmp)
+        copy_net(sc.net, files.net)
+        net = read_net(files.net)
+        # layout: the scenario's buildings where it has them (those clear of every lane and junction), else generated
+        own = scenario_buildings(sc, net)
+        kept = []
+        if own:
+            import shapely
+            from shapely.geometry import Polygon
+
+            everything, _car = network_areas(net)
+            shapely.prepare(everything)
+            kept = [b for b in own if Polygon(b).is_valid and not everything.intersects(Polygon(b))]
+        layout = generate_layout(net, seed, towns_params.poles_per_km, towns_params.demand.parked_cars_per_km,
+                                 buildings=not own, params=layout_params)
+        if own:
+            layout = Layout([np.round(b, 2) for b in kept], [10.0] * len(kept), layout.poles, layout.parked)
+        files.layout.write_text(layout_xml(layout))
+        # additional files: the scenario's, output attributes pointed at /dev/null; the ego's vType
+        adds = []
+        for i, f in enumerate(sc.additional_files):
+            text = sanitised_additional(f)
+            if text is None:
+                adds.append(f)
+            else:
+                copy = tmp / f"add{i}_{f.name.removesuffix('.gz')}"
+                copy.write_text(text)
+                adds.append(Path(copy.name))  # relative: SUMO resolves it against the .sumocfg
+        (tmp / "ego.add.xml").write_text(ego_vtype_xml(world_params.ego_length, world_params.ego_width))
+        adds.append(Path("ego.add.xml"))
+        if traffic == "scenario":
+            route_files = list(sc.route_files)
+            demand = {"source": "scenario", **demand_counts([*sc.route_files, *sc.additional_files])}
+        elif traffic == "generated":
+            vehicles_xml, persons_xml, counts = generate_demand(files.net, towns_params.demand, seed % 1_000_000)
+            files.vehicles.write_text(vehicles_xml)
+            files.persons.write_text(persons_xml)
+            route_files = [Path(files.vehicles.name), Path(files.persons.name)]
+            demand = {"source": "generated", **counts.to_json(),
+                      "scenario_additional": demand_counts(sc.additional_files)}
+        else:
+            raise ValueError(f"traffic must be 'scenario' or 'generated', not {traffic!r}")
+        files.scenario.write_text(scenario_cfg_xml(sc, Path(files.net.name), route_files, adds))
+        if routes is None:
+            counts = {k: getattr(towns_params.routes, k) for k in ROUTE_KINDS}
+            routes, _shortfall = generate_routes(net, sc.name, counts, seed, route_params)
+        else:
+            counts = {}
+        write_routes(files.routes, sc.name, routes)
+        road_km, edge_km = road_lengths(net)
+        summary = {
+            "format": SUMMARY_FORMAT, "town": sc.name, "seed": seed, "junctions": junction_counts(net), "road_km": road_km,
+            "car_edge_km": edge_km, "layout": {**layout.counts(), "buildings_from": "scenario" if own else "generated",
+                                               "scenario_buildings": len(own)},
+            "demand": demand, "routes": _route_stats(routes, counts),
+            "scenario": {"path": str(sc.path), "net": str(sc.net), "route_files": [str(f) for f in sc.route_files],
+                         "additional_files": [str(f) for f in sc.additional_files], "begin": sc.begin,
+                         "traffic": traffic, "overridden": {**sc.overridden, "step-length": {
+                             "scenario": sc.overridden["step-length"]["scenario"], "used": world_params.step_length}},
+                         "content_sha256": content_hash(sc)},
+            "sha256": {k: sha256(p) for k, p in files.hashed().items()}}
+        files.summary.write_text(json.dumps(summary, indent=1) + "\n")
+        files.validate()
+        _swap_into_place(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    summary["build_s"] = round(time.perf_counter() - t0, 2)
+    return summary
+
+
 def read_summary(files: TownFiles) -> dict:
     try:
         return json.loads(files.summary.read_text())
@@ -236,4 +343,4 @@ def read_summary(files: TownFiles) -> dict:
         raise TownError(f"town file {files.summary} is missing or corrupt: {e}") from None
 
 
-__all__ = ["TownFiles", "TownSummary", "TownError", "NetworkError", "build_town", "town_seed", "read_summary"]
+__all__ = ["TownFiles", "TownSummary", "TownError", "NetworkError", "build_town", "build_scenario_town", "town_seed", "read_summary"]
