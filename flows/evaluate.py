@@ -437,6 +437,7 @@ def evaluate(profile: str | None = None, **kwargs) -> dict:
 def check_inputs(ep) -> None:
     """The files the evaluation is given exist and are what they are given as (a .sumocfg is a scenario, not a network)."""
     from pipelines.world.network import check_not_a_config
+    from pipelines.world.route import RouteError
     from pipelines.world.scenario import read_scenario
 
     for p in (ep.net_path, ep.routes_path, ep.scenario_path):
@@ -445,7 +446,10 @@ def check_inputs(ep) -> None:
     if ep.net_path is not None:
         check_not_a_config(Path(ep.net_path))
     if ep.scenario_path is not None:
-        read_scenario(Path(ep.scenario_path))
+        sc = read_scenario(Path(ep.scenario_path))
+        if ep.routes_path is not None and Path(ep.routes_path).resolve() in sc.route_files:
+            raise RouteError(f"evaluate: {ep.routes_path} is one of the scenario's own route files (its traffic), "
+                             "not ego routes: give a separate route or trip file, or none to generate the ego's routes")
 
 
 def print_board(board: dict) -> None:

@@ -43,7 +43,7 @@ _DROPPED_SECTIONS = {"output", "report", "gui_only", "input", "time"}
 SESSION_OPTIONS = ("step-length", "seed", "route-steps", "collision.action", "pedestrian.striping.dawdling",
                    "save-state.transportables", "save-state.precision", "random")
 # defaults of our towns, written only where the scenario does not set the option itself
-TOWN_DEFAULTS = {"time-to-teleport": "120", "default.carfollowmodel": "Krauss", "ignore-route-errors": "true"}
+TOWN_DEFAULTS = {"default.carfollowmodel": "Krauss", "ignore-route-errors": "true"}
 # attributes of additional-file elements that name an output file
 _OUTPUT_ATTRS = ("file", "dest", "output")
 _DEMAND_TAGS = ("vehicle", "flow", "trip", "person", "personFlow")
@@ -65,13 +65,27 @@ class Scenario:
     options: dict[str, str] = field(default_factory=dict)  # other options kept (processing, routing, ...)
 
     @property
+    def time_to_teleport(self) -> str:
+        """SUMO's grid-lock teleport time as run: the scenario's, raised to the session's minimum so that the
+        ego is never teleported (``session.TIME_TO_TELEPORT_S``); a scenario that turns teleports off keeps them off."""
+        from pipelines.world.session import TIME_TO_TELEPORT_S
+
+        own = self.options.get("time-to-teleport")
+        if own is not None and float(own) <= 0:
+            return own
+        return f"{max(float(own) if own is not None else 0.0, TIME_TO_TELEPORT_S):g}"
+
+    @property
     def overridden(self) -> dict[str, dict]:
         """Options of the scenario the session replaces: ``{option: {"scenario": its value, "used": ours}}``
-        (filled by :func:`scenario_cfg_xml`' caller with the values used)."""
+        (the step length's "used" is filled in by the town build, which knows the world params)."""
         out = {"step-length": {"scenario": self.step_length if self.step_length is not None else 1.0}}
         for k in SESSION_OPTIONS:
             if k in self.options:
                 out[k] = {"scenario": self.options[k]}
+        own = self.options.get("time-to-teleport", "300")  # SUMO's default
+        if own != self.time_to_teleport:
+            out["time-to-teleport"] = {"scenario": own, "used": self.time_to_teleport}
         return out
 
 
@@ -155,7 +169,8 @@ def sanitised_additional(path: Path) -> str | None:
 
 def scenario_cfg_xml(sc: Scenario, net: Path, route_files: list[Path], additional_files: list[Path]) -> str:
     """The configuration the session starts: the scenario's world with our files and no outputs."""
-    opts = {**TOWN_DEFAULTS, **{k: v for k, v in sc.options.items() if k not in SESSION_OPTIONS}}
+    opts = {**TOWN_DEFAULTS, **{k: v for k, v in sc.options.items() if k not in SESSION_OPTIONS},
+            "time-to-teleport": sc.time_to_teleport}
     lines = ['<?xml version="1.0" encoding="UTF-8"?>', f"<!-- {sc.path.name}, as cf-driver runs it -->", "<configuration>",
              "    <input>", f'        <net-file value="{net}"/>']
     if route_files:

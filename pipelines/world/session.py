@@ -27,6 +27,15 @@ EGO_ID = "ego"
 EGO_TYPE = "ego_type"
 CONTROLS_BEHIND_M = 10.0  # keep just-passed stop lines: the red-light criterion needs them
 CONTROLS_AHEAD_M = 120.0
+# SUMO teleports a vehicle that has stood first in its lane this long ("grid-lock"). The ego is ours and must
+# never be teleported: for the one step it is off its lane, the car SUMO held back behind it (or kept from
+# being inserted there) drives into its place, and the next moveToXY puts the ego back on top of that car
+# (the standstill agent was hit this way on Town05 at exactly 120.1 s, the old value). Routes end after
+# CriteriaParams.blocked_s (180 s) of standing, so a longer time means SUMO never teleports the ego.
+TIME_TO_TELEPORT_S = 300.0
+# spawn: a vehicle this close to the ego's start, or heading for it and unable to stop before it, delays the start
+START_CLEAR_RADIUS_M = 7.0
+START_BRAKE_DECEL = 4.5  # m/s^2 (the towns' car decel) for a vehicle's stopping distance, plus 1 s of reaction
 
 _KIND_OF_VCLASS = {"motorcycle": ActorKind.MOTORCYCLE, "moped": ActorKind.MOTORCYCLE, "bicycle": ActorKind.BICYCLE}
 
@@ -107,7 +116,7 @@ class World:
             sumo_binary("sumo"), "-n", str(self.town.net), "-r", f"{self.town.vehicles},{self.town.persons}",
             "--step-length", f"{self.params.step_length}", "--seed", str(self.seed), "--route-steps", "0",
             "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
-            "--collision.action", "none", "--time-to-teleport", "120", "--pedestrian.striping.dawdling", "0",
+            "--collision.action", "none", "--time-to-teleport", f"{TIME_TO_TELEPORT_S:g}", "--pedestrian.striping.dawdling", "0",
             "--save-state.transportables", "true", "--save-state.precision", "8",
             "--default.carfollowmodel", "Krauss", "--ignore-route-errors", "true",
         ]
@@ -152,14 +161,31 @@ class World:
         self.step_index = 0
         return self.state()
 
-    def _wait_for_clear_start(self, x: float, y: float, radius: float = 7.0, max_wait_s: float = 60.0) -> None:
-        """Step the traffic until no vehicle stands within ``radius`` of the ego's start (no spawn collisions)."""
+    def _wait_for_clear_start(self, x: float, y: float, radius: float = START_CLEAR_RADIUS_M,
+                              max_wait_s: float = 60.0) -> None:
+        """Step the traffic until the ego's start is clear: no vehicle within ``radius`` of it, and none heading
+        for it that could not stop before reaching it (Town05_short_002: a car crossing the junction at 13 m/s,
+        7.4 m away, rear-ended the ego 0.4 s after it appeared in front of it)."""
         ls = _libsumo()
         for _ in range(int(max_wait_s / self.params.step_length)):
-            if all((px - x) ** 2 + (py - y) ** 2 > radius ** 2
-                   for px, py in map(ls.vehicle.getPosition, ls.vehicle.getIDList())):
+            if all(self._clear_of(vid, x, y, radius) for vid in ls.vehicle.getIDList()):
                 return
             ls.simulationStep()
+
+    @staticmethod
+    def _clear_of(vid: str, x: float, y: float, radius: float) -> bool:
+        ls = _libsumo()
+        px, py = ls.vehicle.getPosition(vid)
+        d = math.hypot(px - x, py - y)
+        if d <= radius:
+            return False
+        v = ls.vehicle.getSpeed(vid)
+        if v < 0.1:
+            return True
+        yaw = math.radians(90.0 - ls.vehicle.getAngle(vid))
+        if math.cos(yaw) * (x - px) + math.sin(yaw) * (y - py) <= 0.0:  # moving away from the start
+            return True
+        return d > radius + v * 1.0 + v * v / (2.0 * START_BRAKE_DECEL)
 
     def _sumo_step(self) -> None:
         ls = _libsumo()

@@ -1,0 +1,237 @@
+"""A SUMO scenario of the user's own (.sumocfg) in closed loop with its own traffic; user routes and trips; the
+standing ego never hit by SUMO's traffic; one-line errors of the evaluate CLI. Real SUMO throughout."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import REPO
+
+ROUTES = """<routes>
+    <vType id="scn_car" vClass="passenger" length="4.3" sigma="0"/>
+    <route id="east" edges="A0B0 B0C0"/>
+    <flow id="f" type="scn_car" route="east" begin="0" end="3600" period="4" departSpeed="max" departLane="best"/>
+    <personFlow id="pf" begin="5" end="3600" period="20"><personTrip from="A2B2" to="C1C0"/></personFlow>
+    <person id="p0" depart="12"><walk edges="A1B1 B1C1"/></person>
+    <trip id="t0" type="scn_car" depart="13" from="A1B1" to="B1C1"/>
+</routes>
+"""
+ADDITIONAL = """<additional>
+    <vType id="bus_type" vClass="bus" length="12"/>
+    <edgeData id="dump" file="edges_out.xml"/>
+</additional>
+"""
+CFG = """<?xml version="1.0" encoding="UTF-8"?>
+<configuration>
+    <input>
+        <net-file value="grid.net.xml"/>
+        <route-files value="demand.rou.xml"/>
+        <additional-files value="extra.add.xml"/>
+    </input>
+    <output><tripinfo-output value="tripinfo_out.xml"/></output>
+    <time><begin value="10"/><end value="200"/><step-length value="0.5"/></time>
+    <processing><time-to-teleport value="60"/></processing>
+</configuration>
+"""
+
+
+@pytest.fixture(scope="module")
+def scenario(tmp_path_factory):
+    """A 3x3 grid with sidewalks and crossings, a demand of flows, a trip, a walk and a person flow, an additional
+    file that would write an output, step length 0.5 s, begin 10 s, teleports after 60 s."""
+    from pipelines.world.maps import run_tool, sumo_binary
+
+    d = tmp_path_factory.mktemp("scenario")
+    run_tool([sumo_binary("netgenerate"), "--grid", "--grid.number", "3", "--grid.length", "100", "--default.lanenumber", "1",
+              "--sidewalks.guess", "--crossings.guess", "--walkingareas", "--no-turnarounds", "--no-warnings",
+              "-o", str(d / "grid.net.xml")], "netgenerate")
+    (d / "demand.rou.xml").write_text(ROUTES)
+    (d / "extra.add.xml").write_text(ADDITIONAL)
+    (d / "grid.sumocfg").write_text(CFG)
+    return d
+
+
+def _town(scenario, tmp_path, params, traffic="scenario", routes=None):
+    from pipelines.world.scenario import read_scenario
+    from pipelines.world.town import TownFiles, build_scenario_town
+
+    summary = build_scenario_town(read_scenario(scenario / "grid.sumocfg"), params.towns, params.world, tmp_path / "grid",
+                                  traffic=traffic, routes=routes)
+    return TownFiles(tmp_path / "grid"), summary
+
+
+def _ego_route(town_files):
+    from pipelines.leaderboard.routes import parse_sumo_routes
+    from pipelines.world.network import read_net
+
+    net = read_net(town_files.net)
+    return net, parse_sumo_routes('<routes><route id="ego" edges="A0B0"/></routes>', net, "grid")
+
+
+def test_sumocfg_loads_with_its_own_flows_and_persons(scenario, tmp_path, smoke_params):
+    import libsumo as ls
+
+    from pipelines.world.network import plan_route
+    from pipelines.world.session import World
+    from pipelines.world.state import Control
+
+    files, summary = _town(scenario, tmp_path, smoke_params)
+    assert summary["demand"] == {"source": "scenario", "vehicle": 0, "flow": 1, "trip": 1, "person": 1, "personFlow": 1}
+    sc = summary["scenario"]
+    assert sc["overridden"]["step-length"] == {"scenario": 0.5, "used": smoke_params.world.step_length}
+    assert sc["overridden"]["time-to-teleport"] == {"scenario": "60", "used": "300"}
+    assert summary["layout"]["buildings_from"] == "generated"
+    # ego routes generated on the network in the towns' bands (a 3x3 grid of 100 m holds no long route)
+    assert summary["routes"]["tiny"]["count"] > 0 and summary["routes"]["long"]["count"] == 0
+    net, (route,) = _ego_route(files)
+    with World(files, smoke_params.world, seed=1) as world:
+        world.start(plan_route(net, route))
+        assert ls.simulation.getDeltaT() == pytest.approx(smoke_params.world.step_length)
+        assert ls.simulation.getTime() >= 10.0 + smoke_params.world.warmup_s  # the scenario's begin, then our warm-up
+        for _ in range(50):
+            world.step(Control(0.0, 0.0, 1.0))
+        vehicles, persons = world.population()
+        ids = set(ls.vehicle.getIDList()) - {"ego"}
+        people = set(ls.person.getIDList())
+    assert vehicles == len(ids) > 0 and persons == len(people) > 0
+    assert all(v.startswith("f.") or v == "t0" for v in ids)  # the scenario's own traffic, none generated
+    assert all(p == "p0" or p.startswith("pf.") for p in people)
+    assert not (scenario / "tripinfo_out.xml").exists() and not (scenario / "edges_out.xml").exists()
+
+
+def test_generated_traffic_replaces_the_scenarios_demand(scenario, tmp_path, smoke_params):
+    import libsumo as ls
+
+    from pipelines.world.network import plan_route
+    from pipelines.world.session import World
+    from pipelines.world.state import Control
+
+    files, summary = _town(scenario, tmp_path, smoke_params, traffic="generated")
+    assert summary["demand"]["source"] == "generated"
+    net, (route,) = _ego_route(files)
+    with World(files, smoke_params.world, seed=1) as world:
+        world.start(plan_route(net, route))
+        world.step(Control(0.0, 0.0, 1.0))
+        ids = set(ls.vehicle.getIDList()) - {"ego"}
+        assert "bus_type" in ls.vehicletype.getIDList()  # the scenario's additional files stay
+    assert ids and not any(v.startswith("f.") for v in ids)
+
+
+def test_standing_ego_is_never_hit_by_the_traffic_it_holds_back(scenario, tmp_path, smoke_params):
+    """The ego stands at the start of the lane the scenario's flow departs on: SUMO holds the flow back behind it.
+    Before the fix SUMO teleported the waiting ego after time-to-teleport (here the scenario's 60 s; the towns' 120 s),
+    the held-back car was inserted into its place in that step, and the next moveToXY put the ego on top of it."""
+    from pipelines.leaderboard.agents import StandStillAgent
+    from pipelines.leaderboard.runner import run_route
+    from pipelines.world.network import plan_route
+    from pipelines.world.session import TIME_TO_TELEPORT_S, World
+
+    assert TIME_TO_TELEPORT_S > smoke_params.evaluate.criteria.blocked_s  # a route ends before SUMO could teleport the ego
+    files, _ = _town(scenario, tmp_path, smoke_params)
+    net, (route,) = _ego_route(files)
+    with World(files, smoke_params.world, seed=1) as world:
+        outcome, _trace = run_route(world, plan_route(net, route), StandStillAgent(), smoke_params.evaluate,
+                                    smoke_params.world.step_length)
+        held_back = [v for v in __import__("libsumo").simulation.getPendingVehicles() if v.startswith("f.")]
+    assert outcome.duration_game > 65.0  # it stood past the scenario's own teleport time (60 s)
+    assert held_back  # the flow waited to be inserted behind the standing ego all along
+    assert [i.message for i in outcome.infractions if i.kind.startswith("collisions")] == []
+
+
+def test_town_session_never_teleports_the_ego_within_a_route(smoke_params):
+    from pipelines.world.session import TIME_TO_TELEPORT_S, World
+
+    args = World.__new__(World)
+    args.town = type("T", (), {"is_scenario": lambda self: False, "net": "n", "vehicles": "v", "persons": "p"})()
+    args.params, args.seed = smoke_params.world, 0
+    argv = args.sumo_args()
+    assert float(argv[argv.index("--time-to-teleport") + 1]) == TIME_TO_TELEPORT_S > smoke_params.evaluate.criteria.blocked_s
+
+
+def test_trip_is_routed_for_cars_only(mini_town):
+    """A trip's shortest path over every edge runs through walking areas; the car path never does."""
+    from pipelines.leaderboard.routes import parse_sumo_routes
+    from pipelines.world.network import is_car_edge, plan_route
+
+    _, _, net = mini_town
+    cars = sorted(e.getID() for e in net.getEdges() if is_car_edge(e))
+    trap = None
+    for a in cars:
+        for b in cars:
+            path, _ = net.getShortestPath(net.getEdge(a), net.getEdge(b))
+            if path and any(not is_car_edge(e) for e in path):
+                trap = (a, b)
+                break
+        if trap:
+            break
+    assert trap is not None, "no trip whose unrestricted shortest path leaves the car network: the test shows nothing"
+    xml = f'<routes><trip id="t" from="{trap[0]}" to="{trap[1]}"/></routes>'
+    try:
+        routes = parse_sumo_routes(xml, net, "Mini01")
+    except Exception as e:  # noqa: BLE001 - a route out of every band is a clear error, not a walking area
+        assert "band" in str(e), e
+        return
+    (r,) = routes
+    assert r.edges[0] == trap[0] and r.edges[-1] == trap[1] and all(is_car_edge(net.getEdge(e)) for e in r.edges)
+    plan_route(net, r)
+
+
+def test_user_routes_are_banded_like_the_towns(mini_town):
+    from pipelines.leaderboard.routes import kind_of_length, parse_sumo_routes
+    from pipelines.world.params import RouteGenParams
+    from pipelines.world.route import RouteError
+
+    p = RouteGenParams()
+    assert kind_of_length(p.long_range_m[0]) == "long" and kind_of_length(p.short_range_m[0]) == "short"
+    assert kind_of_length(100.0) == "tiny" and kind_of_length(1000.0) is None and kind_of_length(200.0) is None
+    _, _, net = mini_town
+    with pytest.raises(RouteError, match="traffic demand"):
+        parse_sumo_routes('<routes><flow id="f" from="a" to="b" begin="0" end="9" period="1"/></routes>', net, "Mini01")
+    with pytest.raises(RouteError, match="traffic demand"):
+        parse_sumo_routes('<routes><person id="p" depart="0"><walk edges="a"/></person></routes>', net, "Mini01")
+
+
+def _cli(*args, cwd=REPO):
+    return subprocess.run([sys.executable, "-m", "flows.evaluate", *args], capture_output=True, text=True, cwd=cwd,
+                          env={**__import__("os").environ, "PREFECT_SERVER_ANALYTICS_ENABLED": "false"}, timeout=120)
+
+
+def test_cli_errors_are_one_line(scenario):
+    cfg = str(scenario / "grid.sumocfg")
+    for args, needle in (((("--net", cfg, "--routes", cfg)), "--scenario"),
+                         (("--agents", "expret", "--no-mlflow"), "expret"),
+                         (("--scenario", str(scenario / "missing.sumocfg")), "does not exist"),
+                         (("--scenario", cfg, "--routes", str(scenario / "demand.rou.xml")), "scenario's own route files")):
+        proc = _cli(*args)
+        lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and "pyarrow" not in ln]
+        assert proc.returncode == 2, (args, proc.stderr[-2000:])
+        assert len(lines) == 1 and lines[0].startswith("error: ") and needle in lines[0], (args, proc.stderr[-2000:])
+        assert "Traceback" not in proc.stderr
+
+
+def test_user_town_is_keyed_by_content(tmp_path, smoke_params, monkeypatch):
+    import shutil
+
+    import flows.evaluate as fe
+    from tests.conftest import recipe_maps
+
+    monkeypatch.setattr(fe, "USER_TOWNS", tmp_path / "towns")
+    net = tmp_path / "my.net.xml"
+    shutil.copyfile(recipe_maps() / "Mini01.net.xml", net)
+    from pipelines.world.network import is_car_edge, read_net
+
+    edge = next(e.getID() for e in read_net(net).getEdges() if is_car_edge(e))
+    routes = tmp_path / "r.rou.xml"
+    routes.write_text(f'<routes><route id="a" edges="{edge}"/></routes>')
+    ep = fe.with_overrides(smoke_params.evaluate, net_path=str(net), routes_path=str(routes))
+    _, d1, _ = fe.resolve_routes(smoke_params, ep)
+    shutil.copyfile(recipe_maps() / "Mini02.net.xml", net)  # the same path, another network
+    text = net.read_text()
+    routes.write_text(f'<routes><route id="a" edges="{next(e.getID() for e in read_net(net).getEdges() if is_car_edge(e))}"/></routes>')
+    _, d2, _ = fe.resolve_routes(smoke_params, ep)
+    assert d1 != d2 and len(text) > 0
