@@ -65,8 +65,7 @@ def resolve_routes(params, ep):
         net = read_net(net_path)  # a .sumocfg given as the network: a NetworkError saying to use --scenario
         routes = user_routes(routes_path, net, name, params)
         plan_all(net, routes)  # a route naming edges not in the network fails here, before any route runs
-        key = fingerprint(file_digest(net_path), params.towns.model_dump(mode="json"))
-        town_dir = USER_TOWNS / f"{name}-{key}"
+        town_dir = user_town_dir(net_path, params)
         if not (town_dir / "summary.json").exists():
             build_town(name, net_path, params.towns, town_dir)  # layout and traffic for the user's network
         return name, town_dir, routes
@@ -77,6 +76,12 @@ def resolve_routes(params, ep):
     routes = read_routes(files.routes)
     plan_all(read_net(files.net), routes)
     return name, files.dir, routes
+
+
+def user_town_dir(net_path: Path, params) -> Path:
+    """The cached town of a user's network: keyed by the network file's contents and the towns params, not its path."""
+    key = fingerprint(file_digest(net_path), params.towns.model_dump(mode="json"))
+    return USER_TOWNS / f"{Path(net_path).name.split('.')[0]}-{key}"
 
 
 def file_digest(path: Path) -> str:

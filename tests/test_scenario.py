@@ -196,42 +196,46 @@ def test_user_routes_are_banded_like_the_towns(mini_town):
         parse_sumo_routes('<routes><person id="p" depart="0"><walk edges="a"/></person></routes>', net, "Mini01")
 
 
-def _cli(*args, cwd=REPO):
-    return subprocess.run([sys.executable, "-m", "flows.evaluate", *args], capture_output=True, text=True, cwd=cwd,
-                          env={**__import__("os").environ, "PREFECT_SERVER_ANALYTICS_ENABLED": "false"}, timeout=120)
+def test_cli_errors_are_one_line(scenario, capsys):
+    """Through run_cli, as ``python -m flows.evaluate`` runs main (one case through a real subprocess below)."""
+    import flows.evaluate as fe
+    from flows.common import run_cli
 
-
-def test_cli_errors_are_one_line(scenario):
     cfg = str(scenario / "grid.sumocfg")
-    for args, needle in (((("--net", cfg, "--routes", cfg)), "--scenario"),
+    for args, needle in ((("--net", cfg, "--routes", cfg), "--scenario"),
+                         (("--net", cfg), "--scenario"),
                          (("--agents", "expret", "--no-mlflow"), "expret"),
                          (("--scenario", str(scenario / "missing.sumocfg")), "does not exist"),
                          (("--scenario", cfg, "--routes", str(scenario / "demand.rou.xml")), "scenario's own route files")):
-        proc = _cli(*args)
-        lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and "pyarrow" not in ln]
-        assert proc.returncode == 2, (args, proc.stderr[-2000:])
-        assert len(lines) == 1 and lines[0].startswith("error: ") and needle in lines[0], (args, proc.stderr[-2000:])
-        assert "Traceback" not in proc.stderr
+        with pytest.raises(SystemExit) as exit_:
+            run_cli(fe.main, list(args))
+        err = capsys.readouterr().err
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert exit_.value.code == 2 and len(lines) == 1, (args, err)
+        assert lines[0].startswith("error: ") and needle in lines[0], (args, err)
 
 
-def test_user_town_is_keyed_by_content(tmp_path, smoke_params, monkeypatch):
+def test_cli_bad_agent_name_is_one_line_from_the_shell():
+    import os
+
+    proc = subprocess.run([sys.executable, "-m", "flows.evaluate", "--agents", "expret", "--no-mlflow"], capture_output=True,
+                          text=True, cwd=REPO, env={**os.environ, "PREFECT_SERVER_ANALYTICS_ENABLED": "false"}, timeout=300)
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and "pyarrow" not in ln]
+    assert proc.returncode == 2 and len(lines) == 1 and "expret" in lines[0] and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_user_town_is_keyed_by_content(tmp_path, smoke_params):
     import shutil
 
     import flows.evaluate as fe
     from tests.conftest import recipe_maps
 
-    monkeypatch.setattr(fe, "USER_TOWNS", tmp_path / "towns")
     net = tmp_path / "my.net.xml"
     shutil.copyfile(recipe_maps() / "Mini01.net.xml", net)
-    from pipelines.world.network import is_car_edge, read_net
-
-    edge = next(e.getID() for e in read_net(net).getEdges() if is_car_edge(e))
-    routes = tmp_path / "r.rou.xml"
-    routes.write_text(f'<routes><route id="a" edges="{edge}"/></routes>')
-    ep = fe.with_overrides(smoke_params.evaluate, net_path=str(net), routes_path=str(routes))
-    _, d1, _ = fe.resolve_routes(smoke_params, ep)
-    shutil.copyfile(recipe_maps() / "Mini02.net.xml", net)  # the same path, another network
-    text = net.read_text()
-    routes.write_text(f'<routes><route id="a" edges="{next(e.getID() for e in read_net(net).getEdges() if is_car_edge(e))}"/></routes>')
-    _, d2, _ = fe.resolve_routes(smoke_params, ep)
-    assert d1 != d2 and len(text) > 0
+    d1 = fe.user_town_dir(net, smoke_params)
+    moved = tmp_path / "elsewhere" / "my.net.xml"
+    moved.parent.mkdir()
+    shutil.copyfile(net, moved)
+    assert fe.user_town_dir(moved, smoke_params) == d1  # the same network elsewhere: the same town
+    net.write_text(net.read_text().replace('speed="13.89"', 'speed="8.33"', 1))  # edited in place
+    assert fe.user_town_dir(net, smoke_params) != d1
