@@ -74,6 +74,10 @@ class World:
         self.town = town  # a TownFiles: dir, net, layout, vehicles, persons, validate()
         self.town_name = town.dir.name
         self.town.validate()
+        if self.town.is_scenario():  # its directory is named <scenario>-<content hash>: the world is the scenario's
+            import json
+
+            self.town_name = json.loads(self.town.summary.read_text()).get("town", self.town_name)
         self.params = params
         self.seed = int(seed)
         self.vehicle_model = vehicle_model or VehicleModel()
