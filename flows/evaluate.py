@@ -80,8 +80,14 @@ def resolve_routes(params, ep):
 
 def user_town_dir(net_path: Path, params) -> Path:
     """The cached town of a user's network: keyed by the network file's contents and the towns params, not its path."""
-    key = fingerprint(file_digest(net_path), params.towns.model_dump(mode="json"))
+    key = fingerprint(file_digest(net_path), params.towns.model_dump(mode="json"), town_code())
     return USER_TOWNS / f"{Path(net_path).name.split('.')[0]}-{key}"
+
+
+def town_code() -> str:
+    """The code that builds a user's town: part of its cache key, so a fix to the layout or routes rebuilds it."""
+    return code_fingerprint("pipelines/world/layout.py", "pipelines/world/town.py", "pipelines/world/scenario.py",
+                            "pipelines/world/routes_gen.py", "pipelines/world/demand.py")
 
 
 def file_digest(path: Path) -> str:
@@ -135,7 +141,7 @@ def resolve_scenario(params, ep):
             copy_net(sc.net, net_copy)
             routes = user_routes(routes_path, read_net(net_copy), sc.name, params)
     key = content_hash(sc, ep.scenario_traffic, routes_digest, params.towns.model_dump(mode="json"),
-                       params.world.model_dump(mode="json", include={"ego_length", "ego_width", "step_length"}))
+                       params.world.model_dump(mode="json", include={"ego_length", "ego_width", "step_length"}), town_code())
     town_dir = USER_TOWNS / f"{scenario_town_name(ep)}-{key}"
     files = TownFiles(town_dir)
     if not files.summary.exists():

@@ -176,10 +176,22 @@ def _place_parked(net, rng: random.Random, p: LayoutParams, per_km: float, car_a
             centre = np.round(centre, _ROUND)
             yaw = round(math.atan2(t[1], t[0]), 6)
             box = _box(centre, yaw, car_len, car_w)
-            if car_area.intersection(Polygon(box)).area <= 1e-6:
+            if car_area.intersection(Polygon(box)).area <= 1e-6 and _straight(shape, centre_s, car_len):
                 cars.append([float(centre[0]), float(centre[1]), yaw, car_len, car_w, round(rng.uniform(1.45, 1.65), 2)])
             s += car_len + rng.uniform(*p.parked_gap_m)
     return np.array(cars, dtype=np.float64).reshape(-1, 6)
+
+
+PARKED_MAX_BEND_DEG = 10.0  # the lane may turn at most this much over a parked car's length and as much either side
+
+
+def _straight(shape: np.ndarray, s: float, length: float) -> bool:
+    """Whether the lane runs straight beside a parked car centred at ``s``: a car beside a bend stands in the path
+    a car takes round it (an OSM track of A10KW turns 80 degrees in one vertex; the expert stopped for the car there).
+    The recipe towns' lanes are straight between junctions, so no car of theirs is affected."""
+    _, t0 = _frame_at(shape, max(s - length, 0.0))
+    _, t1 = _frame_at(shape, s + length)
+    return float(np.dot(t0, t1)) >= math.cos(math.radians(PARKED_MAX_BEND_DEG))
 
 
 def _place_poles(net, rng: random.Random, p: LayoutParams, per_km: float, car_area, parked: np.ndarray) -> np.ndarray:
