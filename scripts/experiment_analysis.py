@@ -97,9 +97,10 @@ def main() -> None:
 
     from pipelines.learner.arms import arm_plan, design
     from pipelines.params import load_params
-    from pipelines.student.model import DEFAULT_CLASS_NAMES
+    from pipelines.student.model import class_names
 
     params = load_params()
+    DEFAULT_CLASS_NAMES = class_names()
     fp, tp = params.finetune, params.learner.train
     meta = shard_meta(data / "sensors", ["step2", "cf", "random"])  # flows.train.ARM_SOURCES
     d = design(meta, fp.arms, fp.budget, fp.cf_share, tp.val_route_fraction, tp.seed)
