@@ -1,7 +1,7 @@
 """Why the arms drive as they do: what each arm trained on, what it learned offline, how its routes ended.
 
 Reads a finished experiment (the finetune and evaluate_finetuned outputs of ``dvc repro``) and
-writes ``docs/results/experiment_analysis.json`` with, per arm (over its seeds):
+writes ``docs/results/experiment/experiment_analysis.json`` with, per arm (over its seeds):
 
 * the expert's action classes (GO / SLOW / STOP) and red-light share of the frames it trained on,
   recomputed from shard metadata with the arm selection the fine-tune used (``pipelines.learner.arms``),
@@ -10,7 +10,7 @@ writes ``docs/results/experiment_analysis.json`` with, per arm (over its seeds):
 * how its closed-loop routes ended (completed, blocked, timeout, deviation, ...) and its infractions by kind;
 * the CF yield of the counterfactual stage (``data/cf_report/quality.json``).
 
-    python scripts/experiment_analysis.py [--data data] [--out docs/results/experiment_analysis.json]
+    python scripts/experiment_analysis.py [--data data] [--out docs/results/experiment/experiment_analysis.json]
 """
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ def route_outcomes(eval_root: Path) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=os.environ.get("CFD_DATA", str(REPO / "data")))
-    ap.add_argument("--out", default=str(REPO / "docs" / "results" / "experiment_analysis.json"))
+    ap.add_argument("--out", default=str(REPO / "docs" / "results" / "experiment" / "experiment_analysis.json"))
     args = ap.parse_args()
     data = Path(args.data)
 
