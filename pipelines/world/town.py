@@ -16,6 +16,7 @@ so a crash never leaves a half-built town behind. Same map, params and seed -> s
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -202,12 +203,7 @@ def build_town(name: str, net_path: Path, towns_params: TownsParams, out_dir: Pa
     routes, _shortfall = generate_routes(net, name, counts, seed, route_params)
     vehicles_xml, persons_xml, demand_counts = generate_demand(net_path, demand, seed % 1_000_000)
 
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_dir.parent / f".{out_dir.name}.tmp-{os.getpid()}"
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir()
-    try:
+    with _building(out_dir) as tmp:
         files = TownFiles(tmp)
         shutil.copyfile(net_path, files.net)
         files.layout.write_text(layout_xml(layout))
@@ -221,12 +217,25 @@ def build_town(name: str, net_path: Path, towns_params: TownsParams, out_dir: Pa
             sha256={k: sha256(p) for k, p in files.hashed().items()})
         files.summary.write_text(json.dumps(summary.to_json(), indent=1) + "\n")
         files.validate()
+    summary.build_s = time.perf_counter() - t0
+    return summary
+
+
+@contextlib.contextmanager
+def _building(out_dir: Path):
+    """A fresh temporary directory beside ``out_dir`` to build a town in, swapped into place when the block ends
+    and removed if it raises: a town directory is whole or absent."""
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out_dir.parent / f".{out_dir.name}.tmp-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir()
+    try:
+        yield tmp
         _swap_into_place(tmp, out_dir)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    summary.build_s = time.perf_counter() - t0
-    return summary
 
 
 def _swap_into_place(tmp: Path, out_dir: Path) -> None:
@@ -259,12 +268,7 @@ def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Pa
     out_dir = Path(out_dir)
     seed = town_seed(towns_params.seed, sc.name)
     layout_params, route_params = towns_params.layout, towns_params.route_gen
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_dir.parent / f".{out_dir.name}.tmp-{os.getpid()}"
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir()
-    try:
+    with _building(out_dir) as tmp:
         files = TownFiles(tmp)
         copy_net(sc.net, files.net)
         net = read_net(files.net)
@@ -328,10 +332,6 @@ def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Pa
             "sha256": {k: sha256(p) for k, p in files.hashed().items()}}
         files.summary.write_text(json.dumps(summary, indent=1) + "\n")
         files.validate()
-        _swap_into_place(tmp, out_dir)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     summary["build_s"] = round(time.perf_counter() - t0, 2)
     return summary
 
