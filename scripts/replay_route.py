@@ -51,7 +51,8 @@ def main() -> None:
     net = read_net(town.net)
     plan = plan_route(net, routes[outcome.route_id])
     static_map = load_static_map(outcome.town, town.net, town.layout, net=net)
-    ep, step = load_params().evaluate, load_params().world.step_length
+    params = load_params()
+    ep, step = params.evaluate, params.world.step_length
     frames = render_replay(tables, static_map, plan, outcome.infractions, f"{meta['agent']} | {outcome.route_id}",
                            fps=ep.replay_fps, step_length=step, max_frames=ep.replay_max_frames)
     out = Path(args.out) if args.out else route_dir.parent.parent / "replays" / f"{outcome.route_id}.gif"
