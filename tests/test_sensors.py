@@ -11,7 +11,7 @@ from pipelines.learner.dataset import SensorDataset
 from pipelines.sensors.base import SensorError
 from pipelines.sensors.camera import Camera, gl_available, intrinsics
 from pipelines.sensors.dataset import ShardError, open_shard, shard_schema, write_shard
-from pipelines.sensors.lidar import Lidar
+from pipelines.sensors.lidar import Lidar, bev_from_ranges, bev_histogram
 from pipelines.sensors.params import CameraParams, LidarParams, SensorsParams, TargetsParams
 from pipelines.sensors.scene import LAMP_OFFSETS, LAMP_DEPTH, HOUSING_DEPTH, Sem
 from pipelines.sensors.suite import FrameMeta, SensorSuite
@@ -80,6 +80,24 @@ def test_box_ahead_lidar_range():
     pts = li.points(frame([actor(0, ActorKind.VEHICLE, 10.0, 0.0)]), straight_town())
     veh = pts[pts[:, 3] == Sem.VEHICLE]
     assert veh[:, 0].min() == pytest.approx(7.7, abs=1e-4) and np.abs(veh[:, 1]).max() <= 0.95 + 1e-4
+
+
+def test_bev_from_ranges_equals_the_histogram_of_the_points():
+    """The render path bins the scan without building its points: every cell must match bev_histogram of them."""
+    lp = LidarParams()
+    li = Lidar(lp)
+    st = frame([actor(0, ActorKind.VEHICLE, 10.0, 0.0), actor(1, ActorKind.PEDESTRIAN, 6.0, 4.0, length=0.6, width=0.6,
+                                                                height=1.8), actor(2, ActorKind.VEHICLE, -8.0, 2.0)])
+    ranges, _ = li.scan(st, straight_town())
+    rng = np.random.default_rng(0)
+    noisy = np.where(rng.random(ranges.shape) < 0.2, np.inf, rng.uniform(0.0, lp.range_m * 1.1, ranges.shape))
+    for r in (ranges, noisy):
+        hit = r <= lp.range_m
+        pts = (li.dirs[hit] * r[hit][:, None] + li.mount).astype(np.float32)
+        want = bev_histogram(pts, lp)
+        assert want.sum() > 100
+        np.testing.assert_array_equal(bev_from_ranges(r, li.dirs, li.mount, lp), want)
+    np.testing.assert_array_equal(li.render(st, straight_town())["lidar_bev"], bev_histogram(li.points(st, straight_town()), lp))
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

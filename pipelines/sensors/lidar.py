@@ -224,6 +224,34 @@ def cast_rays(elev, az, zs, max_range, boxes, walls, roof_xy, roof_off, roof_h, 
                     labels[c, a] = 5
 
 
+@njit(cache=True)
+def _bev_counts(ranges, dirs, mount, max_range, x_max, y_max, cell, split, rows, cols, counts):
+    """Add each hit of ``ranges`` to ``counts`` (2, rows, cols), in bev_histogram's float32 arithmetic."""
+    C, A = ranges.shape
+    for c in range(C):
+        for a in range(A):
+            r = ranges[c, a]
+            if not r <= max_range:
+                continue
+            x = np.float32(dirs[c, a, 0] * r + mount[0])
+            y = np.float32(dirs[c, a, 1] * r + mount[1])
+            z = np.float32(dirs[c, a, 2] * r + mount[2])
+            i = int(math.floor((x_max - x) / cell))
+            j = int(math.floor((y_max - y) / cell))
+            if 0 <= i < rows and 0 <= j < cols:
+                counts[1 if z > split else 0, i, j] += 1
+
+
+def bev_from_ranges(ranges: np.ndarray, dirs: np.ndarray, mount: np.ndarray, p: LidarParams) -> np.ndarray:
+    """The BEV histogram of a scan straight from its ranges: equal to bev_histogram of its points, without building them."""
+    rows, cols = p.bev_shape
+    counts = np.zeros((2, rows, cols), np.int64)
+    f32 = np.float32
+    _bev_counts(ranges, dirs, mount, p.range_m, f32(p.bev_x_max), f32(p.bev_y_max), f32(p.bev_cell_m),
+                f32(p.bev_split_height), rows, cols, counts)
+    return np.minimum(counts, p.bev_hist_max).astype(np.uint8)
+
+
 def bev_histogram(points_xyz: np.ndarray, p: LidarParams) -> np.ndarray:
     """(2, rows, cols) uint8 counts (clipped) of points below / above ``bev_split_height``; np.bincount on a flat index."""
     rows, cols = p.bev_shape
@@ -251,7 +279,7 @@ class Lidar(Sensor):
         self.az = np.arange(A) * (TWO_PI / A)
         ce, se = np.cos(self.elev)[:, None], np.sin(self.elev)[:, None]
         # unit ray directions (C, A, 3), computed once: points are range * direction + mount
-        self.dirs = np.stack(np.broadcast_arrays(ce * np.cos(self.az)[None], ce * np.sin(self.az)[None], se), -1)
+        self.dirs = np.ascontiguousarray(np.stack(np.broadcast_arrays(ce * np.cos(self.az)[None], ce * np.sin(self.az)[None], se), -1))
         self.mount = np.array([p.x, p.y, p.z])
 
     def spec(self) -> dict[str, TensorSpec]:
@@ -328,9 +356,9 @@ class Lidar(Sensor):
         return out
 
     def render(self, state: WorldState, static_map: StaticMap) -> dict[str, np.ndarray]:
-        pts = self.points(state, static_map)
-        out = {"lidar_bev": bev_histogram(pts, self.params)}
         if self.params.keep_points:
-            out["lidar_points"] = pts
-        return out
+            pts = self.points(state, static_map)
+            return {"lidar_bev": bev_histogram(pts, self.params), "lidar_points": pts}
+        ranges, _ = self.scan(state, static_map)
+        return {"lidar_bev": bev_from_ranges(ranges, self.dirs, self.mount, self.params)}
 

@@ -389,14 +389,24 @@ def build_static_mesh(static_map: StaticMap) -> Mesh:
 
 
 # ---------------------------------------------------------------------- per frame
+_last_scene_actors: tuple = (None, None, None)  # (actors, static_map, result): every sensor of a frame asks once
+
+
 def scene_actors(state: WorldState, static_map: StaticMap) -> Actors:
     """The state's actors plus the map's parked cars that the state does not already hold (matched by id)."""
+    global _last_scene_actors
+    actors, sm, result = _last_scene_actors
+    if actors is state.actors and sm is static_map:  # held references: identity cannot be reused
+        return result
     parked = static_map.parked_actors()
     if len(parked) == 0:
-        return state.actors
-    have = set(state.actors.ids)
-    missing = np.array([i not in have for i in parked.ids])
-    return state.actors.concat(parked.select(missing)) if missing.any() else state.actors
+        result = state.actors
+    else:
+        have = set(state.actors.ids)
+        missing = np.fromiter((i not in have for i in parked.ids), bool, len(parked))
+        result = state.actors.concat(parked.select(missing)) if missing.any() else state.actors
+    _last_scene_actors = (state.actors, static_map, result)
+    return result
 
 
 def actor_rgb(kind: np.ndarray) -> np.ndarray:

@@ -87,7 +87,11 @@ class StaticMap:
         return out
 
     def parked_actors(self) -> Actors:
-        """Parked cars as (static) vehicle actors, so observation, criteria and sensors see them."""
+        """Parked cars as (static) vehicle actors, so observation, criteria and sensors see them (built once per map)."""
+        return self._parked_actors
+
+    @cached_property
+    def _parked_actors(self) -> Actors:
         n = len(self.parked)
         if n == 0:
             return Actors.empty()
