@@ -25,6 +25,10 @@ towns:
     long: 4
     short: 8
     tiny: 8
+  test_routes:            # the held-out town's: the experiment's sample (12 short x 3 seeds = 36 pairs; 8 x 3 resolved 12.5 DS)
+    long: 4
+    short: 12
+    tiny: 8
   poles_per_km: 8.0
 
 expert:                   # pipelines/expert/params.py documents every field
@@ -170,6 +174,10 @@ profiles:
         parked_cars_per_km: 12
         duration_s: 900
       routes:
+        long: 0
+        short: 1
+        tiny: 2
+      test_routes:
         long: 0
         short: 1
         tiny: 2

@@ -86,10 +86,17 @@ class TownsParams(Strict):
     seed: int = 7
     demand: DemandParams
     routes: RouteSetParams
+    test_routes: RouteSetParams | None = Field(
+        None, description="route counts of the held-out town and of scenarios, the experiment's sample (null = routes)")
     buildings: bool = True
     poles_per_km: float = Field(8.0, ge=0)
     layout: LayoutParams = LayoutParams()
     route_gen: RouteGenParams = RouteGenParams()
+
+    def route_counts(self, town: str) -> dict[str, int]:
+        """Routes of each kind that ``town`` gets: ``test_routes`` for the held-out town (if set), else ``routes``."""
+        sets = self.test_routes if town == self.test and self.test_routes is not None else self.routes
+        return sets.model_dump()
 
     @field_validator("train")
     @classmethod

@@ -199,7 +199,7 @@ def build_town(name: str, net_path: Path, towns_params: TownsParams, out_dir: Pa
     demand = towns_params.demand
 
     layout = generate_layout(net, seed, towns_params.poles_per_km, demand.parked_cars_per_km, towns_params.buildings, layout_params)
-    counts = {k: getattr(towns_params.routes, k) for k in ROUTE_KINDS}
+    counts = towns_params.route_counts(name)
     routes, _shortfall = generate_routes(net, name, counts, seed, route_params)
     vehicles_xml, persons_xml, demand_counts = generate_demand(net_path, demand, seed % 1_000_000)
 
@@ -313,7 +313,7 @@ def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Pa
             raise ValueError(f"traffic must be 'scenario' or 'generated', not {traffic!r}")
         files.scenario.write_text(scenario_cfg_xml(sc, Path(files.net.name), route_files, adds))
         if routes is None:
-            counts = {k: getattr(towns_params.routes, k) for k in ROUTE_KINDS}
+            counts = (towns_params.test_routes or towns_params.routes).model_dump()  # evaluated like the held-out town
             routes, _shortfall = generate_routes(net, sc.name, counts, seed, route_params)
         else:
             counts = {}
