@@ -10,12 +10,15 @@ import pytest
 
 from pipelines.leaderboard.criteria import (
     END_AGENT_ERROR, END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction, LaneLocator, RouteCriteria,
-    RouteOutcome, route_timeout_s,
+    RouteOutcome, StopSignCriterion, route_timeout_s,
 )
 from pipelines.leaderboard.params import CriteriaParams, EvaluateParams
+from pipelines.leaderboard.stop_lines import StopLine, town_lines_of
 from pipelines.leaderboard.scoring import (
     global_record, infraction_penalty, per_km_lb1_formula, per_km_pooled, results_document, route_record, routes_table,
+    summary_row,
 )
+from pipelines.world.geometry import points_in_polygon
 from pipelines.world.route import LaneSpan, PlannedControl, Route, RoutePlan
 from pipelines.world.state import ActorKind, Actors, ControlKind, EgoState, WorldState
 from pipelines.world.static_map import LaneGeom, StaticMap
@@ -127,6 +130,10 @@ def test_per_km_pooled_and_lb1_formula():
     assert g["scores_std_dev"]["score_route"] == pytest.approx(np.std([50, 100], ddof=1))
     assert g["meta"]["km_driven"] == pytest.approx(2.0)
     assert g["status"] == "Failed" and g["meta"]["exceptions"] == [("a", 0, "Failed - Agent timed out")]
+    # one route: leaderboard 1.0 writes the spread as the string "NaN"; the flat figures read it as a float NaN
+    one = results_document([b], 1)
+    assert one["_checkpoint"]["global_record"]["scores_std_dev"] == {k: "NaN" for k in ("score_composed", "score_route", "score_penalty")}
+    assert math.isnan(summary_row(one)["DS_std"]) and summary_row(results_document([a, b], 2))["DS_std"] > 0
 
 
 def test_per_km_with_nothing_driven_is_floored():
@@ -259,6 +266,43 @@ def test_red_light_turning_red_after_the_tail_passed_is_not_an_infraction():
     assert c.infractions == []
 
 
+def test_red_light_counts_in_a_lane_the_route_does_not_use_and_off_the_route():
+    """Leaderboard 1.0 checks every light of the world: a parallel lane's and a road beside the route's."""
+    beside = StopLine("e0_1", 100.0, 3.2, 0.0, 3.2, "J1", (1,))  # the next lane of the same direction
+    off = StopLine("f0_0", 100.0, 9.0, 0.0, 3.2, "J3", (0, 1))  # another road, 9 m off the route
+    town = [StopLine("e0_0", 100.0, 0.0, 0.0, 3.2, "J1", (0, 1)), beside, off]  # the route's own line, as the net has it
+
+    def run(y, tls):
+        c = RouteCriteria(signal_plan(), road_map(), P, DT, stop_lines=town)
+        drive(c, [ws(i * DT, 1.0 * i, y=y, speed=10.0, tls=tls) for i in range(130)])
+        assert not c.ended
+        return [(i.kind, i.actor) for i in c.infractions if i.kind == "red_light"]
+
+    assert run(3.2, {"J1": "Gr"}) == [("red_light", "J1:1")]
+    assert run(3.2, {"J1": "rG"}) == []  # that lane's own light is green
+    assert run(9.0, {"J3": "rr"}) == [("red_light", "J3:0+1")]
+    assert run(9.0, {"J3": "rG"}) == []  # off the route a lane is red only when every way out of it is
+    # on the route the plan's link decides, once, however the net lists the lane's links
+    assert run(0.0, {"J1": "rG"}) == [("red_light", "J1:0")]
+    assert run(0.0, {"J1": "Gr"}) == []
+
+
+def test_town_stop_lines_are_the_controlled_car_lanes_of_the_net(mini_town):
+    net = mini_town[2]
+    lines = town_lines_of(net)
+    signals = [ln for ln in lines if ln.kind == ControlKind.SIGNAL]
+    stops = [ln for ln in lines if ln.kind == ControlKind.STOP]
+    assert signals and stops and all(ln.tls_id and ln.link_indices for ln in signals)
+    for ln in lines:
+        lane = net.getLane(ln.lane)
+        assert lane.allows("passenger") and (ln.x, ln.y) == pytest.approx(lane.getShape()[-1])
+        assert ln.shape[-1] == pytest.approx((ln.x, ln.y))
+    for ln in signals:
+        assert {c.getTLLinkIndex() for c in net.getLane(ln.lane).getOutgoing() if c.getTLSID()} >= set(ln.link_indices)
+    for ln in stops:
+        assert net.getNode(ln.junction).getType() in ("priority_stop", "allway_stop") and not ln.tls_id
+
+
 def stop_plan():
     return straight_plan(200.0, [PlannedControl(ControlKind.STOP, 100.0, 100.0, 0.0, 0.0, "J2", "", -1, 3.2)])
 
@@ -282,6 +326,37 @@ def test_stop_at_0_1_is_not_a_stop():
     c = at(stop_plan(), road_map(), 60.0)
     drive(c, cruise(x0=60.0, speed=10.0, duration=3.0)[:-1] + cruise(x0=90.0, speed=0.1, duration=3.0) + cruise(x0=90.3, speed=5.0, t0=3.1, duration=4.0))
     assert [i.kind for i in c.infractions] == ["stop_infraction"]
+
+
+def test_stop_sign_counts_in_a_lane_the_route_does_not_use_and_off_the_route():
+    beside = StopLine("e0_1", 100.0, 3.2, 0.0, 3.2, "", (), ControlKind.STOP, "J4", ((0.0, 3.2), (100.0, 3.2)))
+    off = StopLine("f0_0", 100.0, 9.0, 0.0, 3.2, "", (), ControlKind.STOP, "J5", ((0.0, 9.0), (100.0, 9.0)))
+
+    def run(y, stop_at=None):
+        c = RouteCriteria(straight_plan(200.0), road_map(), P, DT, stop_lines=[beside, off])
+        states = [ws(i * DT, 1.0 * i, y=y, speed=10.0) for i in range(130)]
+        if stop_at is not None:  # a full stop in the zone: 1 s standing at x = stop_at
+            k = int(stop_at)
+            states = states[:k] + [ws(k * DT + j * DT, float(k), y=y, speed=0.0) for j in range(10)] + \
+                [ws((k + 10 + j) * DT, k + 1.0 * j, y=y, speed=10.0) for j in range(1, 40)]
+        drive(c, states)
+        assert not c.ended
+        return [i.actor for i in c.infractions if i.kind == "stop_infraction"]
+
+    assert run(3.2) == ["J4"]
+    assert run(9.0) == ["J5"]
+    assert run(3.2, stop_at=97) == [] and run(9.0, stop_at=97) == []
+    assert run(0.0) == []  # the route's own lane has no sign
+
+
+def test_stop_zone_follows_a_curved_lane():
+    """The zone lies along the sign's lane: a lane that bends into its line puts the zone round the bend."""
+    arc = [(100.0 + 20.0 * math.sin(a), 20.0 - 20.0 * math.cos(a)) for a in np.linspace(0.0, math.pi / 2, 40)]
+    (x1, y1), (x0, y0) = arc[-1], arc[-2]
+    ln = StopLine("c0_0", x1, y1, math.atan2(y1 - y0, x1 - x0), 3.2, "", (), ControlKind.STOP, "J6", tuple(arc))
+    zone = StopSignCriterion(straight_plan(200.0), P, [ln]).zones[0][4]
+    # the lane's last 5 m before the line at (120, 20) run up along x = ~120; a straight 5 m box would lie along the chord
+    assert points_in_polygon([[119.9, 17.5]], zone)[0] and not points_in_polygon([[117.0, 17.5]], zone)[0]
 
 
 def test_timeout_ends_the_route_at_the_right_time():

@@ -17,12 +17,16 @@ timeout) and returns the :class:`RouteOutcome` that scoring turns into a record.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from pipelines.leaderboard.params import CriteriaParams
-from pipelines.world.geometry import Box, PolygonSet, box_circles_overlap, boxes_overlap, segments_intersect, stop_line_segment
+from pipelines.leaderboard.stop_lines import StopLine, arc_lengths, lane_zone
+from pipelines.world.geometry import (
+    Box, PolygonSet, box_circles_overlap, boxes_overlap, points_in_polygon, segments_intersect, stop_line_segment,
+)
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import ActorKind, ControlKind, WorldState
 from pipelines.world.static_map import StaticMap
@@ -217,26 +221,34 @@ class CollisionCriterion:
 
 
 class RedLightCriterion:
-    """RunningRedLightTest: the ego's tail crosses a stop line whose signal is red.
+    """RunningRedLightTest: the ego's tail crosses a stop line whose signal is red, in any lane.
 
     CARLA tests the tail segment (from 0.8 to 1 m beyond the half length behind the
     centre) against the stop line (0.4 lane width each side) of every red light
     within 15 m, heading forward, and counts a light once in a row. At our 0.1 s
     step a car at 15 m/s moves farther than that segment is long, so the segment
     is swept: from this step's far tail point back to the last step's close one.
-    Stop lines and links come from the route plan; the live state from the signals.
+    The route plan's stop lines are checked on the link the route takes; every
+    other signalled lane of the town (``town_lines``, off the route or in another
+    lane of it) when all its links are red (``pipelines/leaderboard/stop_lines.py``).
     """
 
-    def __init__(self, plan: RoutePlan, p: CriteriaParams):
+    def __init__(self, plan: RoutePlan, p: CriteriaParams, town_lines: Sequence[StopLine] = ()):
         self.p = p
-        self.lines = [(i, c) for i, c in enumerate(plan.controls) if c.kind == ControlKind.SIGNAL]
-        self.last_light: int | None = None
+        route = [(f"route:{i}", c.x, c.y, c.yaw, c.lane_width, c.tls_id, (c.link_index,))
+                 for i, c in enumerate(plan.controls) if c.kind == ControlKind.SIGNAL]
+        on_route = np.array([(x, y) for _, x, y, *_ in route], np.float64).reshape(-1, 2)
+        others = []
+        for ln in town_lines:
+            if ln.kind != ControlKind.SIGNAL:
+                continue
+            if len(on_route) and np.hypot(on_route[:, 0] - ln.x, on_route[:, 1] - ln.y).min() < 0.5:
+                continue  # the plan's own line: checked on the route's link
+            others.append((f"lane:{ln.lane}", ln.x, ln.y, ln.yaw, ln.lane_width, ln.tls_id, ln.link_indices))
+        self.lines = route + others
+        self.xy = np.array([(x, y) for _, x, y, *_ in self.lines], np.float64).reshape(-1, 2)
+        self.last_light: str | None = None
         self.prev_tail_close: np.ndarray | None = None
-
-    @staticmethod
-    def state_of(c, tls_states: dict[str, str]) -> str:
-        states = tls_states.get(c.tls_id, "")
-        return states[c.link_index] if 0 <= c.link_index < len(states) else "o"
 
     def update(self, state: WorldState) -> list[Infraction]:
         ego = state.ego
@@ -246,66 +258,103 @@ class RedLightCriterion:
         tail_far = np.array([ego.x - (half + 1.0) * fx, ego.y - (half + 1.0) * fy])
         start = self.prev_tail_close if self.prev_tail_close is not None else tail_close
         self.prev_tail_close = tail_close
-        events = []
-        for i, c in self.lines:
-            if self.last_light == i:
+        if not len(self.xy):
+            return []
+        near = np.flatnonzero(np.hypot(self.xy[:, 0] - ego.x, self.xy[:, 1] - ego.y) <= self.p.red_light_distance_m)
+        for i in near:
+            key, x, y, yaw, width, tls_id, links = self.lines[i]
+            if self.last_light == key:
                 continue
-            if math.hypot(c.x - ego.x, c.y - ego.y) > self.p.red_light_distance_m:
+            states = state.tls_states.get(tls_id, "")
+            if not all(0 <= k < len(states) and states[k] in ("r", "u") for k in links):  # SUMO red, red-yellow: CARLA's Red
                 continue
-            if self.state_of(c, state.tls_states) not in ("r", "u"):  # SUMO red and red-yellow: CARLA's Red
+            if fx * math.cos(yaw) + fy * math.sin(yaw) <= 0:
                 continue
-            if fx * math.cos(c.yaw) + fy * math.sin(c.yaw) <= 0:
-                continue
-            a, b = stop_line_segment(c.x, c.y, c.yaw, 0.4 * c.lane_width)
+            a, b = stop_line_segment(x, y, yaw, 0.4 * width)
             if segments_intersect(start, tail_far, a, b) or segments_intersect(tail_close, tail_far, a, b):
-                events.append(Infraction("red_light", state.time, state.step, c.x, c.y,
-                                         f"Agent ran a red light {c.tls_id} at {_loc(c.x, c.y)}", actor=f"{c.tls_id}:{c.link_index}"))
-                self.last_light = i
-                break
-        return events
+                self.last_light = key
+                where = "" if key.startswith("route:") else f" in lane {key[5:]}, off the route's lanes"
+                return [Infraction("red_light", state.time, state.step, x, y,
+                                   f"Agent ran a red light {tls_id} at {_loc(x, y)}{where}",
+                                   actor=f"{tls_id}:{'+'.join(map(str, links))}")]
+        return []
 
 
 class StopSignCriterion:
-    """RunningStopTest: entering a stop zone and leaving it without having come below 0.1 m/s.
+    """RunningStopTest, for every stop sign of the town: entering its zone and leaving it without coming below 0.1 m/s.
 
-    A stop sign is tracked from the moment its zone (the ``stop_zone_m`` before the
-    line, CARLA's trigger volume) is within ``stop_lookahead_m`` ahead along the
-    route (CARLA looks 20 waypoints of 1 m ahead); any moment below the speed
-    threshold while it is tracked counts as the stop. Once the ego has passed the
-    line, the stop is released; it was run if the ego was in the zone and never stopped.
+    A sign's zone (CARLA's trigger volume) is the last ``stop_zone_m`` of its own
+    lane, as wide as the lane. A sign is tracked from the moment the ego, or a point
+    of the next ``stop_lookahead_m`` metres ahead of it (CARLA's 20 waypoints of 1 m:
+    along the route while the ego is in the route's lane, straight ahead otherwise),
+    is in the zone of a lane heading the ego's way; any moment below the speed
+    threshold while it is tracked counts as the stop. When neither the ego nor its
+    points ahead touch the zone any more, the stop is released; it was run if the
+    ego's centre was in the zone and it never stopped.
     """
 
-    def __init__(self, plan: RoutePlan, p: CriteriaParams):
+    def __init__(self, plan: RoutePlan, p: CriteriaParams, town_lines: Sequence[StopLine] = ()):
         self.p = p
-        self.signs = [c for c in plan.controls if c.kind == ControlKind.STOP]
-        self.next_sign = 0
-        self.target = None
+        self.plan = plan
+        self.zones: list[tuple[str, float, float, float, np.ndarray]] = []  # junction, x, y, yaw, polygon
+        for c in plan.controls:
+            if c.kind == ControlKind.STOP:
+                self.zones.append((c.junction, c.x, c.y, c.yaw,
+                                   lane_zone(plan.points, plan.s, c.s - p.stop_zone_m, c.s, 0.5 * c.lane_width)))
+        on_route = np.array([(x, y) for _, x, y, _, _ in self.zones], np.float64).reshape(-1, 2)
+        for ln in town_lines:
+            if ln.kind != ControlKind.STOP:
+                continue
+            if len(on_route) and np.hypot(on_route[:, 0] - ln.x, on_route[:, 1] - ln.y).min() < 0.5:
+                continue  # the plan's own sign, whose zone follows the route's lane already
+            s = arc_lengths(ln.shape)
+            self.zones.append((ln.junction, ln.x, ln.y, ln.yaw,
+                               lane_zone(ln.shape, s, s[-1] - p.stop_zone_m, s[-1], 0.5 * ln.lane_width)))
+        self.xy = np.array([(x, y) for _, x, y, _, _ in self.zones], np.float64).reshape(-1, 2)
+        self.span_s0 = np.array([sp.s0 for sp in plan.spans], np.float64)
+        self.span_width = np.array([sp.width for sp in plan.spans], np.float64)
+        self.target: int | None = None
         self.stopped = False
         self.affected = False
 
+    def _probes(self, ego, s: float, lateral: float) -> np.ndarray:
+        """The ego's centre and the points of the next ``stop_lookahead_m`` metres ahead of it, 1 m apart."""
+        ahead = np.arange(1.0, self.p.stop_lookahead_m + 0.5)
+        k = max(int(np.searchsorted(self.span_s0, s, side="right")) - 1, 0)
+        if len(self.span_width) and abs(lateral) <= 0.5 * self.span_width[k]:  # in the route's lane: its waypoints
+            at = np.minimum(s + ahead, self.plan.s[-1])
+            pts = np.stack([np.interp(at, self.plan.s, self.plan.points[:, 0]), np.interp(at, self.plan.s, self.plan.points[:, 1])], 1)
+        else:
+            pts = np.stack([ego.x + ahead * math.cos(ego.yaw), ego.y + ahead * math.sin(ego.yaw)], 1)
+        return np.vstack([[ego.x, ego.y], pts])
+
     def update(self, state: WorldState, s: float, lateral: float) -> list[Infraction]:
+        if not len(self.zones):
+            return []
         ego = state.ego
-        events = []
+        probes = self._probes(ego, s, lateral)
         if self.target is None:
-            while self.next_sign < len(self.signs) and s > self.signs[self.next_sign].s:
-                self.next_sign += 1  # passed without ever being tracked (e.g. far off the route)
-            if self.next_sign < len(self.signs):
-                c = self.signs[self.next_sign]
-                if s + self.p.stop_lookahead_m >= c.s - self.p.stop_zone_m and abs(lateral) <= c.lane_width:
-                    self.target, self.stopped, self.affected = c, False, False
-        if self.target is not None:
-            c = self.target
-            if ego.speed < self.p.stop_speed:
-                self.stopped = True
-            if c.s - self.p.stop_zone_m <= s <= c.s and abs(lateral) <= 0.5 * c.lane_width + 0.5 * ego.width:
-                self.affected = True
-            if s > c.s or abs(lateral) > self.p.stop_lookahead_m:
-                if self.affected and not self.stopped:
-                    events.append(Infraction("stop_infraction", state.time, state.step, c.x, c.y,
-                                             f"Agent ran a stop with id={c.junction} at {_loc(c.x, c.y)}", actor=c.junction))
-                self.target = None
-                self.next_sign += 1
-        return events
+            near = np.flatnonzero(np.hypot(self.xy[:, 0] - ego.x, self.xy[:, 1] - ego.y)
+                                  <= self.p.stop_zone_m + self.p.stop_lookahead_m + 10.0)
+            for i in near:
+                yaw, zone = self.zones[i][3], self.zones[i][4]
+                if math.cos(ego.yaw - yaw) > 0 and points_in_polygon(probes, zone).any():
+                    self.target, self.stopped, self.affected = int(i), False, False
+                    break
+            return []
+        junction, x, y, _, zone = self.zones[self.target]
+        if ego.speed < self.p.stop_speed:
+            self.stopped = True
+        if not self.affected and points_in_polygon(probes[:1], zone)[0]:
+            self.affected = True
+        if points_in_polygon(probes, zone).any():
+            return []
+        run = self.affected and not self.stopped
+        self.target = None
+        if not run:
+            return []
+        return [Infraction("stop_infraction", state.time, state.step, x, y,
+                           f"Agent ran a stop with id={junction} at {_loc(x, y)}", actor=junction)]
 
 
 class _RouteWaypoints:
@@ -514,13 +563,13 @@ class RouteCriteria:
     """All criteria of one route. Feed it every simulation step's state."""
 
     def __init__(self, plan: RoutePlan, static_map: StaticMap, params: CriteriaParams, step_length: float,
-                 locator: LaneLocator | None = None):
+                 locator: LaneLocator | None = None, stop_lines: Sequence[StopLine] = ()):
         self.plan = plan
         self.p = params
         scale = max(1, int(round(step_length / params.reference_step_s)))
         self.collisions = CollisionCriterion(static_map, params)
-        self.red_light = RedLightCriterion(plan, params)
-        self.stop_sign = StopSignCriterion(plan, params)
+        self.red_light = RedLightCriterion(plan, params, stop_lines)
+        self.stop_sign = StopSignCriterion(plan, params, stop_lines)
         self.outside = OutsideRouteLanesCriterion(plan, locator or LaneLocator(static_map), params, window=3 * scale)
         self.in_route = InRouteCriterion(plan, params, window=5 * scale)
         self.completion = RouteCompletionCriterion(plan, params, window=2 * scale)

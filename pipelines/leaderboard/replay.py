@@ -139,7 +139,8 @@ def summary_figure(docs: dict, agent: str):
     xs = np.arange(len(sets))
     for j, (key, label) in enumerate((("score_composed", "DS"), ("score_route", "RC"), ("score_penalty", "IS x100"))):
         vals = [docs[s]["_checkpoint"]["global_record"]["scores"][key] * (100 if key == "score_penalty" else 1) for s in sets]
-        err = [docs[s]["_checkpoint"]["global_record"]["scores_std_dev"][key] * (100 if key == "score_penalty" else 1) for s in sets]
+        err = [float(docs[s]["_checkpoint"]["global_record"]["scores_std_dev"][key]) * (100 if key == "score_penalty" else 1)
+               for s in sets]  # NaN for a one-route set: no bar
         ax.bar(xs + (j - 1) * w, vals, w, yerr=err, label=label, capsize=3)
     ax.set_xticks(xs, sets)
     ax.set_ylim(0, 110)

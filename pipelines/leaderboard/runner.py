@@ -21,6 +21,7 @@ from pipelines.leaderboard.agents import (
     Agent, PrivilegedObservation, RoadOption, RouteInfo, sensor_observation,
 )
 from pipelines.leaderboard.criteria import END_AGENT_ERROR, LaneLocator, RouteCriteria, RouteOutcome
+from pipelines.leaderboard.stop_lines import town_stop_lines
 from pipelines.leaderboard.params import EvaluateParams
 from pipelines.sensors.params import TargetsParams
 from pipelines.sensors.targets import RouteKeypoints, route_keypoints
@@ -131,7 +132,8 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     t_wall = time.perf_counter()
     state = world.start(plan)
     static_map = world.static_map
-    criteria = RouteCriteria(plan, static_map, params.criteria, step_length, locator=locator)
+    criteria = RouteCriteria(plan, static_map, params.criteria, step_length, locator=locator,
+                             stop_lines=town_stop_lines(str(world.town.net)))  # red lights count in any lane
     trace = Trace(every=params.trace_every_steps)
     privileged = agent.track == "privileged"
     if not privileged and agent.track != "sensors":

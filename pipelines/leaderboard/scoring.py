@@ -123,7 +123,8 @@ def global_record(records: list[dict], total_routes: int | None = None) -> dict:
     if n <= 0:
         raise ValueError("no routes to score")
     scores = {k: sum(r["scores"][k] for r in records) / n for k in SCORE_KEYS}
-    std = {k: (float(np.std([r["scores"][k] for r in records], ddof=1)) if len(records) > 1 else 0.0) for k in SCORE_KEYS}
+    # one route: the string "NaN", as leaderboard 1.0 writes it (a spread of one route is undefined, not 0)
+    std = {k: (float(np.std([r["scores"][k] for r in records], ddof=1)) if len(records) > 1 else "NaN") for k in SCORE_KEYS}
     meta = {
         "total_routes": n,
         "km_driven": km_driven(records),
@@ -176,8 +177,8 @@ def summary_row(doc: dict) -> dict[str, float]:
     """Flat figures of a results document: DS/RC/IS means and std, per-km rates (the MLflow metrics)."""
     g = doc["_checkpoint"]["global_record"]
     row = {"DS": g["scores"]["score_composed"], "RC": g["scores"]["score_route"], "IS": g["scores"]["score_penalty"],
-           "DS_std": g["scores_std_dev"]["score_composed"], "RC_std": g["scores_std_dev"]["score_route"],
-           "IS_std": g["scores_std_dev"]["score_penalty"], "km_driven": g["meta"]["km_driven"],
+           "DS_std": float(g["scores_std_dev"]["score_composed"]), "RC_std": float(g["scores_std_dev"]["score_route"]),
+           "IS_std": float(g["scores_std_dev"]["score_penalty"]), "km_driven": g["meta"]["km_driven"],
            "routes": float(len(doc["_checkpoint"]["records"]))}
     for k, v in g["infractions"].items():
         row[f"per_km_{k}"] = float(v)
