@@ -343,8 +343,7 @@ stages:
           cache: false
       - data/report/figures
     metrics:
-      - data/report/metrics.json:
-          cache: false
+      - data/report/metrics.json   # cached: `dvc exp show` reads each experiment's headline figures from the cache
     plots:
       - data/report/ds_by_policy.csv:
           cache: false
