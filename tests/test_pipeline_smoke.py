@@ -179,3 +179,25 @@ def test_every_arm_fine_tuned_at_the_same_budget_and_steps_and_reported(fresh_cl
     for f in ("table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
               "figures/ds_by_policy.png", "figures/infractions_per_km.png"):
         assert (data / "report" / f).exists(), f
+
+
+def test_exp_show_reads_the_experiments_headline_metrics(fresh_clone):
+    """`dvc exp show` lists the smoke experiment with the report's figures (read from the cache), not `!`."""
+    dst, env, _ = fresh_clone
+    shown = json.loads(subprocess.run([sys.executable, "-m", "dvc", "exp", "show", "--json"], cwd=dst, env=env,
+                                      capture_output=True, text=True, check=True, timeout=300).stdout)
+
+    def revs(node):  # every {rev, data} entry of exp show's nested baseline / experiments / revs lists
+        if isinstance(node, dict):
+            if "rev" in node and "data" in node:
+                yield node
+            for v in node.values():
+                yield from revs(v)
+        elif isinstance(node, list):
+            for v in node:
+                yield from revs(v)
+
+    figures = {r["rev"]: ((r.get("data") or {}).get("metrics") or {}).get("data/report/metrics.json", {}).get("data")
+               for r in revs(shown)}
+    committed = [rev for rev, d in figures.items() if rev != "workspace" and d and "expert" in d]
+    assert committed, f"no experiment of `dvc exp show` has data/report/metrics.json: {sorted(figures)}"
