@@ -237,8 +237,10 @@ def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     write_text(out / "comparisons.md", (
         f"# Paired comparisons of DS over the same (route, seed) pairs\n\nmean of a − b [{level} t interval]; "
         f"'Detectable': the smallest difference the paired t-test finds with power {rp.power:.0%} at this spread and "
-        f"these pairs; 'Pairs for {rp.target_difference:g}': the pairs the same spread needs for a difference of "
-        f"{rp.target_difference:g} DS points (the paper's gain)\n\n{comparisons_markdown(comps)}"))
+        f"this n; 'n for {rp.target_difference:g}': the n the same spread needs for a difference of "
+        f"{rp.target_difference:g} DS points (the paper's gain). Unit '(route, seed) pairs' treats every seed of a "
+        f"route as a pair of its own; 'routes, seeds averaged' pairs each route's mean over its seeds (the seeds of a "
+        f"route share its traffic: the conservative test)\n\n{comparisons_markdown(comps)}"))
     write_json(out / "data_sizes.json", clean(sizes))
     _save(ds_figure(ds_rows), out / "figures" / "ds_by_policy.png")
     _save(infractions_figure(inf_rows), out / "figures" / "infractions_per_km.png")

@@ -6,6 +6,7 @@ import json
 import math
 
 import numpy as np
+from scipy import stats
 import pytest
 
 from pipelines.leaderboard.criteria import END_COMPLETED, END_TIMEOUT, Infraction, RouteOutcome
@@ -138,6 +139,12 @@ def test_paired_comparisons_pair_route_and_seed(tree):
         assert res["half_width"] == pytest.approx((res["ci_high"] - res["ci_low"]) / 2)
         assert res["detectable_difference"] > 0 and math.isfinite(res["p_ttest"])
         assert comps[f"cfdriver_vs_{b}"]["by_route_set"]["tiny"]["n"] == 2 * len(SEEDS)
+        # the route as the unit: each route's seeds averaged, then paired over the 5 routes (the same mean here,
+        # every route having all seeds), a wider interval than the pairs' for the same spread
+        by_route = res["by_route"]
+        per_route = np.mean(np.reshape(diffs, (len(SEEDS), 5)), axis=0)
+        assert by_route["n"] == 5 and by_route["mean_diff"] == pytest.approx(per_route.mean())
+        assert by_route["p_ttest"] == pytest.approx(stats.ttest_1samp(per_route, 0.0).pvalue, rel=1e-9)
 
 
 def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_path):
@@ -172,10 +179,11 @@ def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_p
     assert set(policies["policy"]) == {"expert", "pretrained", *ARMS, *(f"{a}_s{s}" for a in ARMS for s in SEEDS)}
     comps = json.loads((out / "comparisons.json").read_text())
     md_rows = [line for line in (out / "comparisons.md").read_text().splitlines() if line.startswith("| cfdriver")]
-    assert len(md_rows) == sum(len(c["by_route_set"]) for c in comps.values())
-    for (name, c), cells in zip(((n, c) for n, c in comps.items() for _ in c["by_route_set"]), md_rows):
-        route_set, r = next((k, v) for k, v in c["by_route_set"].items() if f"| {k} |" in cells)
-        assert cells.startswith(f"| {c['a']} − {c['b']} | {route_set} | {r['n']} | {r['mean_diff']:.2f} "), (name, cells)
+    assert len(md_rows) == 2 * sum(len(c["by_route_set"]) for c in comps.values())  # per unit: pairs, routes
+    for (name, c), cells in zip(((n, c) for n, c in comps.items() for _ in c["by_route_set"] for _ in range(2)), md_rows):
+        route_set, res = next((k, v) for k, v in c["by_route_set"].items() if f"| {k} |" in cells)
+        unit, r = ("routes, seeds averaged", res["by_route"]) if "routes, seeds averaged" in cells else ("(route, seed) pairs", res)
+        assert cells.startswith(f"| {c['a']} − {c['b']} | {route_set} | {unit} | {r['n']} | {r['mean_diff']:.2f} "), (name, cells)
     sizes = json.loads((out / "data_sizes.json").read_text())
     assert sizes["equal_budget"] and sizes["equal_steps"] and sizes["arms"]["random_s1"]["frames_by_origin"]["random"] == 7
     assert sizes["cf_validity"]["n_valid"] == 9

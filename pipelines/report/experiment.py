@@ -19,7 +19,7 @@ import polars as pl
 
 from pipelines.leaderboard.criteria import INFRACTION_KEYS
 from pipelines.report.stats import detectable_difference, pairs_needed
-from pipelines.report.tables import ALL_ROUTES, INFRACTION_LABELS, paired_comparison, policy_rows
+from pipelines.report.tables import ALL_ROUTES, INFRACTION_LABELS, paired_comparison, paired_route_comparison, policy_rows
 
 SEEDED = re.compile(r"^(?P<arm>.+)_s(?P<seed>\d+)$")
 DS = "score_composed"
@@ -86,7 +86,8 @@ def comparisons(records: dict[str, list[dict]], pairs, level: float = 0.95, powe
     interval, t and Wilcoxon p) with ``half_width`` of that interval and ``detectable_difference``,
     the smallest mean difference the paired t-test at ``level`` finds with ``power`` given the
     observed spread of the differences and n pairs: what this experiment can resolve; and
-    ``pairs_for_target``, the pairs the same spread needs to detect a difference of ``target``.
+    ``pairs_for_target``, the pairs the same spread needs to detect a difference of ``target``;
+    ``by_route`` holds the same with the route as the unit (its seeds averaged: the conservative test).
     """
     fams = by_family(records)
     out = {}
@@ -98,15 +99,21 @@ def comparisons(records: dict[str, list[dict]], pairs, level: float = 0.95, powe
         for route_set in [*sets, ALL_ROUTES]:
             ra = [r for r in fams[a] if route_set in (ALL_ROUTES, r["route_set"])]
             rb = [r for r in fams[b] if route_set in (ALL_ROUTES, r["route_set"])]
-            res = paired_comparison(ra, rb, DS, level)
-            res["half_width"] = (res["ci_high"] - res["ci_low"]) / 2.0
-            sd = res["sd_diff"]
-            res["detectable_difference"] = detectable_difference(sd, res["n"], level, power) if math.isfinite(sd) else math.nan
-            res["pairs_for_target"] = pairs_needed(sd, target, level, power)
+            res = _resolving(paired_comparison(ra, rb, DS, level), level, power, target)
+            res["by_route"] = _resolving(paired_route_comparison(ra, rb, DS, level), level, power, target)
             by_set[route_set] = res
         out[f"{a}_vs_{b}"] = {"a": a, "b": b, "metric": "DS", "difference": "a - b", "level": level, "power": power,
                               "target_difference": target, "by_route_set": by_set}
     return out
+
+
+def _resolving(res: dict, level: float, power: float, target: float) -> dict:
+    """A paired test's result with what it can resolve: half-width, detectable difference, n needed for ``target``."""
+    res["half_width"] = (res["ci_high"] - res["ci_low"]) / 2.0
+    sd = res["sd_diff"]
+    res["detectable_difference"] = detectable_difference(sd, res["n"], level, power) if math.isfinite(sd) else math.nan
+    res["pairs_for_target"] = pairs_needed(sd, target, level, power)
+    return res
 
 
 def data_sizes(arm_metrics: dict[str, dict], quality: dict | None) -> dict:
@@ -157,5 +164,6 @@ def headline(rows: pl.DataFrame, comps: dict) -> dict:
         out[r["policy"]] = {k: _num(r[k]) for k in ("DS", "RC", "IS")}
     for name, c in comps.items():
         res = c["by_route_set"][ALL_ROUTES]
-        out[name] = {"DS_diff": _num(res["mean_diff"]), "p_ttest": _num(res["p_ttest"])}  # n and the rest: comparisons.json
+        out[name] = {"DS_diff": _num(res["mean_diff"]), "p_ttest": _num(res["p_ttest"]),  # n and the rest: comparisons.json
+                     "p_ttest_by_route": _num(res["by_route"]["p_ttest"])}
     return out

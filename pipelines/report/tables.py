@@ -137,14 +137,18 @@ def comparisons_markdown(comps: dict) -> str:
 
     body = []
     for c in comps.values():
-        for route_set, r in c["by_route_set"].items():
-            body.append([f"{c['a']} − {c['b']}", route_set, str(r["n"]),
-                         _bracket(r["mean_diff"], r["ci_low"], r["ci_high"], 2), num(r["half_width"]),
-                         num(r["p_ttest"], 3), num(r["p_wilcoxon"], 3), f"{r['n_a_greater']}/{r['n_a_less']}/{r['n_equal']}",
-                         num(r["detectable_difference"]), num(r["pairs_for_target"], 0)])
+        for route_set, res in c["by_route_set"].items():
+            for unit, r in (("(route, seed) pairs", res), ("routes, seeds averaged", res.get("by_route"))):
+                if r is None:
+                    continue
+                body.append([f"{c['a']} − {c['b']}", route_set, unit, str(r["n"]),
+                             _bracket(r["mean_diff"], r["ci_low"], r["ci_high"], 2), num(r["half_width"]),
+                             num(r["p_ttest"], 3), num(r["p_wilcoxon"], 3),
+                             f"{r['n_a_greater']}/{r['n_a_less']}/{r['n_equal']}",
+                             num(r["detectable_difference"]), num(r["pairs_for_target"], 0)])
     target = next(iter(comps.values()))["target_difference"] if comps else float("nan")
-    return _markdown(["Comparison (DS)", "Route set", "Pairs", "Mean difference [interval]", "Half-width",
-                      "p (paired t)", "p (Wilcoxon)", "a>b / a<b / tie", "Detectable", f"Pairs for {target:g}"], body)
+    return _markdown(["Comparison (DS)", "Route set", "Unit", "n", "Mean difference [interval]", "Half-width",
+                      "p (paired t)", "p (Wilcoxon)", "a>b / a<b / tie", "Detectable", f"n for {target:g}"], body)
 
 
 def _by_pair(records: list[dict], side: str) -> dict[tuple[str, object], dict]:
@@ -168,5 +172,22 @@ def paired_comparison(records_a: list[dict], records_b: list[dict], metric: str 
         raise ValueError(f"paired_comparison: the (route, seed) pairs differ; only in a: {only_a}; only in b: {only_b}")
     keys = sorted(a, key=str)
     result = paired_test([a[k]["scores"][metric] for k in keys], [b[k]["scores"][metric] for k in keys], level)
+    result["metric"] = metric
+    return result
+
+
+def paired_route_comparison(records_a: list[dict], records_b: list[dict], metric: str = "score_composed",
+                            level: float = 0.95) -> dict:
+    """``paired_comparison`` with the route as the unit: each route's seeds averaged first, then paired over routes.
+
+    The seeds of one route share its traffic and layout, so their differences are not independent: this is the
+    conservative test (n = routes), beside the one over (route, seed) pairs.
+    """
+    paired_comparison(records_a, records_b, metric, level)  # the same checks: metric known, the same pairs
+    a, b = _by_pair(records_a, "a"), _by_pair(records_b, "b")
+    routes = sorted({route for route, _ in a})
+    mean = {side: [float(np.mean([r["scores"][metric] for (route, _), r in recs.items() if route == rid])) for rid in routes]
+            for side, recs in (("a", a), ("b", b))}
+    result = paired_test(mean["a"], mean["b"], level)
     result["metric"] = metric
     return result
