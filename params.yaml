@@ -124,7 +124,7 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
 
 finetune:                 # the experiment: each arm fine-tuned from the pre-trained learner at an equal budget (FinetuneParams)
   arms: [finetuned, cfdriver, random]   # DVC's finetune matrix reads these two lists here, never from a profile (dvc.yaml)
-  seeds: [0, 1, 2]
+  seeds: [0, 1, 2, 3, 4]   # 12 routes x 5 seeds = 60 pairs: at the spread of 12 x 3 the paired test needs 58 for 11 DS
   budget: 8000            # frames per arm (null = every step-2 original of the training routes); 500 steps of 32 = 2 epochs of it
   cf_share: null          # share of the budget replaced by CFs (random: by random edits); null = the data's share
   steps: 500              # optimiser steps of every arm (pre-training ran at 158 samples/s: ~2 min each)
