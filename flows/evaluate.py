@@ -34,7 +34,8 @@ from pathlib import Path
 from prefect import flow, task
 
 from flows.common import (DATA, RetriesExhausted, code_fingerprint, fingerprint, load, raise_if_failed, retrying, route_seed,
-                          run_cli, run_isolated, shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
+                          run_cli, run_isolated, save_figure, shard_complete, stage_code, task_runner, wait_for, write_json,
+                          write_parquet, write_shard)
 
 EVAL_ROOT = DATA / "eval"
 TOWN_ROOT = DATA / "towns"
@@ -378,9 +379,7 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
                 doc["scenario"] = scenario
             write_json_atomic(od / "results.json", doc)
             table = routes_table(records, agent)
-            tmp = od / "routes.parquet.tmp"
-            table.write_parquet(tmp)
-            tmp.replace(od / "routes.parquet")
+            write_parquet(od / "routes.parquet", table)
             docs[kind] = doc
             row = {"agent": agent, "town": town_name, "route_set": kind, **summary_row(doc), **population_row(records),
                    **({"checkpoint_sha256": ckpt_sha} if agent == "learner" else {})}
@@ -388,13 +387,7 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
                 row["mlflow_run_id"] = log_mlflow(doc, agent, town_name, kind, [od / "results.json", od / "routes.parquet"],
                                                   label.get(agent, agent), ckpt if agent == "learner" else None)
             rows.append(row)
-        fig = summary_figure(docs, agent)
-        png = root / town_name / agent / "summary.png"
-        fig.savefig(png.with_name("summary.tmp.png"), dpi=90)
-        png.with_name("summary.tmp.png").replace(png)
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
+        save_figure(summary_figure(docs, agent), root / town_name / agent / "summary.png", dpi=90)
     board_path = root / town_name / "leaderboard.json"
     if board_path.exists():  # keep the rows of agents / route sets this run did not evaluate
         done = {(r["agent"], r["route_set"]) for r in rows}

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipelines.files import atomic_path
 from pipelines.world.geometry import box_corners
 
 KIND_COLOURS = {0: "#3465a4", 1: "#75507b", 2: "#4e9a06", 3: "#ce5c00"}  # vehicle, motorcycle, bicycle, pedestrian
@@ -116,16 +117,10 @@ def render_replay(tables: dict, static_map, plan, infractions: list, title: str,
 
 def write_gif(frames: list[np.ndarray], path, fps: float) -> None:
     """Write frames as a looping GIF (atomically)."""
-    import os
-    from pathlib import Path
-
     import imageio.v2 as imageio
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.gif")
-    imageio.mimsave(tmp, frames, duration=1.0 / fps, loop=0)
-    os.replace(tmp, path)
+    with atomic_path(path, keep_suffix=True) as tmp:  # the temporary name keeps ".gif": imageio picks the format from it
+        imageio.mimsave(tmp, frames, duration=1.0 / fps, loop=0)
 
 
 def summary_figure(docs: dict, agent: str):

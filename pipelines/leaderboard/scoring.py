@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
+from pipelines.files import atomic_path
 from pipelines.leaderboard.criteria import (
     END_AGENT_ERROR, END_BLOCKED, END_ROUTE_DEVIATION, END_SIMULATION_ERROR, END_TIMEOUT, INFRACTION_KEYS, RouteOutcome,
 )
@@ -223,11 +223,8 @@ ROUTES_TABLE_SCHEMA = _routes_schema()
 
 def write_json_atomic(path: Path, doc: dict) -> None:
     """Write a results document atomically (numpy scalars as plain numbers)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(doc, indent=2, default=_json_default))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(doc, indent=2, default=_json_default))
 
 
 def _json_default(o):

@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from pipelines.files import atomic_path
 from pipelines.world.state import ControlKind, wrap_angle
 
 ROUTE_FORMAT = "cfd-routes/1"
@@ -61,9 +61,8 @@ class Route:
 def write_routes(path: Path, town: str, routes: list[Route]) -> None:
     """Write a town's routes as ``routes.json`` atomically."""
     doc = {"town": town, "format": ROUTE_FORMAT, "routes": [r.to_json() for r in routes]}
-    tmp = Path(str(path) + ".tmp")
-    tmp.write_text(json.dumps(doc, indent=1))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(doc, indent=1))
 
 
 def read_routes(path: Path) -> list[Route]:
