@@ -41,7 +41,7 @@ def decision(action, memory) -> dict:
 def record(out: Path = REPLAY) -> dict:
     """Drive the smoke profile's step-1 routes with the expert and store every state and decision."""
     from flows.common import route_seed
-    from pipelines.collect.drive import route_outcome, route_time_budget
+    from pipelines.collect.drive import route_outcome, route_time_budget, standstill_clock
     from pipelines.expert import Expert, ExpertMemory
     from pipelines.params import load_params
     from pipelines.world.maps import build_map
@@ -66,13 +66,14 @@ def record(out: Path = REPLAY) -> dict:
             frames = []
             with World(files, params.world, seed=route_seed(params.world.seed, route.id)) as world:
                 world.start(plan)
-                dt, budget, still, memory = params.world.step_length, route_time_budget(plan.length), 0.0, ExpertMemory()
+                budget, memory = route_time_budget(plan.length), ExpertMemory()
+                standstill = standstill_clock(params.world.step_length)
                 state = world.state()
                 while True:
                     action, new_memory = expert.act(state, plan, memory)
                     frames.append((state, memory, decision(action, new_memory)))
                     memory = new_memory
-                    outcome, still = route_outcome(state, plan, budget, still, dt)
+                    outcome = route_outcome(state, plan, budget, standstill)
                     if outcome is not None:
                         break
                     world.advance(action.control)

@@ -6,25 +6,28 @@ import time
 from dataclasses import dataclass, field
 
 from pipelines.collect.schema import LogBuilder
+from pipelines.world.route_end import StandstillClock, route_timeout_s
 
 GOAL_TOLERANCE_M = 2.0
-BLOCKED_SPEED = 0.1  # m/s, as the leaderboard
-BLOCKED_AFTER_S = 180.0
 
 
 def route_time_budget(length_m: float) -> float:
-    """The leaderboard's route timeout: 0.8 s per metre plus 5 s."""
-    return 0.8 * length_m + 5.0
+    """The data drives' route timeout: the leaderboard's 0.8 s per metre plus 5 s, not truncated to whole seconds."""
+    return route_timeout_s(length_m, whole_seconds=False)
 
 
-def route_outcome(state, plan, budget: float, still_s: float, dt: float) -> tuple[str | None, float]:
-    """``(outcome, seconds standing still)`` after this state: ``goal``, ``timeout``, ``blocked`` or None (drive on)."""
+def standstill_clock(dt: float) -> StandstillClock:
+    """The data drives' blocked rule: the leaderboard's 0.1 m/s for 180 s, counted as a sum of ``dt`` per step."""
+    return StandstillClock(step_s=dt)
+
+
+def route_outcome(state, plan, budget: float, standstill: StandstillClock) -> str | None:
+    """The outcome after this state: ``goal``, ``timeout``, ``blocked`` or None (drive on); counts the step on ``standstill``."""
     if state.ego.route_s >= plan.length - GOAL_TOLERANCE_M:
-        return "goal", still_s
+        return "goal"
     if state.time >= budget:
-        return "timeout", still_s
-    still_s = still_s + dt if state.ego.speed < BLOCKED_SPEED else 0.0
-    return ("blocked" if still_s >= BLOCKED_AFTER_S else None), still_s
+        return "timeout"
+    return "blocked" if standstill.update(state.time, state.ego.speed) else None
 
 
 @dataclass
@@ -59,7 +62,7 @@ def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[Log
     memory = None  # the expert starts with an empty memory (see ExpertMemory)
     state = world.state()
     frame = 0
-    still_since = 0.0
+    standstill = standstill_clock(dt)
     while True:
         t0 = time.perf_counter()
         action, memory = expert.act(state, plan, memory)
@@ -70,7 +73,7 @@ def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[Log
             frame += 1
         t2 = time.perf_counter()
         timings["log"] += t2 - t1
-        outcome, still_since = route_outcome(state, plan, budget, still_since, dt)
+        outcome = route_outcome(state, plan, budget, standstill)
         if outcome is not None:
             break
         world.advance(action.control)

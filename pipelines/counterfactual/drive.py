@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from pipelines.collect.drive import DriveSummary, route_outcome, route_time_budget
+from pipelines.collect.drive import DriveSummary, route_outcome, route_time_budget, standstill_clock
 from pipelines.collect.schema import LogBuilder
 from pipelines.counterfactual.control import realise_random_controls
 from pipelines.counterfactual.edits import edits_to_json
@@ -86,7 +86,7 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
     stop_memory = StopMemory(obs)
     state = world.state()
     frame, last_anchor = 0, -math.inf
-    still, outcome = 0.0, "timeout"
+    standstill, outcome = standstill_clock(dt), "timeout"
     while True:
         t0 = time.perf_counter()
         action, new_memory = expert.act(state, plan, memory)
@@ -103,7 +103,7 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
                         route_seed, res, timings)
             frame += 1
         timings["drive"] += time.perf_counter() - t0
-        outcome, still = route_outcome(state, plan, budget, still, dt)
+        outcome = route_outcome(state, plan, budget, standstill)
         if outcome is not None:
             break
         memory = new_memory

@@ -24,6 +24,7 @@ import numpy as np
 
 from pipelines.leaderboard.params import CriteriaParams
 from pipelines.leaderboard.stop_lines import StopLine, arc_lengths, lane_zone
+from pipelines.world import route_end
 from pipelines.world.geometry import (
     Box, PolygonSet, box_circles_overlap, boxes_overlap, points_in_polygon, segments_intersect, stop_line_segment,
 )
@@ -80,7 +81,7 @@ class Infraction:
 
 def route_timeout_s(length_m: float, p: CriteriaParams) -> int:
     """leaderboard 1.0 ``_estimate_route_timeout``: int(0.8 s/m * length + 5 s) (the int truncation is theirs)."""
-    return int(p.timeout_s_per_m * length_m + p.timeout_initial_s)
+    return route_end.route_timeout_s(length_m, p.timeout_s_per_m, p.timeout_initial_s)
 
 
 # --------------------------------------------------------------------------- lanes
@@ -507,22 +508,17 @@ class BlockedCriterion:
     """ActorSpeedAboveThresholdTest: below 0.1 m/s for more than 180 s since the last time above it."""
 
     def __init__(self, p: CriteriaParams, t0: float = 0.0):
-        self.p = p
-        self.last_valid = t0
-        self.failed = False
+        self.clock = route_end.StandstillClock(p.blocked_speed, p.blocked_s, t0)
+
+    @property
+    def failed(self) -> bool:
+        return self.clock.blocked
 
     def update(self, state: WorldState) -> list[Infraction]:
-        if self.failed:
+        if self.clock.blocked or not self.clock.update(state.time, state.ego.speed):
             return []
-        t = state.time
-        if state.ego.speed < self.p.blocked_speed:
-            if t - self.last_valid > self.p.blocked_s:
-                self.failed = True
-                x, y = state.ego.x, state.ego.y
-                return [Infraction("vehicle_blocked", t, state.step, x, y, f"Agent got blocked at {_loc(x, y)}")]
-        else:
-            self.last_valid = t
-        return []
+        x, y = state.ego.x, state.ego.y
+        return [Infraction("vehicle_blocked", state.time, state.step, x, y, f"Agent got blocked at {_loc(x, y)}")]
 
 
 # --------------------------------------------------------------------------- one route

@@ -12,6 +12,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from pipelines.base import Strict, TaskRunnerParams
+from pipelines.world.route_end import BLOCKED_AFTER_S, BLOCKED_SPEED, TIMEOUT_INITIAL_S, TIMEOUT_S_PER_M
 
 AGENT_NAMES = ("expert", "constant_speed", "standstill", "learner")
 
@@ -31,12 +32,12 @@ class CriteriaParams(Strict):
     route_deviation_max_m: float = Field(30.0, gt=0, description="farther than this from the route: deviation at once")
     route_deviation_min_m: float = Field(15.0, gt=0, description="progress made farther than this counts as off route")
     route_deviation_max_pct: float = Field(30.0, gt=0, le=100, description="off-route progress share that ends the route")
-    # agent blocked (ActorSpeedAboveThresholdTest)
-    blocked_speed: float = Field(0.1, ge=0, description="m/s")
-    blocked_s: float = Field(180.0, gt=0)
-    # timeout (route_scenario._estimate_route_timeout)
-    timeout_s_per_m: float = Field(0.8, gt=0)
-    timeout_initial_s: float = Field(5.0, ge=0)
+    # agent blocked (ActorSpeedAboveThresholdTest) and timeout (route_scenario._estimate_route_timeout):
+    # the rules and their constants are pipelines/world/route_end.py, shared with the data drives
+    blocked_speed: float = Field(BLOCKED_SPEED, ge=0, description="m/s")
+    blocked_s: float = Field(BLOCKED_AFTER_S, gt=0)
+    timeout_s_per_m: float = Field(TIMEOUT_S_PER_M, gt=0)
+    timeout_initial_s: float = Field(TIMEOUT_INITIAL_S, ge=0)
     # route completion (RouteCompletionTest)
     completion_pct: float = Field(99.0, gt=0, le=100)
     completion_goal_m: float = Field(10.0, gt=0)
