@@ -73,7 +73,7 @@ class ArmPlan:
                 "val_frames": int(len(self.val)), "val_routes": list(d.val_routes)}
 
 
-def _check_meta(meta: dict) -> int:
+def _check_meta(meta: dict) -> None:
     need = ("origin", "route_id", "town", "cf_id", "sample_id")
     missing = [k for k in need if k not in meta]
     if missing:
@@ -81,13 +81,12 @@ def _check_meta(meta: dict) -> int:
     sizes = {k: len(meta[k]) for k in need}
     if len(set(sizes.values())) != 1:
         raise ValueError(f"arms: metadata columns differ in length: {sizes}")
-    return sizes["origin"]
 
 
 def design(meta: dict, arms: list[str], budget: int | None, cf_share: float | None, val_fraction: float,
            split_seed: int) -> Design:
     """The split, the pool, N and k of an experiment with ``arms`` (see the module docstring)."""
-    n = _check_meta(meta)
+    _check_meta(meta)
     unknown = [a for a in arms if a not in ARM_NAMES]
     if unknown:
         raise ValueError(f"arms: unknown arm(s) {unknown} (known: {', '.join(ARM_NAMES)})")
