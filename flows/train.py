@@ -42,11 +42,12 @@ HEADLINE = ("wp_l2_1", "wp_l2_5", "wp_l2_10", "light_acc", "red_light_acc", "sto
             "map_prob_l1", "map_iou", "loss")
 
 
-def source_shards(sources: list[str]) -> list[Path]:
-    """Every rendered shard of the sources, in a stable order; a missing source directory is an error."""
+def source_shards(sources: list[str], sensor_root: Path | None = None) -> list[Path]:
+    """Every rendered shard of the sources (under ``sensor_root``, default ``data/sensors``), in a stable order;
+    a missing source directory is an error."""
     shards = []
     for source in sources:
-        root = SENSOR_ROOT / source
+        root = (SENSOR_ROOT if sensor_root is None else Path(sensor_root)) / source
         if not root.exists():
             raise FileNotFoundError(f"{root} does not exist: render the {source} frames first (dvc repro)")
         shards += sorted(root.rglob("*.arrow"))

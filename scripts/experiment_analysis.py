@@ -28,24 +28,18 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-META = ("sample_id", "route_id", "town", "origin", "source", "cf_id", "action_class", "is_red_light")
+EXTRA_META = ("action_class", "is_red_light")  # beside the frame reader's own META_KEEP
 VAL_KEYS = ("loss", "wp_l2_1", "wp_l2_5", "wp_l2_10", "light_acc", "red_light_acc", "stop_sign_acc", "junction_acc",
             "map_iou")
 
 
 def shard_meta(sensor_root: Path, sources: list[str]) -> dict[str, np.ndarray]:
-    """The metadata columns of every shard, in the row order the fine-tune's ``load_frames`` builds."""
-    from pipelines.sensors.dataset import open_shard
+    """The metadata columns of every shard, in the fine-tune's row order: its shard list and its frame reader,
+    in the reader's metadata-only mode (no tensor decoded)."""
+    from flows.train import source_shards
+    from pipelines.learner.frames import load_frames
 
-    cols: dict[str, list] = {k: [] for k in META}
-    for source in sources:
-        for path in sorted((sensor_root / source).rglob("*.arrow")):
-            reader = open_shard(path)
-            for b in range(reader.num_record_batches):
-                batch = reader.get_batch(b)
-                for k in META:
-                    cols[k] += batch.column(k).to_pylist()
-    return {k: np.array(v, dtype=object) for k, v in cols.items()}
+    return load_frames(source_shards(sources, sensor_root), None, progress=False, extra_meta=EXTRA_META).meta
 
 
 def class_shares(meta: dict, rows: np.ndarray, names: tuple[str, ...]) -> dict[str, float]:
@@ -95,6 +89,7 @@ def main() -> None:
     args = ap.parse_args()
     data = Path(args.data)
 
+    from flows.train import ARM_SOURCES
     from pipelines.learner.arms import arm_plan, design
     from pipelines.params import load_params
     from pipelines.student.model import class_names
@@ -102,7 +97,7 @@ def main() -> None:
     params = load_params()
     DEFAULT_CLASS_NAMES = class_names()
     fp, tp = params.finetune, params.learner.train
-    meta = shard_meta(data / "sensors", ["step2", "cf", "random"])  # flows.train.ARM_SOURCES
+    meta = shard_meta(data / "sensors", ARM_SOURCES)
     d = design(meta, fp.arms, fp.budget, fp.cf_share, tp.val_route_fraction, tp.seed)
     arms: dict[str, dict] = {}
     for arm in fp.arms:

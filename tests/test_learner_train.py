@@ -76,6 +76,17 @@ def test_shards_decode_into_arrays_of_the_spec(shards):
     assert one.meta["sample_id"][7] == "step1/TownA_short_0/7"
 
 
+def test_metadata_only_mode_reads_the_same_rows_and_no_tensor(shards):
+    full = load_frames(shards, SPEC, progress=False)
+    meta = load_frames(shards, None, progress=False, extra_meta=("action_class", "is_red_light"))
+    assert meta.arrays == {} and len(meta) == len(full) == 72
+    for k, v in full.meta.items():
+        np.testing.assert_array_equal(meta.meta[k], v)
+    want = rows("TownA_short_0", "TownA", 12, seed=0)
+    assert list(meta.meta["is_red_light"][:12]) == [r["is_red_light"] for r in want]
+    assert set(read_shard_frames(shards[0], None).meta) == set(full.meta)  # META_KEEP alone by default
+
+
 def test_a_shard_of_another_shape_is_refused_naming_shard_and_column(shards, tmp_path):
     other = InputSpec(**{**SPEC.to_json(), "cameras": (("front", 32, 48),)})
     with pytest.raises(SpecError, match=r"shard .*TownA_short_0.arrow: front_rgb has shape \(16, 24, 3\)"):

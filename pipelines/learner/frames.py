@@ -55,14 +55,21 @@ def learner_columns(spec: InputSpec) -> tuple[str, ...]:
     return (*spec.sensor_keys(), "speed", "target_point", *TARGET_TENSORS)
 
 
-def read_shard_frames(path: Path, spec: InputSpec) -> FrameSet:
-    """One shard's frames as arrays; a shard of another schema or shape is refused naming the shard and column."""
+def read_shard_frames(path: Path, spec: InputSpec | None, extra_meta: Sequence[str] = ()) -> FrameSet:
+    """One shard's frames as arrays; a shard of another schema or shape is refused naming the shard and column.
+
+    ``spec=None`` reads the metadata alone (``arrays`` empty, no tensor decoded): what a frame selection
+    (``pipelines.learner.arms``) needs. ``extra_meta`` keeps more metadata columns beside ``META_KEEP``.
+    """
     reader = open_shard(path)
-    specs = tensor_specs(reader.schema, f"shard {path}")
-    check_data_spec(spec, specs, f"shard {path}")
-    tensors = learner_columns(spec)
-    chunks: dict[str, list[np.ndarray]] = {k: [] for k in (*tensors, *SCALAR_COLUMNS)}
-    meta: dict[str, list] = {k: [] for k in META_KEEP}
+    if spec is None:
+        tensors, scalars = (), {}
+    else:
+        specs = tensor_specs(reader.schema, f"shard {path}")
+        check_data_spec(spec, specs, f"shard {path}")
+        tensors, scalars = learner_columns(spec), SCALAR_COLUMNS
+    chunks: dict[str, list[np.ndarray]] = {k: [] for k in (*tensors, *scalars)}
+    meta: dict[str, list] = {k: [] for k in dict.fromkeys((*META_KEEP, *extra_meta))}
     for b in range(reader.num_record_batches):
         batch = reader.get_batch(b)
         n = batch.num_rows
@@ -70,25 +77,30 @@ def read_shard_frames(path: Path, spec: InputSpec) -> FrameSet:
             for k in tensors:
                 flat = batch.column(k).values.to_numpy(zero_copy_only=False)
                 chunks[k].append(flat.reshape(n, *specs[k].shape).copy())
-            for k, dt in SCALAR_COLUMNS.items():
+            for k, dt in scalars.items():
                 chunks[k].append(batch.column(k).to_numpy(zero_copy_only=False).astype(dt))
-            for k in META_KEEP:
+            for k in meta:
                 meta[k] += batch.column(k).to_pylist()
         except ShardError:
             raise
         except Exception as e:  # noqa: BLE001 - name the shard whatever Arrow raised
             raise ShardError(f"shard {path}: record batch {b} is unreadable: {e}") from None
     arrays = {k: (np.concatenate(v) if v else np.zeros((0,), np.float32)) for k, v in chunks.items()}
-    arrays["speed"] = arrays["speed"].reshape(-1)
+    if "speed" in arrays:
+        arrays["speed"] = arrays["speed"].reshape(-1)
     return FrameSet(arrays, {k: np.array(v, dtype=object) for k, v in meta.items()})
 
 
-def load_frames(shards: Iterable[Path], spec: InputSpec, progress: bool = True) -> FrameSet:
-    """Every frame of ``shards`` (empty shards skipped); raises ShardError if there is none at all."""
+def load_frames(shards: Iterable[Path], spec: InputSpec | None, progress: bool = True,
+                extra_meta: Sequence[str] = ()) -> FrameSet:
+    """Every frame of ``shards`` (empty shards skipped); raises ShardError if there is none at all.
+
+    ``spec=None`` and ``extra_meta`` as in :func:`read_shard_frames` (the metadata alone)."""
     from tqdm import tqdm
 
     shards = list(shards)
-    parts = [read_shard_frames(p, spec) for p in tqdm(shards, desc="decode shards", unit="shard", disable=not progress)]
+    parts = [read_shard_frames(p, spec, extra_meta)
+             for p in tqdm(shards, desc="decode shards", unit="shard", disable=not progress)]
     parts = [p for p in parts if len(p)]
     if not parts:
         raise ShardError(f"no frames in the {len(shards)} shards given")
