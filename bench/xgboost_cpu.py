@@ -1,17 +1,26 @@
-"""xgboost-cpu against xgboost: the same student model, to the byte, and the same predictions.
+"""xgboost-cpu against xgboost: the student trained by the project's own ``train_student`` in each, compared bit for bit.
 
-    python bench/xgboost_cpu.py data OUT.npz             # the project's venv: real observations + the student's settings
-    /other/venv/bin/python bench/xgboost_cpu.py fit OUT.npz RESULT.json   # in each venv (numpy, scikit-learn, xgboost*)
-    python bench/xgboost_cpu.py compare A.json B.json     # identical model JSON and predict_proba bytes?
+    /venv/with/xgboost/bin/python     bench/xgboost_cpu.py fit A.npz   # each a venv of this project (scripts/setup.sh)
+    /venv/with/xgboost-cpu/bin/python bench/xgboost_cpu.py fit B.npz
+    python bench/xgboost_cpu.py compare A.npz B.npz [bench/results/xgboost_cpu.json]
 
-The observations are those of the recorded smoke step-1 states (tests/data/expert_replay.pkl.gz), labelled
-with the expert's action class, weighted as ``train_student`` weights them; the classifier is built with
-``train_student``'s own arguments (the student's params as in params.yaml's default profile).
+Two cases, each trained with ``pipelines.student.model.train_student`` and queried with ``predict_proba``
+and ``predict``:
+
+* ``replay``: the observations of the recorded smoke step-1 states (tests/data/expert_replay.pkl.gz)
+  labelled with the expert's action class, the student's params of params.yaml's default profile;
+  queried on those rows and on 5,000 synthetic observations (the kind of rows DiCE asks about);
+* ``synthetic``: tests/test_student.py's case (2,000 synthetic observations and their rule labels,
+  40 trees of depth 5), queried on 800 others.
+
+``compare`` exits 1 unless the model JSON (``save_raw("json")``, schema attributes included), the
+probabilities and the predicted classes are identical to the byte.
 """
 
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata as md
 import json
 import sys
 from pathlib import Path
@@ -21,67 +30,95 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 
 
-def data(out: str) -> None:
-    """Observations, labels, weights and the classifier's arguments, from the project's own code."""
-    sys.path.insert(0, str(REPO))
+def _dists() -> dict[str, str]:
+    out = {}
+    for name in ("xgboost", "xgboost-cpu", "nvidia-nccl-cu12", "dice-ml"):
+        try:
+            out[name] = md.version(name)
+        except md.PackageNotFoundError:
+            pass
+    return out
+
+
+def _cases():
+    import polars as pl
+
     from pipelines.observe.observe import observe
+    from pipelines.observe.params import ObserveParams
+    from pipelines.observe.schema import feature_names
+    from pipelines.observe.synthetic import random_observations, rule_label
     from pipelines.params import load_params
+    from pipelines.student.params import StudentParams
     from tests.expert_replay import load
 
     params = load_params(REPO / "params.yaml")
+    names = list(feature_names(params.observe.n_slots))
     rows, labels = [], []
     for r in load()["routes"]:
         for state, _memory, want in r["frames"]:
             rows.append(observe(state, r["plan"], params.observe).features.astype(np.float64))
             labels.append(want["action_class"])
-    X, y = np.stack(rows), np.asarray(labels, dtype=np.int64)
-    counts = np.bincount(y, minlength=3).astype(np.float64)
-    w = np.where(counts > 0, len(y) / (len(np.unique(y)) * np.maximum(counts, 1)), 0.0)[y]
-    sp = params.student
-    kwargs = dict(n_estimators=sp.n_estimators, max_depth=sp.max_depth, learning_rate=sp.learning_rate,
-                  subsample=sp.subsample, colsample_bytree=sp.colsample_bytree, min_child_weight=sp.min_child_weight,
-                  objective="multi:softprob", num_class=3, tree_method="hist", n_jobs=sp.n_jobs, random_state=sp.seed,
-                  eval_metric="mlogloss")
-    np.savez(out, X=X, y=y, w=w, kwargs=json.dumps(kwargs))
-    print(f"{out}: {X.shape[0]} rows x {X.shape[1]} features, classes {np.bincount(y).tolist()}")
+    X = np.stack(rows)
+    queries = np.concatenate([X, random_observations(5000, 7, params.observe)])
+    yield "replay", pl.DataFrame(X, schema=names), np.asarray(labels), params.student, queries, params.observe.n_slots
+
+    op = ObserveParams(n_slots=4)
+    tr = random_observations(2000, 0, op)
+    yield ("synthetic", pl.DataFrame(tr, schema=list(feature_names(4))), rule_label(tr, op),
+           StudentParams(n_estimators=40, max_depth=5), random_observations(800, 1, op), 4)
 
 
-def fit(npz: str, out: str) -> None:
-    """Train the classifier in this interpreter's xgboost; write hashes of its model and predictions."""
-    import importlib.metadata as md
-
+def fit(out: str) -> None:
+    """Train the student of every case in this interpreter's xgboost; save its model bytes and its answers."""
+    sys.path.insert(0, str(REPO))
+    import pandas as pd
     import xgboost
-    from xgboost import XGBClassifier
 
-    d = np.load(npz)
-    model = XGBClassifier(**json.loads(str(d["kwargs"])))
-    model.fit(d["X"], d["y"], sample_weight=d["w"])
-    raw = bytes(model.get_booster().save_raw("json"))
-    proba = model.predict_proba(d["X"]).astype(np.float32)
-    dist = [n for n in ("xgboost", "xgboost-cpu") if _installed(md, n)]
-    doc = {"distribution": dist, "version": xgboost.__version__, "model_sha256": hashlib.sha256(raw).hexdigest(),
-           "proba_sha256": hashlib.sha256(proba.tobytes()).hexdigest(), "rows": int(len(d["y"])),
-           "accuracy_on_train": float((proba.argmax(1) == d["y"]).mean())}
-    Path(out).write_text(json.dumps(doc, indent=1))
-    print(json.dumps(doc))
+    from pipelines.observe.schema import feature_names
+    from pipelines.student.model import train_student
+
+    import pipelines
+
+    arrays, doc = {}, {"python": sys.executable, "distributions": _dists(), "xgboost_module": xgboost.__version__,
+                       "xgboost_file": xgboost.__file__, "pipelines_file": pipelines.__file__}
+    for name, table, y, sp, queries, n_slots in _cases():
+        model = train_student(table, y, sp, n_slots=n_slots)
+        q = pd.DataFrame(queries, columns=list(feature_names(n_slots)))
+        raw = bytes(model.get_booster().save_raw("json"))
+        arrays[f"{name}_model"] = np.frombuffer(raw, np.uint8)
+        arrays[f"{name}_proba"] = model.predict_proba(q)
+        arrays[f"{name}_pred"] = model.predict(q)
+        doc[name] = {"train_rows": int(len(y)), "queries": int(len(queries)), "classes": np.bincount(y, minlength=3).tolist(),
+                     "model_sha256": hashlib.sha256(raw).hexdigest(),
+                     "proba_sha256": hashlib.sha256(arrays[f"{name}_proba"].tobytes()).hexdigest(),
+                     "proba_dtype": str(arrays[f"{name}_proba"].dtype)}
+    np.savez(out, meta=json.dumps(doc), **arrays)
+    print(json.dumps(doc, indent=1))
 
 
-def _installed(md, name: str) -> bool:
-    try:
-        md.version(name)
-        return True
-    except md.PackageNotFoundError:
-        return False
-
-
-def compare(a: str, b: str) -> None:
-    """Exit 1 unless both runs made the same model and the same predictions."""
-    da, db = json.loads(Path(a).read_text()), json.loads(Path(b).read_text())
-    same = da["model_sha256"] == db["model_sha256"] and da["proba_sha256"] == db["proba_sha256"]
-    print(f"{da['distribution']} {da['version']} vs {db['distribution']} {db['version']}: "
-          f"{'identical model and predictions' if same else 'DIFFERENT'}")
-    sys.exit(0 if same else 1)
+def compare(a: str, b: str, out: str | None = None) -> None:
+    """Exit 1 unless both runs made the same models, probabilities and classes, to the byte."""
+    da, db = np.load(a), np.load(b)
+    ma, mb = json.loads(str(da["meta"])), json.loads(str(db["meta"]))
+    result = {"what": __doc__.split("\n")[0], "a": ma, "b": mb, "cases": {}}
+    same_all = True
+    for case in ("replay", "synthetic"):
+        pa, pb = da[f"{case}_proba"], db[f"{case}_proba"]
+        r = {"model_bytes_identical": bool(np.array_equal(da[f"{case}_model"], db[f"{case}_model"])),
+             "proba_bytes_identical": pa.dtype == pb.dtype and pa.tobytes() == pb.tobytes(),
+             "proba_max_abs_diff": float(np.max(np.abs(pa.astype(np.float64) - pb.astype(np.float64)))),
+             "pred_identical": bool(np.array_equal(da[f"{case}_pred"], db[f"{case}_pred"])),
+             "queries": int(len(pa))}
+        r["identical"] = r["model_bytes_identical"] and r["proba_bytes_identical"] and r["pred_identical"]
+        same_all &= r["identical"]
+        result["cases"][case] = r
+        print(f"{case}: {r}")
+    result["identical"] = same_all
+    print(f"{ma['distributions']} vs {mb['distributions']}: {'identical' if same_all else 'DIFFERENT'}")
+    if out:
+        Path(out).write_text(json.dumps(result, indent=1) + "\n")
+    sys.exit(0 if same_all else 1)
 
 
 if __name__ == "__main__":
-    {"data": data, "fit": fit, "compare": compare}[sys.argv[1]](*sys.argv[2:])
+    {"fit": fit, "compare": compare}[sys.argv[1]](*sys.argv[2:])
