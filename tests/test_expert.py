@@ -326,6 +326,35 @@ def test_route_lane_change_does_not_brake_for_a_follower_once_under_way(expert):
     assert not any(a.hazard_actor == "late" for _, _, a, _ in trace)
 
 
+def test_route_lane_change_rechecks_the_target_lane_when_restarting_mid_change(expert):
+    """Stopped past its commit point behind a queue (A10KW_short_000, generated traffic): when the queue moves the
+    ego must check the target lane again before it goes on into it, and wait for a car coming up that lane from
+    behind (the car does not react: SUMO sees the ego on its old lane until its centre is across)."""
+    from pipelines.world.geometry import Box, boxes_overlap
+
+    plan = _right_lane_change_plan()
+    ego0 = ego_at(plan, 36.0, 0.0)  # committed (past its waiting point), still wholly clear of a car in the target lane
+    v_car = 14.0
+
+    def traffic(t):
+        # the queue's last car stands in the old lane ahead of the ego until t = 3 s, then drives off;
+        # car111 comes up the target lane from 60 m behind at 14 m/s, level with the ego about when it would cross
+        lead_x = 44.0 + (0.0 if t < 3.0 else min(0.5 * 3.0 * (t - 3.0) ** 2, 200.0))
+        lead_v = 0.0 if t < 3.0 else min(3.0 * (t - 3.0), 20.0)
+        return actors({"id": "queue", "kind": int(ActorKind.VEHICLE), "x": lead_x, "y": 0.0, "speed": lead_v},
+                      {"id": "car111", "kind": int(ActorKind.VEHICLE), "x": -40.0 + v_car * t, "y": -3.2, "speed": v_car})
+
+    ego, trace = drive(expert, plan, ego0, 15.0, actors_fn=traffic)
+    for t, e, _, _ in trace:
+        c = traffic(t)
+        hit = boxes_overlap(Box.of(e), c.x, c.y, c.yaw, c.length, c.width)
+        assert not hit.any(), f"collision with {c.ids[int(np.argmax(hit))]} at t={t:.1f}"
+        if e.y - 0.5 * e.width < -3.2 + 0.5 * 1.8:  # the ego's side reaches a car centred in the target lane
+            assert c.x[1] - 0.5 * c.length[1] > e.x + 0.5 * e.length, f"moved over in front of car111 at t={t:.1f}"
+    assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "car111" for _, _, a, _ in trace)
+    assert abs(ego.y + 3.2) < 0.2 and ego.x > 60.0, "did not complete the change and drive on"
+
+
 def test_crossing_vehicle_is_yielded_to_at_a_permissive_link(expert):
     """Foe with priority from the right, at a yield junction: wait at the line, then go after it passed."""
     plan = straight_plan()

@@ -38,7 +38,10 @@ does not cause junction collisions (DESIGN section 7):
     must then still have ``lane_change_follower_gap_s`` plus the room to brake to the
     ego's speed, a leader ``min_gap`` ahead, otherwise the ego waits before the change.
     Once committed the change goes on (braking mid-change in front of a follower is
-    what caused the rear-ends).
+    what caused the rear-ends), unless the ego is still slow (below
+    ``lane_change_recheck_speed``, e.g. restarting from a stop behind a queue) with its
+    centre not yet across: then the target lane is checked again and the ego holds while
+    it has no gap.
 
 The only hidden state is :class:`ExpertMemory` (the stop-sign latch and the lane-change
 wait), passed in and returned explicitly; ``act`` never mutates its inputs. Anything derived

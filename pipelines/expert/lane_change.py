@@ -4,7 +4,12 @@ Before the change starts, every vehicle in the target lane is predicted to the m
 side first reaches that lane and to the moment its centre crosses into it (SUMO's traffic sees
 it there from then on); a follower must then still have ``lane_change_follower_gap_s`` plus the
 room to brake to the ego's speed, a leader ``min_gap`` ahead. Once committed the change goes on
-(braking mid-change in front of a follower is what caused the rear-ends).
+(braking mid-change in front of a follower is what caused the rear-ends), with one exception: an
+ego that is still slower than ``lane_change_recheck_speed`` with its centre not yet across (it
+stopped behind a queue past its commit point and now restarts, or crawls) checks the target lane
+again the same way before it moves on, and stops where it is while there is no gap. Until its centre
+crosses, SUMO's traffic in the target lane does not see it, so holding there is safe and going on
+is not (``A10KW_short_000``: ``car111`` came up the target lane at 14 m/s as the ego restarted).
 """
 
 from __future__ import annotations
@@ -41,15 +46,21 @@ def lane_change_constraints(state: WorldState, plan: RoutePlan, index: RouteInde
         # lane and can wait (half-way there), after that the change goes on
         w_in = max(0.5 - 0.5 * e.width / max(lc.offset, 1e-6), 0.0)
         s_wait = lc.s0 + 0.5 * w_in * (lc.s1 - lc.s0)
+        s_mid = 0.5 * (lc.s0 + lc.s1)  # the ego's centre crosses into the target lane
         if s_c > s_wait + p.lane_change_commit_m:
-            continue  # under way: it goes on
-        stop_front = s_wait + half
-        d_stop = stop_front - s_f
-        if d_stop > p.corridor_length_m:
-            break
-        waiting = abs(waiting_s0 - lc.s0) < 1e-6
-        if not waiting and v > 1.0 and v * v / (2.0 * max(d_stop, 0.01)) > p.lane_change_abort_decel:
-            continue  # a late surprise: stopping half-way would be worse than going
+            if s_c >= s_mid or v >= p.lane_change_recheck_speed:
+                continue  # under way: it goes on
+            # committed but slow and not yet across (a restart from a stop mid-change): check again, and
+            # if there is no gap stop comfortably where it is
+            stop_front = s_f + v * v / (2.0 * p.comfort_decel)
+        else:
+            stop_front = s_wait + half
+            d_stop = stop_front - s_f
+            if d_stop > p.corridor_length_m:
+                break
+            waiting = abs(waiting_s0 - lc.s0) < 1e-6
+            if not waiting and v > 1.0 and v * v / (2.0 * max(d_stop, 0.01)) > p.lane_change_abort_decel:
+                continue  # a late surprise: stopping half-way would be worse than going
         lo_s, hi_s = s_c - p.lane_change_lookbehind_m, lc.s1 + 10.0
         cand = (A.kind != int(ActorKind.PEDESTRIAN)) & ~A.parked \
             & ((A.x - e.x) ** 2 + (A.y - e.y) ** 2 < (hi_s - lo_s + 10.0) ** 2)
@@ -73,9 +84,11 @@ def lane_change_constraints(state: WorldState, plan: RoutePlan, index: RouteInde
         # the ego, accelerating from its speed, when its side first reaches the target lane (intrusion)
         # and when its centre crosses into it (SUMO's traffic sees it there from then on); in between
         # a vehicle of that lane must not be beside it, so it must be on the same side at both times
+        # (a moment already passed, mid-change, is now)
         checks = []
-        for s_at in (lc.s0 + w_in * (lc.s1 - lc.s0), 0.5 * (lc.s0 + lc.s1)):
-            d_at = max(s_at - s_c, 0.0)
+        for s_at in (lc.s0 + w_in * (lc.s1 - lc.s0), s_mid):
+            s_at = max(s_at, s_c)
+            d_at = s_at - s_c
             checks.append((float(time_to_cover(d_at, v, p.cruise_speed, p.max_accel)),
                            min(math.sqrt(v * v + 2.0 * p.max_accel * d_at), max(p.cruise_speed, v)), s_at))
         # a vehicle of the target lane must be clear behind or ahead of the ego already at the intrusion,

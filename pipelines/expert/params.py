@@ -76,6 +76,7 @@ class ExpertParams(Strict):
     lane_change_follower_decel: float = Field(3.0, gt=0, description="braking asked of the new follower to match the ego's speed, m/s^2")
     lane_change_commit_m: float = Field(1.0, ge=0, description="once the ego's centre is this far past its waiting point (half-way to where its side enters the target lane) the change goes on")
     lane_change_abort_decel: float = Field(3.5, gt=0, description="wait before the change only if that needs at most this, m/s^2")
+    lane_change_recheck_speed: float = Field(2.0, ge=0, description="past the commit point but slower than this (restarting from a stop mid-change, a crawl) with its centre not yet across, the ego checks the target lane's gap again and stops (comfortably, where it is) while there is none; 0 turns the re-check off")
 
     # -- output -------------------------------------------------------------
     n_waypoints: int = Field(10, ge=1)
