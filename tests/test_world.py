@@ -111,3 +111,70 @@ def test_missing_or_corrupt_town_files_are_clear_errors(mini_town, tmp_path):
 
     with pytest.raises(Exception, match="vehicles.rou.xml"):
         TownFiles(broken).validate()
+
+
+MERGE_NODES = """<nodes>
+    <node id="A" x="-100" y="0"/> <node id="R" x="-60" y="-60"/> <node id="J" x="0" y="0" type="priority"/>
+    <node id="K" x="40" y="0" type="priority"/> <node id="M" x="100" y="-20"/> <node id="N" x="100" y="20"/>
+</nodes>"""
+MERGE_EDGES = """<edges>
+    <edge id="AJ" from="A" to="J" numLanes="1" priority="3"/> <edge id="RJ" from="R" to="J" numLanes="1" priority="{ramp}"/>
+    <edge id="JK" from="J" to="K" numLanes="{lanes}" priority="3"/>
+    <edge id="KM" from="K" to="M" numLanes="1" priority="3"/> <edge id="KN" from="K" to="N" numLanes="1" priority="3"/>
+</edges>"""
+MERGE_CONNECTIONS = """<connections>
+    <connection from="AJ" to="JK" fromLane="0" toLane="{main_to}"/> <connection from="RJ" to="JK" fromLane="0" toLane="0"/>
+    <connection from="JK" to="KM" fromLane="0" toLane="0"/> <connection from="JK" to="KN" fromLane="{n_from}" toLane="0"/>
+</connections>"""
+
+
+def _merge_net(tmp_path, lanes: int, ramp_priority: int):
+    """A ramp (RJ, 45 degrees off) joining a main road (AJ) at J: on a two-lane JK the main road feeds the left lane and
+    the ramp the right one (which alone leads on to KM, the route then changes lanes on JK, like A10KW's junction
+    21432442); on a one-lane JK both feed the one lane."""
+    from pipelines.world.maps import run_tool, sumo_binary
+
+    (tmp_path / "m.nod.xml").write_text(MERGE_NODES)
+    (tmp_path / "m.edg.xml").write_text(MERGE_EDGES.format(lanes=lanes, ramp=ramp_priority))
+    (tmp_path / "m.con.xml").write_text(MERGE_CONNECTIONS.format(main_to=lanes - 1, n_from=lanes - 1))
+    run_tool([sumo_binary("netconvert"), "-n", str(tmp_path / "m.nod.xml"), "-e", str(tmp_path / "m.edg.xml"),
+              "-x", str(tmp_path / "m.con.xml"), "--no-turnarounds", "--no-warnings", "-o", str(tmp_path / "m.net.xml")],
+             "netconvert")
+    return read_net(tmp_path / "m.net.xml")
+
+
+def _plan(net, *edges):
+    return plan_route(net, Route("r", "M", "short", edges, 200.0, (0.0, 0.0), (0.0, 0.0)))
+
+
+def test_plan_finds_the_lanes_merging_into_a_lane_change_target(tmp_path):
+    """The route leaves the merge junction in the left lane and changes to the right one, which the ramp feeds:
+    the ramp's lane and its junction lane are the target lane's feeders, the route's own lanes are not."""
+    net = _merge_net(tmp_path, lanes=2, ramp_priority=1)
+    plan = _plan(net, "AJ", "JK", "KM")
+    (lc,) = plan.lane_changes
+    assert (lc.from_lane, lc.to_lane) == ("JK_1", "JK_0")
+    (m,) = plan.merges
+    assert m.lane == "JK_0" and m.lane_change and m.junction == "J"
+    feeders = {f.lane: f for f in m.feeders}
+    route_lanes = {sp.lane for sp in plan.spans}
+    assert "RJ_0" in feeders and not route_lanes & set(feeders)
+    (internal,) = [f for f in m.feeders if f.lane.startswith(":J_")]
+    assert internal.to_merge == 0.0 and feeders["RJ_0"].to_merge > 1.0
+    # the merge point is where JK begins on the route: its end, the junction's exit; the change starts after it
+    jk = next(sp for sp in plan.spans if sp.edge == "JK")
+    j_exit = max(sp.s1 for sp in plan.spans if sp.junction == "J")
+    assert j_exit - 0.01 < m.s <= jk.s0 and m.s <= lc.s0 and m.entry_s < m.s
+    x, y, _ = plan.point_at(m.s)
+    x0, y0 = net.getLane("JK_1").getShape()[0]  # the lane the route arrives on, beside the target lane's start
+    assert math.hypot(x - x0, y - y0) < 0.5
+
+
+def test_plan_finds_a_merge_into_its_own_lane_only_where_the_other_approach_does_not_yield(tmp_path):
+    """One lane after J: arriving from the ramp (the minor road) the main road's lane is a feeder of the ego's own
+    lane; arriving on the main road, the ramp's traffic yields to it (SUMO's link priorities) and nothing is."""
+    net = _merge_net(tmp_path, lanes=1, ramp_priority=1)
+    from_ramp = _plan(net, "RJ", "JK", "KM")
+    (m,) = from_ramp.merges
+    assert m.lane == "JK_0" and not m.lane_change and "AJ_0" in {f.lane for f in m.feeders}
+    assert not _plan(net, "AJ", "JK", "KM").merges

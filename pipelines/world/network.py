@@ -8,11 +8,19 @@ from pathlib import Path
 
 import numpy as np
 
-from pipelines.world.route import LaneChange, LaneSpan, PlannedControl, Route, RouteError, RoutePlan
-from pipelines.world.state import ControlKind
+from pipelines.world.route import FeederLane, LaneChange, LaneSpan, Merge, PlannedControl, Route, RouteError, RoutePlan
+from pipelines.world.state import ControlKind, wrap_angle
 
 CAR_CLASS = "passenger"
 ROUTE_START_OFFSET_M = 3.0
+# A merge's feeder lanes go back this far (along the lanes) from the merge point; the expert's
+# ``merge_lookbehind_m`` looks no further than this.
+MERGE_FEEDER_LOOKBACK_M = 100.0
+# At a merge the route arrives through (not a lane change), only approaches within this of the
+# route's own are feeders: traffic turning in from a crossing road is crossing traffic.
+MERGE_APPROACH_DEG = 60.0
+_MAJOR_LINKS = "MO"  # link states with priority (major; signal off)
+_YIELDING_LINKS = "mswo"  # link states that yield to a major link (minor, stop, all-way stop, off and minor)
 
 
 class NetworkError(ValueError):
@@ -123,6 +131,71 @@ def choose_lanes(net, edges: tuple[str, ...]) -> list:
     return chosen
 
 
+def _length(shape: np.ndarray) -> float:
+    return float(np.sqrt((np.diff(shape, axis=0) ** 2).sum(1)).sum()) if len(shape) > 1 else 0.0
+
+
+def _end_heading(lane) -> float:
+    (x0, y0), (x1, y1) = lane.getShape()[-2:]
+    return math.atan2(y1 - y0, x1 - x0)
+
+
+def _feeder_lanes(net, conns: list, exclude: set[str]) -> tuple[FeederLane, ...]:
+    """The lanes within ``MERGE_FEEDER_LOOKBACK_M`` of the merge point that ``conns`` (into the joined lane) end at.
+
+    Each connection's internal lanes, its from-lane, and back along every car lane that leads into
+    that one, without entering a lane of ``exclude`` (the route's own).
+    """
+    best: dict[str, tuple[float, np.ndarray]] = {}
+
+    def keep(lane, d: float) -> np.ndarray | None:
+        if lane.getID() in exclude or d >= MERGE_FEEDER_LOOKBACK_M or (lane.getID() in best and best[lane.getID()][0] <= d):
+            return None
+        shape = np.array(lane.getShape(), dtype=np.float64)
+        best[lane.getID()] = (d, shape)
+        return shape
+
+    stack = [(c, 0.0) for c in conns]
+    while stack:
+        c, d = stack.pop()  # d: from the end of c (its to-lane's start) to the merge point
+        for ilane in reversed(_internal_chain(net, c)):
+            shape = keep(ilane, d)
+            d += _length(shape if shape is not None else np.array(ilane.getShape(), dtype=np.float64))
+        f = c.getFromLane()
+        shape = keep(f, d) if f.allows(CAR_CLASS) else None
+        if shape is None:
+            continue
+        d_start = d + _length(shape)
+        if d_start < MERGE_FEEDER_LOOKBACK_M:
+            stack += [(c2, d_start) for c2 in f.getIncomingConnections() if not c2.getFromLane().getID().startswith(":")]
+    return tuple(FeederLane(lid, shape, d) for lid, (d, shape) in sorted(best.items()))
+
+
+def _merges(net, requests: list, exclude: set[str]) -> list[Merge]:
+    """The route's :class:`Merge` records (unscaled route positions) from the joined lanes found while planning.
+
+    ``requests`` holds ``(s, joined lane, junction, entry_s, lane_change, the route's connection into the
+    joined lane or None, the route's lane before it or None)``.
+    """
+    out = []
+    for s, joined, junction, entry_s, lane_change, own, before in requests:
+        conns = [c for c in joined.getIncomingConnections()
+                 if not c.getFromLane().getID().startswith(":") and c.getFromLane().getID() not in exclude
+                 and c.getFromLane().allows(CAR_CLASS)]
+        if not lane_change:
+            # the route arrives on the joined lane through the junction: approaches of a merge only, whose link does
+            # not yield to the route's (SUMO's traffic yields there); a signal orders its own links
+            heading = _end_heading(before)
+            conns = [c for c in conns
+                     if abs(wrap_angle(_end_heading(c.getFromLane()) - heading)) <= math.radians(MERGE_APPROACH_DEG)
+                     and not (own.getState() in _MAJOR_LINKS and c.getState() in _YIELDING_LINKS)
+                     and not (own.getTLSID() and c.getTLSID() == own.getTLSID())]
+        feeders = _feeder_lanes(net, conns, exclude) if conns else ()
+        if feeders:
+            out.append(Merge(s, joined.getID(), junction, entry_s, lane_change, feeders))
+    return out
+
+
 def plan_route(net, route: Route) -> RoutePlan:
     """Centre line of the route through its lanes and junctions, with its stop lines."""
     for eid in route.edges:
@@ -135,7 +208,9 @@ def plan_route(net, route: Route) -> RoutePlan:
     spans: list[LaneSpan] = []
     controls: list[PlannedControl] = []
     changes: list[LaneChange] = []
+    merge_requests: list = []
     s_total = 0.0
+    entry_s, junction_id, route_conn = 0.0, "", None  # the junction just passed: its entry, id, the route's link
 
     def add_piece(shape: np.ndarray, lane, junction: str = "") -> None:
         nonlocal s_total
@@ -180,6 +255,11 @@ def plan_route(net, route: Route) -> RoutePlan:
             side = 1 if lane.getIndex() > prev_to.getIndex() else -1
             changes.append(LaneChange(s_total + gap + float(arc[k0]), s_total + gap + float(arc[k1]), prev_to.getID(),
                                       lane.getID(), side, float(np.hypot(*(b[k0] - a[k0]))), lane.getWidth()))
+            if float(arc[k0]) < MERGE_FEEDER_LOOKBACK_M:  # traffic joining the target lane at its start
+                merge_requests.append((s_total + gap, lane, junction_id, entry_s, True, None, None))
+        if prev_to is not None and route_conn is not None:  # traffic joining the lane the route arrives on
+            s_edge = s_total + (float(np.hypot(*(shape[0] - pieces[-1][-1]))) if pieces else 0.0)
+            merge_requests.append((s_edge, prev_to, junction_id, entry_s, False, route_conn, lanes[i - 1]))
         add_piece(shape, lane)
         if i + 1 < len(route.edges):
             nxt = net.getEdge(route.edges[i + 1])
@@ -191,6 +271,7 @@ def plan_route(net, route: Route) -> RoutePlan:
                 yaw = math.atan2(end[1] - before[1], end[0] - before[0])
                 controls.append(PlannedControl(ctrl[0], s_total, float(end[0]), float(end[1]), yaw, ctrl[1],
                                                conn.getTLSID(), int(conn.getTLLinkIndex()), lane.getWidth()))
+            entry_s, junction_id, route_conn = s_total, conn.getJunction().getID(), conn
             for ilane in _internal_chain(net, conn):
                 add_piece(np.array(ilane.getShape(), dtype=np.float64), ilane, conn.getJunction().getID())
 
@@ -201,6 +282,9 @@ def plan_route(net, route: Route) -> RoutePlan:
     spans = [LaneSpan(sp.s0 * scale, sp.s1 * scale, sp.lane, sp.edge, sp.lane_index, sp.width, sp.speed_limit, sp.junction) for sp in spans]
     controls = [PlannedControl(c.kind, c.s * scale, c.x, c.y, c.yaw, c.junction, c.tls_id, c.link_index, c.lane_width) for c in controls]
     changes = [LaneChange(c.s0 * scale, c.s1 * scale, c.from_lane, c.to_lane, c.side, c.offset, c.to_width) for c in changes]
+    route_lanes = {sp.lane for sp in spans} | {c.from_lane for c in changes}
+    merges = [Merge(m.s * scale, m.lane, m.junction, m.entry_s * scale, m.lane_change, m.feeders)
+              for m in _merges(net, merge_requests, route_lanes)]
     # the route begins a few metres into its first lane, where the ego spawns: SUMO inserts its own
     # traffic at lane starts, and route completion counts from the spawn point (as CARLA's first waypoint)
     k = int(np.searchsorted(s, min(ROUTE_START_OFFSET_M, 0.1 * s[-1])))
@@ -212,4 +296,6 @@ def plan_route(net, route: Route) -> RoutePlan:
         controls = [PlannedControl(c.kind, c.s - off, c.x, c.y, c.yaw, c.junction, c.tls_id, c.link_index, c.lane_width)
                     for c in controls]
         changes = [LaneChange(c.s0 - off, c.s1 - off, c.from_lane, c.to_lane, c.side, c.offset, c.to_width) for c in changes]
-    return RoutePlan(route=route, points=points, s=s, spans=spans, controls=controls, lane_changes=changes)
+        merges = [Merge(m.s - off, m.lane, m.junction, m.entry_s - off, m.lane_change, m.feeders) for m in merges]
+    return RoutePlan(route=route, points=points, s=s, spans=spans, controls=controls, lane_changes=changes,
+                     merges=tuple(merges))

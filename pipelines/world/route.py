@@ -127,9 +127,45 @@ class LaneChange:
     to_width: float
 
 
+@dataclass(frozen=True)
+class FeederLane:
+    """A lane whose traffic reaches a :class:`Merge`: its centre line and how far its end lies before the merge point.
+
+    ``to_merge`` runs along the lanes that follow it (the junction's internal lanes, for a lane
+    further back the lanes between): a vehicle at position ``p`` along ``shape`` is
+    ``to_merge + (length of shape - p)`` from the merge point.
+    """
+
+    lane: str  # SUMO lane id (a junction's internal lane, or a lane before the junction)
+    shape: np.ndarray  # (N, 2) centre line
+    to_merge: float  # m
+
+
+@dataclass(frozen=True)
+class Merge:
+    """Where the traffic of other lanes joins a lane the route drives on or changes into: that lane's start.
+
+    ``s`` is the route position of the joined ``lane``'s start (the merge point): from there on a
+    vehicle of a :class:`FeederLane` is in that lane. ``lane_change`` says that the route changes
+    into the joined lane (it is a :class:`LaneChange`'s ``to_lane``; SUMO's traffic there does not see
+    the ego until its centre is across) rather than arriving on it through the junction
+    ``junction``, whose entry (the route's stop line there) is at ``entry_s``. ``feeders`` go back
+    ``network.MERGE_FEEDER_LOOKBACK_M`` along every lane that leads into the joined lane, except the
+    route's own; for a merge the route arrives through, only the approaches within
+    ``network.MERGE_APPROACH_DEG`` of the route's own whose links do not yield to the route's.
+    """
+
+    s: float
+    lane: str
+    junction: str
+    entry_s: float
+    lane_change: bool
+    feeders: tuple[FeederLane, ...]
+
+
 @dataclass
 class RoutePlan:
-    """A route as a polyline with arc lengths, its lane spans, planned controls and lane changes."""
+    """A route as a polyline with arc lengths, its lane spans, planned controls, lane changes and merges."""
 
     route: Route
     points: np.ndarray  # (N, 2) polyline, ~1 m spacing
@@ -137,6 +173,7 @@ class RoutePlan:
     spans: list[LaneSpan]
     controls: list[PlannedControl] = field(default_factory=list)
     lane_changes: list[LaneChange] = field(default_factory=list)
+    merges: tuple[Merge, ...] = ()  # () on plans pickled before merges were planned
 
     def lateral_target_weight(self, s: float, change: LaneChange) -> float:
         """Share of ``change`` done at arc length ``s`` (0 before its start, 1 after its end)."""
