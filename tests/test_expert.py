@@ -355,6 +355,90 @@ def test_route_lane_change_rechecks_the_target_lane_when_restarting_mid_change(e
     assert abs(ego.y + 3.2) < 0.2 and ego.x > 60.0, "did not complete the change and drive on"
 
 
+def _overlaps(ego: EgoState, acts: Actors) -> bool:
+    from pipelines.world.geometry import Box, boxes_overlap
+
+    return bool(boxes_overlap(Box.of(ego), acts.x, acts.y, acts.yaw, acts.length, acts.width).any())
+
+
+def _ramp_merge_plan():
+    """A10KW's junction 21432442 in small: the route leaves a merge junction (the merge point at x = 28) in the left lane
+    and changes at once (x = 30 to 36) to the right lane, which a ramp feeds, coming up 40 degrees off from the right."""
+    from pipelines.world.route import FeederLane, LaneChange, Merge
+
+    xs = np.arange(0.0, 401.0)
+    ys = -3.2 * np.clip((xs - 30.0) / 6.0, 0.0, 1.0)
+    plan = plan_from_polyline(np.stack([xs, ys], axis=1))
+    s_at = lambda x: float(np.interp(x, plan.points[:, 0], plan.s))
+    plan.lane_changes = [LaneChange(s_at(30.0), s_at(36.0), "e1_1", "e1_0", -1, 3.2, 3.2)]
+    merge = (28.0, -3.2)
+    a = math.radians(40.0)
+    ramp = np.array([[merge[0] - 80.0 * math.cos(a), merge[1] - 80.0 * math.sin(a)], merge])  # its junction lane ends at x = 28
+    plan.merges = (Merge(s_at(28.0), "e1_0", "J", s_at(22.0), True, (FeederLane("ramp_0", ramp, 0.0),)),)
+    return plan, merge, a
+
+
+def test_route_lane_change_waits_for_a_car_merging_into_the_target_lane(expert):
+    """A10KW_long_001: ``rampWest.9`` came up the ramp from behind at 11 m/s and hit the ego's rear as it changed into the
+    lane the ramp feeds, just past the merge. A car on a lane that merges into the target lane is a follower there: the
+    ego must wait before the change until it has passed (the car does not react: SUMO sees the ego on its old lane)."""
+    from pipelines.world.geometry import Box, boxes_overlap
+
+    plan, (mx, my), a = _ramp_merge_plan()
+    v_car, d0 = 11.0, 40.0  # 40 m up the ramp at the start: at the merge point at 3.6 s
+
+    def car(t):
+        d = v_car * t - d0  # past the merge point (> 0): on in the target lane
+        if d < 0:
+            return actors({"id": "rampWest.9", "kind": int(ActorKind.VEHICLE), "x": mx + d * math.cos(a),
+                           "y": my + d * math.sin(a), "yaw": a, "speed": v_car, "lane": "ramp_0"})
+        return actors({"id": "rampWest.9", "kind": int(ActorKind.VEHICLE), "x": mx + d, "y": my, "speed": v_car,
+                       "lane": "e1_0"})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 12.0, 4.0), 20.0, actors_fn=car)
+    hits = [t for t, e, _, _ in trace if _overlaps(e, car(t))]
+    assert not hits, f"collision from t={hits[0]:.1f} to {hits[-1]:.1f} s"
+    for t, e, _, _ in trace:
+        c = car(t)
+        if e.y - 0.5 * e.width < -1.6:  # the ego's side is in the target lane: the car must be past it by then
+            assert c.x[0] - 0.5 * c.length[0] > e.x + 0.5 * e.length, f"moved over in front of the merging car at t={t:.1f}"
+    assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "rampWest.9" for _, _, a, _ in trace)
+    assert abs(ego.y + 3.2) < 0.2 and ego.x > 100.0, "did not complete the change and drive on"
+
+
+def test_merge_into_its_own_lane_yields_to_a_car_on_the_other_approach(expert):
+    """The route comes up a ramp (40 degrees off, a yield line 8 m before the merge point) into the one lane of the main
+    road, and a car comes along the main road, which has priority, at 11 m/s: it is no crossing traffic (it moves the
+    ego's way) nor in the ego's path yet, but a follower of the lane both join. The ego waits at the line while the car
+    would come up behind or beside it, then merges behind it."""
+    from pipelines.world.route import FeederLane, LaneSpan, Merge
+
+    a = math.radians(40.0)
+    plan = plan_from_polyline([[-70.0 * math.cos(a), -70.0 * math.sin(a)], [0.0, 0.0], [300.0, 0.0]])
+    s_m = 70.0  # the merge point, (0, 0)
+    plan.spans = [LaneSpan(0.0, s_m - 8.0, "ramp_0", "ramp", 0, 3.2, 13.89),
+                  LaneSpan(s_m - 8.0, s_m, ":J_0_0", ":J_0", 0, 3.2, 13.89, junction="J"),
+                  LaneSpan(s_m, plan.length, "e1_0", "e1", 0, 3.2, 13.89)]
+    plan.merges = (Merge(s_m, "e1_0", "J", s_m - 8.0, False,
+                         (FeederLane("main_0", np.array([[-100.0, 0.0], [-8.0, 0.0]]), 8.0),
+                          FeederLane(":J_1_0", np.array([[-8.0, 0.0], [0.0, 0.0]]), 0.0))),)
+    line = TrafficControl(ControlKind.YIELD, s_m - 8.0, -8.0 * math.cos(a), -8.0 * math.sin(a), a, "m", "J")
+
+    def car(t):
+        x = -80.0 + 11.0 * t  # at the merge point at 7.3 s
+        return actors({"id": "main", "kind": int(ActorKind.VEHICLE), "x": x, "y": 0.0, "speed": 11.0,
+                       "lane": "main_0" if x < -8.0 else (":J_1_0" if x < 0.0 else "e1_0")})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 20.0, 6.0), 18.0, actors_fn=car, controls_fn=lambda t, e: [line])
+    hits = [t for t, e, _, _ in trace if _overlaps(e, car(t))]
+    assert not hits, f"collision from t={hits[0]:.1f} to {hits[-1]:.1f} s"
+    for t, e, _, _ in trace:
+        if front(e) > s_m:  # in the lane both join: behind the car
+            assert car(t).x[0] - 2.25 > 0.0, f"merged in front of the car at t={t:.1f}"
+    assert any(a.hazard == Hazard.YIELD and a.hazard_actor == "main" for _, _, a, _ in trace)
+    assert ego.x > 40.0, "did not merge and drive on"
+
+
 def test_crossing_vehicle_is_yielded_to_at_a_permissive_link(expert):
     """Foe with priority from the right, at a yield junction: wait at the line, then go after it passed."""
     plan = straight_plan()

@@ -61,8 +61,8 @@ class ExpertMemory:
     which the ego made its full stop; stop lines at or before it are treated as yields.
     Route positions only grow along a route, so one number is enough.
     ``lane_change_wait_s0`` is the start (arc length) of the route's lane change the ego
-    decided to wait before: once waiting it keeps waiting until the target lane has a gap
-    (the "too late to wait" exception no longer applies).
+    decided to wait before, or the merge point of a merge it waits at: once waiting it keeps
+    waiting until the lane joined has a gap (the "too late to wait" exception no longer applies).
     """
 
     stop_served_s: float = -math.inf

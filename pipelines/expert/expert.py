@@ -41,10 +41,14 @@ does not cause junction collisions (DESIGN section 7):
     what caused the rear-ends), unless the ego is still slow (below
     ``lane_change_recheck_speed``, e.g. restarting from a stop behind a queue) with its
     centre not yet across: then the target lane is checked again and the ego holds while
-    it has no gap.
+    it has no gap. Vehicles still on a lane that merges into the target lane
+    (``RoutePlan.merges``: the other approach of the junction just passed) count as its
+    followers, placed as far before the merge point as they still have to drive to it;
+    at a merge the route arrives through (another approach feeding the ego's own lane,
+    one that does not yield to the route's) the same check keeps the ego at the stop line.
 
 The only hidden state is :class:`ExpertMemory` (the stop-sign latch and the lane-change
-wait), passed in and returned explicitly; ``act`` never mutates its inputs. Anything derived
+or merge wait), passed in and returned explicitly; ``act`` never mutates its inputs. Anything derived
 from the route alone (curvature caps, junction intervals) is cached per RoutePlan object.
 
 The pieces, read top-down from :meth:`Expert.act`: :mod:`~pipelines.expert.corridor` (where the

@@ -70,13 +70,14 @@ class ExpertParams(Strict):
     blocked_horizon_s: float = Field(2.0, ge=0, description="a leader that will still be inside this space after this long blocks the exit")
     blocked_speed: float = Field(2.0, ge=0, description="... and is slower than this (a leader driving through is followed)")
 
-    # -- lane changes the route blends in (RoutePlan.lane_changes): gap acceptance in the target lane --
+    # -- lane changes the route blends in (RoutePlan.lane_changes) and merges (RoutePlan.merges): gap acceptance in the lane joined --
     lane_change_lookbehind_m: float = Field(70.0, gt=0, description="target-lane vehicles this far behind the ego are checked")
     lane_change_follower_gap_s: float = Field(1.0, ge=0, description="time gap the new follower must still have when the ego's centre crosses into its lane")
     lane_change_follower_decel: float = Field(3.0, gt=0, description="braking asked of the new follower to match the ego's speed, m/s^2")
     lane_change_commit_m: float = Field(1.0, ge=0, description="once the ego's centre is this far past its waiting point (half-way to where its side enters the target lane) the change goes on")
     lane_change_abort_decel: float = Field(3.5, gt=0, description="wait before the change only if that needs at most this, m/s^2")
     lane_change_recheck_speed: float = Field(2.0, ge=0, description="past the commit point but slower than this (restarting from a stop mid-change, a crawl) with its centre not yet across, the ego checks the target lane's gap again and stops (comfortably, where it is) while there is none; 0 turns the re-check off")
+    merge_lookbehind_m: float = Field(80.0, ge=0, le=100.0, description="vehicles still on a lane that merges into the lane the route changes into (the other approach of the junction just passed), or into the lane it arrives on through a merge junction, count as that lane's followers when they are within this of the merge point along their lanes: placed that far before it, they must leave the gap a lane change needs, or the ego waits (before the change, or at the merge's stop line); at most the 100 m the route plan records feeder lanes for (network.MERGE_FEEDER_LOOKBACK_M); 0 turns it off")
 
     # -- output -------------------------------------------------------------
     n_waypoints: int = Field(10, ge=1)
