@@ -403,7 +403,33 @@ def test_route_lane_change_waits_for_a_car_merging_into_the_target_lane(expert):
         if e.y - 0.5 * e.width < -1.6:  # the ego's side is in the target lane: the car must be past it by then
             assert c.x[0] - 0.5 * c.length[0] > e.x + 0.5 * e.length, f"moved over in front of the merging car at t={t:.1f}"
     assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "rampWest.9" for _, _, a, _ in trace)
+    # the change begins right at the merge: it waits before the merge point (a merging car may need the ego's lane)
+    at_merge = next(e for t, e, _, _ in trace if v_car * t >= d0)
+    assert front(at_merge) < plan.merges[0].s, "waited across the start of the lane it leaves"
     assert abs(ego.y + 3.2) < 0.2 and ego.x > 100.0, "did not complete the change and drive on"
+
+
+def test_a_brisk_lane_change_waits_with_its_front_out_of_the_target_lane(expert):
+    """SUMO puts the ego on the lane its front bumper is on. On a brisk change (5 m for 3.2 m across) an ego waiting
+    with its centre half-way to where its side enters the target lane has its front across the lane boundary: SUMO's
+    traffic there sees it in that lane. It waits where its front is not yet that far."""
+    from pipelines.world.route import LaneChange
+
+    xs = np.arange(0.0, 401.0)
+    plan = plan_from_polyline(np.stack([xs, -3.2 * np.clip((xs - 40.0) / 5.0, 0.0, 1.0)], axis=1))
+    plan.lane_changes = [LaneChange(40.0, float(np.interp(45.0, plan.points[:, 0], plan.s)), "e0_1", "e0_0", -1, 3.2, 3.2)]
+
+    def car(t):  # comes up the target lane at 12 m/s from 35 m behind, level with the ego about when it would change
+        return actors({"id": "fast", "kind": int(ActorKind.VEHICLE), "x": -15.0 + 12.0 * t, "y": -3.2, "speed": 12.0})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 20.0, 5.0), 15.0, actors_fn=car)
+    assert not [t for t, e, _, _ in trace if _overlaps(e, car(t))]
+    assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "fast" for _, _, a, _ in trace)
+    # until the car is past, the ego's front corner on the target lane's side stays in its own lane (y > -1.6)
+    corner = [float(e.to_world(0.5 * e.length, -0.5 * e.width)[1]) for t, e, _, _ in trace
+              if car(t).x[0] - 2.25 < e.x + 0.5 * e.length]
+    assert min(corner) > -1.6, f"its front corner went {-1.6 - min(corner):.2f} m into the target lane beside the car"
+    assert abs(ego.y + 3.2) < 0.2 and ego.x > 60.0, "did not complete the change and drive on"
 
 
 def test_merge_into_its_own_lane_yields_to_a_car_on_the_other_approach(expert):

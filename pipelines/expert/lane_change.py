@@ -3,7 +3,10 @@
 Before the change starts, every vehicle in the target lane is predicted to the moment the ego's
 side first reaches that lane and to the moment its centre crosses into it (SUMO's traffic sees
 it there from then on); a follower must then still have ``lane_change_follower_gap_s`` plus the
-room to brake to the ego's speed, a leader ``min_gap`` ahead. Once committed the change goes on
+room to brake to the ego's speed, a leader ``min_gap`` ahead. The ego waits with its centre half-way
+to where its side enters the target lane, on a brisk change (shorter than about 23 m) earlier, where
+its front is not yet there (SUMO puts the ego on the lane its front bumper is on), and on a change
+that begins right at a merge, before the merge point while it can still stop there. Once committed the change goes on
 (braking mid-change in front of a follower is what caused the rear-ends), with one exception: an
 ego that is still slower than ``lane_change_recheck_speed`` with its centre not yet across (it
 stopped behind a queue past its commit point and now restarts, or crawls) checks the target lane
@@ -132,11 +135,34 @@ def _lane_changes(state: WorldState, plan: RoutePlan, index: RouteIndex, ego: Eg
     cos_same = math.cos(math.radians(p.same_direction_deg))
     for lc in plan.lane_changes:
         # the ego's side reaches the target lane at w_in of the blend: until then it is still in its
-        # lane and can wait (half-way there), after that the change goes on
+        # lane and can wait (half-way there), after that the change goes on. Its front leads: on a
+        # brisk change it waits where its front is not yet at w_in (SUMO places the ego on the lane
+        # its front bumper is on: on A10KW_long_001's 4.8 m change an ego waiting with its front
+        # across was seen in the target lane, and rampWest.9, braking for it there, changed lanes
+        # into the ego's real one)
         w_in = max(0.5 - 0.5 * e.width / max(lc.offset, 1e-6), 0.0)
-        s_wait = lc.s0 + 0.5 * w_in * (lc.s1 - lc.s0)
+        s_wait = min(lc.s0 + 0.5 * w_in * (lc.s1 - lc.s0), lc.s0 + w_in * (lc.s1 - lc.s0) - half)
+        # traffic joining the target lane at its start (a merge just passed): its vehicles are the target lane's
+        joins = [m for m in merges if m.lane_change and m.lane == lc.to_lane and m.s <= lc.s0 + 1e-6]
+        merge = max(joins, key=lambda m: m.s) if joins else None
         s_mid = 0.5 * (lc.s0 + lc.s1)  # the ego's centre crosses into the target lane
-        if s_c > s_wait + p.lane_change_commit_m:
+        stop_front = None
+        if merge is not None and s_wait - half < merge.s + p.min_gap_vehicle_m:
+            # a change that begins right at the merge: waiting at s_wait the ego would stand across the start of
+            # the lane it leaves, which the merging traffic may need (A10KW_long_001: rampWest.9, bound for the
+            # ego's lane, stood at the end of the 8 m target lane waiting for the ego to clear it while the ego
+            # waited for it there): it waits before the merge point instead while it can still stop there
+            s_early = merge.s - p.stop_line_margin_m - half
+            d_stop = s_early - s_c
+            if d_stop > p.corridor_length_m:
+                break
+            if s_c <= s_early + p.lane_change_commit_m and (
+                    abs(waiting_s0 - lc.s0) < 1e-6 or v <= 1.0
+                    or v * v / (2.0 * max(d_stop, 0.01)) <= p.lane_change_abort_decel):
+                stop_front = s_early + half
+        if stop_front is not None:
+            pass  # waits before the merge point
+        elif s_c > s_wait + p.lane_change_commit_m:
             if s_c >= s_mid or v >= p.lane_change_recheck_speed:
                 continue  # under way: it goes on
             # committed but slow and not yet across (a restart from a stop mid-change): check again, and
@@ -172,9 +198,8 @@ def _lane_changes(state: WorldState, plan: RoutePlan, index: RouteIndex, ego: Eg
             in_lane = [(int(rows[q]), float(along[q]), max(float(A.speed[rows[q]] * cos_h[q]), 0.0))
                        for q in np.flatnonzero(here)]
         # and the vehicles still on a lane that merges into the target lane at its start, as its followers
-        joins = [m for m in merges if m.lane_change and m.lane == lc.to_lane and m.s <= lc.s0 + 1e-6]
-        if joins:
-            in_lane += [c for c in merging_vehicles(A, max(joins, key=lambda m: m.s), p) if c[1] > lo_s]
+        if merge is not None:
+            in_lane += [c for c in merging_vehicles(A, merge, p) if c[1] > lo_s]
         if not in_lane:
             continue
         # the ego, accelerating from its speed, when its side first reaches the target lane (intrusion)
