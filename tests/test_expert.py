@@ -326,6 +326,145 @@ def test_route_lane_change_does_not_brake_for_a_follower_once_under_way(expert):
     assert not any(a.hazard_actor == "late" for _, _, a, _ in trace)
 
 
+def test_route_lane_change_rechecks_the_target_lane_when_restarting_mid_change(expert):
+    """Stopped past its commit point behind a queue (A10KW_short_000, generated traffic): when the queue moves the
+    ego must check the target lane again before it goes on into it, and wait for a car coming up that lane from
+    behind (the car does not react: SUMO sees the ego on its old lane until its centre is across)."""
+    from pipelines.world.geometry import Box, boxes_overlap
+
+    plan = _right_lane_change_plan()
+    ego0 = ego_at(plan, 36.0, 0.0)  # committed (past its waiting point), still wholly clear of a car in the target lane
+    v_car = 14.0
+
+    def traffic(t):
+        # the queue's last car stands in the old lane ahead of the ego until t = 3 s, then drives off;
+        # car111 comes up the target lane from 60 m behind at 14 m/s, level with the ego about when it would cross
+        lead_x = 44.0 + (0.0 if t < 3.0 else min(0.5 * 3.0 * (t - 3.0) ** 2, 200.0))
+        lead_v = 0.0 if t < 3.0 else min(3.0 * (t - 3.0), 20.0)
+        return actors({"id": "queue", "kind": int(ActorKind.VEHICLE), "x": lead_x, "y": 0.0, "speed": lead_v},
+                      {"id": "car111", "kind": int(ActorKind.VEHICLE), "x": -40.0 + v_car * t, "y": -3.2, "speed": v_car})
+
+    ego, trace = drive(expert, plan, ego0, 15.0, actors_fn=traffic)
+    for t, e, _, _ in trace:
+        c = traffic(t)
+        hit = boxes_overlap(Box.of(e), c.x, c.y, c.yaw, c.length, c.width)
+        assert not hit.any(), f"collision with {c.ids[int(np.argmax(hit))]} at t={t:.1f}"
+        if e.y - 0.5 * e.width < -3.2 + 0.5 * 1.8:  # the ego's side reaches a car centred in the target lane
+            assert c.x[1] - 0.5 * c.length[1] > e.x + 0.5 * e.length, f"moved over in front of car111 at t={t:.1f}"
+    assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "car111" for _, _, a, _ in trace)
+    assert abs(ego.y + 3.2) < 0.2 and ego.x > 60.0, "did not complete the change and drive on"
+
+
+def _overlaps(ego: EgoState, acts: Actors) -> bool:
+    from pipelines.world.geometry import Box, boxes_overlap
+
+    return bool(boxes_overlap(Box.of(ego), acts.x, acts.y, acts.yaw, acts.length, acts.width).any())
+
+
+def _ramp_merge_plan():
+    """A10KW's junction 21432442 in small: the route leaves a merge junction (the merge point at x = 28) in the left lane
+    and changes at once (x = 30 to 36) to the right lane, which a ramp feeds, coming up 40 degrees off from the right."""
+    from pipelines.world.route import FeederLane, LaneChange, Merge
+
+    xs = np.arange(0.0, 401.0)
+    ys = -3.2 * np.clip((xs - 30.0) / 6.0, 0.0, 1.0)
+    plan = plan_from_polyline(np.stack([xs, ys], axis=1))
+    s_at = lambda x: float(np.interp(x, plan.points[:, 0], plan.s))
+    plan.lane_changes = [LaneChange(s_at(30.0), s_at(36.0), "e1_1", "e1_0", -1, 3.2, 3.2)]
+    merge = (28.0, -3.2)
+    a = math.radians(40.0)
+    ramp = np.array([[merge[0] - 80.0 * math.cos(a), merge[1] - 80.0 * math.sin(a)], merge])  # its junction lane ends at x = 28
+    plan.merges = (Merge(s_at(28.0), "e1_0", "J", s_at(22.0), True, (FeederLane("ramp_0", ramp, 0.0),)),)
+    return plan, merge, a
+
+
+def test_route_lane_change_waits_for_a_car_merging_into_the_target_lane(expert):
+    """A10KW_long_001: ``rampWest.9`` came up the ramp from behind at 11 m/s and hit the ego's rear as it changed into the
+    lane the ramp feeds, just past the merge. A car on a lane that merges into the target lane is a follower there: the
+    ego must wait before the change until it has passed (the car does not react: SUMO sees the ego on its old lane)."""
+    from pipelines.world.geometry import Box, boxes_overlap
+
+    plan, (mx, my), a = _ramp_merge_plan()
+    v_car, d0 = 11.0, 40.0  # 40 m up the ramp at the start: at the merge point at 3.6 s
+
+    def car(t):
+        d = v_car * t - d0  # past the merge point (> 0): on in the target lane
+        if d < 0:
+            return actors({"id": "rampWest.9", "kind": int(ActorKind.VEHICLE), "x": mx + d * math.cos(a),
+                           "y": my + d * math.sin(a), "yaw": a, "speed": v_car, "lane": "ramp_0"})
+        return actors({"id": "rampWest.9", "kind": int(ActorKind.VEHICLE), "x": mx + d, "y": my, "speed": v_car,
+                       "lane": "e1_0"})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 12.0, 4.0), 20.0, actors_fn=car)
+    hits = [t for t, e, _, _ in trace if _overlaps(e, car(t))]
+    assert not hits, f"collision from t={hits[0]:.1f} to {hits[-1]:.1f} s"
+    for t, e, _, _ in trace:
+        c = car(t)
+        if e.y - 0.5 * e.width < -1.6:  # the ego's side is in the target lane: the car must be past it by then
+            assert c.x[0] - 0.5 * c.length[0] > e.x + 0.5 * e.length, f"moved over in front of the merging car at t={t:.1f}"
+    assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "rampWest.9" for _, _, a, _ in trace)
+    # the change begins right at the merge: it waits before the merge point (a merging car may need the ego's lane)
+    at_merge = next(e for t, e, _, _ in trace if v_car * t >= d0)
+    assert front(at_merge) < plan.merges[0].s, "waited across the start of the lane it leaves"
+    assert abs(ego.y + 3.2) < 0.2 and ego.x > 100.0, "did not complete the change and drive on"
+
+
+def test_a_brisk_lane_change_waits_with_its_front_out_of_the_target_lane(expert):
+    """SUMO puts the ego on the lane its front bumper is on. On a brisk change (5 m for 3.2 m across) an ego waiting
+    with its centre half-way to where its side enters the target lane has its front across the lane boundary: SUMO's
+    traffic there sees it in that lane. It waits where its front is not yet that far."""
+    from pipelines.world.route import LaneChange
+
+    xs = np.arange(0.0, 401.0)
+    plan = plan_from_polyline(np.stack([xs, -3.2 * np.clip((xs - 40.0) / 5.0, 0.0, 1.0)], axis=1))
+    plan.lane_changes = [LaneChange(40.0, float(np.interp(45.0, plan.points[:, 0], plan.s)), "e0_1", "e0_0", -1, 3.2, 3.2)]
+
+    def car(t):  # comes up the target lane at 12 m/s from 35 m behind, level with the ego about when it would change
+        return actors({"id": "fast", "kind": int(ActorKind.VEHICLE), "x": -15.0 + 12.0 * t, "y": -3.2, "speed": 12.0})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 20.0, 5.0), 15.0, actors_fn=car)
+    assert not [t for t, e, _, _ in trace if _overlaps(e, car(t))]
+    assert any(a.hazard == Hazard.LANE_CHANGE and a.hazard_actor == "fast" for _, _, a, _ in trace)
+    # until the car is past, the ego's front corner on the target lane's side stays in its own lane (y > -1.6)
+    corner = [float(e.to_world(0.5 * e.length, -0.5 * e.width)[1]) for t, e, _, _ in trace
+              if car(t).x[0] - 2.25 < e.x + 0.5 * e.length]
+    assert min(corner) > -1.6, f"its front corner went {-1.6 - min(corner):.2f} m into the target lane beside the car"
+    assert abs(ego.y + 3.2) < 0.2 and ego.x > 60.0, "did not complete the change and drive on"
+
+
+def test_merge_into_its_own_lane_yields_to_a_car_on_the_other_approach(expert):
+    """The route comes up a ramp (40 degrees off, a yield line 8 m before the merge point) into the one lane of the main
+    road, and a car comes along the main road, which has priority, at 11 m/s: it is no crossing traffic (it moves the
+    ego's way) nor in the ego's path yet, but a follower of the lane both join. The ego waits at the line while the car
+    would come up behind or beside it, then merges behind it."""
+    from pipelines.world.route import FeederLane, LaneSpan, Merge
+
+    a = math.radians(40.0)
+    plan = plan_from_polyline([[-70.0 * math.cos(a), -70.0 * math.sin(a)], [0.0, 0.0], [300.0, 0.0]])
+    s_m = 70.0  # the merge point, (0, 0)
+    plan.spans = [LaneSpan(0.0, s_m - 8.0, "ramp_0", "ramp", 0, 3.2, 13.89),
+                  LaneSpan(s_m - 8.0, s_m, ":J_0_0", ":J_0", 0, 3.2, 13.89, junction="J"),
+                  LaneSpan(s_m, plan.length, "e1_0", "e1", 0, 3.2, 13.89)]
+    plan.merges = (Merge(s_m, "e1_0", "J", s_m - 8.0, False,
+                         (FeederLane("main_0", np.array([[-100.0, 0.0], [-8.0, 0.0]]), 8.0),
+                          FeederLane(":J_1_0", np.array([[-8.0, 0.0], [0.0, 0.0]]), 0.0))),)
+    line = TrafficControl(ControlKind.YIELD, s_m - 8.0, -8.0 * math.cos(a), -8.0 * math.sin(a), a, "m", "J")
+
+    def car(t):
+        x = -80.0 + 11.0 * t  # at the merge point at 7.3 s
+        return actors({"id": "main", "kind": int(ActorKind.VEHICLE), "x": x, "y": 0.0, "speed": 11.0,
+                       "lane": "main_0" if x < -8.0 else (":J_1_0" if x < 0.0 else "e1_0")})
+
+    ego, trace = drive(expert, plan, ego_at(plan, 20.0, 6.0), 18.0, actors_fn=car, controls_fn=lambda t, e: [line])
+    hits = [t for t, e, _, _ in trace if _overlaps(e, car(t))]
+    assert not hits, f"collision from t={hits[0]:.1f} to {hits[-1]:.1f} s"
+    for t, e, _, _ in trace:
+        if front(e) > s_m:  # in the lane both join: behind the car
+            assert car(t).x[0] - 2.25 > 0.0, f"merged in front of the car at t={t:.1f}"
+    assert any(a.hazard == Hazard.YIELD and a.hazard_actor == "main" for _, _, a, _ in trace)
+    assert ego.x > 40.0, "did not merge and drive on"
+
+
 def test_crossing_vehicle_is_yielded_to_at_a_permissive_link(expert):
     """Foe with priority from the right, at a yield junction: wait at the line, then go after it passed."""
     plan = straight_plan()
