@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipelines.leaderboard.params import CriteriaParams
-from pipelines.leaderboard.stop_lines import StopLine, arc_lengths, lane_zone
+from pipelines.leaderboard.stop_lines import StopLine, lane_zone, lines_off_plan
 from pipelines.world import route_end
 from pipelines.world.geometry import (
     Box, PolygonSet, box_circles_overlap, boxes_overlap, points_in_polygon, segments_intersect, stop_line_segment,
@@ -239,13 +239,8 @@ class RedLightCriterion:
         route = [(f"route:{i}", c.x, c.y, c.yaw, c.lane_width, c.tls_id, (c.link_index,))
                  for i, c in enumerate(plan.controls) if c.kind == ControlKind.SIGNAL]
         on_route = np.array([(x, y) for _, x, y, *_ in route], np.float64).reshape(-1, 2)
-        others = []
-        for ln in town_lines:
-            if ln.kind != ControlKind.SIGNAL:
-                continue
-            if len(on_route) and np.hypot(on_route[:, 0] - ln.x, on_route[:, 1] - ln.y).min() < 0.5:
-                continue  # the plan's own line: checked on the route's link
-            others.append((f"lane:{ln.lane}", ln.x, ln.y, ln.yaw, ln.lane_width, ln.tls_id, ln.link_indices))
+        others = [(f"lane:{ln.lane}", ln.x, ln.y, ln.yaw, ln.lane_width, ln.tls_id, ln.link_indices)
+                  for ln in lines_off_plan(town_lines, ControlKind.SIGNAL, on_route)]  # the plan's own: on its link
         self.lines = route + others
         self.xy = np.array([(x, y) for _, x, y, *_ in self.lines], np.float64).reshape(-1, 2)
         self.last_light: str | None = None
@@ -301,19 +296,12 @@ class StopSignCriterion:
         for c in plan.controls:
             if c.kind == ControlKind.STOP:
                 self.zones.append((c.junction, c.x, c.y, c.yaw,
-                                   lane_zone(plan.points, plan.s, c.s - p.stop_zone_m, c.s, 0.5 * c.lane_width)))
+                                   lane_zone(plan.points, c.s - p.stop_zone_m, c.s, 0.5 * c.lane_width)))
         on_route = np.array([(x, y) for _, x, y, _, _ in self.zones], np.float64).reshape(-1, 2)
-        for ln in town_lines:
-            if ln.kind != ControlKind.STOP:
-                continue
-            if len(on_route) and np.hypot(on_route[:, 0] - ln.x, on_route[:, 1] - ln.y).min() < 0.5:
-                continue  # the plan's own sign, whose zone follows the route's lane already
-            s = arc_lengths(ln.shape)
+        for ln in lines_off_plan(town_lines, ControlKind.STOP, on_route):  # the plan's own follow the route's lane
             self.zones.append((ln.junction, ln.x, ln.y, ln.yaw,
-                               lane_zone(ln.shape, s, s[-1] - p.stop_zone_m, s[-1], 0.5 * ln.lane_width)))
+                               lane_zone(ln.shape, -p.stop_zone_m, math.inf, 0.5 * ln.lane_width)))
         self.xy = np.array([(x, y) for _, x, y, _, _ in self.zones], np.float64).reshape(-1, 2)
-        self.span_s0 = np.array([sp.s0 for sp in plan.spans], np.float64)
-        self.span_width = np.array([sp.width for sp in plan.spans], np.float64)
         self.target: int | None = None
         self.stopped = False
         self.affected = False
@@ -321,10 +309,8 @@ class StopSignCriterion:
     def _probes(self, ego, s: float, lateral: float) -> np.ndarray:
         """The ego's centre and the points of the next ``stop_lookahead_m`` metres ahead of it, 1 m apart."""
         ahead = np.arange(1.0, self.p.stop_lookahead_m + 0.5)
-        k = max(int(np.searchsorted(self.span_s0, s, side="right")) - 1, 0)
-        if len(self.span_width) and abs(lateral) <= 0.5 * self.span_width[k]:  # in the route's lane: its waypoints
-            at = np.minimum(s + ahead, self.plan.s[-1])
-            pts = np.stack([np.interp(at, self.plan.s, self.plan.points[:, 0]), np.interp(at, self.plan.s, self.plan.points[:, 1])], 1)
+        if abs(lateral) <= 0.5 * self.plan.span_at(s).width:  # in the route's lane: its waypoints
+            pts = self.plan.points_at(s + ahead)
         else:
             pts = np.stack([ego.x + ahead * math.cos(ego.yaw), ego.y + ahead * math.sin(ego.yaw)], 1)
         return np.vstack([[ego.x, ego.y], pts])
@@ -333,10 +319,10 @@ class StopSignCriterion:
         if not len(self.zones):
             return []
         ego = state.ego
-        probes = self._probes(ego, s, lateral)
         if self.target is None:
             near = np.flatnonzero(np.hypot(self.xy[:, 0] - ego.x, self.xy[:, 1] - ego.y)
                                   <= self.p.stop_zone_m + self.p.stop_lookahead_m + 10.0)
+            probes = self._probes(ego, s, lateral) if len(near) else None  # most steps: no sign near, no probes
             for i in near:
                 yaw, zone = self.zones[i][3], self.zones[i][4]
                 if math.cos(ego.yaw - yaw) > 0 and points_in_polygon(probes, zone).any():
@@ -344,6 +330,7 @@ class StopSignCriterion:
                     break
             return []
         junction, x, y, _, zone = self.zones[self.target]
+        probes = self._probes(ego, s, lateral)
         if ego.speed < self.p.stop_speed:
             self.stopped = True
         if not self.affected and points_in_polygon(probes[:1], zone)[0]:

@@ -66,19 +66,27 @@ def town_stop_lines(net_path: str) -> tuple[StopLine, ...]:
     return tuple(town_lines_of(cached_net(str(Path(net_path)))))
 
 
-def lane_zone(points, s, s0: float, s1: float, half_width: float) -> np.ndarray:
-    """The polygon covering a polyline (``points`` at arc lengths ``s``) from ``s0`` to ``s1``, ``half_width`` each side."""
-    points, s = np.asarray(points, np.float64), np.asarray(s, np.float64)
-    s0, s1 = max(s0, float(s[0])), min(s1, float(s[-1]))
-    inner = (s > s0) & (s < s1)
-    at = np.concatenate([[s0], s[inner], [s1]])
-    centre = np.stack([np.interp(at, s, points[:, 0]), np.interp(at, s, points[:, 1])], 1)
-    d = np.gradient(centre, axis=0) if len(centre) > 2 else np.repeat(np.diff(centre, axis=0), 2, axis=0)
-    n = np.stack([-d[:, 1], d[:, 0]], 1) / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
-    return np.concatenate([centre + half_width * n, (centre - half_width * n)[::-1]])
+PLAN_LINE_MATCH_M = 0.5  # a town line this close to one of the route plan's is that line
 
 
-def arc_lengths(points) -> np.ndarray:
-    """Cumulative length along a polyline, 0 at its first point."""
-    p = np.asarray(points, np.float64)
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+def lines_off_plan(town_lines, kind: ControlKind, plan_xy: np.ndarray) -> list[StopLine]:
+    """The town's stop lines of ``kind`` that are not the route plan's own (at ``plan_xy``, (N, 2))."""
+    out = []
+    for ln in town_lines:
+        if ln.kind != kind:
+            continue
+        if len(plan_xy) and np.hypot(plan_xy[:, 0] - ln.x, plan_xy[:, 1] - ln.y).min() < PLAN_LINE_MATCH_M:
+            continue
+        out.append(ln)
+    return out
+
+
+def lane_zone(points, s0: float, s1: float, half_width: float) -> np.ndarray:
+    """The polygon (M, 2) covering a polyline from arc length ``s0`` to ``s1`` (clipped to it), ``half_width`` each side."""
+    from shapely.geometry import LineString
+    from shapely.ops import substring
+
+    line = LineString(np.asarray(points, np.float64))
+    s0 = line.length + s0 if s0 < 0 else s0  # negative: from the end (-5 with s1 = inf: the last 5 m)
+    piece = substring(line, max(s0, 0.0), min(s1, line.length))
+    return np.asarray(piece.buffer(half_width, cap_style="flat").exterior.coords)
