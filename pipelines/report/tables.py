@@ -161,15 +161,21 @@ def _by_pair(records: list[dict], side: str) -> dict[tuple[str, object], dict]:
     return out
 
 
-def paired_comparison(records_a: list[dict], records_b: list[dict], metric: str = "score_composed",
-                      level: float = 0.95) -> dict:
-    """Paired test of a route score between two policies over the same (route id, seed) pairs (see ``paired_test``)."""
+def _matched_pairs(records_a: list[dict], records_b: list[dict], metric: str) -> tuple[dict, dict]:
+    """Both sides keyed by (route id, seed), refused unless the metric is known and the pairs are the same."""
     if metric not in SCORE_KEYS:
         raise ValueError(f"paired_comparison: metric {metric!r} is not one of {SCORE_KEYS}")
     a, b = _by_pair(records_a, "a"), _by_pair(records_b, "b")
     if a.keys() != b.keys():
         only_a, only_b = sorted(a.keys() - b.keys(), key=str), sorted(b.keys() - a.keys(), key=str)
         raise ValueError(f"paired_comparison: the (route, seed) pairs differ; only in a: {only_a}; only in b: {only_b}")
+    return a, b
+
+
+def paired_comparison(records_a: list[dict], records_b: list[dict], metric: str = "score_composed",
+                      level: float = 0.95) -> dict:
+    """Paired test of a route score between two policies over the same (route id, seed) pairs (see ``paired_test``)."""
+    a, b = _matched_pairs(records_a, records_b, metric)
     keys = sorted(a, key=str)
     result = paired_test([a[k]["scores"][metric] for k in keys], [b[k]["scores"][metric] for k in keys], level)
     result["metric"] = metric
@@ -183,8 +189,7 @@ def paired_route_comparison(records_a: list[dict], records_b: list[dict], metric
     The seeds of one route share its traffic and layout, so their differences are not independent: this is the
     conservative test (n = routes), beside the one over (route, seed) pairs.
     """
-    paired_comparison(records_a, records_b, metric, level)  # the same checks: metric known, the same pairs
-    a, b = _by_pair(records_a, "a"), _by_pair(records_b, "b")
+    a, b = _matched_pairs(records_a, records_b, metric)
     routes = sorted({route for route, _ in a})
     mean = {side: [float(np.mean([r["scores"][metric] for (route, _), r in recs.items() if route == rid])) for rid in routes]
             for side, recs in (("a", a), ("b", b))}
