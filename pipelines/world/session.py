@@ -88,7 +88,6 @@ class World:
         self._t0 = 0.0
         self._actor_static: dict[str, tuple[int, float, float, float]] = {}
         self._tls_ids: tuple[str, ...] = ()
-        self._parked_cache: Actors | None = None
         self._edge_lanes: dict[str, list] = {}
         self.ego_reinserted = 0  # times SUMO lost the ego and it was put back
         # live actor ids, kept from SUMO's departed/arrived lists: vehicle.getIDList costs ~0.5 ms per call
@@ -343,15 +342,9 @@ class World:
         live = Actors(ids=tuple(ids), kind=arr[:, 0].astype(np.int8), x=arr[:, 1], y=arr[:, 2], yaw=yaw,
                       speed=arr[:, 4], length=arr[:, 5], width=arr[:, 6], height=arr[:, 7], lane=tuple(lanes),
                       parked=np.zeros(len(ids), bool))
-        parked = self._parked
+        parked = self.static_map.parked_actors()  # built once per map
         near = (parked.x - ex) ** 2 + (parked.y - ey) ** 2 <= r2
         return live.concat(parked.select(near))
-
-    @property
-    def _parked(self) -> Actors:
-        if self._parked_cache is None:
-            self._parked_cache = self.static_map.parked_actors()
-        return self._parked_cache
 
     def read_tls_states(self) -> dict[str, str]:
         tl = _libsumo().trafficlight
