@@ -15,12 +15,15 @@ REPO = Path(__file__).resolve().parents[1]
 @lru_cache(maxsize=1)
 def recipe_maps() -> Path:
     """Every recipe's map built once per test process (a fresh clone has no data/inputs)."""
+    import atexit
+    import shutil
     import tempfile
 
     from pipelines.world.maps import build_map
     from pipelines.world.recipes import TOWN_RECIPES
 
     root = Path(tempfile.mkdtemp(prefix="cfd-maps-"))
+    atexit.register(shutil.rmtree, root, ignore_errors=True)  # one per test process; not left in /tmp
     for name in ("Mini01", "Mini02", "Mini03", "Town02"):
         build_map(TOWN_RECIPES[name], root / f"{name}.net.xml")
     return root

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import shutil
 import subprocess
-import time
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -38,21 +37,18 @@ def _params(seed: int = 7, **routes) -> TownsParams:
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     root = tmp_path_factory.mktemp("towns")
-    t0 = time.perf_counter()
     summary = build_town(TOWN, recipe_maps() / f"{TOWN}.net.xml", _params(), root / "a" / TOWN)
-    seconds = time.perf_counter() - t0
-    return root, summary, seconds, TownFiles(root / "a" / TOWN)
+    return root, summary, TownFiles(root / "a" / TOWN)
 
 
 @pytest.fixture(scope="module")
 def static_map(built):
-    files = built[3]
+    files = built[2]
     return load_static_map(TOWN, files.net, files.layout)
 
 
-def test_build_is_fast_and_complete(built):
-    _, summary, seconds, files = built
-    assert seconds < 20.0, f"building {TOWN} took {seconds:.1f} s"
+def test_build_is_complete(built):  # its speed: bench/towns.py
+    _, summary, files = built
     files.validate()
     for p in (files.net, files.layout, files.vehicles, files.persons, files.routes, files.summary):
         assert p.stat().st_size > 0
@@ -63,7 +59,7 @@ def test_build_is_fast_and_complete(built):
 
 
 def test_same_seed_same_bytes_other_seed_differs(built):
-    root, _, _, files = built
+    root, _, files = built
     again = build_town(TOWN, recipe_maps() / f"{TOWN}.net.xml", _params(), root / "b" / TOWN)
     for name in ("net.net.xml", "layout.add.xml", "vehicles.rou.xml", "persons.rou.xml", "routes.json", "summary.json"):
         assert (files.dir / name).read_bytes() == (root / "b" / TOWN / name).read_bytes(), name
@@ -74,7 +70,7 @@ def test_same_seed_same_bytes_other_seed_differs(built):
 
 
 def test_rebuild_replaces_existing_town_atomically(built):
-    root, _, _, files = built
+    root, _, files = built
     target = root / "d" / TOWN
     shutil.copytree(files.dir, target)
     (target / "stale.txt").write_text("from an older build")
@@ -144,7 +140,7 @@ def test_no_buildings_when_switched_off():
 
 
 def test_routes_in_range_plannable_unique(built):
-    files = built[3]
+    files = built[2]
     net = read_net(files.net)
     routes = read_routes(files.routes)
     assert len({r.edges for r in routes}) == len(routes) and len({r.id for r in routes}) == len(routes)
@@ -173,7 +169,7 @@ def test_route_sets_of_other_topologies(town):
 
 
 def test_demand_types_and_rates(built):
-    files = built[3]
+    files = built[2]
     vroot = ET.parse(files.vehicles).getroot()
     types = {t.get("id"): t for t in vroot.iter("vType")}
     assert all(t.get("sigma") == "0" for t in types.values())
@@ -191,7 +187,7 @@ def test_demand_types_and_rates(built):
 
 
 def test_sumo_runs_the_town(built):
-    files = built[3]
+    files = built[2]
     proc = subprocess.run([sumo_binary("sumo"), "-n", str(files.net), "-a",
                            ",".join(str(p) for p in (files.layout, files.vehicles, files.persons)),
                            "--end", "120", "--no-step-log", "--duration-log.statistics"], capture_output=True, text=True)
@@ -214,7 +210,7 @@ def test_missing_or_corrupt_map_is_a_clear_error(tmp_path):
 @pytest.mark.parametrize("name", ["net.net.xml", "layout.add.xml", "vehicles.rou.xml", "persons.rou.xml", "routes.json", "summary.json"])
 def test_validate_names_missing_and_corrupt_files(built, tmp_path, name):
     target = tmp_path / TOWN
-    shutil.copytree(built[3].dir, target)
+    shutil.copytree(built[2].dir, target)
     files = TownFiles(target)
     text = (target / name).read_text()
     (target / name).write_text(text[: len(text) // 2])
@@ -224,3 +220,31 @@ def test_validate_names_missing_and_corrupt_files(built, tmp_path, name):
     (target / name).unlink()
     with pytest.raises(TownError, match=f"{name} is missing"):
         files.validate()
+
+
+def test_pedestrians_walk_only_where_cars_do_not_drive(tmp_path):
+    """A grid whose edges along one street have no sidewalk and road lanes that admit pedestrians (as an OSM
+    import): the generated walkers never walk such an edge; the recipe towns' networks serve as they are."""
+    from pipelines.world.demand import generate_demand, lanes_shared_with_cars, walkways_net
+    from pipelines.world.maps import run_tool
+    from pipelines.world.params import DemandParams
+
+    no_sidewalk = ["A1B1", "B1A1", "B1C1", "C1B1"]  # the middle street, the shortest way across the grid
+    run_tool([sumo_binary("netgenerate"), "--grid", "--grid.number", "3", "--grid.length", "100",
+              "--default.lanenumber", "1", "--no-turnarounds", "--no-warnings", "-o", str(tmp_path / "raw.net.xml")],
+             "netgenerate")
+    run_tool([sumo_binary("netconvert"), "-s", str(tmp_path / "raw.net.xml"), "--sidewalks.guess",
+              "--sidewalks.guess.exclude", ",".join(no_sidewalk), "--crossings.guess", "--walkingareas",
+              "--no-turnarounds", "--no-warnings", "-o", str(tmp_path / "grid.net.xml")], "netconvert")
+    net_path = tmp_path / "grid.net.xml"
+    shared_edges = {lane.get("id").rsplit("_", 1)[0] for lane in lanes_shared_with_cars(ET.parse(net_path).getroot())}
+    assert set(no_sidewalk) <= shared_edges  # walkable by SUMO's persons unless the demand keeps them off
+
+    demand = DemandParams.model_validate(dict(cars_per_hour=0, motorcycles_per_hour=0, bicycles_per_hour=0,
+                                              pedestrians_per_hour=2000, parked_cars_per_km=0, duration_s=600))
+    _, persons_xml, counts = generate_demand(net_path, demand, seed=3)
+    walked = [e for w in ET.fromstring(persons_xml.encode()).iter("walk") for e in w.get("edges").split()]
+    assert counts.persons > 100 and walked
+    assert not set(walked) & shared_edges
+    assert not walkways_net(recipe_maps() / f"{TOWN}.net.xml", tmp_path / "unused.net.xml")
+    assert not (tmp_path / "unused.net.xml").exists()

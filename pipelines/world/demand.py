@@ -9,6 +9,12 @@ imperfection). Insertion rates are the per-hour figures of ``DemandParams`` over
 ``duration_s``; trips that cannot be routed are dropped by duarouter (the summary counts
 what is left). SUMO's generated-on header is removed so the same seed gives the same bytes.
 
+Pedestrians walk only where a lane is theirs and not the cars' (sidewalks, footpaths, walking
+areas, crossings): on a network whose road lanes also admit pedestrians (an OSM import without
+sidewalks along some roads), their trips are drawn and routed on a copy of it with pedestrians
+taken off every lane that cars may use, so no walker is sent down a car lane. The recipe towns
+have no such lane; their demand is routed on the network itself.
+
 Bicycles ride on the road lanes (the maps have no bike lanes; car lanes allow bicycles).
 Mid-block crossings (a pedestrian stepping out between parked cars) are not generated
 here: SUMO's persons only cross on crossings and walking areas; the counterfactual step
@@ -83,6 +89,19 @@ def _random_trips(net_path: Path, out: Path, vtypes: Path, seed: int, prefix: st
     proc = subprocess.run(args, capture_output=True, text=True, env=_sumo_env(), cwd=str(Path(out).parent))
     if proc.returncode != 0:
         raise RuntimeError(f"randomTrips.py ({prefix}) failed (exit {proc.returncode}): {proc.stderr.strip()[-800:]}")
+    _drop_vtypes(out)
+
+
+def _drop_vtypes(trips: Path) -> None:
+    """Remove the vTypes randomTrips copies into its trips when it replaces them by duarouter's validated ones
+    (some trips unroutable): the vTypes file defines them, and duarouter refuses a type defined twice."""
+    tree = ET.parse(trips)
+    root = tree.getroot()
+    vtypes = root.findall("vType")
+    if vtypes:
+        for v in vtypes:
+            root.remove(v)
+        tree.write(trips, encoding="UTF-8", xml_declaration=True)
 
 
 def _duarouter(net_path: Path, trips: list[Path], vtypes: Path, out: Path, seed: int) -> str:
@@ -90,6 +109,42 @@ def _duarouter(net_path: Path, trips: list[Path], vtypes: Path, out: Path, seed:
               "--additional-files", str(vtypes), "-o", str(out), "--seed", str(seed), "--ignore-errors", "true",
               "--no-step-log", "true", "--no-warnings", "true", "--write-license", "false"], "duarouter")
     return normalise_sumo_header(out.read_text())
+
+
+def _tokens(value: str | None) -> list[str]:
+    return value.split() if value else []
+
+
+def lanes_shared_with_cars(root: ET.Element) -> list[ET.Element]:
+    """The ``<lane>`` elements of a parsed .net.xml that admit both pedestrians and passenger cars."""
+    out = []
+    for lane in root.iter("lane"):
+        allow, disallow = _tokens(lane.get("allow")), _tokens(lane.get("disallow"))
+        if allow and "all" not in allow:
+            both = "pedestrian" in allow and "passenger" in allow
+        else:
+            both = "pedestrian" not in disallow and "passenger" not in disallow
+        if both:
+            out.append(lane)
+    return out
+
+
+def walkways_net(net_path: Path, out: Path) -> bool:
+    """Write to ``out`` the network with pedestrians taken off every lane that cars may use; False (nothing
+    written) if no lane admits both, so the network itself serves."""
+    tree = ET.parse(net_path)
+    shared = lanes_shared_with_cars(tree.getroot())
+    if not shared:
+        return False
+    for lane in shared:
+        allow = _tokens(lane.get("allow"))
+        if allow and "all" not in allow:
+            lane.set("allow", " ".join(c for c in allow if c != "pedestrian"))
+        else:
+            lane.attrib.pop("allow", None)
+            lane.set("disallow", " ".join([*_tokens(lane.get("disallow")), "pedestrian"]))
+    tree.write(out, encoding="UTF-8", xml_declaration=True)
+    return True
 
 
 def generate_demand(net_path: Path, demand: DemandParams, seed: int) -> tuple[str, str, DemandCounts]:
@@ -112,10 +167,12 @@ def generate_demand(net_path: Path, demand: DemandParams, seed: int) -> tuple[st
         vehicles = _routes_or_empty(net_path, trips, vtypes, tmp / "vehicles.rou.xml", seed)
         persons = ""
         if demand.pedestrians_per_hour > 0:
+            walk_net = tmp / "walkways.net.xml"
+            walk_net = walk_net if walkways_net(net_path, walk_net) else net_path
             out = tmp / "ped.trips.xml"
-            _random_trips(net_path, out, vtypes, seed + 7000, "ped", demand.pedestrians_per_hour, demand.duration_s,
+            _random_trips(walk_net, out, vtypes, seed + 7000, "ped", demand.pedestrians_per_hour, demand.duration_s,
                           ["--pedestrians", "--min-distance", "60", "--max-distance", "700", "-t", 'type="ped"'])
-            persons = _routes_or_empty(net_path, [out], vtypes, tmp / "persons.rou.xml", seed)
+            persons = _routes_or_empty(walk_net, [out], vtypes, tmp / "persons.rou.xml", seed)
         else:
             persons = _routes_or_empty(net_path, [], vtypes, tmp / "persons.rou.xml", seed)
     return vehicles, persons, count_demand(vehicles, persons)
