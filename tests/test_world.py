@@ -128,13 +128,13 @@ MERGE_CONNECTIONS = """<connections>
 </connections>"""
 
 
-def _merge_net(tmp_path, lanes: int, ramp_priority: int):
+def _merge_net(tmp_path, lanes: int, ramp_priority: int, k_x: float = 40.0):
     """A ramp (RJ, 45 degrees off) joining a main road (AJ) at J: on a two-lane JK the main road feeds the left lane and
     the ramp the right one (which alone leads on to KM, the route then changes lanes on JK, like A10KW's junction
     21432442); on a one-lane JK both feed the one lane."""
     from pipelines.world.maps import run_tool, sumo_binary
 
-    (tmp_path / "m.nod.xml").write_text(MERGE_NODES)
+    (tmp_path / "m.nod.xml").write_text(MERGE_NODES.replace('<node id="K" x="40"', f'<node id="K" x="{k_x:g}"'))
     (tmp_path / "m.edg.xml").write_text(MERGE_EDGES.format(lanes=lanes, ramp=ramp_priority))
     (tmp_path / "m.con.xml").write_text(MERGE_CONNECTIONS.format(main_to=lanes - 1, n_from=lanes - 1))
     run_tool([sumo_binary("netconvert"), "-n", str(tmp_path / "m.nod.xml"), "-e", str(tmp_path / "m.edg.xml"),
@@ -168,6 +168,26 @@ def test_plan_finds_the_lanes_merging_into_a_lane_change_target(tmp_path):
     x, y, _ = plan.point_at(m.s)
     x0, y0 = net.getLane("JK_1").getShape()[0]  # the lane the route arrives on, beside the target lane's start
     assert math.hypot(x - x0, y - y0) < 0.5
+
+
+def test_generated_routes_need_no_lane_change_too_short_to_make(tmp_path):
+    """JK of a few metres, as A10KW's 7.8 m weave: the main road's tiny route onto JK would have to change lanes
+    within it; the generator drops such a candidate (and keeps it with the check off)."""
+    from pipelines.world.params import RouteGenParams
+    from pipelines.world.routes_gen import generate_routes
+
+    net = _merge_net(tmp_path, lanes=2, ramp_priority=1, k_x=12.0)
+    assert min(c.s1 - c.s0 for c in _plan(net, "AJ", "JK").lane_changes) < 10.0
+
+    def changes(params):
+        routes, _ = generate_routes(net, "M", {"tiny": 10}, seed=1, params=params)
+        return routes, [c.s1 - c.s0 for r in routes for c in _plan(net, *r.edges).lane_changes]
+
+    routes, lengths = changes(RouteGenParams(min_lane_change_m=10.0))
+    assert routes and all(x >= 10.0 for x in lengths)
+    assert ("AJ", "JK") not in {r.edges for r in routes}
+    unchecked, lengths = changes(RouteGenParams(min_lane_change_m=0.0))
+    assert ("AJ", "JK") in {r.edges for r in unchecked} and min(lengths) < 10.0
 
 
 def test_plan_finds_a_merge_into_its_own_lane_only_where_the_other_approach_does_not_yield(tmp_path):

@@ -45,6 +45,9 @@ class RouteGenParams(Strict):
     short_range_m: tuple[float, float] = (300.0, 600.0)
     tiny_range_m: tuple[float, float] = Field((20.0, 150.0), description="tiny: under 150 m")
     attempts_per_route: int = Field(400, ge=1, description="candidate draws per requested route before giving up")
+    min_lane_change_m: float = Field(10.0, ge=0, description="a generated route never needs a lane change shorter than "
+                                     "this (an edge too short to change lanes on, as an OSM weave of 8 m where two "
+                                     "streams cross: A10KW)")
 
 
 class WorldParams(Strict):

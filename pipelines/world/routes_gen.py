@@ -3,6 +3,9 @@
 Routes are edge sequences on car edges, never with a U-turn (an edge followed by its
 reverse), every one planned with :func:`pipelines.world.network.plan_route` and its kind
 checked on the planned length (centre line through lanes and junctions), and deduplicated.
+A candidate that needs a lane change shorter than ``min_lane_change_m`` is dropped: on an
+edge a few metres long (an OSM weave where two streams cross) no careful driver can change
+lanes, and the recipe towns' changes are all 25 m.
 
 * tiny: one junction and its two edges where the pair is short enough, else a single edge
   (in the grid towns every street is ~90 m, so two edges plus a junction exceed 150 m);
@@ -135,10 +138,15 @@ def _cut(graph: CarGraph, walk: list[str], lo: float, hi: float) -> list[str] | 
     return None
 
 
-def _make_route(net, town: str, kind: str, index: int, edges: list[str]) -> Route:
-    """Plan ``edges`` and return the Route record (raises RouteError when it does not plan)."""
+def _make_route(net, town: str, kind: str, index: int, edges: list[str], min_lane_change_m: float = 0.0) -> Route:
+    """Plan ``edges`` and return the Route record (raises RouteError when it does not plan, or needs a lane change
+    shorter than ``min_lane_change_m``)."""
     probe = Route(f"{town}_{kind}_{index:03d}", town, kind, tuple(edges), 0.0, (0.0, 0.0), (0.0, 0.0))
     plan = plan_route(net, probe)
+    for c in plan.lane_changes:
+        if c.s1 - c.s0 < min_lane_change_m:
+            raise RouteError(f"route needs a lane change of {c.s1 - c.s0:.1f} m ({c.from_lane} -> {c.to_lane}), "
+                             f"shorter than {min_lane_change_m:g} m")
     p0, p1 = plan.points[0], plan.points[-1]
     return Route(probe.id, town, kind, tuple(edges), round(plan.length, 1), (round(float(p0[0]), 2), round(float(p0[1]), 2)),
                  (round(float(p1[0]), 2), round(float(p1[1]), 2)))
@@ -196,7 +204,7 @@ def generate_routes(net, town: str, counts: dict[str, int], seed: int,
             if key in seen:
                 continue
             try:
-                route = _make_route(net, town, kind, len(got), edges)
+                route = _make_route(net, town, kind, len(got), edges, params.min_lane_change_m)
             except RouteError as e:
                 log.debug("skipping candidate %s: %s", key, e)
                 continue
