@@ -13,12 +13,12 @@ setup:
 # the whole pipeline with the default profile (dvc repro); restores data.dvc's inputs first
 pipeline: setup
 	$(VENV)/python -m flows.inputs
-	$(VENV)/dvc repro
+	$(VENV)/python -m flows.server -- $(VENV)/dvc repro
 
 # the same pipeline on the tiny smoke profile, without editing params.yaml
 smoke: setup
 	$(VENV)/python -m flows.inputs
-	$(VENV)/dvc exp run -S profile=smoke -S 'finetune.seeds=[0]'
+	$(VENV)/python -m flows.server -- $(VENV)/dvc exp run -S profile=smoke -S 'finetune.seeds=[0]'
 
 test: setup
 	$(VENV)/python -m pytest -q

@@ -43,7 +43,10 @@ def fresh_clone(tmp_path_factory):
     _run([*git, "commit", "-qm", "clone"], dst, env)
     _run([sys.executable, "-m", "flows.inputs"], dst, env)
     # DVC expands the fine-tunes from the top-level seeds list, not a profile's (dvc.yaml): set it too, as `make smoke`
-    out = _run([sys.executable, "-m", "dvc", "exp", "run", "-S", "profile=smoke", "-S", "finetune.seeds=[0]"], dst, env)
+    # and, as `make smoke`, every stage's flow on one Prefect server (flows.server)
+    out = _run([sys.executable, "-m", "flows.server", "--", sys.executable, "-m", "dvc", "exp", "run", "-S", "profile=smoke",
+                "-S", "finetune.seeds=[0]"], dst, env)
+    assert "prefect: server for this run at" in out and "Starting temporary server" not in out
     return dst, env, out
 
 
