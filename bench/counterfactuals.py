@@ -174,9 +174,10 @@ def main(argv=None) -> dict:
                                                        / max(out[key]["valid_per_s_search_and_realise"], 1e-9))
     res_dir = REPO / "bench" / "results"
     res_dir.mkdir(parents=True, exist_ok=True)
-    tmp = res_dir / "counterfactuals.json.tmp"
-    tmp.write_text(json.dumps(out, indent=1, default=float))
-    os.replace(tmp, res_dir / "counterfactuals.json")
+    from pipelines.files import atomic_path
+
+    with atomic_path(res_dir / "counterfactuals.json") as tmp:
+        tmp.write_text(json.dumps(out, indent=1, default=float))
     for key in stats:
         s = out[key]
         print(f"{key:13s}: {s['queries']} queries, {s['cfs_returned']} CFs returned, {s['valid_realised']} valid realised "

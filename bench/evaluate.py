@@ -123,9 +123,10 @@ def main(argv=None) -> dict:
           f"criteria+trace {med['criteria_trace_ms_per_step']:.2f} ms/step; floor x20: {'met' if result['meets_floor'] else 'NOT met'}")
     out = REPO / "bench" / "results" / "evaluate.json"
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(json.dumps(result, indent=1))
-    tmp.replace(out)
+    from pipelines.files import atomic_path
+
+    with atomic_path(out) as tmp:
+        tmp.write_text(json.dumps(result, indent=1))
     return result
 
 

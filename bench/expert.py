@@ -23,6 +23,7 @@ import numpy as np
 from pipelines.expert import Expert, ExpertMemory, ExpertParams
 from pipelines.world.route import LaneSpan, Route, RoutePlan
 from pipelines.world.state import ActorKind, Actors, ControlKind, EgoState, TrafficControl, WorldState
+from pipelines.files import atomic_path
 
 OUT = Path(__file__).parent / "results" / "expert.json"
 
@@ -101,9 +102,8 @@ def main() -> None:
     OUT.parent.mkdir(parents=True, exist_ok=True)
     doc = {"bench": "expert.act per call", "machine": platform.machine(), "cpus": os.cpu_count(),
            "python": platform.python_version(), "results": rows}
-    tmp = OUT.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(doc, indent=1))
-    os.replace(tmp, OUT)
+    with atomic_path(OUT) as tmp:
+        tmp.write_text(json.dumps(doc, indent=1))
     print(f"wrote {OUT}")
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import time
 from pathlib import Path
 
@@ -27,6 +26,7 @@ from pipelines.world.network import cached_net, plan_route
 from pipelines.world.route import read_routes
 from pipelines.world.session import World
 from pipelines.world.state import ActorKind, ControlKind
+from pipelines.files import atomic_path
 
 OUT = Path(__file__).parent / "results" / "expert_closed_loop.json"
 REPEAT_S = 5.0
@@ -158,9 +158,8 @@ def main() -> None:
                **totals, "records": records}
     print(json.dumps({k: v for k, v in summary.items() if k != "records"}))
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(summary, indent=1))
-    os.replace(tmp, args.out)
+    with atomic_path(args.out) as tmp:
+        tmp.write_text(json.dumps(summary, indent=1))
 
 
 if __name__ == "__main__":

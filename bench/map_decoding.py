@@ -91,9 +91,10 @@ def main() -> None:
     out = REPO / "bench" / "results" / "map_decoding.json"
     doc = {"checkpoint": str(ckpt_path), "checkpoint_sha256": ck.sha256, "frames": len(maps),
            "routes": sorted(held_out), "match_m": MATCH_M, "results": results}
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(doc, indent=1))
-    tmp.replace(out)
+    from pipelines.files import atomic_path
+
+    with atomic_path(out) as tmp:
+        tmp.write_text(json.dumps(doc, indent=1))
     print(f"wrote {out}")
 
 

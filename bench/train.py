@@ -202,9 +202,10 @@ def main() -> None:
                               "closed_loop_x_real_time": closed["x_real_time"] >= FLOORS["closed_loop_x_real_time"]},
               "torch_threads_note": "the 2 cores here deliver about one core"}
     out = REPO / "bench" / "results" / "train.json"
-    tmp_out = out.with_suffix(".json.tmp")
-    tmp_out.write_text(json.dumps(result, indent=1, default=float))
-    tmp_out.replace(out)
+    from pipelines.files import atomic_path
+
+    with atomic_path(out) as tmp_out:
+        tmp_out.write_text(json.dumps(result, indent=1, default=float))
     print(f"wrote {out}")
     if tmp is not None:
         tmp.cleanup()

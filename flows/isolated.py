@@ -25,11 +25,10 @@ def main(call_path: str, result_path: str) -> int:
     except BaseException as e:  # noqa: BLE001 - reported to the parent as text (SWIG exceptions do not pickle)
         outcome = (False, f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=8)}")
         code = 1
-    with open(result_path + ".tmp", "wb") as f:
-        pickle.dump(outcome, f)
-    import os
+    from pipelines.files import atomic_path
 
-    os.replace(result_path + ".tmp", result_path)
+    with atomic_path(result_path) as tmp, open(tmp, "wb") as f:
+        pickle.dump(outcome, f)
     return code
 
 
