@@ -239,3 +239,66 @@ def test_user_town_is_keyed_by_content(tmp_path, smoke_params):
     assert fe.user_town_dir(moved, smoke_params) == d1  # the same network elsewhere: the same town
     net.write_text(net.read_text().replace('speed="13.89"', 'speed="8.33"', 1))  # edited in place
     assert fe.user_town_dir(net, smoke_params) != d1
+
+
+BRIDGE_NODES = """<nodes>
+    <node id="A" x="-200" y="0"/> <node id="B" x="200" y="0"/> <node id="C" x="0" y="-150"/> <node id="D" x="0" y="150"/>
+</nodes>"""
+BRIDGE_EDGES = """<edges>
+    <edge id="AB" from="A" to="B" numLanes="1" speed="13.89"/> <edge id="CD" from="C" to="D" numLanes="1" speed="13.89"/>
+</edges>"""
+BRIDGE_DEMAND = """<routes>
+    <route id="north" edges="CD"/>
+    <flow id="over" route="north" begin="0" end="3600" period="2.5" departSpeed="max"/>
+</routes>"""
+BRIDGE_CFG = """<configuration>
+    <input><net-file value="bridge.net.xml"/><route-files value="demand.rou.xml"/></input>
+    <time><end value="600"/></time>
+</configuration>"""
+
+
+def test_traffic_on_a_bridge_over_the_route_is_not_in_the_egos_world(tmp_path, smoke_params):
+    """CD crosses the ego's road AB with no junction (a bridge, as A10KW's motorway over its primary road, where
+    the expert stopped for the motorway's cars and was charged a collision with one passing overhead): its cars
+    never enter the ego's WorldState, so the expert drives on under them without a collision."""
+    import libsumo
+
+    from pipelines.leaderboard.agents import ExpertAgent
+    from pipelines.leaderboard.routes import parse_sumo_routes
+    from pipelines.leaderboard.runner import run_route
+    from pipelines.world.maps import run_tool, sumo_binary
+    from pipelines.world.network import grade_separated_edges, plan_route, read_net
+    from pipelines.world.scenario import read_scenario
+    from pipelines.world.session import World
+    from pipelines.world.town import TownFiles, build_scenario_town
+
+    d = tmp_path / "bridge"
+    d.mkdir()
+    (d / "b.nod.xml").write_text(BRIDGE_NODES)
+    (d / "b.edg.xml").write_text(BRIDGE_EDGES)
+    run_tool([sumo_binary("netconvert"), "-n", str(d / "b.nod.xml"), "-e", str(d / "b.edg.xml"), "--no-turnarounds",
+              "--no-warnings", "-o", str(d / "bridge.net.xml")], "netconvert")
+    (d / "demand.rou.xml").write_text(BRIDGE_DEMAND)
+    (d / "bridge.sumocfg").write_text(BRIDGE_CFG)
+    assert grade_separated_edges(read_net(d / "bridge.net.xml")) == {"AB": frozenset({"CD"}), "CD": frozenset({"AB"})}
+    build_scenario_town(read_scenario(d / "bridge.sumocfg"), smoke_params.towns, smoke_params.world, tmp_path / "town")
+    files = TownFiles(tmp_path / "town")
+    net = read_net(files.net)
+    (route,) = parse_sumo_routes('<routes><route id="ego" edges="AB"/></routes>', net, "bridge")
+
+    seen, overhead = set(), []
+
+    class Watching(ExpertAgent):
+        def run_step(self, obs):
+            seen.update(i for i in obs.state.actors.ids if i.startswith("over"))
+            e = obs.state.ego
+            overhead.extend(v for v in libsumo.vehicle.getIDList()
+                            if v.startswith("over") and math.dist(libsumo.vehicle.getPosition(v), (e.x, e.y)) < 15.0)
+            return super().run_step(obs)
+
+    with World(files, smoke_params.world, seed=1) as world:
+        outcome, _ = run_route(world, plan_route(net, route), Watching(smoke_params.expert), smoke_params.evaluate,
+                               smoke_params.world.step_length)
+    assert overhead  # cars passed over the ego within 15 m: without the bridge rule they are in its state
+    assert not seen
+    assert outcome.target_reached and not [i for i in outcome.infractions if i.kind.startswith("collisions")]

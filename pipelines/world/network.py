@@ -69,6 +69,43 @@ def is_car_edge(edge) -> bool:
     return edge.getFunction() == "" and bool(car_lanes(edge))
 
 
+def grade_separated_edges(net) -> dict[str, frozenset[str]]:
+    """Normal edges whose lanes cross without a junction, each with the edges it crosses so: a bridge or a tunnel.
+
+    SUMO joins roads that meet at grade in a junction; two edges whose lanes cross outside every junction
+    area and that share no node are on different levels (an OSM import has them where a motorway passes
+    over a road), and SUMO's vehicles on them never interact. The network has no heights, so this is how
+    the world tells a car on the bridge above from one on the ego's road.
+    """
+    import shapely
+    from shapely.geometry import LineString, Polygon
+
+    edges = [e for e in net.getEdges() if e.getFunction() == ""]
+    lines, owner = [], []
+    for e in edges:
+        for ln in e.getLanes():
+            if len(ln.getShape()) > 1:
+                lines.append(LineString(ln.getShape()))
+                owner.append(e)
+    if not lines:
+        return {}
+    areas = [Polygon(n.getShape()) for n in net.getNodes() if len(n.getShape()) >= 3]
+    junction_area = shapely.unary_union([a.buffer(0.5) if a.is_valid else a.buffer(0) for a in areas]) if areas else None
+    tree = shapely.STRtree(lines)
+    left, right = tree.query(lines, predicate="crosses")
+    out: dict[str, set[str]] = {}
+    for i, j in zip(left.tolist(), right.tolist()):
+        a, b = owner[i], owner[j]
+        if i >= j or a is b or {a.getFromNode(), a.getToNode()} & {b.getFromNode(), b.getToNode()}:
+            continue
+        where = lines[i].intersection(lines[j])
+        if junction_area is not None and junction_area.covers(where):
+            continue
+        out.setdefault(a.getID(), set()).add(b.getID())
+        out.setdefault(b.getID(), set()).add(a.getID())
+    return {k: frozenset(v) for k, v in sorted(out.items())}
+
+
 def _resample(points: np.ndarray, step: float = 1.0) -> np.ndarray:
     d = np.sqrt((np.diff(points, axis=0) ** 2).sum(1))
     keep = np.concatenate([[True], d > 1e-6])

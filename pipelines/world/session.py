@@ -312,11 +312,14 @@ class World:
         """Every SUMO vehicle and person within ``state_radius_m`` of the ego, and the parked cars there.
 
         SUMO positions are front bumpers: shifted to the box centre. Far actors cost one
-        getter each (their position), so big towns read as fast as small ones.
+        getter each (their position), so big towns read as fast as small ones. Actors on an edge
+        that crosses the ego's on another level (a bridge: ``StaticMap.separated_edges``) are
+        left out: the network has no heights, and SUMO's own traffic does not meet them either.
         """
         ls = _libsumo()
         ex, ey = self.ego.x, self.ego.y
         r2 = self.params.state_radius_m ** 2
+        above = self.static_map.separated_edges.get(self.plan.span_at(self.ego.route_s).edge, ()) if self.plan else ()
         rows: list[tuple] = []
         ids: list[str] = []
         lanes: list[str] = []
@@ -331,12 +334,15 @@ class World:
                     continue
                 if (x - ex) ** 2 + (y - ey) ** 2 > r2:
                     continue
+                lane = domain.getRoadID(aid) if person else domain.getLaneID(aid)
+                if above and (lane if person else lane.rpartition("_")[0]) in above:
+                    continue
                 kind, length, width, height = self._static_of(aid, person)
                 yaw = math.radians(90.0 - domain.getAngle(aid))
                 rows.append((kind, x - 0.5 * length * math.cos(yaw), y - 0.5 * length * math.sin(yaw), yaw,
                              domain.getSpeed(aid), length, width, height))
                 ids.append(aid)
-                lanes.append(domain.getRoadID(aid) if person else domain.getLaneID(aid))
+                lanes.append(lane)
         arr = np.array(rows, dtype=np.float64).reshape(-1, 8)
         yaw = np.pi - np.mod(np.pi - arr[:, 3], 2.0 * np.pi)
         live = Actors(ids=tuple(ids), kind=arr[:, 0].astype(np.int8), x=arr[:, 1], y=arr[:, 2], yaw=yaw,

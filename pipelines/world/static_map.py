@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipelines.world.network import CAR_CLASS, NetworkError, read_net
+from pipelines.world.network import CAR_CLASS, NetworkError, grade_separated_edges, read_net
 from pipelines.world.state import ActorKind, Actors
 
 SIGNAL_HEAD_HEIGHT = 3.0  # m, bottom of the lit lamp
@@ -60,6 +60,9 @@ class StaticMap:
     signal_heads: list[SignalHead]
     bounds: tuple[float, float, float, float]  # xmin, ymin, xmax, ymax
     lane_index: dict[str, LaneGeom] = field(default_factory=dict)
+    # edge -> the edges crossing it on another level (network.grade_separated_edges): a car on one is not
+    # beside, behind or in the way of a car on the other
+    separated_edges: dict[str, frozenset[str]] = field(default_factory=dict)
 
     def __post_init__(self):
         self.lane_index = {ln.id: ln for ln in self.lanes}
@@ -233,4 +236,5 @@ def load_static_map(town: str, net_path: Path, layout_path: Path, net=None) -> S
     junctions = {n.getID(): np.array(n.getShape(), dtype=np.float64) for n in net.getNodes() if len(n.getShape()) >= 3}
     buildings, heights, poles, parked = _read_layout(Path(layout_path))
     (xmin, ymin), (xmax, ymax) = net.getBBoxXY()
-    return StaticMap(town, lanes, junctions, buildings, heights, poles, parked, signal_heads_of(net), (xmin, ymin, xmax, ymax))
+    return StaticMap(town, lanes, junctions, buildings, heights, poles, parked, signal_heads_of(net), (xmin, ymin, xmax, ymax),
+                     separated_edges=grade_separated_edges(net))
