@@ -319,7 +319,7 @@ class World:
         ls = _libsumo()
         ex, ey = self.ego.x, self.ego.y
         r2 = self.params.state_radius_m ** 2
-        above = self.static_map.separated_edges.get(self.plan.span_at(self.ego.route_s).edge, ()) if self.plan else ()
+        other_level = self.static_map.separated_edges.get(self.plan.span_at(self.ego.route_s).edge, ()) if self.plan else ()
         rows: list[tuple] = []
         ids: list[str] = []
         lanes: list[str] = []
@@ -335,7 +335,7 @@ class World:
                 if (x - ex) ** 2 + (y - ey) ** 2 > r2:
                     continue
                 lane = domain.getRoadID(aid) if person else domain.getLaneID(aid)
-                if above and (lane if person else lane.rpartition("_")[0]) in above:
+                if other_level and (lane if person else lane.rpartition("_")[0]) in other_level:
                     continue
                 kind, length, width, height = self._static_of(aid, person)
                 yaw = math.radians(90.0 - domain.getAngle(aid))
