@@ -4,7 +4,7 @@
     python -m flows.train finetune --arm cfdriver --seed 0           # one arm of the experiment (dvc.yaml: finetune)
     python -m flows.train finetune --init data/learner/pretrained/model.pt --sources step2 cf --name finetuned
 
-An arm (``--arm finetuned|cfdriver|random --seed S``, name ``<arm>_s<seed>``) starts from
+An arm (``--arm finetuned|cfdriver|random|cfdriver_matched --seed S``, name ``<arm>_s<seed>``) starts from
 ``data/learner/pretrained/model.pt`` and trains on its frames at the experiment's equal budget
 (:mod:`pipelines.learner.arms`, from the step-2, CF and random-edit frames) for exactly
 ``finetune.steps`` optimiser steps with the ``finetune`` learning rate and warm-up and the rest
@@ -81,6 +81,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
     from pipelines.learner.frames import load_frames, split_by_route
     from pipelines.learner.model import LearnerModel, count_parameters
     from pipelines.learner.spec import input_spec
+    from pipelines.learner.arms import ARM_EXTRA_META
     from pipelines.learner.train import Trainer, epochs_needed
 
     if mode not in ("pretrain", "finetune"):
@@ -102,7 +103,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
 
     shards = source_shards(sources)
     t_load = time.perf_counter()
-    frames = load_frames(shards, spec)
+    frames = load_frames(shards, spec, extra_meta=ARM_EXTRA_META if arm is not None else ())
     load_s = time.perf_counter() - t_load
     plan = None
     if arm is None:
@@ -202,6 +203,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
 
 def main(argv=None) -> None:
     from pipelines.learner.losses import NonFiniteLoss
+    from pipelines.learner.params import ARM_NAMES
     from pipelines.learner.spec import SpecError
     from pipelines.sensors.dataset import ShardError
 
@@ -212,7 +214,7 @@ def main(argv=None) -> None:
     ap.add_argument("--sources", nargs="*", choices=["step1", "step2", "cf", "random"], help="rendered frame sets to train on")
     ap.add_argument("--name", help="output name under data/learner/ (default: pretrained / finetuned)")
     ap.add_argument("--max-steps", type=int, help="cap on optimiser steps (an arm: instead of finetune.steps)")
-    ap.add_argument("--arm", choices=["finetuned", "cfdriver", "random"],
+    ap.add_argument("--arm", choices=list(ARM_NAMES),
                     help="fine-tune one arm of the experiment (with --seed), into data/learner/<arm>_s<seed>")
     ap.add_argument("--seed", type=int, help="the arm's seed: dropped originals and batch order")
     args = ap.parse_args(argv)

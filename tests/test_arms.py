@@ -153,3 +153,29 @@ def test_summary_and_bad_input():
     dup["cf_id"][np.flatnonzero(dup["origin"] == "cf")[:2]] = "same"
     with pytest.raises(ValueError, match="share the cf_id"):
         design(dup, ARMS, None, None, 0.25, 0)
+
+
+def test_class_matched_arm_keeps_the_finetuned_class_mix_with_cfdrivers_cfs():
+    """The CFs are mostly GO (class 0) and the originals spread over GO / SLOW / STOP: cfdriver shifts the mix to
+    GO, cfdriver_matched drops originals of the CFs' classes and keeps the finetuned arm's mix exactly."""
+    m = meta(originals=60, cfs=6, controls=6)
+    origin = np.asarray(m["origin"])
+    cls = np.where(origin == "original", np.arange(len(origin)) % 3, 0)
+    cls[np.flatnonzero(origin == "cf")[::4]] = 2  # a few STOP CFs
+    m["action_class"] = np.array(cls, dtype=object)
+    arms = [*ARMS, "cfdriver_matched"]
+    d, p = plans(m, seed=5, arms=arms)
+
+    def mix(rows):
+        return dict(zip(*np.unique(np.asarray(m["action_class"])[rows].astype(int), return_counts=True)))
+
+    matched, cfdriver = p["cfdriver_matched"], p["cfdriver"]
+    assert d.k > 10 and len(matched.train) == len(cfdriver.train) == d.budget
+    assert set(matched.train[origins(m, matched.train) == "cf"]) == set(cfdriver.train[origins(m, cfdriver.train) == "cf"])
+    assert matched.frames_by_origin == cfdriver.frames_by_origin and matched.k == d.k
+    assert mix(matched.train) == mix(p["finetuned"].train)
+    assert mix(cfdriver.train) != mix(p["finetuned"].train)
+    assert mix(matched.dropped) == mix(cfdriver.train[origins(m, cfdriver.train) == "cf"])
+    del m["action_class"]
+    with pytest.raises(ValueError, match="action_class"):
+        arm_plan(m, d, "cfdriver_matched", 5)

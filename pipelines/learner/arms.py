@@ -12,7 +12,10 @@ replaced:
 * **finetuned**: ``N`` originals;
 * **cfdriver**: ``N - k`` of those originals and ``k`` valid CF frames;
 * **random**: the same ``N - k`` originals (the same ``k`` dropped) and the random-edit controls of
-  exactly those ``k`` CFs (one control per CF, same anchor and edit kind: :mod:`pipelines.counterfactual.control`).
+  exactly those ``k`` CFs (one control per CF, same anchor and edit kind: :mod:`pipelines.counterfactual.control`);
+* **cfdriver_matched**: the same ``k`` CFs as cfdriver, but the ``k`` originals it drops are drawn class by
+  class to match the CFs' expert action classes (GO / SLOW / STOP), so its training set keeps the finetuned
+  arm's class mix exactly: the control for "the CFs help (or hurt) by their content, not by shifting the mix".
 
 ``k = round(cf_share * N)``, ``cf_share`` None meaning the share the data gives,
 ``n_cf / (n_original + n_cf)`` over the training routes; ``k`` is capped by the CFs available,
@@ -33,6 +36,7 @@ from pipelines.learner.frames import FrameSet, split_by_route
 from pipelines.learner.params import ARM_NAMES
 
 SELECTION_STREAM = 271_828  # the selection's random stream, apart from the Trainer's (seed, epoch) batch orders
+ARM_EXTRA_META = ("action_class",)  # frame metadata beside frames.META_KEEP that an arm reads (cfdriver_matched)
 
 
 @dataclass(frozen=True)
@@ -139,6 +143,10 @@ def arm_plan(meta: dict, d: Design, arm: str, seed: int) -> ArmPlan:
         train, dropped, k = order[: d.budget], np.zeros(0, np.int64), 0
     elif arm == "cfdriver":
         train, k = np.concatenate([kept, d.cfs[pick]]), d.k
+    elif arm == "cfdriver_matched":
+        dropped = _class_matched_drop(meta, order[: d.budget], d.cfs[pick])
+        kept = np.setdiff1d(order[: d.budget], dropped)
+        train, k = np.concatenate([kept, d.cfs[pick]]), d.k
     else:
         train, k = np.concatenate([kept, d.controls[pick]]), d.k
     train = np.sort(train)
@@ -146,3 +154,20 @@ def arm_plan(meta: dict, d: Design, arm: str, seed: int) -> ArmPlan:
     names, counts = np.unique(origin[train], return_counts=True)
     return ArmPlan(arm, int(seed), train, d.val, np.sort(dropped), int(k), d,
                    {str(a): int(c) for a, c in zip(names, counts)})
+
+
+def _class_matched_drop(meta: dict, budget_rows: np.ndarray, cf_rows: np.ndarray) -> np.ndarray:
+    """Of the budget's originals (in the seed's order), the last ones of each action class, as many as the CFs
+    swapped in have of that class: dropping them keeps the budget's class mix."""
+    if "action_class" not in meta:
+        raise ValueError("arms: cfdriver_matched needs the frames' action_class (load them with ARM_EXTRA_META)")
+    cls = np.asarray(meta["action_class"]).astype(np.int64)
+    want = dict(zip(*np.unique(cls[cf_rows], return_counts=True))) if len(cf_rows) else {}
+    dropped = []
+    for c, n in sorted(want.items()):
+        of_class = budget_rows[cls[budget_rows] == c]
+        if len(of_class) < n:
+            raise ValueError(f"arms: cfdriver_matched: {n} CFs of class {c} but only {len(of_class)} originals of it "
+                             "in the budget to drop")
+        dropped.append(of_class[len(of_class) - n:])
+    return np.sort(np.concatenate(dropped)) if dropped else np.zeros(0, np.int64)

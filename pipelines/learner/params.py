@@ -132,7 +132,7 @@ class LearnerParams(Strict):
         return SIZES[self.size]
 
 
-ARM_NAMES = ("finetuned", "cfdriver", "random")
+ARM_NAMES = ("finetuned", "cfdriver", "random", "cfdriver_matched")
 
 
 class FinetuneParams(Strict):
@@ -143,9 +143,10 @@ class FinetuneParams(Strict):
     weight decay, cosine floor, clipping, validation share) is ``learner.train``'s.
     """
 
-    arms: list[Literal["finetuned", "cfdriver", "random"]] = Field(
-        list(ARM_NAMES), min_length=1, description="finetuned: originals only; cfdriver: k originals replaced by valid CFs; "
-                                                   "random: the same k replaced by random-edit controls")
+    arms: list[Literal[ARM_NAMES]] = Field(
+        ["finetuned", "cfdriver", "random"], min_length=1,
+        description="finetuned: originals only; cfdriver: k originals replaced by valid CFs; random: the same k replaced "
+                    "by random-edit controls; cfdriver_matched: cfdriver's CFs in place of originals of their classes")
     seeds: list[int] = Field([0, 1, 2], min_length=1, description="one fine-tune per arm and seed (dropped originals, order)")
     budget: int | None = Field(None, ge=1, description="frames per arm; None = every training original of step 2 (at most that)")
     cf_share: float | None = Field(None, ge=0, le=1, description="share of the budget replaced; None = the data's, "
