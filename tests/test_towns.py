@@ -237,7 +237,7 @@ def test_pedestrians_walk_only_where_cars_do_not_drive(tmp_path):
               "--sidewalks.guess.exclude", ",".join(no_sidewalk), "--crossings.guess", "--walkingareas",
               "--no-turnarounds", "--no-warnings", "-o", str(tmp_path / "grid.net.xml")], "netconvert")
     net_path = tmp_path / "grid.net.xml"
-    shared_edges = {lane.get("id").rsplit("_", 1)[0] for lane in lanes_shared_with_cars(ET.parse(net_path).getroot())}
+    shared_edges = {lane.rsplit("_", 1)[0] for lane in lanes_shared_with_cars(read_net(net_path))}
     assert set(no_sidewalk) <= shared_edges  # walkable by SUMO's persons unless the demand keeps them off
 
     demand = DemandParams.model_validate(dict(cars_per_hour=0, motorcycles_per_hour=0, bicycles_per_hour=0,

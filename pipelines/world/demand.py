@@ -34,6 +34,7 @@ from pathlib import Path
 
 from pipelines.world.params import DemandParams
 from pipelines.world.maps import normalise_sumo_header, run_tool, sumo_binary, sumo_tool
+from pipelines.world.network import read_net
 
 # id, vClass, length, width, height, maxSpeed (m/s), accel, decel, minGap, share within the car mix
 CAR_TYPES = (("car_small", 3.9, 1.70, 1.45, 0.30), ("car_medium", 4.6, 1.85, 1.50, 0.50), ("car_large", 5.0, 2.00, 1.75, 0.20))
@@ -115,28 +116,22 @@ def _tokens(value: str | None) -> list[str]:
     return value.split() if value else []
 
 
-def lanes_shared_with_cars(root: ET.Element) -> list[ET.Element]:
-    """The ``<lane>`` elements of a parsed .net.xml that admit both pedestrians and passenger cars."""
-    out = []
-    for lane in root.iter("lane"):
-        allow, disallow = _tokens(lane.get("allow")), _tokens(lane.get("disallow"))
-        if allow and "all" not in allow:
-            both = "pedestrian" in allow and "passenger" in allow
-        else:
-            both = "pedestrian" not in disallow and "passenger" not in disallow
-        if both:
-            out.append(lane)
-    return out
+def lanes_shared_with_cars(net) -> set[str]:
+    """The ids of the lanes of a sumolib network that admit both pedestrians and passenger cars."""
+    return {ln.getID() for e in net.getEdges(withInternal=True) for ln in e.getLanes()
+            if ln.allows("pedestrian") and ln.allows("passenger")}
 
 
 def walkways_net(net_path: Path, out: Path) -> bool:
     """Write to ``out`` the network with pedestrians taken off every lane that cars may use; False (nothing
     written) if no lane admits both, so the network itself serves."""
-    tree = ET.parse(net_path)
-    shared = lanes_shared_with_cars(tree.getroot())
+    shared = lanes_shared_with_cars(read_net(net_path))
     if not shared:
         return False
-    for lane in shared:
+    tree = ET.parse(net_path)
+    for lane in tree.getroot().iter("lane"):
+        if lane.get("id") not in shared:
+            continue
         allow = _tokens(lane.get("allow"))
         if allow and "all" not in allow:
             lane.set("allow", " ".join(c for c in allow if c != "pedestrian"))

@@ -319,7 +319,8 @@ class World:
         ls = _libsumo()
         ex, ey = self.ego.x, self.ego.y
         r2 = self.params.state_radius_m ** 2
-        other_level = self.static_map.separated_edges.get(self.plan.span_at(self.ego.route_s).edge, ()) if self.plan else ()
+        separated = self.static_map.separated_edges  # empty in most towns: no per-step lookup then
+        other_level = separated.get(self.plan.span_at(self.ego.route_s).edge, ()) if separated and self.plan else ()
         rows: list[tuple] = []
         ids: list[str] = []
         lanes: list[str] = []
