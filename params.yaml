@@ -201,6 +201,6 @@ profiles:
       route_kinds: [tiny]
       learner_route_kinds: [tiny]   # a barely trained smoke learner drives a short route to its timeout (~70 s of CI each)
       max_routes_per_kind: 2
-      replay_max_frames: 25   # a replay frame costs ~20 ms: the smoke run draws 10 replays
+      replay_max_frames: 25   # a replay frame costs ~20 ms (bench/results/farm_bench.json): the smoke run draws 10 replays
     report:
       n_boot: 500
