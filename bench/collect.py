@@ -10,12 +10,15 @@ logging, and how many vehicles / pedestrians the town held while it ran.
 from __future__ import annotations
 
 import argparse
-import json
+import sys
 import statistics
 import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from bench.host import save  # noqa: E402
 
 
 class CountingExpert:
@@ -94,9 +97,7 @@ def main() -> None:
     print(f"\nmedian over {len(rows)} routes (one process): x{m['realtime_factor']:.0f} real time, {m['frames_per_s']:.0f} "
           f"frames/s logged at {params.collect.log_hz:g} Hz, {m['vehicles']:.0f} vehicles and {m['pedestrians']:.0f} "
           f"pedestrians in the town ({m['actors_in_state']:.0f} actors within the state radius, parked cars included); time shares " + ", ".join(f"{k} {v:.0%}" for k, v in m["share"].items()))
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(result, indent=1))
-    print(f"wrote {args.out}")
+    save(args.out, result)
 
 
 if __name__ == "__main__":

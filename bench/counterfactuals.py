@@ -31,7 +31,6 @@ data/): the student, the observations and the towns.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
@@ -39,6 +38,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+
+from bench.host import save  # noqa: E402
 
 
 def main(argv=None) -> dict:
@@ -174,10 +175,8 @@ def main(argv=None) -> dict:
                                                        / max(out[key]["valid_per_s_search_and_realise"], 1e-9))
     res_dir = REPO / "bench" / "results"
     res_dir.mkdir(parents=True, exist_ok=True)
-    from pipelines.files import atomic_path
 
-    with atomic_path(res_dir / "counterfactuals.json") as tmp:
-        tmp.write_text(json.dumps(out, indent=1, default=float))
+    save(res_dir / "counterfactuals.json", out)
     for key in stats:
         s = out[key]
         print(f"{key:13s}: {s['queries']} queries, {s['cfs_returned']} CFs returned, {s['valid_realised']} valid realised "

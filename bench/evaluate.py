@@ -11,12 +11,15 @@ part. Floor: 20x real time on one core. Medians over routes x repeats.
 from __future__ import annotations
 
 import argparse
-import json
+import sys
 import statistics
 import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from bench.host import save  # noqa: E402
 
 
 class TimedWorld:
@@ -122,11 +125,7 @@ def main(argv=None) -> dict:
     print(f"median: x{med['x_real_time_loop']:.1f} real time closed loop (x{med['x_real_time_with_start']:.1f} with start-up); "
           f"criteria+trace {med['criteria_trace_ms_per_step']:.2f} ms/step; floor x20: {'met' if result['meets_floor'] else 'NOT met'}")
     out = REPO / "bench" / "results" / "evaluate.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    from pipelines.files import atomic_path
-
-    with atomic_path(out) as tmp:
-        tmp.write_text(json.dumps(result, indent=1))
+    save(out, result)
     return result
 
 

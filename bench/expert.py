@@ -10,20 +10,20 @@ Prints a table and writes bench/results/expert.json.
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import platform
 import statistics
+import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np
 
 from pipelines.expert import Expert, ExpertMemory, ExpertParams
 from pipelines.world.route import LaneSpan, Route, RoutePlan
 from pipelines.world.state import ActorKind, Actors, ControlKind, EgoState, TrafficControl, WorldState
-from pipelines.files import atomic_path
+from bench.host import save
 
 OUT = Path(__file__).parent / "results" / "expert.json"
 
@@ -100,11 +100,7 @@ def main() -> None:
         print(f"{r['actors']:>7} {r['median_ms']:>10.3f} {r['p90_ms']:>8.3f} {r['mean_of_repeats_ms']:>8.3f} "
               f"{r['median_actors_within_60m']:>5}")
     OUT.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"bench": "expert.act per call", "machine": platform.machine(), "cpus": os.cpu_count(),
-           "python": platform.python_version(), "results": rows}
-    with atomic_path(OUT) as tmp:
-        tmp.write_text(json.dumps(doc, indent=1))
-    print(f"wrote {OUT}")
+    save(OUT, {"bench": "expert.act per call", "results": rows})
 
 
 if __name__ == "__main__":

@@ -14,8 +14,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np
 
@@ -26,7 +29,7 @@ from pipelines.world.network import cached_net, plan_route
 from pipelines.world.route import read_routes
 from pipelines.world.session import World
 from pipelines.world.state import ActorKind, ControlKind
-from pipelines.files import atomic_path
+from bench.host import save
 
 OUT = Path(__file__).parent / "results" / "expert_closed_loop.json"
 REPEAT_S = 5.0
@@ -158,8 +161,7 @@ def main() -> None:
                **totals, "records": records}
     print(json.dumps({k: v for k, v in summary.items() if k != "records"}))
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(args.out) as tmp:
-        tmp.write_text(json.dumps(summary, indent=1))
+    save(args.out, summary)
 
 
 if __name__ == "__main__":

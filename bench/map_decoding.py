@@ -13,7 +13,6 @@ precision, recall, objects per frame, and phantom objects per frame in the ego's
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
@@ -91,11 +90,9 @@ def main() -> None:
     out = REPO / "bench" / "results" / "map_decoding.json"
     doc = {"checkpoint": str(ckpt_path), "checkpoint_sha256": ck.sha256, "frames": len(maps),
            "routes": sorted(held_out), "match_m": MATCH_M, "results": results}
-    from pipelines.files import atomic_path
+    from bench.host import save
 
-    with atomic_path(out) as tmp:
-        tmp.write_text(json.dumps(doc, indent=1))
-    print(f"wrote {out}")
+    save(out, doc)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import gc
-import json
 import os
 import sys
 import tempfile
@@ -31,7 +30,7 @@ from pipelines.world.network import plan_route, read_net  # noqa: E402
 from pipelines.world.route import read_routes  # noqa: E402
 from pipelines.world.state import ActorKind, Actors, EgoState, WorldState  # noqa: E402
 from pipelines.world.static_map import load_static_map  # noqa: E402
-from pipelines.files import atomic_path
+from bench.host import save  # noqa: E402
 
 TOWN = REPO / "data" / "towns" / "Town01"
 SIZES = {ActorKind.VEHICLE: (4.6, 1.9, 1.5), ActorKind.MOTORCYCLE: (2.2, 0.8, 1.5),
@@ -203,9 +202,7 @@ def main(argv=None):
               f"+{lo['peak_anon_growth_mb']:.0f} MB at peak, mapped file pages +{lo['file_backed_rss_growth_mb']:.0f} MB")
     out = REPO / "bench" / "results" / "render.json"
     out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(out) as tmp:
-        tmp.write_text(json.dumps(res, indent=1))
-    print(f"wrote {out}")
+    save(out, res)
 
 
 if __name__ == "__main__":

@@ -118,9 +118,9 @@ def main(argv=None) -> None:
                   f"sequential {r_['sequential_items_per_s']:7.1f} items/s, private memory peak "
                   f"{r_['peak_anon_mb_over_baseline']:.1f} MB, mapped file pages {r_['rss_file_mb_end']:.0f} MB")
     res["rows"] = rows
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(res, indent=1))
-    print(f"wrote {args.out}")
+    from bench.host import save
+
+    save(args.out, res)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ on these shared machines it sets the time as much as the code does.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import subprocess
@@ -20,6 +19,9 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from bench.host import save  # noqa: E402
 STAGE = re.compile(r"^Running stage '([^']+)'")
 STAMP = re.compile(r"^(\d\d):(\d\d):(\d\d\.\d+) \|")
 
@@ -72,15 +74,11 @@ def main(argv=None) -> dict:
               "total_s": round(setup_s + dag_s, 1), "goal_s": 300, "stages": stages,
               "load_1min_before": round(load0, 2), "load_1min_after": round(os.getloadavg()[0], 2), "env": env_note}
     out = REPO / "bench" / "results" / "smoke.json"
-    from pipelines.files import atomic_path
-
-    with atomic_path(out) as f:
-        f.write_text(json.dumps(result, indent=1))
+    save(out, result)
     print(f"make smoke from a fresh clone of {head}: setup {setup_s:.0f} s + stages {dag_s:.0f} s = "
           f"{(setup_s + dag_s) / 60:.1f} min (goal 5 min); load {load0:.1f} -> {result['load_1min_after']:.1f}")
     for name, s in stages.items():
         print(f"  {name:34s} {s:6.1f} s")
-    print(f"wrote {out}")
     if tmp is not None:
         tmp.cleanup()
     return result

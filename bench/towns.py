@@ -8,7 +8,7 @@ Prints one row per town and writes bench/results/towns.json.
 from __future__ import annotations
 
 import argparse
-import json
+import sys
 import statistics
 import tempfile
 from pathlib import Path
@@ -17,6 +17,9 @@ from pipelines.params import load_params
 from pipelines.world.town import build_town
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from bench.host import save  # noqa: E402
 
 
 def main() -> None:
@@ -45,9 +48,7 @@ def main() -> None:
                   f"poles {r['layout']['poles']}  parked {r['layout']['parked_cars']}  vehicles {r['vehicles']}  "
                   f"persons {r['persons']}  routes {r['routes']}", flush=True)
     out = ROOT / "bench/results/towns.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"repeats": args.repeats, "towns": rows}, indent=1) + "\n")
-    print(f"wrote {out}")
+    save(out, {"repeats": args.repeats, "towns": rows})
 
 
 if __name__ == "__main__":

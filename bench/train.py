@@ -22,7 +22,6 @@ medians of repeated measurements in one run: the machine is shared and noisy.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import tempfile
@@ -202,11 +201,9 @@ def main() -> None:
                               "closed_loop_x_real_time": closed["x_real_time"] >= FLOORS["closed_loop_x_real_time"]},
               "torch_threads_note": "the 2 cores here deliver about one core"}
     out = REPO / "bench" / "results" / "train.json"
-    from pipelines.files import atomic_path
+    from bench.host import save
 
-    with atomic_path(out) as tmp_out:
-        tmp_out.write_text(json.dumps(result, indent=1, default=float))
-    print(f"wrote {out}")
+    save(out, result)
     if tmp is not None:
         tmp.cleanup()
 

@@ -5,7 +5,11 @@ drives (its training towns, route kinds and ``max_routes_per_town``, the same se
 plan and, at every control step of the closed-loop drive, the ``WorldState`` the expert saw, the
 ``ExpertMemory`` it was given and the ``ExpertAction`` and memory it returned.
 ``tests/test_expert_replay.py`` replays every state through today's expert and asserts the same
-decisions to the bit: a refactor of the expert must not change what it does.
+decisions: every discrete field (class, hazard, its actor, the memory) exactly, every continuous one
+(waypoints, target speed, controls, hazard distance, desired acceleration) within ``REL_TOL``. That
+tolerance, not bit-equality, is what makes the recording valid on any x86-64 CPU: numpy picks its SIMD
+loops (AVX2 or AVX-512) by the CPU it finds, and so the last bit of some results; a real change to the
+expert moves them by far more (the test shows it).
 
 Regenerate (only when the expert's behaviour is meant to change, and say so in the commit)::
 
@@ -15,12 +19,25 @@ Regenerate (only when the expert's behaviour is meant to change, and say so in t
 from __future__ import annotations
 
 import gzip
+import json
+import math
 import pickle
+import sys
 import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 REPLAY = REPO / "tests" / "data" / "expert_replay.pkl.gz"
+
+# Continuous fields agree within this relative tolerance (or ABS_TOL near zero): the last-bit
+# differences between numpy's SIMD paths are ~1e-16 relative; the smallest real change the test
+# checks (a gain moved by 1e-7 relative) is 100x beyond it.
+REL_TOL = 1e-9
+ABS_TOL = 1e-12  # metres, m/s, m/s^2, radians: far below anything that changes a drive
+CONTINUOUS = ("waypoints", "target_speed", "control", "hazard_distance", "desired_accel")
+DISCRETE = ("action_class", "hazard", "hazard_actor", "memory")  # memory holds route positions copied from the plan
+# numpy 2.4's x86 dispatch groups above AVX2 (X86_V3): disabling these at import leaves its AVX2 loops
+AVX512_TARGETS = ("X86_V4", "AVX512_ICL", "AVX512_SPR")
 
 
 def decision(action, memory) -> dict:
@@ -36,6 +53,38 @@ def decision(action, memory) -> dict:
         "desired_accel": float(action.desired_accel),
         "memory": (float(memory.stop_served_s), float(memory.lane_change_wait_s0)),
     }
+
+
+def _close(a: float, b: float) -> bool:
+    return a == b or math.isclose(a, b, rel_tol=REL_TOL, abs_tol=ABS_TOL)
+
+
+def decision_differences(want: dict, got: dict) -> dict:
+    """The fields of two decisions that differ: discrete ones at all, continuous ones beyond the tolerance."""
+    differ = {f: (want[f], got[f]) for f in DISCRETE if want[f] != got[f]}
+    for f in CONTINUOUS:
+        a, b = want[f], got[f]
+        pairs = zip(a, b, strict=True) if isinstance(a, tuple) else [(a, b)]
+        if not all(_close(x, y) for x, y in pairs):
+            differ[f] = (a, b)
+    return differ
+
+
+def replay(doc: dict, expert_params=None) -> tuple[int, list]:
+    """Every recorded state through today's expert (or one with ``expert_params``):
+    (states replayed, [(route, frame, differing fields), ...])."""
+    from pipelines.expert import Expert, ExpertParams
+
+    expert = Expert(expert_params or ExpertParams.model_validate(doc["expert_params"]))
+    n, differ = 0, []
+    for r in doc["routes"]:
+        for k, (state, memory, want) in enumerate(r["frames"]):
+            action, new_memory = expert.act(state, r["plan"], memory)
+            n += 1
+            fields = decision_differences(want, decision(action, new_memory))
+            if fields:
+                differ.append((r["route"], k, fields))
+    return n, differ
 
 
 def record(out: Path = REPLAY) -> dict:
@@ -94,5 +143,11 @@ def load(path: Path = REPLAY) -> dict:
 
 
 if __name__ == "__main__":
-    doc = record()
-    print(f"{REPLAY}: {sum(len(r['frames']) for r in doc['routes'])} states, {REPLAY.stat().st_size / 1e6:.2f} MB")
+    if sys.argv[1:] == ["--check"]:  # replay in this process; one JSON line (see test_expert_replay.py)
+        from bench.host import numpy_simd
+
+        n, differ = replay(load(REPLAY))
+        print(json.dumps({"simd": numpy_simd(), "states": n, "differ": len(differ), "first": repr(differ[:1])}))
+    else:
+        doc = record()
+        print(f"{REPLAY}: {sum(len(r['frames']) for r in doc['routes'])} states, {REPLAY.stat().st_size / 1e6:.2f} MB")
