@@ -87,8 +87,9 @@ def replay(doc: dict, expert_params=None) -> tuple[int, list]:
     return n, differ
 
 
-def record(out: Path = REPLAY) -> dict:
-    """Drive the smoke profile's step-1 routes with the expert and store every state and decision."""
+def drive_smoke_routes():
+    """Drive the smoke profile's step-1 routes with the expert, as its collect stage does; yield, per route,
+    ``{"route", "town", "outcome", "plan", "frames": [(state, memory given, decision), ...]}``."""
     from flows.common import route_seed
     from pipelines.collect.drive import route_outcome, route_time_budget, standstill_clock
     from pipelines.expert import Expert, ExpertMemory
@@ -102,33 +103,43 @@ def record(out: Path = REPLAY) -> dict:
 
     params = load_params(REPO / "params.yaml", profile="smoke")
     expert = Expert(params.expert)
-    root = Path(tempfile.mkdtemp(prefix="cfd-replay-"))
-    routes_out = []
-    for town in params.towns.train:
-        build_map(TOWN_RECIPES[town], root / f"{town}.net.xml")
-        build_town(town, root / f"{town}.net.xml", params.towns, root / town)
-        files = TownFiles(root / town)
-        net = read_net(files.net)
-        routes = [r for r in read_routes(files.routes) if r.kind in params.collect.route_kinds]
-        for route in routes[: params.collect.max_routes_per_town]:
-            plan = plan_route(net, route)
-            frames = []
-            with World(files, params.world, seed=route_seed(params.world.seed, route.id)) as world:
-                world.start(plan)
-                budget, memory = route_time_budget(plan.length), ExpertMemory()
-                standstill = standstill_clock(params.world.step_length)
-                state = world.state()
-                while True:
-                    action, new_memory = expert.act(state, plan, memory)
-                    frames.append((state, memory, decision(action, new_memory)))
-                    memory = new_memory
-                    outcome = route_outcome(state, plan, budget, standstill)
-                    if outcome is not None:
-                        break
-                    world.advance(action.control)
+    with tempfile.TemporaryDirectory(prefix="cfd-replay-") as tmp:
+        root = Path(tmp)
+        for town in params.towns.train:
+            build_map(TOWN_RECIPES[town], root / f"{town}.net.xml")
+            build_town(town, root / f"{town}.net.xml", params.towns, root / town)
+            files = TownFiles(root / town)
+            net = read_net(files.net)
+            routes = [r for r in read_routes(files.routes) if r.kind in params.collect.route_kinds]
+            for route in routes[: params.collect.max_routes_per_town]:
+                plan = plan_route(net, route)
+                frames = []
+                with World(files, params.world, seed=route_seed(params.world.seed, route.id)) as world:
+                    world.start(plan)
+                    budget, memory = route_time_budget(plan.length), ExpertMemory()
+                    standstill = standstill_clock(params.world.step_length)
                     state = world.state()
-            routes_out.append({"route": route.id, "town": town, "outcome": outcome, "plan": plan, "frames": frames})
-            print(f"{route.id}: {len(frames)} states, {outcome}")
+                    while True:
+                        action, new_memory = expert.act(state, plan, memory)
+                        frames.append((state, memory, decision(action, new_memory)))
+                        memory = new_memory
+                        outcome = route_outcome(state, plan, budget, standstill)
+                        if outcome is not None:
+                            break
+                        world.advance(action.control)
+                        state = world.state()
+                yield {"route": route.id, "town": town, "outcome": outcome, "plan": plan, "frames": frames}
+
+
+def record(out: Path = REPLAY) -> dict:
+    """Drive the smoke profile's step-1 routes with the expert and store every state and decision."""
+    from pipelines.params import load_params
+
+    routes_out = []
+    for r in drive_smoke_routes():
+        routes_out.append(r)
+        print(f"{r['route']}: {len(r['frames'])} states, {r['outcome']}")
+    params = load_params(REPO / "params.yaml", profile="smoke")
     doc = {"profile": "smoke", "expert_params": params.expert.model_dump(mode="json"), "routes": routes_out}
     out.parent.mkdir(parents=True, exist_ok=True)
     with gzip.open(out, "wb", compresslevel=9) as f:
