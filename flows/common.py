@@ -15,7 +15,7 @@ from pipelines.files import atomic_path
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("CFD_DATA", REPO / "data"))  # tests point it at a temporary directory
 
-# offline machines: Prefect's telemetry fails noisily otherwise (DESIGN section 7)
+# offline machines: Prefect's telemetry fails noisily otherwise (docs/design.md, section 'Prefect notes')
 os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
 os.environ.setdefault("PREFECT_LOGGING_LEVEL", "WARNING")
 # the temporary server can take long to start on a loaded machine (default 20 s timed out here)

@@ -359,7 +359,9 @@ def test_each_edit_kind_realised_and_the_factual_run_continues_unchanged(mini_to
         return None
 
     def checkpoint_only(world, state, action, memory):
-        if mode == "reload":  # the factual branch also continues from a loaded state (DESIGN section 7)
+        # the factual branch also continues from a loaded state
+        # (docs/design.md, section 'Bit-exact replay with saveState and loadState')
+        if mode == "reload":
             import tempfile
             from pathlib import Path
 

@@ -288,7 +288,8 @@ def realise_at_anchor(world, plan, expert, memory, factual: WorldState, factual_
     ``mode="fork"`` (default) runs each detour in a forked copy of this process, so the
     factual simulation is never edited at all and a SUMO crash in a detour costs only
     that CF; ``mode="reload"`` edits this simulation and restores it with
-    ``World.checkpoint`` / ``load_state`` (DESIGN section 7's recipe). In both modes the
+    ``World.checkpoint`` / ``load_state`` (the recipe in docs/design.md, section
+    'Bit-exact replay with saveState and loadState'). In both modes the
     caller then advances the factual run as usual."""
     planned: list[tuple[list[Edit] | str, int]] = []
     for j, (qrow, cfrow, slot_ids, target) in enumerate(items):

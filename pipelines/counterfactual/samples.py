@@ -1,4 +1,4 @@
-"""CF samples, queries and random-control tables (DESIGN section 5): one row per CF / query / random edit.
+"""CF samples, queries and random-control tables (docs/design.md, section 'Data contracts'): one row per CF / query / random edit.
 
 CF samples columns: keys (route_id, town, anchor frame, query_key, cf_index,
 cf_frame = frame of its edited WorldState in the CF-states log), the classes

@@ -13,7 +13,7 @@ query gets a fresh worker, so a hanging genetic search never stalls the stage.
 With a :class:`~pipelines.counterfactual.project.Projector`, DiCE's model is the
 :class:`RealisableStudent`: the student on the projected, canonical sample.
 
-Speed (DESIGN section 7; measured in bench/counterfactuals.py): one Dice object per
+Speed (docs/design.md, section 'DiCE settings'; measured in bench/counterfactuals.py): one Dice object per
 worker is reused for every query, the student predicts numpy blocks on one thread,
 features are rounded so DiCE's precision is coarse, the random method draws
 ``sample_size`` samples per round instead of 1000, a target no round has reached in

@@ -1,7 +1,7 @@
 """The privileged rule-based expert pi*: WorldState + RoutePlan -> ExpertAction.
 
-In the spirit of the TransFuser/NEAT autopilot (DESIGN section 2), extended so that it
-does not cause junction collisions (DESIGN section 7):
+In the spirit of the TransFuser/NEAT autopilot (docs/design.md, section 'Paper facts we honour'), extended so that it
+does not cause junction collisions (docs/design.md, section 'libsumo session rules'):
 
 * **lateral**: pure pursuit on a look-ahead point of the route polyline, measured from
   the rear axle of the ego's kinematic bicycle (the "angle to the next waypoints");

@@ -1,6 +1,6 @@
 """Parameters of the closed-loop evaluation (section ``evaluate`` of params.yaml).
 
-The criteria defaults are the CARLA leaderboard 1.0 constants (DESIGN section 3):
+The criteria defaults are the CARLA leaderboard 1.0 constants (docs/design.md, section 'Leaderboard rules'):
 change them only to study sensitivity, never for a reported score.
 """
 

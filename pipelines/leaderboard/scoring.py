@@ -8,7 +8,7 @@ multiplier per infraction (pedestrian 0.50, vehicle 0.60, layout 0.65, red light
 
 Globally: the means over routes (and the sample standard deviations, as leaderboard
 2.0 writes them); per-km rates pooled over routes as leaderboard 2.0 does
-(``sum(count) / sum(RC/100 * km)``, DESIGN section 3), and next to them, labelled,
+(``sum(count) / sum(RC/100 * km)``, docs/design.md, section 'Leaderboard rules'), and next to them, labelled,
 the leaderboard 1.0 code's figure (``sum(count / max(RC * km, 0.001))`` with RC in
 percent: a factor of 100 off).
 """

@@ -3,8 +3,8 @@
 Vehicles (cars of a few sizes, motorcycles, bicycles) go to ``vehicles.rou.xml`` and
 pedestrians (persons with walks, which SUMO routes over sidewalks, walking areas and the
 crossings) to ``persons.rou.xml``, each with its routes inline and the vTypes it uses, so
-a session can load them as additional files (DESIGN 7: bit-exact replay wants routes as
-additional files or ``--route-steps 0``). Every vType has ``sigma="0"`` (no driver
+a session can load them as additional files (docs/design.md, section 'Bit-exact replay with saveState and loadState': it wants
+routes as additional files or ``--route-steps 0``). Every vType has ``sigma="0"`` (no driver
 imperfection). Insertion rates are the per-hour figures of ``DemandParams`` over
 ``duration_s``; trips that cannot be routed are dropped by duarouter (the summary counts
 what is left). SUMO's generated-on header is removed so the same seed gives the same bytes.

@@ -4,7 +4,7 @@ SUMO simulates everybody else; the ego is placed with ``moveToXY(keepRoute=2)``
 every step from :class:`~pipelines.world.kinematics.VehicleModel`, so other traffic
 reacts to it as to a SUMO car while it can still leave its lane or the road.
 The route and its stop lines are kept in our own state (the :class:`RoutePlan`),
-not read back from SUMO's view of the ego (DESIGN section 7).
+not read back from SUMO's view of the ego (docs/design.md, section 'libsumo session rules').
 """
 
 from __future__ import annotations
