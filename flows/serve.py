@@ -54,7 +54,7 @@ def main(argv=None) -> None:
     ap.add_argument("--profile", help="profile whose task-runner settings the served flows use")
     args = ap.parse_args(argv)
     if not os.environ.get("PREFECT_API_URL"):
-        raise SystemExit("flows.serve needs a Prefect server: set PREFECT_API_URL (see README)")
+        raise SystemExit("flows.serve needs a Prefect server: set PREFECT_API_URL (see docs/running.md)")
     from prefect import serve
 
     serve(*deployments(args.profile))

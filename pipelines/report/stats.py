@@ -1,6 +1,6 @@
 """Statistics of the experiment report: t intervals, paired tests, bootstrapped per-km rates, what n can resolve.
 
-Definitions (documented in the README):
+Definitions (documented in docs/results.md, "The experiment (Tables 1 and 2)", the statistics):
 
 - ``mean_ci``: Student's t interval, mean ± t(1 - alpha/2, n-1) * sd / sqrt(n), sd with ddof=1.
 - ``paired_test``: on d = a - b, the t interval of mean(d), the two-sided paired t-test and the
