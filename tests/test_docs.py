@@ -1,8 +1,9 @@
 """The documentation works from a fresh clone.
 
-No tracked file points outside the repository, every "docs/design.md, section '...'" names a heading of that
-page, every relative Markdown link of the README and of ``docs/`` reaches a tracked file (and, for a ``#anchor``
-into a Markdown page, one of its headings), and the README stays short enough to read in five minutes.
+No tracked file points outside the repository; every section of docs/design.md that a comment or page names
+(``DESIGN_SECTION`` below) is a heading of that page; every relative Markdown link of the README and of
+``docs/`` reaches a tracked file (and, for a ``#anchor`` into a Markdown page, one of its headings); every
+docs page is linked from the README; and the README stays short enough to read in five minutes.
 """
 
 from __future__ import annotations
@@ -16,13 +17,13 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 README_MAX_LINES = 200
 
-# References to the team's notes beside the repository, which a clone does not have. The word is split so
+# References to the team's notes beside the repository, which a clone does not have. The words are split so
 # that this file does not match itself.
-_NOTES = "DE" + "SIGN"
+_NOTES, _SHARED = "DE" + "SIGN", "sha" + "red"
 OUTSIDE = [
-    re.compile(r"\.\./shared\b"),
-    re.compile(r"/work/shared\b"),
-    re.compile(r"\bshared/" + _NOTES),
+    re.compile(r"\.\./" + _SHARED + r"\b"),
+    re.compile(r"/work/" + _SHARED + r"\b"),
+    re.compile(r"\b" + _SHARED + "/" + _NOTES),
     re.compile(r"\b" + _NOTES + r"\.md\b"),
     re.compile(r"\b" + _NOTES + r"\s+(section\b|\d)"),
 ]
