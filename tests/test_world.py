@@ -172,7 +172,8 @@ def test_plan_finds_the_lanes_merging_into_a_lane_change_target(tmp_path):
 
 def test_generated_routes_need_no_lane_change_too_short_to_make(tmp_path):
     """JK of a few metres, as A10KW's 7.8 m weave: the main road's tiny route onto JK would have to change lanes
-    within it; the generator drops such a candidate (and keeps it with the check off)."""
+    within it; the generator drops such a candidate (and keeps it with the check off). The start/end rules are
+    off here (AJ is a fringe edge, JK shorter than ``min_end_edge_m``): this is the lane-change rule alone."""
     from pipelines.world.params import RouteGenParams
     from pipelines.world.routes_gen import generate_routes
 
@@ -180,13 +181,13 @@ def test_generated_routes_need_no_lane_change_too_short_to_make(tmp_path):
     assert min(c.s1 - c.s0 for c in _plan(net, "AJ", "JK").lane_changes) < 10.0
 
     def changes(params):
-        routes, _ = generate_routes(net, "M", {"tiny": 10}, seed=1, params=params)
+        routes, _ = generate_routes(net, "M", {"tiny": 10}, seed=1, params=params, hazards={})
         return routes, [c.s1 - c.s0 for r in routes for c in _plan(net, *r.edges).lane_changes]
 
-    routes, lengths = changes(RouteGenParams(min_lane_change_m=10.0))
+    routes, lengths = changes(RouteGenParams(min_lane_change_m=10.0, min_end_edge_m=0.0))
     assert routes and all(x >= 10.0 for x in lengths)
     assert ("AJ", "JK") not in {r.edges for r in routes}
-    unchecked, lengths = changes(RouteGenParams(min_lane_change_m=0.0))
+    unchecked, lengths = changes(RouteGenParams(min_lane_change_m=0.0, min_end_edge_m=0.0))
     assert ("AJ", "JK") in {r.edges for r in unchecked} and min(lengths) < 10.0
 
 

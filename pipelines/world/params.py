@@ -48,6 +48,21 @@ class RouteGenParams(Strict):
     min_lane_change_m: float = Field(10.0, ge=0, description="a generated route never needs a lane change shorter than "
                                      "this (an edge too short to change lanes on, as an OSM weave of 8 m where two "
                                      "streams cross: A10KW)")
+    min_end_edge_m: float = Field(12.0, ge=0, description="a generated route starts and ends on edges at least this "
+                                  "long (its first car lane): the ego spawns 3.5 m into its first lane and is 4.6 m "
+                                  "long, and SUMO refuses to depart a car on an OSM stub of 0.33 m (a lane-count "
+                                  "change, a junction split)")
+
+    @model_validator(mode="after")
+    def _bands(self):
+        for name in ("long_range_m", "short_range_m", "tiny_range_m"):
+            lo, hi = getattr(self, name)
+            if not 0 <= lo < hi:
+                raise ValueError(f"{name}: range {lo}..{hi} must satisfy 0 <= low < high")
+        if self.min_end_edge_m >= self.tiny_range_m[1]:
+            raise ValueError(f"min_end_edge_m ({self.min_end_edge_m:g}) must be shorter than the tiny routes' upper "
+                             f"bound ({self.tiny_range_m[1]:g} m): a tiny route starts and ends on such edges")
+        return self
 
 
 class WorldParams(Strict):

@@ -7,6 +7,12 @@ A candidate that needs a lane change shorter than ``min_lane_change_m`` is dropp
 edge a few metres long (an OSM weave where two streams cross) no careful driver can change
 lanes, and the recipe towns' changes are all 25 m.
 
+Every kept route can start and end (:mod:`pipelines.world.route_start`): its first and last edges are at
+least ``min_end_edge_m`` long, its first edge is no start hazard (a fringe edge, or an edge where the
+scenario inserts vehicles: the ``hazards`` given), and, when ``net_path`` is given, SUMO itself departs a
+car on it as the session departs the ego (:class:`~pipelines.world.route_start.DepartureCheck`). A
+candidate that fails is dropped like one out of its band, so a route set that passed before is unchanged.
+
 * tiny: one junction and its two edges where the pair is short enough, else a single edge
   (in the grid towns every street is ~90 m, so two edges plus a junction exceed 150 m);
 * short and long: shortest paths (own Dijkstra on the car-connection graph, no U-turns)
@@ -20,10 +26,14 @@ lanes, and the recipe towns' changes are all 25 m.
 
 from __future__ import annotations
 
+import contextlib
 import heapq
 import logging
 import random
+from collections import Counter
+from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 
 from pipelines.world.network import CAR_CLASS, car_lanes, is_car_edge, plan_route
 from pipelines.world.params import RouteGenParams
@@ -138,9 +148,9 @@ def _cut(graph: CarGraph, walk: list[str], lo: float, hi: float) -> list[str] | 
     return None
 
 
-def _make_route(net, town: str, kind: str, index: int, edges: list[str], min_lane_change_m: float = 0.0) -> Route:
-    """Plan ``edges`` and return the Route record (raises RouteError when it does not plan, or needs a lane change
-    shorter than ``min_lane_change_m``)."""
+def _make_route(net, town: str, kind: str, index: int, edges: list[str], min_lane_change_m: float = 0.0):
+    """Plan ``edges`` and return (the Route record, its plan); raises RouteError when it does not plan, or needs a
+    lane change shorter than ``min_lane_change_m``."""
     probe = Route(f"{town}_{kind}_{index:03d}", town, kind, tuple(edges), 0.0, (0.0, 0.0), (0.0, 0.0))
     plan = plan_route(net, probe)
     for c in plan.lane_changes:
@@ -149,7 +159,7 @@ def _make_route(net, town: str, kind: str, index: int, edges: list[str], min_lan
                              f"shorter than {min_lane_change_m:g} m")
     p0, p1 = plan.points[0], plan.points[-1]
     return Route(probe.id, town, kind, tuple(edges), round(plan.length, 1), (round(float(p0[0]), 2), round(float(p0[1]), 2)),
-                 (round(float(p1[0]), 2), round(float(p1[1]), 2)))
+                 (round(float(p1[0]), 2), round(float(p1[1]), 2))), plan
 
 
 def kind_range(kind: str, params: RouteGenParams) -> tuple[float, float]:
@@ -171,49 +181,77 @@ def _tiny_candidates(graph: CarGraph, rng: random.Random, hi: float) -> list[lis
     return pairs + singles
 
 
-def generate_routes(net, town: str, counts: dict[str, int], seed: int,
-                    params: RouteGenParams = RouteGenParams()) -> tuple[list[Route], dict[str, int]]:
-    """Seeded route set: ``counts`` maps kind -> number wanted. Returns (routes, shortfall per kind)."""
+def generate_routes(net, town: str, counts: dict[str, int], seed: int, params: RouteGenParams = RouteGenParams(),
+                    hazards: Mapping[str, str] | None = None, net_path: Path | None = None,
+                    drops: Counter | None = None) -> tuple[list[Route], dict[str, int]]:
+    """Seeded route set: ``counts`` maps kind -> number wanted. Returns (routes, shortfall per kind).
+
+    ``hazards`` are the edges no route may start on (``route_start.start_hazards``; None: the network's fringe
+    edges). With ``net_path`` (the network's file) SUMO checks each route's departure before it is kept.
+    ``drops``, when given, counts the candidates each start/end rule dropped (``end_edge``, ``start_hazard``,
+    ``sumo_departure``).
+    """
+    from pipelines.world.route_start import DepartureCheck, end_edge_problem, spawn_lane_index, start_hazards
+
     graph = car_graph(net)
+    hazards = start_hazards(net) if hazards is None else hazards
+    drops = Counter() if drops is None else drops
     routes: list[Route] = []
     shortfall: dict[str, int] = {}
     seen: set[tuple[str, ...]] = set()
-    for kind in ("long", "short", "tiny"):
-        want = int(counts.get(kind, 0))
-        rng = random.Random(f"{seed}/{town}/{kind}")
-        lo, hi = kind_range(kind, params)
-        got: list[Route] = []
-        if kind == "tiny":
-            candidates = iter(_tiny_candidates(graph, rng, hi))
-        attempts = 0
-        while len(got) < want and attempts < params.attempts_per_route * max(want, 1):
-            attempts += 1
+    with contextlib.ExitStack() as stack:
+        check = stack.enter_context(DepartureCheck(net_path)) if net_path is not None else None
+        for kind in ("long", "short", "tiny"):
+            want = int(counts.get(kind, 0))
+            rng = random.Random(f"{seed}/{town}/{kind}")
+            lo, hi = kind_range(kind, params)
+            got: list[Route] = []
             if kind == "tiny":
-                edges = next(candidates, None)
-                if edges is None:
-                    break
-            else:
-                allow_reuse = kind == "long" and attempts > params.attempts_per_route * want // 2
-                # a length drawn over the kind's range, so the set spreads over it (5 m margin for the estimate)
-                target = rng.uniform(lo + 5.0, hi - 5.0)
-                walk = _walk(graph, rng, target, allow_reuse)
-                edges = _cut(graph, walk, target, hi - 5.0) if walk else None
-                if edges is None:
+                candidates = iter(_tiny_candidates(graph, rng, hi))
+            attempts = 0
+            while len(got) < want and attempts < params.attempts_per_route * max(want, 1):
+                attempts += 1
+                if kind == "tiny":
+                    edges = next(candidates, None)
+                    if edges is None:
+                        break
+                else:
+                    allow_reuse = kind == "long" and attempts > params.attempts_per_route * want // 2
+                    # a length drawn over the kind's range, so the set spreads over it (5 m margin for the estimate)
+                    target = rng.uniform(lo + 5.0, hi - 5.0)
+                    walk = _walk(graph, rng, target, allow_reuse)
+                    edges = _cut(graph, walk, target, hi - 5.0) if walk else None
+                    if edges is None:
+                        continue
+                key = tuple(edges)
+                if key in seen:
                     continue
-            key = tuple(edges)
-            if key in seen:
-                continue
-            try:
-                route = _make_route(net, town, kind, len(got), edges, params.min_lane_change_m)
-            except RouteError as e:
-                log.debug("skipping candidate %s: %s", key, e)
-                continue
-            if not in_range(route.length_m, lo, hi):
-                continue
-            seen.add(key)
-            got.append(route)
-        if len(got) < want:
-            shortfall[kind] = want - len(got)
-            log.warning("%s: only %d of %d %s routes could be made", town, len(got), want, kind)
-        routes += got
+                # the start and end rules (no draw of the rng depends on them: a set that passes is unchanged)
+                if end_edge_problem(net, key, params):
+                    drops["end_edge"] += 1
+                    continue
+                if key[0] in hazards:
+                    drops["start_hazard"] += 1
+                    continue
+                try:
+                    route, plan = _make_route(net, town, kind, len(got), edges, params.min_lane_change_m)
+                except RouteError as e:
+                    log.debug("skipping candidate %s: %s", key, e)
+                    continue
+                if not in_range(route.length_m, lo, hi):
+                    continue
+                if check is not None:
+                    refused = check.refusal(key, spawn_lane_index(plan))
+                    if refused:
+                        drops["sumo_departure"] += 1
+                        log.debug("skipping candidate %s: %s", key, refused)
+                        continue
+                seen.add(key)
+                got.append(route)
+            if len(got) < want:
+                shortfall[kind] = want - len(got)
+                log.warning("%s: only %d of %d %s routes could be made", town, len(got), want, kind)
+            routes += got
+    if drops:
+        log.info("%s: candidates dropped by the start/end rules: %s", town, dict(drops))
     return routes, shortfall

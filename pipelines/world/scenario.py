@@ -234,3 +234,80 @@ def copy_net(src: Path, dst: Path) -> None:
             shutil.copyfileobj(fi, fo)
     else:
         shutil.copyfile(src, dst)
+
+
+_VEHICLE_DEMAND = ("vehicle", "flow", "trip")
+_STOPPING_PLACES = ("busStop", "trainStop", "containerStop", "parkingArea", "chargingStation")
+
+
+def departure_edges(files, net) -> dict[str, str]:
+    """Edges where the vehicles of a scenario's route and additional files depart: edge -> what departs there.
+
+    A vehicle, flow or trip departs on the edge ``departEdge`` picks of its route (the first by default), on
+    its ``from`` edge, on a source edge of its ``fromTaz`` or on an edge leaving its ``fromJunction``; its route
+    is inline, or named by ``route`` (a route or a route distribution, every member counted). Every
+    ``departPos`` counts (SUMO may insert it anywhere on the edge); persons are not vehicles and do not count.
+    """
+    roots = [_read_xml(f) for f in files]
+    routes: dict[str, list[tuple[str, ...]]] = {}
+    tazs: dict[str, set[str]] = {}
+    places: dict[str, str] = {}  # stopping place id -> its lane
+    for root in roots:
+        for el in root.iter():
+            if el.tag in _STOPPING_PLACES and el.get("id") and el.get("lane"):
+                places[el.get("id")] = el.get("lane")
+            if el.tag == "route" and el.get("id") and el.get("edges"):
+                routes.setdefault(el.get("id"), []).append(tuple(el.get("edges").split()))
+            elif el.tag == "taz" and el.get("id"):
+                srcs = tazs.setdefault(el.get("id"), set())
+                srcs.update((el.get("edges") or "").split())
+                srcs.update(s.get("id") for s in el.iter("tazSource") if s.get("id"))
+    for root in roots:  # route distributions, once every route is known
+        for el in root.iter("routeDistribution"):
+            if el.get("id"):
+                members = [tuple(r.get("edges").split()) for r in el.iter("route") if r.get("edges")]
+                members += [e for r in el.iter("route") if not r.get("edges") and r.get("refId") for e in routes.get(r.get("refId"), [])]
+                routes.setdefault(el.get("id"), []).extend(members)
+    out: dict[str, str] = {}
+
+    def add(edge: str, el: ET.Element) -> None:
+        if edge and net.hasEdge(edge) and edge not in out:
+            out[edge] = f"{el.tag} {el.get('id', '?')!r}"
+
+    for root in roots:
+        for el in root.iter():
+            if el.tag not in _VEHICLE_DEMAND:
+                continue
+            if el.get("from"):
+                add(el.get("from"), el)
+                continue
+            if el.get("fromTaz"):
+                for e in sorted(tazs.get(el.get("fromTaz"), ())):
+                    add(e, el)
+                continue
+            if el.get("fromJunction"):
+                node = net.getNode(el.get("fromJunction")) if net.hasNode(el.get("fromJunction")) else None
+                for e in node.getOutgoing() if node is not None else ():
+                    add(e.getID(), el)
+                continue
+            own = [tuple(r.get("edges").split()) for r in el.iter("route") if r.get("edges")]
+            paths = own or routes.get(el.get("route") or "", [])
+            if not paths:  # a trip with stops only (a taxi, a DRT bus): it departs at its first stop
+                for stop in el.iter("stop"):
+                    lane = stop.get("lane") or next((places[stop.get(k)] for k in _STOPPING_PLACES if stop.get(k) in places), "")
+                    edge = stop.get("edge") or lane.rpartition("_")[0]
+                    if edge:
+                        paths = [(edge,)]
+                        break
+            de = el.get("departEdge")
+            for path in paths:
+                if not path:
+                    continue
+                if de is None or de == "random":
+                    add(path[0], el) if de is None else [add(e, el) for e in path]
+                else:
+                    try:
+                        add(path[min(int(de), len(path) - 1)], el)
+                    except ValueError:
+                        add(path[0], el)
+    return out

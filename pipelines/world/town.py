@@ -200,7 +200,7 @@ def build_town(name: str, net_path: Path, towns_params: TownsParams, out_dir: Pa
 
     layout = generate_layout(net, seed, towns_params.poles_per_km, demand.parked_cars_per_km, towns_params.buildings, layout_params)
     counts = towns_params.route_counts(name)
-    routes, _shortfall = generate_routes(net, name, counts, seed, route_params)
+    routes, _shortfall = generate_routes(net, name, counts, seed, route_params, net_path=net_path)
     vehicles_xml, persons_xml, demand_counts = generate_demand(net_path, demand, seed % 1_000_000)
 
     with _building(out_dir) as tmp:
@@ -258,7 +258,8 @@ def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Pa
     ``traffic="scenario"`` keeps the scenario's own route files as its traffic; ``"generated"`` replaces them
     by the towns' generated demand on the same network (its additional files, signal programs among them,
     stay). ``routes`` are the ego's (the user's); None generates route sets on the network in the towns'
-    bands. The summary records the scenario, the options the session overrides and the demand it loads.
+    bands, none starting on a fringe edge or where the scenario inserts vehicles (``route_start``). The summary
+    records the scenario, the options the session overrides and the demand it loads.
     """
     from pipelines.world.layout import Layout, network_areas
     from pipelines.world.scenario import (content_hash, copy_net, demand_counts, ego_vtype_xml, sanitised_additional,
@@ -313,8 +314,15 @@ def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Pa
             raise ValueError(f"traffic must be 'scenario' or 'generated', not {traffic!r}")
         files.scenario.write_text(scenario_cfg_xml(sc, Path(files.net.name), route_files, adds))
         if routes is None:
+            from pipelines.world.route_start import start_hazards
+            from pipelines.world.scenario import departure_edges
+
             counts = (towns_params.test_routes or towns_params.routes).model_dump()  # evaluated like the held-out town
-            routes, _shortfall = generate_routes(net, sc.name, counts, seed, route_params)
+            # no route starts where the scenario inserts its vehicles (its route files' only with its own traffic)
+            demand_files = [*sc.route_files, *sc.additional_files] if traffic == "scenario" else list(sc.additional_files)
+            hazards = start_hazards(net, departure_edges(demand_files, net))
+            routes, _shortfall = generate_routes(net, sc.name, counts, seed, route_params, hazards=hazards,
+                                                 net_path=files.net)
         else:
             counts = {}
         write_routes(files.routes, sc.name, routes)
