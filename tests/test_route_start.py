@@ -1,0 +1,253 @@
+"""Routes a car can drive from end to end: the start/end rules (``pipelines.world.route_start``), the scenario's
+departure edges, SUMO's own departure check, and the property over every network we have: each generated route
+departs in SUMO (the 8 recipe maps and every car scenario eclipse-sumo ships under ``tools/game``)."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from functools import lru_cache
+from pathlib import Path
+
+import pytest
+
+from pipelines.world.network import plan_route, read_net
+from pipelines.world.params import RouteGenParams
+from pipelines.world.route import Route
+from pipelines.world.route_start import (DepartureCheck, end_edge_problem, fringe_edges, spawn_lane_index,
+                                         start_hazards, start_refusal)
+from pipelines.world.routes_gen import generate_routes
+
+NODES = """<nodes>
+    <node id="G" x="-100" y="0"/> <node id="A" x="0" y="0"/> <node id="B" x="100" y="0"/>
+    <node id="C" x="100.6" y="0"/> <node id="D" x="200" y="0"/> <node id="E" x="200" y="100"/>
+    <node id="F" x="0" y="100"/>
+</nodes>
+"""
+# a one-way ring A-B-C-D-E-F-A with a stub B-C of a fraction of a metre (an OSM lane-count change) and a
+# fringe edge G-A feeding it (nothing leads into G-A: traffic enters the network there)
+EDGES = """<edges>
+    <edge id="GA" from="G" to="A" numLanes="1" speed="13.89"/>
+    <edge id="AB" from="A" to="B" numLanes="1" speed="13.89"/>
+    <edge id="BC" from="B" to="C" numLanes="2" speed="13.89"/>
+    <edge id="CD" from="C" to="D" numLanes="2" speed="13.89"/>
+    <edge id="DE" from="D" to="E" numLanes="2" speed="13.89"/>
+    <edge id="EF" from="E" to="F" numLanes="1" speed="13.89"/>
+    <edge id="FA" from="F" to="A" numLanes="1" speed="13.89"/>
+</edges>
+"""
+DEMAND = """<routes>
+    <vType id="car" vClass="passenger"/>
+    <route id="r_ring" edges="EF FA AB"/>
+    <routeDistribution id="dist"><route edges="FA AB"/><route refId="r_ring"/></routeDistribution>
+    <flow id="f_named" route="dist" begin="0" end="100" period="5"/>
+    <trip id="t_from" depart="0" from="DE" to="EF"/>
+    <vehicle id="v_inline" depart="0" departEdge="1"><route edges="GA AB BC"/></vehicle>
+    <trip id="t_stop" depart="0"><stop busStop="bs"/></trip>
+    <person id="p" depart="0"><walk edges="CD DE"/></person>
+</routes>
+"""
+STOPS = """<additional><busStop id="bs" lane="CD_0" startPos="10" endPos="30"/></additional>"""
+
+
+@pytest.fixture(scope="module")
+def ring(tmp_path_factory):
+    from pipelines.world.maps import run_tool, sumo_binary
+
+    d = tmp_path_factory.mktemp("ring")
+    (d / "n.nod.xml").write_text(NODES)
+    (d / "e.edg.xml").write_text(EDGES)
+    run_tool([sumo_binary("netconvert"), "-n", str(d / "n.nod.xml"), "-e", str(d / "e.edg.xml"), "--no-turnarounds",
+              "--no-warnings", "-o", str(d / "ring.net.xml")], "netconvert")
+    (d / "demand.rou.xml").write_text(DEMAND)
+    (d / "stops.add.xml").write_text(STOPS)
+    return d, read_net(d / "ring.net.xml")
+
+
+def _route(rid: str, *edges: str) -> Route:
+    return Route(rid, "ring", "short", tuple(edges), 0.0, (0.0, 0.0), (0.0, 0.0))
+
+
+def test_fringe_and_departure_edges(ring):
+    from pipelines.world.scenario import departure_edges
+
+    d, net = ring
+    assert net.getEdge("BC").getLength() < 1.0  # the stub
+    assert fringe_edges(net) == {"GA"}
+    dep = departure_edges([d / "demand.rou.xml", d / "stops.add.xml"], net)
+    # a route distribution's members (own and referenced), a trip's from, departEdge of an inline route, the
+    # first stop of a trip with stops only; the person's walk is no vehicle
+    assert dep == {"FA": "flow 'f_named'", "EF": "flow 'f_named'", "DE": "trip 't_from'", "AB": "vehicle 'v_inline'",
+                   "CD": "trip 't_stop'"}
+    hazards = start_hazards(net, dep)
+    assert hazards["GA"].startswith("a fringe edge") and "flow 'f_named'" in hazards["FA"]
+
+
+def test_start_refusal_says_in_one_line_why_a_route_cannot_start(ring):
+    from pipelines.world.scenario import departure_edges
+
+    d, net = ring
+    hazards = start_hazards(net, departure_edges([d / "demand.rou.xml"], net))
+    p = RouteGenParams()
+    assert start_refusal(net, _route("ok", "CD", "DE", "EF"), p, {}) is None
+    cases = {
+        "stub_start": (("BC", "CD", "DE"), "its first edge 'BC' is 0."),
+        "stub_end": (("AB", "BC"), "its last edge 'BC' is 0."),
+        "fringe": (("GA", "AB"), "its first edge 'GA' is a fringe edge"),
+        "inserted": (("DE", "EF"), "its first edge 'DE' is an edge where the scenario inserts vehicles (trip 't_from')"),
+        "unknown": (("CD", "XY"), "edge 'XY' is not in the network"),
+        "disconnected": (("CD", "AB"), "no car connection from edge 'CD' to 'AB'"),
+    }
+    for rid, (edges, reason) in cases.items():
+        why = start_refusal(net, _route(rid, *edges), p, hazards)
+        assert why is not None and why.startswith(f"route {rid}") and reason in why and "\n" not in why, (rid, why)
+    # without hazards given, the network's fringe edges are the hazards; the edge rule follows the params
+    assert "fringe edge" in start_refusal(net, _route("f", "GA", "AB"), p)
+    assert start_refusal(net, _route("s", "BC", "CD"), RouteGenParams(min_end_edge_m=0.0), {}) is None
+    assert end_edge_problem(net, ("CD", "DE"), p) is None
+
+
+def test_departure_check_is_sumos_own_verdict(ring):
+    """SUMO refuses a departure on a lane the first edge does not have ('Invalid departLane definition', the
+    issue's crash) and accepts the same route on its own lane; the check costs well under 10 ms a route."""
+    import time
+
+    d, net = ring
+    with DepartureCheck(d / "ring.net.xml") as check:
+        assert check.refusal(("CD", "DE"), 1) is None
+        assert check.refusal(("AB", "BC"), 0) is None
+        why = check.refusal(("AB", "BC"), 1)  # AB has one lane
+        assert why is not None and "Invalid departLane definition for vehicle the ego" in why
+        assert check.refusal(("CD", "DE"), 0) is None  # the vehicle of a refusal was not left behind
+        t0 = time.perf_counter()
+        for _ in range(50):
+            assert check.refusal(("CD", "DE", "EF"), 0) is None
+        assert (time.perf_counter() - t0) / 50 < 0.01
+    assert check.checked == 54
+
+
+def test_generated_routes_pass_the_rules_and_the_drops_are_counted(ring):
+    from pipelines.world.scenario import departure_edges
+
+    d, net = ring
+    hazards = start_hazards(net, departure_edges([d / "stops.add.xml"], net))  # GA (fringe) only: no vehicle there
+    assert set(hazards) == {"GA"}
+    drops: Counter = Counter()
+    routes, _ = generate_routes(net, "ring", {"tiny": 6, "short": 2}, seed=3, hazards=hazards,
+                                net_path=d / "ring.net.xml", drops=drops)
+    assert routes
+    for r in routes:
+        assert r.edges[0] not in hazards and r.edges[0] != "BC" and r.edges[-1] != "BC"
+        assert start_refusal(net, r, RouteGenParams(), hazards) is None
+    assert drops["start_hazard"] > 0 and drops["end_edge"] > 0
+    # the rules off: the generator starts on the fringe edge and the stub again
+    loose, _ = generate_routes(net, "ring", {"tiny": 12}, seed=3, params=RouteGenParams(min_end_edge_m=0.0), hazards={})
+    assert {r.edges[0] for r in loose} & {"GA", "BC"}
+
+
+# --------------------------------------------------------------------------- every network we have
+RECIPES = ("Town01", "Town02", "Town03", "Town04", "Town05", "Mini01", "Mini02", "Mini03")
+# a handful per network: the property is per route, and the generator's own SUMO check already ran on each
+COUNTS = {"long": 1, "short": 3, "tiny": 3}
+
+
+def _game_dir() -> Path:
+    import sumo
+
+    return Path(sumo.SUMO_HOME) / "tools" / "game"
+
+
+def _game_scenarios() -> list[str]:
+    return sorted(str(p.relative_to(_game_dir())) for p in _game_dir().rglob("*.sumocfg"))
+
+
+@lru_cache(maxsize=1)
+def _maps() -> Path:
+    """Every recipe's map, built once per test process (the conftest builds four; the others are added)."""
+    from pipelines.world.maps import build_map
+    from pipelines.world.recipes import TOWN_RECIPES
+    from tests.conftest import recipe_maps
+
+    root = recipe_maps()
+    for name in RECIPES:
+        if not (root / f"{name}.net.xml").exists():
+            build_map(TOWN_RECIPES[name], root / f"{name}.net.xml")
+    return root
+
+
+def _departs_like_the_ego(net_path: Path, net, routes) -> list[str]:
+    """Each route's ego departed as ``World.start`` departs it (libsumo, the bare network): added at rest on the
+    plan's spawn lane, moved to its spawn point with ``moveToXY(keepRoute=2)`` by its front bumper, one step.
+    Returns the failures, one line each (SUMO's exception, not inserted, or on another edge than the first)."""
+    from pipelines.world.maps import sumo_binary
+    from pipelines.world.route_start import SPAWN_S
+    from pipelines.world.session import EGO_TYPE
+    from pipelines.world.state import sumo_angle_from_yaw
+    from pipelines.world.sumo_import import libsumo
+
+    ls = libsumo()
+    ls.start([sumo_binary("sumo"), "-n", str(net_path), "--no-step-log", "true", "--no-warnings", "true",
+              "--step-length", "0.1", "--collision.action", "none", "--xml-validation.net", "never"])
+    failures = []
+    try:
+        ls.vehicletype.copy("DEFAULT_VEHTYPE", EGO_TYPE)
+        ls.vehicletype.setVehicleClass(EGO_TYPE, "passenger")
+        ls.vehicletype.setLength(EGO_TYPE, 4.6)
+        ls.vehicletype.setWidth(EGO_TYPE, 1.9)
+        for i, r in enumerate(routes):
+            plan = plan_route(net, r)
+            x, y, yaw = plan.point_at(SPAWN_S)
+            vid = f"ego{i}"
+            try:
+                ls.route.add(f"ego_route{i}", list(r.edges))
+                ls.vehicle.add(vid, f"ego_route{i}", typeID=EGO_TYPE, depart="now",
+                               departLane=str(spawn_lane_index(plan)), departSpeed="0")
+                fx, fy = x + 2.3 * math.cos(yaw), y + 2.3 * math.sin(yaw)
+                ls.vehicle.moveToXY(vid, r.edges[0], plan.span_at(SPAWN_S).lane_index, fx, fy, sumo_angle_from_yaw(yaw),
+                                    keepRoute=2)
+                ls.simulationStep()
+            except ls.TraCIException as e:
+                failures.append(f"{r.id}: SUMO: {e}")
+                continue
+            if vid not in ls.vehicle.getIDList():
+                failures.append(f"{r.id}: not inserted")
+                continue
+            if ls.vehicle.getRoadID(vid) != r.edges[0]:
+                failures.append(f"{r.id}: on {ls.vehicle.getRoadID(vid)!r}, not its first edge {r.edges[0]!r}")
+            ls.vehicle.remove(vid)
+            ls.simulationStep()
+    finally:
+        ls.close()
+    return failures
+
+
+def _check_network(net_path: Path, net, name: str, hazards) -> None:
+    params = RouteGenParams()
+    routes, _ = generate_routes(net, name, COUNTS, seed=5, params=params, hazards=hazards, net_path=net_path)
+    assert routes, f"{name}: no route generated"
+    for r in routes:
+        assert start_refusal(net, r, params, hazards) is None
+    failures = _departs_like_the_ego(net_path, net, routes)
+    assert not failures, f"{name}: " + "; ".join(failures)
+
+
+@pytest.mark.parametrize("town", RECIPES)
+def test_every_generated_route_departs_in_a_recipe_town(town):
+    path = _maps() / f"{town}.net.xml"
+    net = read_net(path)
+    _check_network(path, net, town, start_hazards(net))
+
+
+@pytest.mark.parametrize("cfg", _game_scenarios())
+def test_every_generated_route_departs_in_a_shipped_scenario(cfg):
+    from pipelines.world.network import cached_net, is_car_edge
+    from pipelines.world.scenario import departure_edges, read_scenario
+
+    sc = read_scenario(_game_dir() / cfg)
+    net = cached_net(str(sc.net))
+    departures = departure_edges([*sc.route_files, *sc.additional_files], net)
+    if not any(is_car_edge(e) for e in net.getEdges()):
+        pytest.skip(f"{cfg}: its network has no edge a car may drive (rail, a race track for its own class)")
+    if not departures:
+        pytest.skip(f"{cfg}: no vehicle traffic (its demand is persons only: a walkers' game)")
+    _check_network(sc.net, net, sc.name, start_hazards(net, departures))
