@@ -251,3 +251,22 @@ def test_every_generated_route_departs_in_a_shipped_scenario(cfg):
     if not departures:
         pytest.skip(f"{cfg}: no vehicle traffic (its demand is persons only: a walkers' game)")
     _check_network(sc.net, net, sc.name, start_hazards(net, departures))
+
+
+def test_a_users_routes_in_a_scenario_refused_one_line_each(ring, tmp_path):
+    """What the CLI refuses before any route runs (its wiring is flows/evaluate's): a user's routes in a scenario,
+    every one that cannot start named with its reason, the others passed."""
+    from pipelines.world.route_start import refusals
+    from pipelines.world.scenario import read_scenario, scenario_start_hazards
+
+    d, net = ring
+    (d / "ring.sumocfg").write_text('<configuration><input><net-file value="ring.net.xml"/>'
+                                    '<route-files value="demand.rou.xml"/><additional-files value="stops.add.xml"/>'
+                                    '</input></configuration>')
+    sc = read_scenario(d / "ring.sumocfg")
+    routes = [_route("mine_ok", "CD", "DE"), _route("mine_stub", "BC", "CD"), _route("mine_busy", "DE", "EF")]
+    # the stop's bus departs on CD only with the scenario's own traffic; generated traffic keeps its additional files
+    own, generated = scenario_start_hazards(sc, net), scenario_start_hazards(sc, net, traffic="generated")
+    assert set(refusals(net, routes, RouteGenParams(), own)) == {"mine_ok", "mine_stub", "mine_busy"}
+    out = refusals(net, routes, RouteGenParams(), generated)
+    assert set(out) == {"mine_stub"} and out["mine_stub"].startswith("route mine_stub cannot start: its first edge 'BC'")

@@ -92,6 +92,17 @@ def start_refusal(net, route: Route, params: RouteGenParams = RouteGenParams(),
     return None
 
 
+def refusals(net, routes, params: RouteGenParams = RouteGenParams(),
+             hazards: Mapping[str, str] | None = None) -> dict[str, str]:
+    """``start_refusal`` of every route that cannot start: route id -> its one-line reason (empty: all can)."""
+    out = {}
+    for r in routes:
+        why = start_refusal(net, r, params, hazards)
+        if why is not None:
+            out[r.id] = why
+    return out
+
+
 class DepartureCheck:
     """SUMO's own verdict on where a route departs: one SUMO process per network (no traffic), a test vehicle
     added on each route as ``World.start`` adds the ego, one step, and the vehicle must be on the route's first

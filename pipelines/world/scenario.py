@@ -311,3 +311,13 @@ def departure_edges(files, net) -> dict[str, str]:
                     except ValueError:
                         add(path[0], el)
     return out
+
+
+def scenario_start_hazards(sc: Scenario, net, traffic: str = "scenario") -> dict[str, str]:
+    """The edges no ego route may start on in scenario ``sc`` (``route_start.start_hazards``): the network's fringe
+    edges and where the scenario's vehicles depart: its route and additional files with its own traffic
+    (``traffic="scenario"``), its additional files only when the towns' generated demand replaces its routes."""
+    from pipelines.world.route_start import start_hazards
+
+    files = [*sc.route_files, *sc.additional_files] if traffic == "scenario" else list(sc.additional_files)
+    return start_hazards(net, departure_edges(files, net))

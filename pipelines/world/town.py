@@ -314,15 +314,12 @@ def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Pa
             raise ValueError(f"traffic must be 'scenario' or 'generated', not {traffic!r}")
         files.scenario.write_text(scenario_cfg_xml(sc, Path(files.net.name), route_files, adds))
         if routes is None:
-            from pipelines.world.route_start import start_hazards
-            from pipelines.world.scenario import departure_edges
+            from pipelines.world.scenario import scenario_start_hazards
 
             counts = (towns_params.test_routes or towns_params.routes).model_dump()  # evaluated like the held-out town
-            # no route starts where the scenario inserts its vehicles (its route files' only with its own traffic)
-            demand_files = [*sc.route_files, *sc.additional_files] if traffic == "scenario" else list(sc.additional_files)
-            hazards = start_hazards(net, departure_edges(demand_files, net))
-            routes, _shortfall = generate_routes(net, sc.name, counts, seed, route_params, hazards=hazards,
-                                                 net_path=files.net)
+            # no route starts on a fringe edge or where the scenario inserts its vehicles
+            routes, _shortfall = generate_routes(net, sc.name, counts, seed, route_params,
+                                                 hazards=scenario_start_hazards(sc, net, traffic), net_path=files.net)
         else:
             counts = {}
         write_routes(files.routes, sc.name, routes)
