@@ -108,7 +108,9 @@ class DepartureCheck:
     added on each route as ``World.start`` adds the ego, one step, and the vehicle must be on the route's first
     edge. Runs SUMO through TraCI (its own process), so it works beside a libsumo ``World`` in this process.
 
-    Use as a context manager; :meth:`refusal` returns SUMO's reason in one line, or None.
+    Use as a context manager; :meth:`refusal` returns SUMO's reason in one line, or None. Its cost, measured on
+    the shipped game scenarios: 0.06 s (cross) to 0.8 s (DRT, 740 car edges) to start SUMO on the network,
+    then 0.5-0.9 ms a route.
     """
 
     def __init__(self, net_path: Path, ego_length: float = 4.6, ego_width: float = 1.9):
