@@ -9,6 +9,7 @@ stages:
       - pipelines/world/layout.py
       - pipelines/world/demand.py
       - pipelines/world/routes_gen.py
+      - pipelines/world/route_start.py
       - pipelines/world/town.py
       - pipelines/world/network.py
       - pipelines/world/route.py
