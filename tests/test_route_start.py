@@ -161,6 +161,23 @@ def _game_scenarios() -> list[str]:
     return sorted(str(p.relative_to(_game_dir())) for p in _game_dir().rglob("*.sumocfg"))
 
 
+# The shipped scenarios with no car traffic to drive in, and why (test_the_scenarios_left_out_have_no_car_traffic
+# checks each reason, so a scenario is never left out silently)
+NO_CAR_TRAFFIC = {"rail.sumocfg": "no car edge", "rail/test.sumocfg": "no car edge", "rail_demo.sumocfg": "no car edge",
+                  "racing/racing.sumocfg": "no car edge", "hiking/hiking.sumocfg": "no vehicle departs"}
+
+
+def _car_traffic(cfg: str) -> tuple:
+    """(scenario, its network, where its vehicles depart, whether a car may drive any edge)."""
+    from pipelines.world.network import cached_net, is_car_edge
+    from pipelines.world.scenario import departure_edges, read_scenario
+
+    sc = read_scenario(_game_dir() / cfg)
+    net = cached_net(str(sc.net))
+    departures = departure_edges([*sc.route_files, *sc.additional_files], net)
+    return sc, net, departures, any(is_car_edge(e) for e in net.getEdges())
+
+
 @lru_cache(maxsize=1)
 def _maps() -> Path:
     """Every recipe's map, built once per test process (the conftest builds four; the others are added)."""
@@ -238,19 +255,18 @@ def test_every_generated_route_departs_in_a_recipe_town(town):
     _check_network(path, net, town, start_hazards(net))
 
 
-@pytest.mark.parametrize("cfg", _game_scenarios())
+@pytest.mark.parametrize("cfg", [c for c in _game_scenarios() if c not in NO_CAR_TRAFFIC])
 def test_every_generated_route_departs_in_a_shipped_scenario(cfg):
-    from pipelines.world.network import cached_net, is_car_edge
-    from pipelines.world.scenario import departure_edges, read_scenario
-
-    sc = read_scenario(_game_dir() / cfg)
-    net = cached_net(str(sc.net))
-    departures = departure_edges([*sc.route_files, *sc.additional_files], net)
-    if not any(is_car_edge(e) for e in net.getEdges()):
-        pytest.skip(f"{cfg}: its network has no edge a car may drive (rail, a race track for its own class)")
-    if not departures:
-        pytest.skip(f"{cfg}: no vehicle traffic (its demand is persons only: a walkers' game)")
+    sc, net, departures, drivable = _car_traffic(cfg)
+    assert drivable and departures, f"{cfg}: no car traffic; list it in NO_CAR_TRAFFIC with the reason"
     _check_network(sc.net, net, sc.name, start_hazards(net, departures))
+
+
+@pytest.mark.parametrize("cfg", sorted(NO_CAR_TRAFFIC))
+def test_the_scenarios_left_out_have_no_car_traffic(cfg):
+    _, _, departures, drivable = _car_traffic(cfg)
+    got = "no car edge" if not drivable else "no vehicle departs" if not departures else "car traffic"
+    assert got == NO_CAR_TRAFFIC[cfg], f"{cfg}: {got}"
 
 
 def test_a_users_routes_in_a_scenario_refused_one_line_each(ring, tmp_path):
