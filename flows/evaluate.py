@@ -267,7 +267,7 @@ def checkpoint_sha(ep) -> str | None:
 
 
 def crashed_outcome(route, reason: str):
-    from pipelines.leaderboard.criteria import END_SIMULATION_ERROR, RouteOutcome
+    from pipelines.leaderboard.outcome import END_SIMULATION_ERROR, RouteOutcome
 
     return RouteOutcome(route.id, route.town, route.kind, float(route.length_m), [], 0.0, False, END_SIMULATION_ERROR, 0.0,
                         failure_reason=reason)
@@ -331,7 +331,7 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     """Evaluate every agent on every route of the route sets; returns the leaderboard rows."""
     import polars as pl
 
-    from pipelines.leaderboard.criteria import RouteOutcome
+    from pipelines.leaderboard.outcome import RouteOutcome
     from pipelines.leaderboard.replay import summary_figure
     from pipelines.leaderboard.scoring import results_document, route_record, routes_table, summary_row, write_json_atomic
 

@@ -29,7 +29,7 @@ def main() -> None:
 
     import polars as pl
 
-    from pipelines.leaderboard.criteria import RouteOutcome
+    from pipelines.leaderboard.outcome import RouteOutcome
     from pipelines.leaderboard.replay import render_replay, write_gif
     from pipelines.params import load_params
     from pipelines.world.network import plan_route, read_net

@@ -8,9 +8,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pipelines.leaderboard.criteria import (
-    END_AGENT_ERROR, END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction, LaneLocator, RouteCriteria,
-    RouteOutcome, StopSignCriterion, route_timeout_s,
+from pipelines.leaderboard.criteria import LaneLocator, RouteCriteria, StopSignCriterion, route_timeout_s
+from pipelines.leaderboard.outcome import (
+    END_AGENT_ERROR, END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction, RouteOutcome,
 )
 from pipelines.leaderboard.params import CriteriaParams, EvaluateParams
 from pipelines.leaderboard.stop_lines import StopLine, town_lines_of

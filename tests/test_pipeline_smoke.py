@@ -137,7 +137,7 @@ def test_learner_pretrained_and_driven_in_closed_loop_on_its_sensors(fresh_clone
     import hashlib
     import math
 
-    from pipelines.leaderboard.criteria import END_AGENT_ERROR, END_SIMULATION_ERROR
+    from pipelines.leaderboard.outcome import END_AGENT_ERROR, END_SIMULATION_ERROR
 
     dst, _, _ = fresh_clone
     data = dst / "data"

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from pipelines.leaderboard.criteria import END_COMPLETED, END_TIMEOUT, INFRACTION_KEYS, Infraction, RouteOutcome
+from pipelines.leaderboard.outcome import END_COMPLETED, END_TIMEOUT, INFRACTION_KEYS, Infraction, RouteOutcome
 from pipelines.leaderboard.scoring import results_document, route_record
 from pipelines.report.stats import detectable_difference, half_width, mean_ci, paired_test, pairs_needed, pooled_rate_ci
 from pipelines.report.tables import INFRACTION_LABELS, paired_comparison, policy_rows, table1_markdown, table2_markdown

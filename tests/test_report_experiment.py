@@ -9,7 +9,7 @@ import numpy as np
 from scipy import stats
 import pytest
 
-from pipelines.leaderboard.criteria import END_COMPLETED, END_TIMEOUT, Infraction, RouteOutcome
+from pipelines.leaderboard.outcome import END_COMPLETED, END_TIMEOUT, Infraction, RouteOutcome
 from pipelines.leaderboard.scoring import results_document, route_record, write_json_atomic
 from pipelines.report import experiment as ex
 from pipelines.report.tables import ALL_ROUTES

@@ -18,10 +18,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from pipelines.leaderboard.outcome import (
+    END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction, RouteOutcome,
+)
 from pipelines.leaderboard.params import CriteriaParams
 from pipelines.leaderboard.stop_lines import StopLine, lane_zone, lines_off_plan
 from pipelines.world import route_end
@@ -32,20 +35,6 @@ from pipelines.world.route import RoutePlan
 from pipelines.world.state import ActorKind, ControlKind, WorldState
 from pipelines.world.static_map import StaticMap
 
-# the leaderboard 1.0 RouteRecord.infractions keys, in its order
-INFRACTION_KEYS = (
-    "collisions_pedestrian", "collisions_vehicle", "collisions_layout", "red_light", "stop_infraction",
-    "outside_route_lanes", "route_dev", "route_timeout", "vehicle_blocked",
-)
-
-# how a route ends (besides still running)
-END_COMPLETED = "completed"
-END_ROUTE_DEVIATION = "route_dev"
-END_BLOCKED = "vehicle_blocked"
-END_TIMEOUT = "route_timeout"
-END_AGENT_ERROR = "agent_error"
-END_SIMULATION_ERROR = "simulation_error"
-
 _TYPE_OF_KIND = {
     int(ActorKind.VEHICLE): "vehicle.car", int(ActorKind.MOTORCYCLE): "vehicle.motorcycle",
     int(ActorKind.BICYCLE): "vehicle.bicycle", int(ActorKind.PEDESTRIAN): "walker.pedestrian",
@@ -54,29 +43,6 @@ _TYPE_OF_KIND = {
 
 def _loc(x: float, y: float) -> str:
     return f"(x={round(x, 3)}, y={round(y, 3)}, z=0.0)"
-
-
-@dataclass(frozen=True)
-class Infraction:
-    """One traffic event, with the leaderboard's message and where/when it happened (for replays)."""
-
-    kind: str  # one of INFRACTION_KEYS
-    time: float
-    step: int
-    x: float
-    y: float
-    message: str
-    actor: str = ""
-    value: float = 0.0  # outside_route_lanes: the percentage
-
-    def to_json(self) -> dict:
-        return {"kind": self.kind, "time": self.time, "step": self.step, "x": self.x, "y": self.y,
-                "message": self.message, "actor": self.actor, "value": self.value}
-
-    @classmethod
-    def from_json(cls, d: dict) -> Infraction:
-        return cls(d["kind"], float(d["time"]), int(d["step"]), float(d["x"]), float(d["y"]), d["message"],
-                   d.get("actor", ""), float(d.get("value", 0.0)))
 
 
 def route_timeout_s(length_m: float, p: CriteriaParams) -> int:
@@ -509,39 +475,6 @@ class BlockedCriterion:
 
 
 # --------------------------------------------------------------------------- one route
-@dataclass
-class RouteOutcome:
-    """What happened on one route: the input of scoring."""
-
-    route_id: str
-    town: str
-    kind: str
-    length_m: float
-    infractions: list[Infraction]
-    route_completion: float  # percent, CARLA's score_route
-    target_reached: bool
-    end: str  # END_* or "" when the route was stopped from outside
-    duration_game: float
-    duration_system: float = 0.0
-    failure_reason: str = ""  # agent or simulation error text
-    outside_lanes_pct: float = 0.0
-    meta: dict = field(default_factory=dict)
-
-    def to_json(self) -> dict:
-        return {"route_id": self.route_id, "town": self.town, "kind": self.kind, "length_m": self.length_m,
-                "infractions": [i.to_json() for i in self.infractions], "route_completion": self.route_completion,
-                "target_reached": self.target_reached, "end": self.end, "duration_game": self.duration_game,
-                "duration_system": self.duration_system, "failure_reason": self.failure_reason,
-                "outside_lanes_pct": self.outside_lanes_pct, "meta": self.meta}
-
-    @classmethod
-    def from_json(cls, d: dict) -> RouteOutcome:
-        return cls(d["route_id"], d["town"], d["kind"], float(d["length_m"]),
-                   [Infraction.from_json(i) for i in d["infractions"]], float(d["route_completion"]),
-                   bool(d["target_reached"]), d["end"], float(d["duration_game"]), float(d.get("duration_system", 0.0)),
-                   d.get("failure_reason", ""), float(d.get("outside_lanes_pct", 0.0)), dict(d.get("meta", {})))
-
-
 class RouteCriteria:
     """All criteria of one route. Feed it every simulation step's state."""
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from pipelines.files import atomic_path
-from pipelines.leaderboard.criteria import (
+from pipelines.leaderboard.outcome import (
     END_AGENT_ERROR, END_BLOCKED, END_ROUTE_DEVIATION, END_SIMULATION_ERROR, END_TIMEOUT, INFRACTION_KEYS, RouteOutcome,
 )
 

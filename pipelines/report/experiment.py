@@ -17,7 +17,7 @@ import re
 
 import polars as pl
 
-from pipelines.leaderboard.criteria import INFRACTION_KEYS
+from pipelines.leaderboard.outcome import INFRACTION_KEYS
 from pipelines.report.stats import detectable_difference, pairs_needed
 from pipelines.report.tables import ALL_ROUTES, INFRACTION_LABELS, paired_comparison, paired_route_comparison, policy_rows
 

@@ -14,7 +14,7 @@ from collections import defaultdict
 import numpy as np
 import polars as pl
 
-from pipelines.leaderboard.criteria import INFRACTION_KEYS
+from pipelines.leaderboard.outcome import INFRACTION_KEYS
 from pipelines.leaderboard.scoring import SCORE_KEYS, km_driven
 from pipelines.report.stats import mean_ci, paired_test, pooled_rate_ci
 
