@@ -68,7 +68,7 @@ def main(argv=None) -> dict:
     args = ap.parse_args(argv)
 
     from pipelines.leaderboard.agents import ExpertAgent
-    from pipelines.leaderboard.criteria import LaneLocator
+    from pipelines.leaderboard.lanes import LaneLocator
     from pipelines.leaderboard.params import EvaluateParams
     from pipelines.leaderboard.runner import run_route
     from pipelines.leaderboard.scoring import route_record

@@ -8,7 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pipelines.leaderboard.criteria import LaneLocator, RouteCriteria, StopSignCriterion, route_timeout_s
+from pipelines.leaderboard.criteria import RouteCriteria, StopSignCriterion, route_timeout_s
+from pipelines.leaderboard.lanes import LaneLocator
 from pipelines.leaderboard.outcome import (
     END_AGENT_ERROR, END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction, RouteOutcome,
 )

@@ -20,7 +20,8 @@ import numpy as np
 from pipelines.leaderboard.agents import (
     Agent, PrivilegedObservation, RoadOption, RouteInfo, sensor_observation,
 )
-from pipelines.leaderboard.criteria import LaneLocator, RouteCriteria
+from pipelines.leaderboard.criteria import RouteCriteria
+from pipelines.leaderboard.lanes import LaneLocator
 from pipelines.leaderboard.outcome import END_AGENT_ERROR, RouteOutcome
 from pipelines.leaderboard.stop_lines import town_stop_lines
 from pipelines.leaderboard.params import EvaluateParams
