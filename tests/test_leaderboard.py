@@ -8,12 +8,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pipelines.leaderboard.criteria import RouteCriteria, StopSignCriterion, route_timeout_s
+from pipelines.leaderboard.criteria import StopSignCriterion, route_timeout_s
 from pipelines.leaderboard.lanes import LaneLocator
 from pipelines.leaderboard.outcome import (
     END_AGENT_ERROR, END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction, RouteOutcome,
 )
 from pipelines.leaderboard.params import CriteriaParams, EvaluateParams
+from pipelines.leaderboard.runner import RouteCriteria
 from pipelines.leaderboard.stop_lines import StopLine, town_lines_of
 from pipelines.leaderboard.scoring import (
     global_record, infraction_penalty, per_km_lb1_formula, per_km_pooled, results_document, route_record, routes_table,

@@ -8,31 +8,31 @@ machine; only the geometry is ours (:mod:`pipelines.world.geometry`, SUMO lanes
 instead of CARLA waypoints). Differences that the simulator forces are noted
 where they are made.
 
-:class:`RouteCriteria` runs them all for one route: ``update(state)`` once per
-step returns the infractions of that step, ``ended``/``end`` say whether and why
-the route is over, ``finish()`` closes the open criteria (outside-lanes share,
-timeout) and returns the :class:`RouteOutcome` that scoring turns into a record.
+Every criterion has the one shape of :class:`Criterion`: ``update(state, progress)``
+each step returns that step's infractions, ``end`` names how it ended the route (if
+it did), ``finish(state, end)`` returns what is counted only when the route is over.
+:class:`pipelines.leaderboard.runner.RouteCriteria` runs them for one route.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
-from pipelines.leaderboard.lanes import LaneHit, LaneLocator
-from pipelines.leaderboard.outcome import (
-    END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction, RouteOutcome,
-)
+from pipelines.leaderboard.lanes import LaneHit, LaneLocator, RouteWaypoints
+from pipelines.leaderboard.outcome import END_BLOCKED, END_COMPLETED, END_ROUTE_DEVIATION, END_TIMEOUT, Infraction
 from pipelines.leaderboard.params import CriteriaParams
-from pipelines.leaderboard.stop_lines import StopLine, lane_zone, lines_off_plan
+from pipelines.leaderboard.stop_lines import StopLine, signal_lines, stop_zones
 from pipelines.world import route_end
 from pipelines.world.geometry import (
     Box, PolygonSet, box_circles_overlap, boxes_overlap, points_in_polygon, segments_intersect, stop_line_segment,
 )
 from pipelines.world.route import RoutePlan
-from pipelines.world.state import ActorKind, ControlKind, WorldState
+from pipelines.world.state import ActorKind, WorldState
 from pipelines.world.static_map import StaticMap
 
 _TYPE_OF_KIND = {
@@ -54,8 +54,36 @@ def _angle_deg(a: float) -> float:
     return math.degrees(a) % 360.0
 
 
+@dataclass(frozen=True)
+class RouteProgress:
+    """The ego's projection on its route this step: metres from the start and signed lateral offset (left positive)."""
+
+    s: float
+    lateral: float
+
+
+class Criterion(Protocol):
+    """What the runner asks of every criterion; the criteria below subclass it for its defaults.
+
+    ``update`` runs once per simulation step and returns the step's infractions;
+    ``end`` is the END_* reason once the criterion ends the route ("" until then, and
+    always for the criteria that never end one); ``finish`` runs once when the route
+    is over, with its last state (None if it never stepped) and how it ended, and
+    returns the infractions counted only then (none, unless the criterion says).
+    """
+
+    @property
+    def end(self) -> str:
+        return ""
+
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]: ...
+
+    def finish(self, state: WorldState | None, end: str) -> list[Infraction]:
+        return []
+
+
 # --------------------------------------------------------------------------- criteria
-class CollisionCriterion:
+class CollisionCriterion(Criterion):
     """CollisionTest: every contact of the ego's box, filtered like CARLA's collision sensor callback.
 
     A contact is ignored when it is with the same actor as the last counted one and
@@ -93,7 +121,7 @@ class CollisionCriterion:
                 out += [(f"pole_{i}", "static.pole") for i in near[hit]]
         return out
 
-    def update(self, state: WorldState) -> list[Infraction]:
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
         x, y, t = state.ego.x, state.ego.y, state.time
         self.registered = [q for q in self.registered if math.hypot(x - q[0], y - q[1]) <= self.p.collision_forget_area_m]
         if self.last_id is not None and t - self.collision_time > self.p.collision_same_actor_s:
@@ -120,7 +148,7 @@ class CollisionCriterion:
         return events
 
 
-class RedLightCriterion:
+class RedLightCriterion(Criterion):
     """RunningRedLightTest: the ego's tail crosses a stop line whose signal is red, in any lane.
 
     CARLA tests the tail segment (from 0.8 to 1 m beyond the half length behind the
@@ -135,17 +163,12 @@ class RedLightCriterion:
 
     def __init__(self, plan: RoutePlan, p: CriteriaParams, town_lines: Sequence[StopLine] = ()):
         self.p = p
-        route = [(f"route:{i}", c.x, c.y, c.yaw, c.lane_width, c.tls_id, (c.link_index,))
-                 for i, c in enumerate(plan.controls) if c.kind == ControlKind.SIGNAL]
-        on_route = np.array([(x, y) for _, x, y, *_ in route], np.float64).reshape(-1, 2)
-        others = [(f"lane:{ln.lane}", ln.x, ln.y, ln.yaw, ln.lane_width, ln.tls_id, ln.link_indices)
-                  for ln in lines_off_plan(town_lines, ControlKind.SIGNAL, on_route)]  # the plan's own: on its link
-        self.lines = route + others
+        self.lines = signal_lines(plan, town_lines)
         self.xy = np.array([(x, y) for _, x, y, *_ in self.lines], np.float64).reshape(-1, 2)
         self.last_light: str | None = None
         self.prev_tail_close: np.ndarray | None = None
 
-    def update(self, state: WorldState) -> list[Infraction]:
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
         ego = state.ego
         fx, fy = math.cos(ego.yaw), math.sin(ego.yaw)
         half = 0.5 * ego.length
@@ -175,7 +198,7 @@ class RedLightCriterion:
         return []
 
 
-class StopSignCriterion:
+class StopSignCriterion(Criterion):
     """RunningStopTest, for every stop sign of the town: entering its zone and leaving it without coming below 0.1 m/s.
 
     A sign's zone (CARLA's trigger volume) is the last ``stop_zone_m`` of its own
@@ -191,15 +214,7 @@ class StopSignCriterion:
     def __init__(self, plan: RoutePlan, p: CriteriaParams, town_lines: Sequence[StopLine] = ()):
         self.p = p
         self.plan = plan
-        self.zones: list[tuple[str, float, float, float, np.ndarray]] = []  # junction, x, y, yaw, polygon
-        for c in plan.controls:
-            if c.kind == ControlKind.STOP:
-                self.zones.append((c.junction, c.x, c.y, c.yaw,
-                                   lane_zone(plan.points, c.s - p.stop_zone_m, c.s, 0.5 * c.lane_width)))
-        on_route = np.array([(x, y) for _, x, y, _, _ in self.zones], np.float64).reshape(-1, 2)
-        for ln in lines_off_plan(town_lines, ControlKind.STOP, on_route):  # the plan's own follow the route's lane
-            self.zones.append((ln.junction, ln.x, ln.y, ln.yaw,
-                               lane_zone(ln.shape, -p.stop_zone_m, math.inf, 0.5 * ln.lane_width)))
+        self.zones = stop_zones(plan, town_lines, p.stop_zone_m)  # (junction, x, y, yaw, polygon)
         self.xy = np.array([(x, y) for _, x, y, _, _ in self.zones], np.float64).reshape(-1, 2)
         self.target: int | None = None
         self.stopped = False
@@ -214,10 +229,10 @@ class StopSignCriterion:
             pts = np.stack([ego.x + ahead * math.cos(ego.yaw), ego.y + ahead * math.sin(ego.yaw)], 1)
         return np.vstack([[ego.x, ego.y], pts])
 
-    def update(self, state: WorldState, s: float, lateral: float) -> list[Infraction]:
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
         if not len(self.zones):
             return []
-        ego = state.ego
+        ego, s, lateral = state.ego, progress.s, progress.lateral
         if self.target is None:
             near = np.flatnonzero(np.hypot(self.xy[:, 0] - ego.x, self.xy[:, 1] - ego.y)
                                   <= self.p.stop_zone_m + self.p.stop_lookahead_m + 10.0)
@@ -244,21 +259,7 @@ class StopSignCriterion:
                            f"Agent ran a stop with id={junction} at {_loc(x, y)}", actor=junction)]
 
 
-class _RouteWaypoints:
-    """The route as CARLA's 1 m waypoints: positions, forward vectors and accumulated metres."""
-
-    def __init__(self, plan: RoutePlan):
-        self.points = np.asarray(plan.points, dtype=np.float64)
-        h = plan.heading()
-        self.dir = np.stack([np.cos(h), np.sin(h)], axis=1)
-        self.accum = np.asarray(plan.s, dtype=np.float64)
-        self.n = len(self.points)
-
-    def passed(self, i: int, x: float, y: float) -> bool:
-        return (x - self.points[i, 0]) * self.dir[i, 0] + (y - self.points[i, 1]) * self.dir[i, 1] > 0
-
-
-class OutsideRouteLanesCriterion:
+class OutsideRouteLanesCriterion(Criterion):
     """OutsideRouteLanesTest: share of the completed route driven off the driving lanes or in a wrong-way lane.
 
     Off lanes: the ego centre is farther than half a lane width + 1.3 m from the
@@ -270,7 +271,7 @@ class OutsideRouteLanesCriterion:
 
     def __init__(self, plan: RoutePlan, locator: LaneLocator, p: CriteriaParams, window: int):
         self.p = p
-        self.wp = _RouteWaypoints(plan)
+        self.wp = RouteWaypoints(plan)
         self.locator = locator
         self.window = window
         self.index = 0
@@ -281,7 +282,7 @@ class OutsideRouteLanesCriterion:
         self.total = 0.0
         self.wrong_distance = 0.0
 
-    def update(self, state: WorldState) -> None:
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
         x, y = state.ego.x, state.ego.y
         hit = self.locator.nearest(x, y)
         self.outside = hit is None or hit.distance > 0.5 * hit.width + self.p.outside_lane_allowance_m
@@ -294,6 +295,7 @@ class OutsideRouteLanesCriterion:
                 self.total += d
                 if self.outside or self.wrong:
                     self.wrong_distance += d
+        return []
 
     def _wrong_lane(self, hit: LaneHit, ego_yaw: float) -> None:
         if hit.in_junction:
@@ -317,7 +319,7 @@ class OutsideRouteLanesCriterion:
     def percentage(self) -> float:
         return 100.0 * self.wrong_distance / self.total if self.total > 0 else 0.0
 
-    def finish(self, state: WorldState | None) -> list[Infraction]:
+    def finish(self, state: WorldState | None, end: str) -> list[Infraction]:
         if self.wrong_distance <= 0:
             return []
         x, y = (state.ego.x, state.ego.y) if state is not None else (0.0, 0.0)
@@ -327,20 +329,24 @@ class OutsideRouteLanesCriterion:
                            f"({round(pct, 2)}% of the completed route)", value=pct)]
 
 
-class InRouteCriterion:
+class InRouteCriterion(Criterion):
     """InRouteTest: the route ends when the ego is 30 m or more from it, or when more than 30 % of the
     route length was progressed while 15 m or more from it (offroad_min = offroad_max / 2)."""
 
     def __init__(self, plan: RoutePlan, p: CriteriaParams, window: int):
         self.p = p
-        self.wp = _RouteWaypoints(plan)
+        self.wp = RouteWaypoints(plan)
         self.window = window
         self.index = 0
         self.in_safe_route = True
         self.out_distance = 0.0
         self.failed = False
 
-    def update(self, state: WorldState) -> list[Infraction]:
+    @property
+    def end(self) -> str:
+        return END_ROUTE_DEVIATION if self.failed else ""
+
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
         if self.failed:
             return []
         x, y = state.ego.x, state.ego.y
@@ -364,22 +370,26 @@ class InRouteCriterion:
         return [Infraction("route_dev", state.time, state.step, x, y, f"Agent deviated from the route at {_loc(x, y)}")]
 
 
-class RouteCompletionCriterion:
+class RouteCompletionCriterion(Criterion):
     """RouteCompletionTest: the last waypoint (within a small window ahead) the ego has passed; 100 % once
     over 99 % and within 10 m of the goal, which ends the route."""
 
     def __init__(self, plan: RoutePlan, p: CriteriaParams, window: int):
         self.p = p
-        self.wp = _RouteWaypoints(plan)
+        self.wp = RouteWaypoints(plan)
         self.window = window
         self.index = 0
         self.percentage = 0.0
         self.target = self.wp.points[-1]
         self.reached = False
 
-    def update(self, state: WorldState) -> None:
+    @property
+    def end(self) -> str:
+        return END_COMPLETED if self.reached else ""
+
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
         if self.reached:
-            return
+            return []
         x, y = state.ego.x, state.ego.y
         for i in range(self.index, min(self.index + self.window + 1, self.wp.n)):
             if self.wp.passed(i, x, y):
@@ -388,9 +398,10 @@ class RouteCompletionCriterion:
         if self.percentage > self.p.completion_pct and math.hypot(x - self.target[0], y - self.target[1]) < self.p.completion_goal_m:
             self.reached = True
             self.percentage = 100.0
+        return []
 
 
-class BlockedCriterion:
+class BlockedCriterion(Criterion):
     """ActorSpeedAboveThresholdTest: below 0.1 m/s for more than 180 s since the last time above it."""
 
     def __init__(self, p: CriteriaParams, t0: float = 0.0):
@@ -400,85 +411,35 @@ class BlockedCriterion:
     def failed(self) -> bool:
         return self.clock.blocked
 
-    def update(self, state: WorldState) -> list[Infraction]:
+    @property
+    def end(self) -> str:
+        return END_BLOCKED if self.failed else ""
+
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
         if self.clock.blocked or not self.clock.update(state.time, state.ego.speed):
             return []
         x, y = state.ego.x, state.ego.y
         return [Infraction("vehicle_blocked", state.time, state.step, x, y, f"Agent got blocked at {_loc(x, y)}")]
 
 
-# --------------------------------------------------------------------------- one route
-class RouteCriteria:
-    """All criteria of one route. Feed it every simulation step's state."""
+class RouteTimeoutCriterion(Criterion):
+    """The route scenario's ``TimeOut`` node: the route ends once the game time reaches :func:`route_timeout_s`
+    of its length, and, as leaderboard 1.0's statistics do, counts "Route timeout." only when that is how it ended."""
 
-    def __init__(self, plan: RoutePlan, static_map: StaticMap, params: CriteriaParams, step_length: float,
-                 locator: LaneLocator | None = None, stop_lines: Sequence[StopLine] = ()):
-        self.plan = plan
-        self.p = params
-        scale = max(1, int(round(step_length / params.reference_step_s)))
-        self.collisions = CollisionCriterion(static_map, params)
-        self.red_light = RedLightCriterion(plan, params, stop_lines)
-        self.stop_sign = StopSignCriterion(plan, params, stop_lines)
-        self.outside = OutsideRouteLanesCriterion(plan, locator or LaneLocator(static_map), params, window=3 * scale)
-        self.in_route = InRouteCriterion(plan, params, window=5 * scale)
-        self.completion = RouteCompletionCriterion(plan, params, window=2 * scale)
-        self.blocked = BlockedCriterion(params)
-        self.timeout_s = route_timeout_s(plan.length, params)
-        self.infractions: list[Infraction] = []
-        self.end = ""
-        self.last_state: WorldState | None = None
-        self._s = None
-        self._finished: RouteOutcome | None = None
+    def __init__(self, plan: RoutePlan, p: CriteriaParams):
+        self.timeout_s = route_timeout_s(plan.length, p)
+        self.timed_out = False
 
     @property
-    def ended(self) -> bool:
-        return bool(self.end)
+    def end(self) -> str:
+        return END_TIMEOUT if self.timed_out else ""
 
-    def update(self, state: WorldState) -> list[Infraction]:
-        """Evaluate one step; returns its new infractions and sets ``end`` when the route is over."""
-        if self.ended:
-            raise RuntimeError(f"route {self.plan.route.id} already ended ({self.end}); no more updates")
-        self.last_state = state
-        s, lat = self.plan.project(state.ego.x, state.ego.y, s_hint=self._s)
-        self._s = s
-        new: list[Infraction] = []
-        self.completion.update(state)
-        new += self.in_route.update(state)
-        self.outside.update(state)
-        new += self.collisions.update(state)
-        new += self.red_light.update(state)
-        new += self.stop_sign.update(state, s, lat)
-        new += self.blocked.update(state)
-        self.infractions += new
-        if self.completion.reached:
-            self.end = END_COMPLETED
-        elif self.in_route.failed:
-            self.end = END_ROUTE_DEVIATION
-        elif self.blocked.failed:
-            self.end = END_BLOCKED
-        elif state.time >= self.timeout_s:
-            self.end = END_TIMEOUT
-        return new
+    def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
+        self.timed_out = self.timed_out or state.time >= self.timeout_s
+        return []
 
-    def finish(self, end: str | None = None, failure_reason: str = "", duration_system: float = 0.0) -> RouteOutcome:
-        """Close the criteria and return the outcome. ``end`` overrides (agent or simulation errors)."""
-        if self._finished is not None:
-            return self._finished
-        if end:
-            self.end = end
-        st = self.last_state
-        closing = self.outside.finish(st)
-        if self.end == END_TIMEOUT:
-            closing.append(Infraction("route_timeout", st.time if st else 0.0, st.step if st else 0,
-                                      st.ego.x if st else 0.0, st.ego.y if st else 0.0, "Route timeout."))
-        self.infractions += closing
-        r = self.plan.route
-        self._finished = RouteOutcome(
-            route_id=r.id, town=r.town, kind=r.kind, length_m=float(self.plan.length), infractions=list(self.infractions),
-            route_completion=float(self.completion.percentage), target_reached=self.completion.reached, end=self.end,
-            duration_game=float(st.time) if st else 0.0, duration_system=duration_system, failure_reason=failure_reason,
-            outside_lanes_pct=self.outside.percentage,
-            meta={"timeout_s": self.timeout_s, "outside_lanes_m": self.outside.wrong_distance,
-                  "route_deviation_out_m": self.in_route.out_distance},
-        )
-        return self._finished
+    def finish(self, state: WorldState | None, end: str) -> list[Infraction]:
+        if end != END_TIMEOUT:
+            return []
+        return [Infraction("route_timeout", state.time if state else 0.0, state.step if state else 0,
+                           state.ego.x if state else 0.0, state.ego.y if state else 0.0, "Route timeout.")]

@@ -1,9 +1,11 @@
-"""The lane nearest to a point, as CARLA's ``map.get_waypoint(project_to_road=True)`` finds it.
+"""The lane nearest to a point, as CARLA's ``map.get_waypoint(project_to_road=True)`` finds it, and a
+route as CARLA's list of waypoints.
 
 :class:`LaneLocator` hashes the town's car lanes (normal and junction-internal) into a
 grid once; the outside-route-lanes criterion (:mod:`pipelines.leaderboard.criteria`)
 asks it every step for the lane under the ego. One locator can serve every route of a
-town (``run_route(locator=...)``).
+town (``run_route(locator=...)``). :class:`RouteWaypoints` is the route plan as the
+1 m waypoints that CARLA's route criteria walk along.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pipelines.world.route import RoutePlan
 from pipelines.world.static_map import StaticMap
 
 
@@ -80,3 +83,18 @@ class LaneLocator:
         k = int(np.argmin(d2))
         ln = self.lanes[int(self.lane_of[idx[k]])]
         return LaneHit(ln.id, ln.edge, ln.kind == "internal", math.sqrt(d2[k]), math.atan2(ab[k, 1], ab[k, 0]), ln.width)
+
+
+class RouteWaypoints:
+    """The route as CARLA's 1 m waypoints: positions, forward vectors and accumulated metres."""
+
+    def __init__(self, plan: RoutePlan):
+        self.points = np.asarray(plan.points, dtype=np.float64)
+        h = plan.heading()
+        self.dir = np.stack([np.cos(h), np.sin(h)], axis=1)
+        self.accum = np.asarray(plan.s, dtype=np.float64)
+        self.n = len(self.points)
+
+    def passed(self, i: int, x: float, y: float) -> bool:
+        """Whether (x, y) is beyond waypoint ``i`` along the route's direction there (CARLA's dot-product test)."""
+        return (x - self.points[i, 0]) * self.dir[i, 0] + (y - self.points[i, 1]) * self.dir[i, 1] > 0

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,15 +21,19 @@ import numpy as np
 from pipelines.leaderboard.agents import (
     Agent, PrivilegedObservation, RoadOption, RouteInfo, sensor_observation,
 )
-from pipelines.leaderboard.criteria import RouteCriteria
+from pipelines.leaderboard.criteria import (
+    BlockedCriterion, CollisionCriterion, Criterion, InRouteCriterion, OutsideRouteLanesCriterion, RedLightCriterion,
+    RouteCompletionCriterion, RouteProgress, RouteTimeoutCriterion, StopSignCriterion,
+)
 from pipelines.leaderboard.lanes import LaneLocator
-from pipelines.leaderboard.outcome import END_AGENT_ERROR, RouteOutcome
-from pipelines.leaderboard.stop_lines import town_stop_lines
-from pipelines.leaderboard.params import EvaluateParams
+from pipelines.leaderboard.outcome import END_AGENT_ERROR, Infraction, RouteOutcome
+from pipelines.leaderboard.stop_lines import StopLine, town_stop_lines
+from pipelines.leaderboard.params import CriteriaParams, EvaluateParams
 from pipelines.sensors.params import TargetsParams
 from pipelines.sensors.targets import RouteKeypoints, route_keypoints
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import Control, WorldState
+from pipelines.world.static_map import StaticMap
 
 TRACE_ACTOR_RADIUS_M = 45.0  # actors kept in the trace for replays
 TRACE_SIGNAL_RADIUS_M = 60.0
@@ -54,6 +59,73 @@ def checked_control(control) -> Control:
         return control.validated()
     except ValueError as e:
         raise AgentError(str(e)) from None
+
+
+class RouteCriteria:
+    """The criteria of one route (leaderboard 1.0's route scenario and its statistics), fed every simulation step.
+
+    Each step every criterion runs on the state and the ego's progress along the route;
+    the route ends with the first criterion that ends it, in the leaderboard's order
+    (completion, deviation, block, timeout). ``finish()`` closes them all and returns
+    the :class:`RouteOutcome` that scoring turns into a record.
+    """
+
+    def __init__(self, plan: RoutePlan, static_map: StaticMap, params: CriteriaParams, step_length: float,
+                 locator: LaneLocator | None = None, stop_lines: Sequence[StopLine] = ()):
+        self.plan = plan
+        self.p = params
+        scale = max(1, int(round(step_length / params.reference_step_s)))  # CARLA's windows are per 20 Hz step
+        self.completion = RouteCompletionCriterion(plan, params, window=2 * scale)
+        self.in_route = InRouteCriterion(plan, params, window=5 * scale)
+        self.outside = OutsideRouteLanesCriterion(plan, locator or LaneLocator(static_map), params, window=3 * scale)
+        self.timeout = RouteTimeoutCriterion(plan, params)
+        # the order of a step's infractions, and of the reasons when two end the route at once
+        self.criteria: list[Criterion] = [
+            self.completion, self.in_route, self.outside, CollisionCriterion(static_map, params),
+            RedLightCriterion(plan, params, stop_lines), StopSignCriterion(plan, params, stop_lines),
+            BlockedCriterion(params), self.timeout,
+        ]
+        self.timeout_s = self.timeout.timeout_s
+        self.infractions: list[Infraction] = []
+        self.end = ""
+        self.last_state: WorldState | None = None
+        self._s = None
+        self._finished: RouteOutcome | None = None
+
+    @property
+    def ended(self) -> bool:
+        return bool(self.end)
+
+    def update(self, state: WorldState) -> list[Infraction]:
+        """Evaluate one step; returns its new infractions and sets ``end`` when the route is over."""
+        if self.ended:
+            raise RuntimeError(f"route {self.plan.route.id} already ended ({self.end}); no more updates")
+        self.last_state = state
+        progress = RouteProgress(*self.plan.project(state.ego.x, state.ego.y, s_hint=self._s))
+        self._s = progress.s
+        new = [i for c in self.criteria for i in c.update(state, progress)]
+        self.infractions += new
+        self.end = next((c.end for c in self.criteria if c.end), "")
+        return new
+
+    def finish(self, end: str | None = None, failure_reason: str = "", duration_system: float = 0.0) -> RouteOutcome:
+        """Close the criteria and return the outcome. ``end`` overrides (agent or simulation errors)."""
+        if self._finished is not None:
+            return self._finished
+        if end:
+            self.end = end
+        st = self.last_state
+        self.infractions += [i for c in self.criteria for i in c.finish(st, self.end)]
+        r = self.plan.route
+        self._finished = RouteOutcome(
+            route_id=r.id, town=r.town, kind=r.kind, length_m=float(self.plan.length), infractions=list(self.infractions),
+            route_completion=float(self.completion.percentage), target_reached=self.completion.reached, end=self.end,
+            duration_game=float(st.time) if st else 0.0, duration_system=duration_system, failure_reason=failure_reason,
+            outside_lanes_pct=self.outside.percentage,
+            meta={"timeout_s": self.timeout_s, "outside_lanes_m": self.outside.wrong_distance,
+                  "route_deviation_out_m": self.in_route.out_distance},
+        )
+        return self._finished
 
 
 @dataclass

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from pipelines.world.network import CAR_CLASS, _control_for, cached_net
+from pipelines.world.route import RoutePlan
 from pipelines.world.state import ControlKind
 
 
@@ -90,3 +91,23 @@ def lane_zone(points, s0: float, s1: float, half_width: float) -> np.ndarray:
     s0 = line.length + s0 if s0 < 0 else s0  # negative: from the end (-5 with s1 = inf: the last 5 m)
     piece = substring(line, max(s0, 0.0), min(s1, line.length))
     return np.asarray(piece.buffer(half_width, cap_style="flat").exterior.coords)
+
+
+def signal_lines(plan: RoutePlan, town_lines) -> list[tuple]:
+    """The red-light lines a route checks, (key, x, y, yaw, lane width, tls id, link indices) each: the plan's
+    own on the link the route takes (key ``route:<i>``), then the town's others with all their links (``lane:<id>``)."""
+    route = [(f"route:{i}", c.x, c.y, c.yaw, c.lane_width, c.tls_id, (c.link_index,))
+             for i, c in enumerate(plan.controls) if c.kind == ControlKind.SIGNAL]
+    on_route = np.array([(x, y) for _, x, y, *_ in route], np.float64).reshape(-1, 2)
+    return route + [(f"lane:{ln.lane}", ln.x, ln.y, ln.yaw, ln.lane_width, ln.tls_id, ln.link_indices)
+                    for ln in lines_off_plan(town_lines, ControlKind.SIGNAL, on_route)]
+
+
+def stop_zones(plan: RoutePlan, town_lines, zone_m: float) -> list[tuple[str, float, float, float, np.ndarray]]:
+    """The stop-sign zones a route checks, (junction, x, y, yaw, polygon) each: the last ``zone_m`` of the lane
+    before each sign, along the route for the plan's own signs, along their own lane for the town's others."""
+    zones = [(c.junction, c.x, c.y, c.yaw, lane_zone(plan.points, c.s - zone_m, c.s, 0.5 * c.lane_width))
+             for c in plan.controls if c.kind == ControlKind.STOP]
+    on_route = np.array([(x, y) for _, x, y, _, _ in zones], np.float64).reshape(-1, 2)
+    return zones + [(ln.junction, ln.x, ln.y, ln.yaw, lane_zone(ln.shape, -zone_m, math.inf, 0.5 * ln.lane_width))
+                    for ln in lines_off_plan(town_lines, ControlKind.STOP, on_route)]
