@@ -318,7 +318,7 @@ stages:
       - flows/report.py
       - flows/common.py
       - pipelines/report
-      - pipelines/leaderboard/scoring.py
+      - pipelines/leaderboard    # scoring and the outcome types it reads
     params:
       - profile
       - towns.test
