@@ -14,10 +14,10 @@ import argparse
 import time
 from pathlib import Path
 
-from prefect import flow, task
+from prefect import flow
 
-from flows.common import (DATA, code_fingerprint, fingerprint, load, prune_shards, raise_if_failed, retrying, route_seed,
-                          run_cli, run_isolated, shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
+from flows.common import (DATA, Job, code_fingerprint, fan_out, fingerprint, isolated_task, load, prune_shards,
+                          raise_if_failed, route_seed, run_cli, stage_code, task_runner, write_json, write_shard)
 
 LOG_ROOT = DATA / "logs" / "step1"
 TOWN_ROOT = DATA / "towns"
@@ -51,8 +51,8 @@ def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, sha
     return meta
 
 
-def plan_collection(params, towns: list[str] | None = None):
-    """(town, route, shard path, fingerprint) of every route the collection must log.
+def plan_collection(params, towns: list[str] | None = None) -> list[Job]:
+    """The job of every route the collection must log: its town, route, shard and fingerprint.
 
     Every town file is validated and every route planned on its network here, so a
     missing file or a route naming an unknown edge stops the stage before any route runs.
@@ -73,15 +73,12 @@ def plan_collection(params, towns: list[str] | None = None):
         for r in routes:
             plan_route(net, r)
             fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz, code)
-            jobs.append((town, r, LOG_ROOT / town / r.id, fp))
+            jobs.append(Job(r.id, (LOG_ROOT / town / r.id,), fp, town=town, route=r))
     return jobs
 
 
-@task(name="collect-route")
-def collect_route(town: str, route_json: dict, params_json: dict, shard: str, fp: str, seed: int, retries: int) -> dict:
-    """One route in its own process (a crashed SUMO takes only that process down), tried ``retries`` more times."""
-    return retrying(run_isolated, retries, collect_route_worker, str(TOWN_ROOT / town), route_json, params_json, shard,
-                    fp, seed)
+# one route in its own process (a crashed SUMO takes only that process down), tried ``retries`` more times
+collect_route = isolated_task("collect-route", collect_route_worker)
 
 
 @flow(name="collect")
@@ -91,15 +88,13 @@ def collect_flow(profile: str | None = None, towns: list[str] | None = None) -> 
     jobs = plan_collection(params, towns)
     # a full run keeps exactly the profile's shards; a run for some towns touches only theirs
     roots = [LOG_ROOT] if towns is None else [LOG_ROOT / t for t in towns]
-    keep = {str(s) for _, _, s, _ in jobs}
+    keep = {str(j.shard) for j in jobs}
     removed = [p for root in roots for p in prune_shards(root, {str(Path(k).relative_to(root)) for k in keep if Path(k).is_relative_to(root)})]
-    todo = [j for j in jobs if not shard_complete(j[2], j[3])]
     params_json = params.model_dump(mode="json")
-    futures = [collect_route.submit(t, r.to_json(), params_json, str(s), fp, route_seed(params.world.seed, r.id),
-                                    params.collect.task_runner.retries)
-               for t, r, s, fp in todo]
-    failed = wait_for({r.id: fut for (_, r, _, _), fut in zip(todo, futures)}, len(jobs), "routes", "route")
-    metas = [shard_meta(s) for _, _, s, fp in jobs if shard_complete(s, fp)]
+    _, failed = fan_out(collect_route, jobs, lambda j: (str(TOWN_ROOT / j.town), j.route.to_json(), params_json, str(j.shard),
+                                                        j.fp, route_seed(params.world.seed, j.route.id)),
+                        params.collect.task_runner.retries, "routes", "route")
+    metas = [shard_meta(j.shard) for j in jobs if j.done]
     report = collection_report(metas, failed, removed)
     write_json(LOG_ROOT / "collection.json", report)
     raise_if_failed(failed, "route")

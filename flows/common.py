@@ -8,7 +8,10 @@ import hashlib
 import json
 import os
 import shutil
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from pipelines.files import atomic_path
 
@@ -284,6 +287,57 @@ def wait_for(futures: dict, total: int, desc: str, unit: str) -> list[dict]:
                 failed.append({"name": name, "error": f"{type(e).__name__}: {e}"})
             bar.update(1)
     return failed
+
+
+# -- the per-route fan-out -----------------------------------------------------
+@dataclass(frozen=True)
+class Job:
+    """One job of a per-route stage: done when each of its ``shards`` carries ``fp`` (checked by ``complete``)."""
+
+    name: str  # in the progress bar and the failed list: the route id, "<agent>/<route id>", the source shard
+    shards: tuple[Path, ...]  # what the job writes
+    fp: str
+    town: str = ""
+    route: Any = None  # the Route it drives (collect, counterfactuals, evaluate)
+    agent: str = ""  # evaluate
+    source: str = ""  # render: the source it renders (step1, step2, cf, random) ...
+    src: Path | None = None  # ... and the source shard it reads
+    complete: Callable[[Path, str], bool] = shard_complete  # render: the Arrow shard's sidecar
+
+    @property
+    def shard(self) -> Path:
+        """The shard it writes (the first: the counterfactual stage writes its factual log, then its CFs)."""
+        return self.shards[0]
+
+    @property
+    def done(self) -> bool:
+        return all(self.complete(s, self.fp) for s in self.shards)
+
+
+def isolated_task(name: str, worker, on_exhausted=None):
+    """The Prefect task ``name``: ``worker(*args)`` in its own process (:func:`run_isolated`, a crashed SUMO takes only
+    that process down), tried ``retries`` more times; when every attempt failed, ``on_exhausted(errors, *args)`` is
+    its result if given (evaluate records the route as crashed), else the task fails with :class:`RetriesExhausted`."""
+    from prefect import task
+
+    def run(retries: int, *args) -> dict:
+        try:
+            return retrying(run_isolated, retries, worker, *args)
+        except RetriesExhausted as e:
+            if on_exhausted is None:
+                raise
+            return on_exhausted(e.errors, *args)
+
+    return task(name=name)(run)
+
+
+def fan_out(task, jobs: list[Job], args: Callable[[Job], tuple], retries: int, desc: str,
+            unit: str) -> tuple[list[Job], list[dict]]:
+    """Submit ``task(retries, *args(job))`` for every job not done yet (a killed run resumes) and wait for them, one
+    progress bar over all ``jobs``; returns (the jobs run, the failed ones as ``{"name", "error"}``)."""
+    todo = [j for j in jobs if not j.done]
+    futures = [task.submit(retries, *args(j)) for j in todo]
+    return todo, wait_for({j.name: fut for j, fut in zip(todo, futures)}, len(jobs), desc, unit)
 
 
 def raise_if_failed(failed: list[dict], what: str) -> None:

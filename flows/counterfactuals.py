@@ -19,10 +19,11 @@ import json
 import time
 from pathlib import Path
 
-from prefect import flow, task
+from prefect import flow
 
-from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, retrying, route_seed,
-                          run_cli, run_isolated, shard_complete, stage_code, task_runner, wait_for, write_json, write_shard)
+from flows.common import (DATA, Job, code_fingerprint, fan_out, fingerprint, isolated_task, load, mlflow_run,
+                          raise_if_failed, route_seed, run_cli, shard_complete, stage_code, task_runner, write_json,
+                          write_shard)
 from flows.observe import OBS_ROOT
 from flows.student import STUDENT_ROOT
 
@@ -81,10 +82,8 @@ def cf_route_worker(town_dir: str, route_json: dict, params_json: dict, obs_json
     return meta
 
 
-@task(name="counterfactual-route")
-def cf_route(retries: int, *args) -> dict:
-    """One step-2 route in its own process, tried ``retries`` more times when it dies."""
-    return retrying(run_isolated, retries, cf_route_worker, *args)
+# one step-2 route in its own process, tried ``retries`` more times when it dies
+cf_route = isolated_task("counterfactual-route", cf_route_worker)
 
 
 def dice_inputs(params, obs, cf):
@@ -112,17 +111,20 @@ def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = N
     model_fp = fingerprint((STUDENT_ROOT / "student.json").read_text())
     code = code_fingerprint(*stage_code("counterfactuals"))
     jobs = []
-    for town, r, _, _ in plan_collection(params, towns):
-        fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz,
+    for j in plan_collection(params, towns):  # the step-1 routes: the factual log and the CFs of each
+        fp = fingerprint(j.route.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz,
                          obs.model_dump(), cf.model_dump(exclude={"task_runner"}), model_fp, code)
-        jobs.append((town, r, STEP2_ROOT / town / r.id, CF_ROOT / town / r.id, fp))
-    todo = [j for j in jobs if not (shard_complete(j[2], j[4]) and shard_complete(j[3], j[4]))]
-    futures = [cf_route.submit(cf.task_runner.retries, str(TOWN_ROOT / t), r.to_json(), params_json, obs_json, cf_json, str(STUDENT_ROOT / "student.json"),
-                          background, scale,
-                          str(ls), str(cs), fp, route_seed(params.world.seed + STEP2_SEED_OFFSET, r.id))
-               for t, r, ls, cs, fp in todo]
-    failed = wait_for({r.id: fut for (_, r, *_), fut in zip(todo, futures)}, len(jobs), "routes", "route")
-    done = [(t, r, ls, cs) for t, r, ls, cs, fp in jobs if shard_complete(cs, fp)]
+        jobs.append(Job(j.name, (STEP2_ROOT / j.town / j.route.id, CF_ROOT / j.town / j.route.id), fp, town=j.town,
+                        route=j.route))
+
+    def route_args(j: Job) -> tuple:
+        log_shard, cf_shard = j.shards
+        return (str(TOWN_ROOT / j.town), j.route.to_json(), params_json, obs_json, cf_json, str(STUDENT_ROOT / "student.json"),
+                background, scale, str(log_shard), str(cf_shard), j.fp,
+                route_seed(params.world.seed + STEP2_SEED_OFFSET, j.route.id))
+
+    _, failed = fan_out(cf_route, jobs, route_args, cf.task_runner.retries, "routes", "route")
+    done = [j for j in jobs if shard_complete(cf_shard_of(j), j.fp)]
     report = summarise(done, student, scale, obs, cf, params)
     report["failed"] = failed
     write_json(REPORT_ROOT / "quality.json", report)
@@ -130,7 +132,13 @@ def counterfactuals_flow(profile: str | None = None, towns: list[str] | None = N
     return report
 
 
-def summarise(done, student, scale, obs, cf, params) -> dict:
+def cf_shard_of(j: Job) -> Path:
+    """The CF shard of a step-2 job (its shards: the factual log, then the CFs)."""
+    _, cf_shard = j.shards
+    return cf_shard
+
+
+def summarise(done: list[Job], student, scale, obs, cf, params) -> dict:
     """CF quality over every finished route, figures, MLflow."""
     import polars as pl
 
@@ -139,14 +147,14 @@ def summarise(done, student, scale, obs, cf, params) -> dict:
                                                   check_samples, random_samples_schema)
 
     def table(name, check, schema):
-        parts = [check(pl.read_parquet(cs / f"{name}.parquet"), str(cs)) for *_, cs in done]
+        parts = [check(pl.read_parquet(cf_shard_of(j) / f"{name}.parquet"), str(cf_shard_of(j))) for j in done]
         return pl.concat(parts) if parts else pl.DataFrame(schema=schema)
 
     samples = table("cf_samples", lambda df, w: check_samples(df, obs.n_slots, w), cf_samples_schema(obs.n_slots))
     queries = table("queries", check_queries, QUERY_SCHEMA)
     randoms = table("random_samples", lambda df, w: check_random_samples(df, obs.n_slots, w),
                     random_samples_schema(obs.n_slots))
-    metas = [json.loads((cs / "meta.json").read_text()) for *_, cs in done]
+    metas = [json.loads((cf_shard_of(j) / "meta.json").read_text()) for j in done]
     n_anchors = sum(m["n_anchors"] for m in metas)
     rep = cf_quality(samples, queries, n_anchors, scale, obs.n_slots, cf.max_realisation_error, randoms)
     rep.update(finetune_shares(rep, sum(m["summary"]["frames"] for m in metas)))
@@ -200,7 +208,7 @@ def make_figures(done, samples, queries, student, obs, out: Path, n_pairs: int =
         sub = {n: tables[n].filter(pl.col("frame") == frame) for n in ("actors", "controls", "signals")}
         return fr.row(0, named=True), frame_state(fr.row(0, named=True), sub["actors"], sub["controls"], sub["signals"])
 
-    shard_of = {r.id: (ls, cs) for _, r, ls, cs in done}
+    shard_of = {j.route.id: j.shards for j in done}
     written = []
     for i, row in enumerate(pick_scene_cfs(samples, queries, n_pairs).iter_rows(named=True)):
         ls, cs = shard_of[row["route_id"]]

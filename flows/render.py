@@ -29,10 +29,10 @@ import json
 import time
 from pathlib import Path
 
-from prefect import flow, task
+from prefect import flow
 
-from flows.common import (DATA, code_fingerprint, fingerprint, load, mlflow_run, raise_if_failed, retrying, run_cli,
-                          run_isolated, stage_code, task_runner, wait_for, write_json)
+from flows.common import (DATA, Job, code_fingerprint, fan_out, fingerprint, isolated_task, load, mlflow_run,
+                          raise_if_failed, run_cli, stage_code, task_runner, write_json)
 
 RENDER_ROOT = DATA / "sensors"
 TOWN_ROOT = DATA / "towns"
@@ -138,8 +138,8 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
     return meta
 
 
-def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Path, Path, str]]:
-    """(source, source shard dir, output shard, fingerprint) for every source shard present."""
+def plan_render(params, sources: list[str] | None = None) -> list[Job]:
+    """The job of every source shard present: its source, the shard, the output shard and its fingerprint."""
     from pipelines.sensors.dataset import SHARD_FORMAT
 
     sp = params.sensors
@@ -156,7 +156,8 @@ def plan_render(params, sources: list[str] | None = None) -> list[tuple[str, Pat
             rel = shard.relative_to(root)
             src_fp = json.loads(meta.read_text()).get("fingerprint", "") or fingerprint(meta.read_text())
             fp = fingerprint(sp.model_dump(mode="json"), source, src_fp, SHARD_FORMAT, code)
-            jobs.append((source, shard, RENDER_ROOT / source / f"{rel}.arrow", fp))
+            jobs.append(Job(str(shard), (RENDER_ROOT / source / f"{rel}.arrow",), fp, source=source, src=shard,
+                            complete=rendered))
     return jobs
 
 
@@ -170,10 +171,8 @@ def rendered(out: Path, fp: str) -> bool:
         return False
 
 
-@task(name="render-shard")
-def render_shard(source: str, shard_dir: str, out: str, sensors_json: dict, fp: str, retries: int) -> dict:
-    """One shard's sensors in its own process, tried ``retries`` more times when it dies."""
-    return retrying(run_isolated, retries, render_worker, source, shard_dir, out, sensors_json, fp)
+# one shard's sensors in its own process, tried ``retries`` more times when it dies
+render_shard = isolated_task("render-shard", render_worker)
 
 
 def write_manifest(jobs, source: str) -> dict:
@@ -182,11 +181,11 @@ def write_manifest(jobs, source: str) -> dict:
 
     root = RENDER_ROOT / source
     shards, frames, size, by_origin = {}, 0, 0, {}
-    for src, _, out, fp in jobs:
-        if src != source or not rendered(out, fp):
+    for j in jobs:
+        if j.source != source or not j.done:
             continue
-        m = json.loads(out.with_suffix(".json").read_text())
-        shards[str(out.relative_to(root))] = {k: m[k] for k in ("rows", "bytes", "sha256", "source", "fingerprint")}
+        m = json.loads(j.shard.with_suffix(".json").read_text())
+        shards[str(j.shard.relative_to(root))] = {k: m[k] for k in ("rows", "bytes", "sha256", "source", "fingerprint")}
         frames += m["rows"]
         size += m["bytes"]
         for origin, n in m.get("origins", {}).items():
@@ -204,12 +203,11 @@ def render_flow(profile: str | None = None, sources: list[str] | None = None) ->
     params = load(profile)
     sp = params.sensors
     jobs = plan_render(params, sources)
-    todo = [j for j in jobs if not rendered(j[2], j[3])]
     sensors_json = sp.model_dump(mode="json")
     t0 = time.perf_counter()
-    futures = [render_shard.submit(s, str(d), str(o), sensors_json, fp, sp.task_runner.retries) for s, d, o, fp in todo]
-    failed = wait_for({str(d): fut for (_, d, _, _), fut in zip(todo, futures)}, len(jobs), "shards", "shard")
-    manifests = {source: write_manifest(jobs, source) for source in sorted({j[0] for j in jobs})}
+    todo, failed = fan_out(render_shard, jobs, lambda j: (j.source, str(j.src), str(j.shard), sensors_json, j.fp),
+                           sp.task_runner.retries, "shards", "shard")
+    manifests = {source: write_manifest(jobs, source) for source in sorted({j.source for j in jobs})}
     report = {"shards": sum(len(m["shards"]) for m in manifests.values()), "rendered_now": len(todo) - len(failed),
               "frames": sum(m["frames"] for m in manifests.values()),
               "frames_by_source": {s: m["frames"] for s, m in manifests.items()},
