@@ -31,136 +31,63 @@ import json
 import time
 from pathlib import Path
 
-from prefect import flow, task
+from prefect import flow
 
-from flows.common import (DATA, RetriesExhausted, code_fingerprint, fingerprint, load, raise_if_failed, retrying, route_seed,
-                          run_cli, run_isolated, save_figure, shard_complete, stage_code, task_runner, wait_for, write_json,
-                          write_parquet, write_shard)
+from flows.common import (DATA, Job, code_fingerprint, fan_out, fingerprint, isolated_task, load, raise_if_failed,
+                          route_seed, run_cli, save_figure, stage_code, task_runner, write_json, write_parquet, write_shard)
+from pipelines.leaderboard.targets import (TOWN_CODE, TownRoots, check_inputs, resolve_routes, scenario_info,
+                                           select_routes)
 
 EVAL_ROOT = DATA / "eval"
 TOWN_ROOT = DATA / "towns"
 USER_TOWNS = EVAL_ROOT / "_towns"  # towns built for a user's network, shared by every output root
+# the flow's arguments that override the evaluate params (``kinds`` is ``route_kinds``)
+OVERRIDES = ("agents", "kinds", "town", "net_path", "routes_path", "replay", "max_routes_per_kind", "checkpoint",
+             "scenario_path", "scenario_traffic")
 
 
-# --------------------------------------------------------------------------- params and inputs
-def resolve_routes(params, ep):
-    """(town name, town dir, routes) of the route set to evaluate; every route planned (checked) first.
-
-    A user's network or scenario gets a town under ``data/eval/_towns/``, cached by a hash of the contents
-    of every file it is built from (an edited network or demand builds a new one) and of the params that
-    shape it.
-    """
-    from pipelines.leaderboard.routes import plan_all
-    from pipelines.world.network import read_net
-    from pipelines.world.route import read_routes
-    from pipelines.world.town import TownFiles, build_town
-
-    if ep.scenario_path is not None:
-        return resolve_scenario(params, ep)
-    if ep.net_path is not None:
-        net_path, routes_path = Path(ep.net_path), Path(ep.routes_path)
-        for p in (net_path, routes_path):
-            if not p.exists():
-                raise FileNotFoundError(f"evaluate: {p} does not exist")
-        name = net_path.name.split(".")[0]
-        net = read_net(net_path)  # a .sumocfg given as the network: a NetworkError saying to use --scenario
-        routes = user_routes(routes_path, net, name, params)
-        plan_all(net, routes)  # a route naming edges not in the network fails here, before any route runs
-        town_dir = user_town_dir(net_path, params)
-        if not (town_dir / "summary.json").exists():
-            build_town(name, net_path, params.towns, town_dir)  # layout and traffic for the user's network
-        return name, town_dir, routes
-    name = ep.town or params.towns.test
-    files = TownFiles(TOWN_ROOT / name)
-    if not files.routes.exists():
-        raise FileNotFoundError(f"town {name}: {files.routes} does not exist (run the towns stage first)")
-    routes = read_routes(files.routes)
-    plan_all(read_net(files.net), routes)
-    return name, files.dir, routes
+def town_roots() -> TownRoots:
+    """Where the towns are: the towns stage's, and the evaluation's own for users' networks and scenarios."""
+    return TownRoots(TOWN_ROOT, USER_TOWNS, code_fingerprint(*TOWN_CODE))
 
 
-def user_town_dir(net_path: Path, params) -> Path:
-    """The cached town of a user's network: keyed by the network file's contents and the towns params, not its path."""
-    key = fingerprint(file_digest(net_path), params.towns.model_dump(mode="json"), town_code())
-    return USER_TOWNS / f"{Path(net_path).name.split('.')[0]}-{key}"
+# --------------------------------------------------------------------------- params
+def with_overrides(ep, **over):
+    """``ep`` with the CLI's non-None values; a learner drives ``learner_route_kinds`` and draws replays only with
+    ``learner_replay``, unless the CLI says otherwise. A bad value is a one-line ParamsError."""
+    from pydantic import ValidationError
+
+    from pipelines.params import ParamsError
+
+    over = {k: v for k, v in over.items() if v is not None}
+    if "learner" in over.get("agents", ep.agents):
+        if "route_kinds" not in over and ep.learner_route_kinds:
+            over["route_kinds"] = ep.learner_route_kinds
+        if "replay" not in over:
+            over["replay"] = ep.replay and ep.learner_replay
+    if not over:
+        return ep
+    try:
+        return type(ep).model_validate({**ep.model_dump(), **over})
+    except ValidationError as e:  # a bad agent name, route set... from the CLI or a deployment: one line each
+        raise ParamsError("; ".join(f"evaluate: {'.'.join(map(str, err['loc'])) or 'params'}: {err['msg']}"
+                                    + (f" (got {err['input']!r})" if err["type"] == "literal_error" else "")
+                                    for err in e.errors())) from None
 
 
-def town_code() -> str:
-    """The code that builds a user's town: part of its cache key, so a fix to the layout or routes rebuilds it."""
-    return code_fingerprint("pipelines/world/layout.py", "pipelines/world/town.py", "pipelines/world/scenario.py",
-                            "pipelines/world/routes_gen.py", "pipelines/world/demand.py")
+def eval_params(params, args: dict):
+    """The evaluate params with the flow's arguments (``args``, by name: the CLI's) over them."""
+    return with_overrides(params.evaluate, **{("route_kinds" if k == "kinds" else k): args.get(k) for k in OVERRIDES})
 
 
-def file_digest(path: Path) -> str:
+def checkpoint_sha(ep) -> str | None:
     from pipelines.sensors.dataset import file_sha256
 
-    return file_sha256(Path(path))
-
-
-def user_routes(routes_path: Path, net, name: str, params) -> list:
-    """The user's ego routes: routes.json as written, a SUMO route / trip file banded like the towns' sets."""
-    from pipelines.leaderboard.routes import parse_sumo_routes
-    from pipelines.world.params import RouteGenParams
-    from pipelines.world.route import read_routes
-
-    if routes_path.suffix == ".json":
-        return read_routes(routes_path)
-    bands = getattr(params.towns, "route_gen", None) or RouteGenParams()
-    return parse_sumo_routes(routes_path.read_text(), net, name, source=str(routes_path), params=bands)
-
-
-def scenario_town_name(ep) -> str:
-    """What a scenario's results, replays and MLflow runs are named after: the .sumocfg's name (with the
-    generated demand instead of its own: ``<name>_generated``)."""
-    name = Path(ep.scenario_path).name.split(".")[0]
-    return name if ep.scenario_traffic == "scenario" else f"{name}_generated"
-
-
-def resolve_scenario(params, ep):
-    """(town name, town dir, routes) of a SUMO scenario: its own traffic, the user's ego routes or generated ones."""
-    from pipelines.leaderboard.routes import plan_all
-    from pipelines.world.network import read_net
-    from pipelines.world.route import RouteError, read_routes
-    from pipelines.world.scenario import content_hash, copy_net, read_scenario
-    from pipelines.world.town import TownFiles, build_scenario_town
-
-    sc = read_scenario(Path(ep.scenario_path))
-    routes = None
-    routes_digest = None
-    if ep.routes_path is not None:
-        routes_path = Path(ep.routes_path)
-        if not routes_path.exists():
-            raise FileNotFoundError(f"evaluate: {routes_path} does not exist")
-        if routes_path.resolve() in sc.route_files:
-            raise RouteError(f"evaluate: {routes_path} is one of the scenario's own route files (its traffic), "
-                              "not ego routes: give a separate route or trip file, or none to generate the ego's routes")
-        routes_digest = file_digest(routes_path)
-        import tempfile
-
-        with tempfile.TemporaryDirectory(prefix="cfd-net-") as tmp:
-            net_copy = Path(tmp) / "net.net.xml"
-            copy_net(sc.net, net_copy)
-            routes = user_routes(routes_path, read_net(net_copy), sc.name, params)
-    key = content_hash(sc, ep.scenario_traffic, routes_digest, params.towns.model_dump(mode="json"),
-                       params.world.model_dump(mode="json", include={"ego_length", "ego_width", "step_length"}), town_code())
-    town_dir = USER_TOWNS / f"{scenario_town_name(ep)}-{key}"
-    files = TownFiles(town_dir)
-    if not files.summary.exists():
-        build_scenario_town(sc, params.towns, params.world, town_dir, traffic=ep.scenario_traffic, routes=routes)
-    routes = read_routes(files.routes)
-    plan_all(read_net(files.net), routes)
-    return scenario_town_name(ep), town_dir, routes
-
-
-def select_routes(routes, ep) -> dict[str, list]:
-    out = {}
-    for kind in ep.route_kinds:
-        rs = [r for r in routes if r.kind == kind]
-        if ep.max_routes_per_kind:
-            rs = rs[: ep.max_routes_per_kind]
-        if rs:
-            out[kind] = rs
-    return out
+    if ep.checkpoint is None or "learner" not in ep.agents:
+        return None
+    if not Path(ep.checkpoint).exists():
+        raise FileNotFoundError(f"evaluate: checkpoint {ep.checkpoint} does not exist")
+    return file_sha256(Path(ep.checkpoint))
 
 
 # --------------------------------------------------------------------------- one route
@@ -233,62 +160,20 @@ def build_agent(name: str, ep, params):
     return agent, SensorSuite(trained_on, only=agent.required_sensors()), trained_on.targets
 
 
-def with_overrides(ep, **over):
-    """``ep`` with the CLI's non-None values; a learner drives ``learner_route_kinds`` and draws replays only with
-    ``learner_replay``, unless the CLI says otherwise. A bad value is a one-line ParamsError."""
-    from pydantic import ValidationError
-
-    from pipelines.params import ParamsError
-
-    over = {k: v for k, v in over.items() if v is not None}
-    if "learner" in over.get("agents", ep.agents):
-        if "route_kinds" not in over and ep.learner_route_kinds:
-            over["route_kinds"] = ep.learner_route_kinds
-        if "replay" not in over:
-            over["replay"] = ep.replay and ep.learner_replay
-    if not over:
-        return ep
-    try:
-        return type(ep).model_validate({**ep.model_dump(), **over})
-    except ValidationError as e:  # a bad agent name, route set... from the CLI or a deployment: one line each
-        raise ParamsError("; ".join(f"evaluate: {'.'.join(map(str, err['loc'])) or 'params'}: {err['msg']}"
-                                    + (f" (got {err['input']!r})" if err["type"] == "literal_error" else "")
-                                    for err in e.errors())) from None
-
-
-def checkpoint_sha(ep) -> str | None:
-    from pipelines.sensors.dataset import file_sha256
-
-    if ep.checkpoint is None or "learner" not in ep.agents:
-        return None
-    if not Path(ep.checkpoint).exists():
-        raise FileNotFoundError(f"evaluate: checkpoint {ep.checkpoint} does not exist")
-    return file_sha256(Path(ep.checkpoint))
-
-
-def crashed_outcome(route, reason: str):
-    from pipelines.leaderboard.criteria import END_SIMULATION_ERROR, RouteOutcome
-
-    return RouteOutcome(route.id, route.town, route.kind, float(route.length_m), [], 0.0, False, END_SIMULATION_ERROR, 0.0,
-                        failure_reason=reason)
-
-
-@task(name="evaluate-route")
-def evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_json: dict, eval_json: dict, shard: str,
-                   fp: str, seed: int, replay_path: str | None, retries: int) -> dict:
-    """One route in its own process; a dead SUMO (or worker) is retried, then recorded as failed, never lost."""
+def record_crash(errors: list[str], town_dir: str, route_json: dict, agent_name: str, params_json: dict, eval_json: dict,
+                 shard: str, fp: str, seed: int, replay_path: str | None) -> dict:
+    """A route whose SUMO (or worker) died on every attempt: recorded as failed, never lost."""
+    from pipelines.leaderboard.scoring import crashed_outcome
     from pipelines.world.route import Route
 
-    try:
-        return retrying(run_isolated, retries, evaluate_route_worker, town_dir, route_json, agent_name, params_json,
-                        eval_json, shard, fp, seed, replay_path)
-    except RetriesExhausted as e:
-        errors = e.errors
-    route = Route.from_json(route_json)
-    outcome = crashed_outcome(route, f"simulation failed {len(errors)} time(s): " + " | ".join(errors))
+    outcome = crashed_outcome(Route.from_json(route_json), f"simulation failed {len(errors)} time(s): " + " | ".join(errors))
     meta = {"fingerprint": fp, "outcome": outcome.to_json(), "agent": agent_name, "seed": seed}
     write_shard(Path(shard), {}, meta)
     return meta
+
+
+# one route in its own process; a dead SUMO (or worker) is retried, then recorded as failed
+evaluate_route = isolated_task("evaluate-route", evaluate_route_worker, on_exhausted=record_crash)
 
 
 # --------------------------------------------------------------------------- the flow
@@ -322,6 +207,18 @@ def log_mlflow(doc: dict, agent: str, town: str, route_set: str, files: list[Pat
         return run.info.run_id
 
 
+def write_results(od: Path, routes: list, agent: str, town: str, kind: str, extra: dict) -> tuple[dict, list[dict]]:
+    """A route set's ``results.json`` (leaderboard 1.0, with ``extra``: the checkpoint, the scenario) and
+    ``routes.parquet`` from its routes' shards; returns (the results document, the route records)."""
+    from pipelines.leaderboard.scoring import results_document, routes_table, set_records, write_json_atomic
+
+    records = set_records([json.loads((od / "routes" / r.id / "meta.json").read_text())["outcome"] for r in routes])
+    doc = {**results_document(records, len(routes), agent=agent, town=town, route_set=kind), **extra}
+    write_json_atomic(od / "results.json", doc)
+    write_parquet(od / "routes.parquet", routes_table(records, agent))
+    return doc, records
+
+
 @flow(name="evaluate")
 def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, kinds: list[str] | None = None,
                   town: str | None = None, net_path: str | None = None, routes_path: str | None = None,
@@ -331,123 +228,62 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
     """Evaluate every agent on every route of the route sets; returns the leaderboard rows."""
     import polars as pl
 
-    from pipelines.leaderboard.criteria import RouteOutcome
     from pipelines.leaderboard.replay import summary_figure
-    from pipelines.leaderboard.scoring import results_document, route_record, routes_table, summary_row, write_json_atomic
+    from pipelines.leaderboard.scoring import leaderboard, leaderboard_row
 
     params = load(profile)
-    ep = with_overrides(params.evaluate, agents=agents, route_kinds=kinds, town=town, net_path=net_path,
-                        routes_path=routes_path, replay=replay, max_routes_per_kind=max_routes_per_kind,
-                        checkpoint=checkpoint, scenario_path=scenario_path, scenario_traffic=scenario_traffic)
+    ep = eval_params(params, locals())
     root = Path(out) if out else EVAL_ROOT
     ckpt_sha = checkpoint_sha(ep)
     ckpt = {"path": str(ep.checkpoint), "sha256": ckpt_sha} if ckpt_sha else None
     label = {"learner": f"learner[{Path(str(ep.checkpoint)).parent.name}]"} if ckpt else {}
-    town_name, town_dir, routes = resolve_routes(params, ep)
+    town_name, town_dir, routes = resolve_routes(params, ep, town_roots())
     scenario = scenario_info(town_dir) if ep.scenario_path is not None else None
     sets = select_routes(routes, ep)
     if not sets:
         raise ValueError(f"town {town_name} has no routes of kinds {ep.route_kinds}")
+
     params_json, eval_json = params.model_dump(mode="json"), ep.model_dump(mode="json")
-    jobs = []
-    for agent in ep.agents:
-        for kind, rs in sets.items():
-            od = out_dir(root, town_name, agent, kind)
-            for r in rs:
-                fp = route_fingerprint(r, agent, params, ep, ckpt_sha if agent == "learner" else None)
-                jobs.append((agent, kind, r, od / "routes" / r.id, fp, od / "replays" / f"{r.id}.gif"))
-    todo = [j for j in jobs if not shard_complete(j[3], j[4])]
-    futures = [evaluate_route.submit(str(town_dir), r.to_json(), agent, params_json, eval_json, str(shard), fp,
-                                     route_seed(ep.seed, r.id), str(gif) if ep.replay else None, ep.task_runner.retries)
-               for agent, kind, r, shard, fp, gif in todo]
-    raise_if_failed(wait_for({f"{j[0]}/{j[2].id}": fut for j, fut in zip(todo, futures)}, len(jobs), "routes", "route"),
-                    "route")
+    jobs = [Job(f"{agent}/{r.id}", (out_dir(root, town_name, agent, kind) / "routes" / r.id,),
+                route_fingerprint(r, agent, params, ep, ckpt_sha if agent == "learner" else None), route=r, agent=agent)
+            for agent in ep.agents for kind, rs in sets.items() for r in rs]
+
+    def route_args(j: Job) -> tuple:
+        gif = out_dir(root, town_name, j.agent, j.route.kind) / "replays" / f"{j.route.id}.gif"
+        return (str(town_dir), j.route.to_json(), j.agent, params_json, eval_json, str(j.shard), j.fp,
+                route_seed(ep.seed, j.route.id), str(gif) if ep.replay else None)
+
+    _, failed = fan_out(evaluate_route, jobs, route_args, ep.task_runner.retries, "routes", "route")
+    raise_if_failed(failed, "route")
 
     rows = []
     for agent in ep.agents:
         docs = {}
         for kind, rs in sets.items():
             od = out_dir(root, town_name, agent, kind)
-            records = []
-            for i, r in enumerate(rs):
-                meta = json.loads((od / "routes" / r.id / "meta.json").read_text())
-                records.append(route_record(RouteOutcome.from_json(meta["outcome"]), i))
-            doc = results_document(records, len(rs), agent=agent, town=town_name, route_set=kind)
-            if agent == "learner":
-                doc["checkpoint"] = ckpt
-            if scenario:
-                doc["scenario"] = scenario
-            write_json_atomic(od / "results.json", doc)
-            table = routes_table(records, agent)
-            write_parquet(od / "routes.parquet", table)
-            docs[kind] = doc
-            row = {"agent": agent, "town": town_name, "route_set": kind, **summary_row(doc), **population_row(records),
-                   **({"checkpoint_sha256": ckpt_sha} if agent == "learner" else {})}
+            extra = {**({"checkpoint": ckpt} if agent == "learner" else {}), **({"scenario": scenario} if scenario else {})}
+            docs[kind], records = write_results(od, rs, agent, town_name, kind, extra)
+            row = leaderboard_row(docs[kind], records, {"checkpoint_sha256": ckpt_sha} if agent == "learner" else None)
             if mlflow:
-                row["mlflow_run_id"] = log_mlflow(doc, agent, town_name, kind, [od / "results.json", od / "routes.parquet"],
+                row["mlflow_run_id"] = log_mlflow(docs[kind], agent, town_name, kind, [od / "results.json", od / "routes.parquet"],
                                                   label.get(agent, agent), ckpt if agent == "learner" else None)
             rows.append(row)
         save_figure(summary_figure(docs, agent), root / town_name / agent / "summary.png", dpi=90)
     board_path = root / town_name / "leaderboard.json"
-    if board_path.exists():  # keep the rows of agents / route sets this run did not evaluate
-        done = {(r["agent"], r["route_set"]) for r in rows}
-        rows = [r for r in json.loads(board_path.read_text()).get("rows", []) if (r["agent"], r["route_set"]) not in done] + rows
-    board = {"town": town_name, "rows": rows,
-             "per_km": "pooled over routes: sum(count) / sum(RC/100 * km) (leaderboard 2.0); lb1_formula_* is the 1.0 code's",
-             **({"scenario": scenario} if scenario else {})}
+    # the rows of agents / route sets this run did not evaluate are kept
+    previous = json.loads(board_path.read_text()).get("rows", []) if board_path.exists() else None
+    board = leaderboard(town_name, rows, previous, scenario)
     write_json(board_path, board)
-    pl.DataFrame(rows).write_csv(root / town_name / "leaderboard.csv")
+    pl.DataFrame(board["rows"]).write_csv(root / town_name / "leaderboard.csv")
     return board
-
-
-def scenario_info(town_dir: Path) -> dict:
-    """What the results say of a scenario: its file, traffic (its own or generated), demand, layout source and the
-    options the session overrides (the step length among them)."""
-    summary = json.loads((Path(town_dir) / "summary.json").read_text())
-    sc = summary["scenario"]
-    return {"path": sc["path"], "traffic": sc["traffic"], "begin": sc["begin"], "overridden": sc["overridden"],
-            "demand": summary["demand"], "layout": summary["layout"], "content_sha256": sc["content_sha256"],
-            "note": f"run at step length {sc['overridden']['step-length']['used']} s, overriding the scenario's "
-                    f"{sc['overridden']['step-length']['scenario']} s"}
-
-
-def population_row(records: list[dict]) -> dict:
-    """Mean and max over the routes of the town's vehicles and persons during each run (sampled every second)."""
-    pops = [r["meta"]["population"] for r in records if "population" in r["meta"]]
-    if not pops:
-        return {}
-    return {f"{k}_{stat}": float(max(p[k][stat] for p in pops) if stat == "max" else sum(p[k][stat] for p in pops) / len(pops))
-            for k in ("vehicles", "persons") for stat in ("mean", "max")}
 
 
 def evaluate(profile: str | None = None, **kwargs) -> dict:
     """Run the flow on the task runner named in ``evaluate.task_runner``."""
     params = load(profile)
     # bad input is one line before the flow starts (inside it Prefect would log a traceback first)
-    ep = with_overrides(params.evaluate, agents=kwargs.get("agents"), route_kinds=kwargs.get("kinds"),
-                        town=kwargs.get("town"), net_path=kwargs.get("net_path"), routes_path=kwargs.get("routes_path"),
-                        max_routes_per_kind=kwargs.get("max_routes_per_kind"), checkpoint=kwargs.get("checkpoint"),
-                        scenario_path=kwargs.get("scenario_path"), scenario_traffic=kwargs.get("scenario_traffic"))
-    check_inputs(ep)
+    check_inputs(eval_params(params, kwargs))
     return evaluate_flow.with_options(task_runner=task_runner(params.evaluate.task_runner))(profile=profile, **kwargs)
-
-
-def check_inputs(ep) -> None:
-    """The files the evaluation is given exist and are what they are given as (a .sumocfg is a scenario, not a network)."""
-    from pipelines.world.network import check_not_a_config
-    from pipelines.world.route import RouteError
-    from pipelines.world.scenario import read_scenario
-
-    for p in (ep.net_path, ep.routes_path, ep.scenario_path):
-        if p is not None and not Path(p).exists():
-            raise FileNotFoundError(f"evaluate: {p} does not exist")
-    if ep.net_path is not None:
-        check_not_a_config(Path(ep.net_path))
-    if ep.scenario_path is not None:
-        sc = read_scenario(Path(ep.scenario_path))
-        if ep.routes_path is not None and Path(ep.routes_path).resolve() in sc.route_files:
-            raise RouteError(f"evaluate: {ep.routes_path} is one of the scenario's own route files (its traffic), "
-                             "not ego routes: give a separate route or trip file, or none to generate the ego's routes")
 
 
 def print_board(board: dict) -> None:

@@ -228,17 +228,18 @@ def test_user_town_is_keyed_by_content(tmp_path, smoke_params):
     import shutil
 
     import flows.evaluate as fe
+    from pipelines.leaderboard.targets import user_town_dir
     from tests.conftest import recipe_maps
 
     net = tmp_path / "my.net.xml"
     shutil.copyfile(recipe_maps() / "Mini01.net.xml", net)
-    d1 = fe.user_town_dir(net, smoke_params)
+    d1 = user_town_dir(net, smoke_params.towns, fe.town_roots())
     moved = tmp_path / "elsewhere" / "my.net.xml"
     moved.parent.mkdir()
     shutil.copyfile(net, moved)
-    assert fe.user_town_dir(moved, smoke_params) == d1  # the same network elsewhere: the same town
+    assert user_town_dir(moved, smoke_params.towns, fe.town_roots()) == d1  # the same network elsewhere: the same town
     net.write_text(net.read_text().replace('speed="13.89"', 'speed="8.33"', 1))  # edited in place
-    assert fe.user_town_dir(net, smoke_params) != d1
+    assert user_town_dir(net, smoke_params.towns, fe.town_roots()) != d1
 
 
 BRIDGE_NODES = """<nodes>

@@ -233,3 +233,41 @@ def _json_default(o):
     if isinstance(o, float) and not math.isfinite(o):
         return None
     raise TypeError(f"cannot write {type(o).__name__} to JSON")
+
+
+# --------------------------------------------------------------------------- a route set's records, the leaderboard rows
+def crashed_outcome(route, reason: str) -> RouteOutcome:
+    """The outcome of a route whose simulation failed every attempt: "Failed - Simulation crashed", no score."""
+    return RouteOutcome(route.id, route.town, route.kind, float(route.length_m), [], 0.0, False, END_SIMULATION_ERROR, 0.0,
+                        failure_reason=reason)
+
+
+def set_records(outcomes: list[dict]) -> list[dict]:
+    """The route records of one route set, in its order, from the routes' outcomes (``RouteOutcome.to_json``)."""
+    return [route_record(RouteOutcome.from_json(o), i) for i, o in enumerate(outcomes)]
+
+
+def population_row(records: list[dict]) -> dict:
+    """Mean and max over the routes of the town's vehicles and persons during each run (sampled every second)."""
+    pops = [r["meta"]["population"] for r in records if "population" in r["meta"]]
+    if not pops:
+        return {}
+    return {f"{k}_{stat}": float(max(p[k][stat] for p in pops) if stat == "max" else sum(p[k][stat] for p in pops) / len(pops))
+            for k in ("vehicles", "persons") for stat in ("mean", "max")}
+
+
+def leaderboard_row(doc: dict, records: list[dict], extra: dict | None = None) -> dict:
+    """One leaderboard row: the agent, town and route set of a results document, its figures and populations."""
+    cfd = doc["cfd"]
+    return {"agent": cfd["agent"], "town": cfd["town"], "route_set": cfd["route_set"], **summary_row(doc),
+            **population_row(records), **(extra or {})}
+
+
+PER_KM_NOTE = "pooled over routes: sum(count) / sum(RC/100 * km) (leaderboard 2.0); lb1_formula_* is the 1.0 code's"
+
+
+def leaderboard(town: str, rows: list[dict], previous: list[dict] | None = None, scenario: dict | None = None) -> dict:
+    """The town's leaderboard: ``rows``, after the ``previous`` rows of agents / route sets they do not replace."""
+    done = {(r["agent"], r["route_set"]) for r in rows}
+    kept = [r for r in previous or [] if (r["agent"], r["route_set"]) not in done]
+    return {"town": town, "rows": kept + rows, "per_km": PER_KM_NOTE, **({"scenario": scenario} if scenario else {})}
