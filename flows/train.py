@@ -67,6 +67,51 @@ def arm_name(arm: str, seed: int) -> str:
     return f"{arm}_s{seed}"
 
 
+def run_params(mode: str, lp, tp, spec, sources: list[str], init: str | None, meta: dict) -> dict:
+    """Every param of a training run as its MLflow run records them: an arm's design, the data, the train, loss and
+    model params, the inputs."""
+    arm = meta.get("arm")
+    arm_params = {"arm": arm["arm"], "seed": arm["seed"], "budget": arm["budget"], "k": arm["k"], "cf_share": arm["cf_share"],
+                  "init_sha256": meta["init_sha256"], **{f"frames.{o}": n for o, n in arm["frames_by_origin"].items()}} \
+        if arm else {}
+    return {**arm_params, "mode": mode, "size": lp.size, "sources": ",".join(sources), "init": init or "",
+            "train_frames": meta["train_frames"], "val_frames": meta["val_frames"], "parameters": meta["parameters"],
+            **{f"train.{k}": v for k, v in tp.model_dump().items()},
+            **{f"loss.{k}": v for k, v in lp.loss.model_dump().items()},
+            **{f"model.{k}": v for k, v in lp.model_size.model_dump().items()},
+            "inputs": spec.describe()}
+
+
+def run_meta(run_fp: str, mode: str, name: str, sources: list[str], init: str | None, init_sha: str, frames, train_idx,
+             val_idx, model, size: str, arm_meta: dict | None) -> dict:
+    """What every checkpoint of the run records beside its history: the run, its data and the model's size."""
+    import numpy as np
+
+    from pipelines.learner.model import count_parameters
+
+    origins = zip(*np.unique(frames.meta["origin"][train_idx], return_counts=True))
+    return {"fingerprint": run_fp, "mode": mode, "name": name, "sources": sources, "init": init, "init_sha256": init_sha,
+            "train_frames": int(len(train_idx)), "val_frames": int(len(val_idx)),
+            "val_routes": sorted(set(frames.meta["route_id"][val_idx].tolist())),
+            "frames_by_origin": {str(k): int(v) for k, v in origins},
+            "parameters": count_parameters(model), "size": size, **({"arm": arm_meta} if arm_meta else {})}
+
+
+def final_metrics(history: list[dict], trainer, meta: dict, wall: float, load_s: float) -> dict:
+    """metrics.json: the last epoch's validation figures, the run's size and speed (an arm's design too)."""
+    import numpy as np
+
+    final = history[-1] if history else {}
+    metrics = {**{k: final.get(f"val_{k}") for k in HEADLINE}, "epochs": trainer.epoch, "steps": trainer.step,
+               "train_samples_per_s": float(np.mean([h["train_samples_per_s"] for h in history])) if history else 0.0,
+               "train_wall_s": wall, "decode_s": load_s, "train_frames": meta["train_frames"], "val_frames": meta["val_frames"],
+               "frames_by_origin": meta["frames_by_origin"], "init_sha256": meta["init_sha256"]}
+    if "arm" in meta:
+        metrics.update({k: meta["arm"][k] for k in ("arm", "seed", "budget", "k", "k_experiment", "cf_share",
+                                                    "cf_share_source")})
+    return metrics
+
+
 @flow(name="train")
 def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | None = None,
                sources: list[str] | None = None, name: str | None = None, max_steps: int | None = None,
@@ -77,13 +122,14 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
     import torch
     from tqdm import tqdm
 
-    from pipelines.learner.checkpoint import load_checkpoint, read_checkpoint, save_checkpoint
+    from pipelines.learner.arms import ARM_EXTRA_META, arm_schedule
+    from pipelines.learner.checkpoint import load_checkpoint, resume, save_checkpoint
     from pipelines.learner.frames import load_frames, split_by_route
-    from pipelines.learner.model import LearnerModel, count_parameters
+    from pipelines.learner.model import LearnerModel
     from pipelines.learner.spec import input_spec
-    from pipelines.learner.arms import ARM_EXTRA_META
     from pipelines.learner.train import Trainer, epochs_needed
 
+    # the run: what it trains, on which frames, from which checkpoint
     if mode not in ("pretrain", "finetune"):
         raise ValueError(f"mode must be 'pretrain' or 'finetune', not {mode!r}")
     if arm is not None:
@@ -100,7 +146,9 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
     name = name or ("pretrained" if mode == "pretrain" else "finetuned")
     out = LEARNER_ROOT / name
     spec = input_spec(params.sensors, lp.inputs.cameras, lp.inputs.lidar, lp.inputs.n_commands, lp.inputs.speed_scale)
+    sensors_json = params.sensors.model_dump(mode="json")
 
+    # the frames: held-out routes for validation; an arm's at the equal budget, with the arm's schedule
     shards = source_shards(sources)
     t_load = time.perf_counter()
     frames = load_frames(shards, spec, extra_meta=ARM_EXTRA_META if arm is not None else ())
@@ -108,20 +156,15 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
     plan = None
     if arm is None:
         train_idx, val_idx = split_by_route(frames, tp.val_route_fraction, tp.seed)
-    else:  # the arm's frames at the equal budget, then the arm's schedule: the same steps for every arm
-        from pipelines.learner.arms import arm_plan, design
-        from pipelines.learner.train import steps_per_epoch
-
-        fp = params.finetune
-        d = design(frames.meta, fp.arms, fp.budget, fp.cf_share, tp.val_route_fraction, tp.seed)
-        plan = arm_plan(frames.meta, d, arm, seed)
+    else:
+        plan, tp = arm_schedule(frames.meta, params.finetune, tp, arm, seed, max_steps)
         frames = frames.subset(np.concatenate([plan.train, plan.val]))  # frees the frames no arm row uses
         train_idx, val_idx = np.arange(len(plan.train)), np.arange(len(plan.train), len(frames))
-        steps = max_steps or fp.steps
-        tp = tp.model_copy(update={"lr": fp.lr, "warmup_steps": fp.warmup_steps, "max_steps": steps, "seed": seed,
-                                   "epochs": -(-steps // steps_per_epoch(len(train_idx), tp.batch_size))})
+        d = plan.design
         print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, k {plan.k}, cf_share {d.cf_share:.4f} "
-              f"from the {d.cf_share_source}), {steps} steps")
+              f"from the {d.cf_share_source}), {tp.max_steps} steps")
+
+    # the model: new, or the checkpoint fine-tuned; a killed run resumes from its last epoch
     torch.set_num_threads(tp.threads)
     torch.manual_seed(tp.seed)
     init_sha = ""
@@ -131,41 +174,26 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         ck = load_checkpoint(Path(init), lp.size, lp.model_size, spec)
         model, init_sha = ck.model, ck.sha256
     arm_meta = plan.summary() if plan is not None else None
-    run_fp = fingerprint(mode, lp.model_dump(mode="json"), tp.model_dump(mode="json"), params.sensors.model_dump(mode="json"),
+    run_fp = fingerprint(mode, lp.model_dump(mode="json"), tp.model_dump(mode="json"), sensors_json,
                          data_fingerprint(shards), init_sha, code_fingerprint("flows/train.py", "pipelines/learner"),
                          *([arm_meta] if arm_meta else []))
     trainer = Trainer(model, spec, tp, lp.loss, len(train_idx))
-    history: list[dict] = []
     last = out / "last.pt"
-    if last.exists():
-        doc = read_checkpoint(last)
-        if doc["meta"].get("fingerprint") == run_fp and doc.get("train_state"):
-            model.load_state_dict(doc["state_dict"])
-            trainer.load_state(doc["train_state"])
-            history = doc["meta"]["history"]
-            print(f"resuming {name} after epoch {trainer.epoch} (step {trainer.step})")
+    history = resume(last, run_fp, model, trainer)
+    if history is not None:
+        print(f"resuming {name} after epoch {trainer.epoch} (step {trainer.step})")
+    history = history or []
     n_epochs = epochs_needed(len(train_idx), tp)
-    meta_base = {"fingerprint": run_fp, "mode": mode, "name": name, "sources": sources, "init": init, "init_sha256": init_sha,
-                 "train_frames": int(len(train_idx)), "val_frames": int(len(val_idx)),
-                 "val_routes": sorted(set(frames.meta["route_id"][val_idx].tolist())),
-                 "frames_by_origin": {str(k): int(v) for k, v in zip(*np.unique(frames.meta["origin"][train_idx], return_counts=True))},
-                 "parameters": count_parameters(model), "size": lp.size,
-                 **({"arm": arm_meta} if arm_meta else {})}
+    meta = run_meta(run_fp, mode, name, sources, init, init_sha, frames, train_idx, val_idx, model, lp.size, arm_meta)
+
+    # the epochs, each one checkpointed; then the final checkpoint, metrics and history
     t0 = time.perf_counter()
     with mlflow_run("learner", name, tags={"stage": "train", "mode": mode, "profile": params.profile}) as run:
         import mlflow
 
         if arm_meta:
             mlflow.set_tags({"arm": arm, "seed": str(seed)})
-            mlflow.log_params({"arm": arm, "seed": seed, "budget": arm_meta["budget"], "k": arm_meta["k"],
-                               "cf_share": arm_meta["cf_share"], "init_sha256": init_sha,
-                               **{f"frames.{o}": n for o, n in arm_meta["frames_by_origin"].items()}})
-        mlflow.log_params({"mode": mode, "size": lp.size, "sources": ",".join(sources), "init": init or "",
-                           "train_frames": len(train_idx), "val_frames": len(val_idx), "parameters": meta_base["parameters"],
-                           **{f"train.{k}": v for k, v in tp.model_dump().items()},
-                           **{f"loss.{k}": v for k, v in lp.loss.model_dump().items()},
-                           **{f"model.{k}": v for k, v in lp.model_size.model_dump().items()},
-                           "inputs": spec.describe()})
+        mlflow.log_params(run_params(mode, lp, tp, spec, sources, init, meta))
         with tqdm(total=trainer.total_steps, initial=trainer.step, desc=f"train {name}", unit="step") as bar:
             while trainer.epoch < n_epochs:
                 stats = trainer.run_epoch(frames, train_idx, bar)
@@ -174,20 +202,11 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
                        **{f"train_{k}": v for k, v in stats.terms.items()}, **{f"val_{k}": v for k, v in val.items()}}
                 history.append(row)
                 mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "epoch"}, step=stats.epoch)
-                save_checkpoint(last, model, lp.size, params.sensors.model_dump(mode="json"),
-                                {**meta_base, "history": history, "epoch": trainer.epoch, "step": trainer.step},
-                                trainer.state())
-        wall = time.perf_counter() - t0
-        final = history[-1] if history else {}
-        metrics = {**{k: final.get(f"val_{k}") for k in HEADLINE}, "epochs": trainer.epoch, "steps": trainer.step,
-                   "train_samples_per_s": float(np.mean([h["train_samples_per_s"] for h in history])) if history else 0.0,
-                   "train_wall_s": wall, "decode_s": load_s, "train_frames": int(len(train_idx)), "val_frames": int(len(val_idx)),
-                   "frames_by_origin": meta_base["frames_by_origin"], "init_sha256": init_sha}
-        if arm_meta:
-            metrics.update({k: arm_meta[k] for k in ("arm", "seed", "budget", "k", "k_experiment", "cf_share",
-                                                     "cf_share_source")})
-        save_checkpoint(out / "model.pt", model, lp.size, params.sensors.model_dump(mode="json"),
-                        {**meta_base, "history": history, "epoch": trainer.epoch, "step": trainer.step, "metrics": metrics})
+                save_checkpoint(last, model, lp.size, sensors_json,
+                                {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step}, trainer.state())
+        metrics = final_metrics(history, trainer, meta, time.perf_counter() - t0, load_s)
+        save_checkpoint(out / "model.pt", model, lp.size, sensors_json,
+                        {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step, "metrics": metrics})
         write_json(out / "metrics.json", metrics)
         write_csv(out / "history.csv", history)
         mlflow.log_metrics({f"final_{k}": float(v) for k, v in metrics.items() if isinstance(v, (int, float))})

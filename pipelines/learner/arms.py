@@ -171,3 +171,17 @@ def _class_matched_drop(meta: dict, budget_rows: np.ndarray, cf_rows: np.ndarray
                              "in the budget to drop")
         dropped.append(of_class[len(of_class) - n:])
     return np.sort(np.concatenate(dropped)) if dropped else np.zeros(0, np.int64)
+
+
+def arm_schedule(meta: dict, finetune, train, arm: str, seed: int, max_steps: int | None = None):
+    """``arm`` at ``seed`` with its schedule: (its :class:`ArmPlan` at the experiment's equal budget, the train params
+    it runs with). Every arm takes exactly ``finetune.steps`` optimiser steps (``max_steps`` instead when given) at the
+    ``finetune`` learning rate and warm-up, the rest of ``train``'s schedule, and its batch order from ``seed``."""
+    from pipelines.learner.train import steps_per_epoch
+
+    d = design(meta, finetune.arms, finetune.budget, finetune.cf_share, train.val_route_fraction, train.seed)
+    plan = arm_plan(meta, d, arm, seed)
+    steps = max_steps or finetune.steps
+    return plan, train.model_copy(update={"lr": finetune.lr, "warmup_steps": finetune.warmup_steps, "max_steps": steps,
+                                          "seed": seed,
+                                          "epochs": -(-steps // steps_per_epoch(len(plan.train), train.batch_size))})

@@ -106,3 +106,17 @@ def load_checkpoint(path: Path, size_name: str | None = None, size: ModelSize | 
     model.eval()
     return Checkpoint(model, saved_spec, doc["size_name"], saved_size, doc["sensors"], doc["meta"], doc, path,
                       file_sha256(path))
+
+
+def resume(path: Path, fingerprint: str, model, trainer) -> list[dict] | None:
+    """Resume a killed run: when ``path`` (its ``last.pt``) was saved by the same run (its meta's ``fingerprint``) with
+    the trainer's state, load it into ``model`` and ``trainer`` and return the history it recorded; else None."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    doc = read_checkpoint(path)
+    if doc["meta"].get("fingerprint") != fingerprint or not doc.get("train_state"):
+        return None
+    model.load_state_dict(doc["state_dict"])
+    trainer.load_state(doc["train_state"])
+    return doc["meta"]["history"]
