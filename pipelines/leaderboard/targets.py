@@ -104,6 +104,7 @@ def user_town_dir(net_path: Path, towns_params, roots: TownRoots) -> Path:
 
 
 def file_digest(path: Path) -> str:
+    """The SHA-256 of a file's contents: what a user's town is keyed by, not the file's path."""
     from pipelines.sensors.dataset import file_sha256
 
     return file_sha256(Path(path))
