@@ -282,7 +282,7 @@ def evaluate(profile: str | None = None, **kwargs) -> dict:
     """Run the flow on the task runner named in ``evaluate.task_runner``."""
     params = load(profile)
     # bad input is one line before the flow starts (inside it Prefect would log a traceback first)
-    check_inputs(eval_params(params, kwargs))
+    check_inputs(eval_params(params, kwargs), params)
     return evaluate_flow.with_options(task_runner=task_runner(params.evaluate.task_runner))(profile=profile, **kwargs)
 
 

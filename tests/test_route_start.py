@@ -286,3 +286,21 @@ def test_a_users_routes_in_a_scenario_refused_one_line_each(ring, tmp_path):
     assert set(refusals(net, routes, RouteGenParams(), own)) == {"mine_ok", "mine_stub", "mine_busy"}
     out = refusals(net, routes, RouteGenParams(), generated)
     assert set(out) == {"mine_stub"} and out["mine_stub"].startswith("route mine_stub cannot start: its first edge 'BC'")
+
+
+def test_cli_refuses_a_users_route_that_cannot_start_in_one_line(ring, tmp_path, capsys):
+    """``flows.evaluate --net ... --routes ...`` with a route whose first edge is the 0.6 m stub: refused before
+    any town is built or route runs, one line naming the route and the reason (not a crash scored 0)."""
+    import flows.evaluate as fe
+    from flows.common import run_cli
+
+    d, _ = ring
+    routes = tmp_path / "mine.rou.xml"
+    routes.write_text('<routes><route id="mine_stub" edges="BC CD DE EF"/><route id="mine_ok" edges="CD DE EF"/></routes>')
+    with pytest.raises(SystemExit) as exit_:
+        run_cli(fe.main, ["--net", str(d / "ring.net.xml"), "--routes", str(routes), "--no-mlflow",
+                          "--out", str(tmp_path / "eval")])
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert exit_.value.code == 2 and len(lines) == 1, lines
+    assert "1 of 2 routes cannot start: route ring_mine_stub cannot start: its first edge 'BC'" in lines[0], lines[0]
+    assert not (tmp_path / "eval").exists()

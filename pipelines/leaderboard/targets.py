@@ -56,8 +56,35 @@ def _check_ego_routes(sc, routes_path) -> None:
                          "not ego routes: give a separate route or trip file, or none to generate the ego's routes")
 
 
-def check_inputs(ep) -> None:
-    """The files the evaluation is given exist and are what they are given as (a .sumocfg is a scenario, not a network)."""
+def refuse_unstartable_routes(params, ep) -> None:
+    """A user's route that cannot start (a stub first edge, a fringe edge, where the scenario inserts its cars)
+    is refused before any route runs, with one line naming it and why, instead of a crash scored 0."""
+    from pipelines.world.network import read_net
+    from pipelines.world.params import RouteGenParams
+    from pipelines.world.route import RouteError
+    from pipelines.world.route_start import refusals, start_hazards
+    from pipelines.world.scenario import copy_net, read_scenario, scenario_start_hazards
+
+    if ep.routes_path is None or (ep.net_path is None and ep.scenario_path is None):
+        return
+    with tempfile.TemporaryDirectory(prefix="cfd-net-") as tmp:
+        if ep.scenario_path is not None:
+            sc = read_scenario(Path(ep.scenario_path))
+            copy_net(sc.net, Path(tmp) / "net.net.xml")
+            name, net = sc.name, read_net(Path(tmp) / "net.net.xml")
+            hazards = scenario_start_hazards(sc, net, ep.scenario_traffic)
+        else:
+            name, net = Path(ep.net_path).name.split(".")[0], read_net(Path(ep.net_path))
+            hazards = start_hazards(net)
+        routes = user_routes(Path(ep.routes_path), net, name, params.towns)
+    refused = refusals(net, routes, getattr(params.towns, "route_gen", None) or RouteGenParams(), hazards)
+    if refused:
+        raise RouteError(f"evaluate: {len(refused)} of {len(routes)} routes cannot start: " + "; ".join(refused.values()))
+
+
+def check_inputs(ep, params=None) -> None:
+    """The files the evaluation is given exist and are what they are given as (a .sumocfg is a scenario, not a
+    network), and, given ``params``, a user's routes can start."""
     from pipelines.world.network import check_not_a_config
     from pipelines.world.scenario import read_scenario
 
@@ -66,6 +93,8 @@ def check_inputs(ep) -> None:
         check_not_a_config(Path(ep.net_path))
     if ep.scenario_path is not None:
         _check_ego_routes(read_scenario(Path(ep.scenario_path)), ep.routes_path)
+    if params is not None:
+        refuse_unstartable_routes(params, ep)
 
 
 def resolve_routes(params, ep, roots: TownRoots) -> Target:
@@ -75,6 +104,7 @@ def resolve_routes(params, ep, roots: TownRoots) -> Target:
     from pipelines.world.route import read_routes
     from pipelines.world.town import TownFiles, build_town
 
+    refuse_unstartable_routes(params, ep)  # also when the flow runs without check_inputs (a deployment)
     if ep.scenario_path is not None:
         return resolve_scenario(params, ep, roots)
     if ep.net_path is not None:
