@@ -274,6 +274,9 @@ def test_the_agent_drives_from_a_sensor_observation_with_a_real_tiny_model():
         control = agent.run_step(runner_observation(t, seed=k))
         assert isinstance(control, Control) and control.validated() is control
         assert agent.last_debug["reason"] in REASONS and agent.last_debug["waypoints"].shape == (10, 2)
+        rec = agent.debug_record()  # what a collision's explanation reads: the rule, the waypoints, the objects braked for
+        assert rec["reason"] == agent.last_debug["reason"] and rec["objects"] is agent.controller.last_objects
+        assert len(rec["objects"]) == rec["n_objects"]
 
 
 def test_the_agent_refuses_privileged_observations_and_missing_sensors():

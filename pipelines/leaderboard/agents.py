@@ -99,6 +99,15 @@ class Agent(ABC):
     def destroy(self) -> None:
         """Free what the agent holds (called after every route, even a failed one)."""
 
+    def debug_record(self) -> dict | None:
+        """Optional: what the last ``run_step`` decided and why (plain values, arrays, small objects), or None.
+
+        The runner keeps the records of the last seconds (:data:`pipelines.leaderboard.explain.DEBUG_WINDOW_S`)
+        with the state each was decided on, and reads them only at a collision or when the route ends early
+        (:mod:`pipelines.leaderboard.explain`). An agent that keeps the default is never asked.
+        """
+        return None
+
 
 # --------------------------------------------------------------------------- route for sensor agents
 def sensor_observation(state: WorldState, keypoints: RouteKeypoints, targets: TargetsParams,
@@ -175,16 +184,26 @@ class ExpertAgent(Agent):
             expert = Expert(expert_params)
         self.expert = expert
         self.memory = None
+        self.action = None
 
     def setup(self, route: RouteInfo) -> None:
         super().setup(route)
         from pipelines.expert import ExpertMemory
 
         self.memory = ExpertMemory()
+        self.action = None
 
     def run_step(self, obs: PrivilegedObservation) -> Control:
-        action, self.memory = self.expert.act(obs.state, obs.plan, self.memory)
-        return action.control
+        self.action, self.memory = self.expert.act(obs.state, obs.plan, self.memory)
+        return self.action.control
+
+    def debug_record(self) -> dict | None:
+        """The last action's binding hazard (its kind, actor and distance) and target speed."""
+        a = self.action
+        if a is None:
+            return None
+        return {"hazard": a.hazard.name.lower(), "hazard_actor": a.hazard_actor, "hazard_distance": a.hazard_distance,
+                "target_speed": a.target_speed, "action_class": a.action_class.name.lower()}
 
 
 def make_agent(name: str, eval_params, expert_params=None) -> Agent:

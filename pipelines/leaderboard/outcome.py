@@ -38,15 +38,18 @@ class Infraction:
     message: str
     actor: str = ""
     value: float = 0.0  # outside_route_lanes: the percentage
+    # collisions: why (pipelines.leaderboard.explain.collision_cause): partner, geometry, speeds, what the agent said
+    cause: dict = field(default_factory=dict, compare=False, hash=False)
 
     def to_json(self) -> dict:
         return {"kind": self.kind, "time": self.time, "step": self.step, "x": self.x, "y": self.y,
-                "message": self.message, "actor": self.actor, "value": self.value}
+                "message": self.message, "actor": self.actor, "value": self.value,
+                **({"cause": self.cause} if self.cause else {})}
 
     @classmethod
     def from_json(cls, d: dict) -> Infraction:
         return cls(d["kind"], float(d["time"]), int(d["step"]), float(d["x"]), float(d["y"]), d["message"],
-                   d.get("actor", ""), float(d.get("value", 0.0)))
+                   d.get("actor", ""), float(d.get("value", 0.0)), dict(d.get("cause", {})))
 
 
 @dataclass
@@ -66,17 +69,25 @@ class RouteOutcome:
     failure_reason: str = ""  # agent or simulation error text
     outside_lanes_pct: float = 0.0
     meta: dict = field(default_factory=dict)
+    # a route that did not complete: how it ended, in fields and words (pipelines.leaderboard.explain.end_cause)
+    explanation: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
         return {"route_id": self.route_id, "town": self.town, "kind": self.kind, "length_m": self.length_m,
                 "infractions": [i.to_json() for i in self.infractions], "route_completion": self.route_completion,
                 "target_reached": self.target_reached, "end": self.end, "duration_game": self.duration_game,
                 "duration_system": self.duration_system, "failure_reason": self.failure_reason,
-                "outside_lanes_pct": self.outside_lanes_pct, "meta": self.meta}
+                "outside_lanes_pct": self.outside_lanes_pct, "meta": self.meta,
+                **({"explanation": self.explanation} if self.explanation else {})}
 
     @classmethod
     def from_json(cls, d: dict) -> RouteOutcome:
         return cls(d["route_id"], d["town"], d["kind"], float(d["length_m"]),
                    [Infraction.from_json(i) for i in d["infractions"]], float(d["route_completion"]),
                    bool(d["target_reached"]), d["end"], float(d["duration_game"]), float(d.get("duration_system", 0.0)),
-                   d.get("failure_reason", ""), float(d.get("outside_lanes_pct", 0.0)), dict(d.get("meta", {})))
+                   d.get("failure_reason", ""), float(d.get("outside_lanes_pct", 0.0)), dict(d.get("meta", {})),
+                   dict(d.get("explanation", {})))
+
+    def collision_causes(self) -> list[dict]:
+        """The cause of each collision, with its kind and time (collisions recorded before causes existed: none)."""
+        return [{"kind": i.kind, "time": i.time, **i.cause} for i in self.infractions if i.kind.startswith("collisions_") and i.cause]

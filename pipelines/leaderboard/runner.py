@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -25,8 +26,9 @@ from pipelines.leaderboard.criteria import (
     BlockedCriterion, CollisionCriterion, Criterion, InRouteCriterion, OutsideRouteLanesCriterion, RedLightCriterion,
     RouteCompletionCriterion, RouteProgress, RouteTimeoutCriterion, StopSignCriterion,
 )
+from pipelines.leaderboard.explain import DEBUG_WINDOW_S, collision_cause, end_cause, sumo_queue
 from pipelines.leaderboard.lanes import LaneLocator
-from pipelines.leaderboard.outcome import END_AGENT_ERROR, Infraction, RouteOutcome
+from pipelines.leaderboard.outcome import END_AGENT_ERROR, END_BLOCKED, END_TIMEOUT, Infraction, RouteOutcome
 from pipelines.leaderboard.stop_lines import StopLine, town_stop_lines
 from pipelines.leaderboard.params import CriteriaParams, EvaluateParams
 from pipelines.sensors.params import TargetsParams
@@ -37,6 +39,7 @@ from pipelines.world.static_map import StaticMap
 
 TRACE_ACTOR_RADIUS_M = 45.0  # actors kept in the trace for replays
 TRACE_SIGNAL_RADIUS_M = 60.0
+MAX_COLLISION_SNAPSHOTS = 3  # collisions of a route whose last seconds are kept for the collision picture
 
 
 class AgentError(RuntimeError):
@@ -74,16 +77,18 @@ class RouteCriteria:
                  locator: LaneLocator | None = None, stop_lines: Sequence[StopLine] = ()):
         self.plan = plan
         self.p = params
+        self.static_map = static_map
         scale = max(1, int(round(step_length / params.reference_step_s)))  # CARLA's windows are per 20 Hz step
         self.completion = RouteCompletionCriterion(plan, params, window=2 * scale)
         self.in_route = InRouteCriterion(plan, params, window=5 * scale)
         self.outside = OutsideRouteLanesCriterion(plan, locator or LaneLocator(static_map), params, window=3 * scale)
         self.timeout = RouteTimeoutCriterion(plan, params)
+        self.blocked = BlockedCriterion(params)
         # the order of a step's infractions, and of the reasons when two end the route at once
         self.criteria: list[Criterion] = [
             self.completion, self.in_route, self.outside, CollisionCriterion(static_map, params),
             RedLightCriterion(plan, params, stop_lines), StopSignCriterion(plan, params, stop_lines),
-            BlockedCriterion(params), self.timeout,
+            self.blocked, self.timeout,
         ]
         self.timeout_s = self.timeout.timeout_s
         self.infractions: list[Infraction] = []
@@ -96,20 +101,31 @@ class RouteCriteria:
     def ended(self) -> bool:
         return bool(self.end)
 
-    def update(self, state: WorldState) -> list[Infraction]:
-        """Evaluate one step; returns its new infractions and sets ``end`` when the route is over."""
+    def update(self, state: WorldState, debug: Sequence[tuple[WorldState, dict | None]] = ()) -> list[Infraction]:
+        """Evaluate one step; returns its new infractions and sets ``end`` when the route is over.
+
+        A collision gets its cause (:func:`pipelines.leaderboard.explain.collision_cause`), with what the agent's
+        ``debug`` records (``(state, record)`` of its last decisions, oldest first) said before it."""
         if self.ended:
             raise RuntimeError(f"route {self.plan.route.id} already ended ({self.end}); no more updates")
         self.last_state = state
         progress = RouteProgress(*self.plan.project(state.ego.x, state.ego.y, s_hint=self._s))
         self._s = progress.s
         new = [i for c in self.criteria for i in c.update(state, progress)]
+        if new and any(i.kind.startswith("collisions_") for i in new):
+            new = [replace(i, cause=collision_cause(state, i, self.plan, self.static_map, self.outside.locator, progress.s,
+                                                    [(s, d) for s, d in debug if d is not None]))
+                   if i.kind.startswith("collisions_") else i for i in new]
         self.infractions += new
         self.end = next((c.end for c in self.criteria if c.end), "")
         return new
 
-    def finish(self, end: str | None = None, failure_reason: str = "", duration_system: float = 0.0) -> RouteOutcome:
-        """Close the criteria and return the outcome. ``end`` overrides (agent or simulation errors)."""
+    def finish(self, end: str | None = None, failure_reason: str = "", duration_system: float = 0.0,
+               queue: dict | None = None, last_decision: dict | None = None) -> RouteOutcome:
+        """Close the criteria and return the outcome. ``end`` overrides (agent or simulation errors).
+
+        A route that did not complete is explained (``RouteOutcome.explanation``), with the SUMO ``queue`` ahead of
+        the ego (:func:`pipelines.leaderboard.explain.sumo_queue`) and the agent's ``last_decision`` when given."""
         if self._finished is not None:
             return self._finished
         if end:
@@ -125,6 +141,13 @@ class RouteCriteria:
             meta={"timeout_s": self.timeout_s, "outside_lanes_m": self.outside.wrong_distance,
                   "route_deviation_out_m": self.in_route.out_distance},
         )
+        standing = None
+        if st is not None and st.ego.speed < self.blocked.clock.speed:
+            standing = st.time - self.blocked.clock.last_moving
+        self._finished.explanation = end_cause(
+            self.end, st, rc=self._finished.route_completion, route_s=self._s or 0.0, failure=failure_reason,
+            standing_s=standing, queue=queue, last_decision=last_decision, out_of_route_m=self.in_route.out_distance,
+            collisions=self._finished.collision_causes())
         return self._finished
 
 
@@ -138,6 +161,8 @@ class Trace:
     actors: dict[str, list] = field(default_factory=lambda: {k: [] for k in (
         "step", "id", "kind", "parked", "x", "y", "yaw", "length", "width")})
     signals: dict[str, list] = field(default_factory=lambda: {k: [] for k in ("step", "x", "y", "yaw", "state", "kind")})
+    # the first collisions' last seconds: (infraction, [(state, the agent's debug record or None)...]), for pictures
+    collisions: list = field(default_factory=list)
 
     def record(self, state: WorldState, control: Control, new_infractions, plan: RoutePlan, force: bool = False) -> None:
         if not force and state.step % self.every and not new_infractions:
@@ -216,6 +241,11 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     keypoints = route_keypoints(plan, targets)
     info = route_info(plan, keypoints, step_length, params.control_hz, privileged)
     control = Control(0.0, 0.0, 1.0)
+    # the agent's last decisions (its optional debug record, with the state it saw): what it said before a collision
+    debug_record = getattr(agent, "debug_record", None)
+    if getattr(type(agent), "debug_record", None) is Agent.debug_record:  # the default keeps none: not even called
+        debug_record = None
+    recent: deque = deque(maxlen=int(math.ceil(DEBUG_WINDOW_S * params.control_hz)) + 1)
     new = criteria.update(state)
     trace.record(state, control, new, plan, force=True)
     failure = ""
@@ -243,6 +273,7 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
                 t = clock()
                 control = checked_control(agent.run_step(obs))
                 timing["agent"] += clock() - t
+                recent.append((state, debug_record() if debug_record is not None else None))
             except Exception as e:  # noqa: BLE001
                 failure = f"agent failed at t={state.time:.1f} s: {type(e).__name__}: {e}"
                 break
@@ -250,8 +281,11 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
         state = world.step(control)
         timing["world"] += clock() - t
         t = clock()
-        new = criteria.update(state)
+        new = criteria.update(state, recent)
         timing["criteria"] += clock() - t
+        if new and len(trace.collisions) < MAX_COLLISION_SNAPSHOTS:
+            trace.collisions += [(i, [*recent, (state, None)]) for i in new if i.kind.startswith("collisions_")]
+            del trace.collisions[MAX_COLLISION_SNAPSHOTS:]
         trace.record(state, control, new, plan)
         if population and state.step % pop_every == 0:
             pop.append(population())
@@ -266,8 +300,13 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
         pass
     if trace.ego["step"][-1] != state.step:
         trace.record(state, control, [], plan, force=True)
+    queue = None
+    if criteria.end in (END_BLOCKED, END_TIMEOUT) and not failure:
+        queue = world_queue(world)
+    last = next((d for _, d in reversed(recent) if d is not None), None)
     outcome = criteria.finish(end=END_AGENT_ERROR if failure else None, failure_reason=failure,
-                              duration_system=time.perf_counter() - t_wall)
+                              duration_system=time.perf_counter() - t_wall, queue=queue,
+                              last_decision=decision_summary(last))
     outcome.meta["agent"] = agent.name
     outcome.meta["steps"] = state.step
     if pop:
@@ -277,3 +316,29 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
                                       for j, k in enumerate(("vehicles", "persons"))}
     outcome.meta["timing_s"] = {**timing, **{f"agent_{k}": v for k, v in getattr(agent, "timings", {}).items()}}
     return outcome, trace
+
+
+def world_queue(world) -> dict | None:
+    """The SUMO queue ahead of the ego (:func:`pipelines.leaderboard.explain.sumo_queue`) when ``world`` is a running
+    libsumo session; None for any other world, or with the SUMO error's text when SUMO cannot say."""
+    from pipelines.world.session import EGO_ID, World
+
+    if not isinstance(world, World) or not getattr(world, "_running", False):
+        return None
+    try:
+        return sumo_queue(EGO_ID)
+    except Exception as e:  # noqa: BLE001 - an explanation never fails a route
+        return {"error": f"{type(e).__name__}: {e}"}
+
+
+def decision_summary(record: dict | None) -> dict | None:
+    """The plain, JSON-able scalars of an agent's last debug record (its reason or hazard, speeds)."""
+    if not record:
+        return None
+    out = {}
+    for k, v in record.items():
+        if isinstance(v, (bool, str)) or v is None:
+            out[k] = v
+        elif isinstance(v, (int, float, np.floating, np.integer)):
+            out[k] = round(float(v), 3) if math.isfinite(float(v)) else None
+    return out

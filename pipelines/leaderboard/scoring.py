@@ -85,6 +85,11 @@ def route_record(outcome: RouteOutcome, index: int) -> dict:
     }
     if outcome.failure_reason:
         meta["failure_reason"] = outcome.failure_reason
+    causes = outcome.collision_causes()
+    if causes:  # why each collision happened (pipelines.leaderboard.explain); the infraction messages stay 1.0's
+        meta["collisions"] = causes
+    if outcome.explanation:  # how a route that did not complete ended
+        meta["end_cause"] = outcome.explanation
     return {
         "route_id": outcome.route_id,
         "index": index,
@@ -197,6 +202,7 @@ def routes_table(records: list[dict], agent: str):
         rows.append({
             "agent": agent, "route_id": str(r["route_id"]), "town": m.get("town", ""), "kind": m.get("kind", ""),
             "status": r["status"], "end": m.get("end", ""), "failure_reason": m.get("failure_reason", ""),
+            "end_cause": m.get("end_cause", {}).get("summary", ""),
             "DS": float(r["scores"]["score_composed"]), "RC": float(r["scores"]["score_route"]),
             "IS": float(r["scores"]["score_penalty"]), "route_length_m": float(m["route_length"]),
             "km_driven": float(r["scores"]["score_route"] / 100.0 * m["route_length"] / 1000.0),
@@ -211,7 +217,7 @@ def _routes_schema():
     import polars as pl
 
     cols = {"agent": pl.String, "route_id": pl.String, "town": pl.String, "kind": pl.String, "status": pl.String,
-            "end": pl.String, "failure_reason": pl.String, "DS": pl.Float64, "RC": pl.Float64, "IS": pl.Float64,
+            "end": pl.String, "failure_reason": pl.String, "end_cause": pl.String, "DS": pl.Float64, "RC": pl.Float64, "IS": pl.Float64,
             "route_length_m": pl.Float64, "km_driven": pl.Float64, "outside_lanes_pct": pl.Float64,
             "duration_game_s": pl.Float64, "duration_system_s": pl.Float64}
     cols.update({f"n_{k}": pl.Int64 for k in INFRACTION_KEYS})
@@ -237,9 +243,16 @@ def _json_default(o):
 
 # --------------------------------------------------------------------------- a route set's records, the leaderboard rows
 def crashed_outcome(route, reason: str) -> RouteOutcome:
-    """The outcome of a route whose simulation failed every attempt: "Failed - Simulation crashed", no score."""
+    """The outcome of a route whose simulation failed every attempt: "Failed - Simulation crashed", no score.
+
+    ``failure_reason`` is the error in one line (:func:`pipelines.leaderboard.explain.crash_message`); the
+    explanation keeps the first attempt's full text (its traceback) as ``detail``."""
+    from pipelines.leaderboard.explain import crash_message, end_cause
+
+    explanation = end_cause(END_SIMULATION_ERROR, None, rc=0.0, failure=reason)
+    explanation["detail"] = str(reason)[:4000]
     return RouteOutcome(route.id, route.town, route.kind, float(route.length_m), [], 0.0, False, END_SIMULATION_ERROR, 0.0,
-                        failure_reason=reason)
+                        failure_reason=crash_message(reason), explanation=explanation)
 
 
 def set_records(outcomes: list[dict]) -> list[dict]:

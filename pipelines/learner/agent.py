@@ -90,3 +90,10 @@ class LearnerAgent(Agent):
         self.timings["controller"] += time.perf_counter() - t1
         self.last_debug = {**debug, "waypoints": pred["waypoints"].copy()}
         return control
+
+    def debug_record(self) -> dict | None:
+        """The last decision: the controller's rule and speeds (``last_debug``), the waypoints and the objects it read
+        from the density map (ego frame): what a collision's explanation compares with the truth."""
+        if not self.last_debug:
+            return None
+        return {**self.last_debug, "objects": getattr(self.controller, "last_objects", None)}

@@ -301,4 +301,5 @@ class SafetyController:
                  "conflict_distance": distance, "n_objects": len(objects), "aim_angle": aim_angle,
                  "red_light_prob": red_prob, "stop_sign_prob": stop_prob, "junction_prob": float(sigmoid(pred["junction"])),
                  "stop_sign_active": self.stop_sign_active}
+        self.last_objects = objects  # read-only for explanations: the objects this decision braked for (ego frame)
         return control, debug
