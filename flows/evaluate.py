@@ -12,7 +12,9 @@ leaderboard 1.0 layout, ``routes.parquet`` (one row per route), ``routes/<route 
 (the route's outcome and its trace tables, written atomically) and
 ``replays/<route id>.gif``; ``data/eval/<town>/<agent>/summary.png``; and
 ``data/eval/<town>/leaderboard.json`` with one row per agent and route set. Every
-(agent, route set) is an MLflow run named ``<agent>/<town>/<route set>``.
+(agent, route set) is an MLflow run named ``<agent>/<town>/<route set>``. ``<town>`` is
+``--name`` when given, else the town, the network's file name, or the scenario's (its
+folder's when the .sumocfg has a generic name such as ``run.sumocfg`` or ``osm.sumocfg``).
 
 The learner (``--agents learner --checkpoint PATH``) is a sensors-track agent: every control
 step the flow renders the sensors its checkpoint was trained on (the checkpoint's own sensors
@@ -43,7 +45,7 @@ TOWN_ROOT = DATA / "towns"
 USER_TOWNS = EVAL_ROOT / "_towns"  # towns built for a user's network, shared by every output root
 # the flow's arguments that override the evaluate params (``kinds`` is ``route_kinds``)
 OVERRIDES = ("agents", "kinds", "town", "net_path", "routes_path", "replay", "max_routes_per_kind", "checkpoint",
-             "scenario_path", "scenario_traffic")
+             "scenario_path", "scenario_traffic", "name")
 
 
 def town_roots() -> TownRoots:
@@ -224,7 +226,7 @@ def evaluate_flow(profile: str | None = None, agents: list[str] | None = None, k
                   town: str | None = None, net_path: str | None = None, routes_path: str | None = None,
                   replay: bool | None = None, max_routes_per_kind: int | None = None, mlflow: bool = True,
                   checkpoint: str | None = None, out: str | None = None, scenario_path: str | None = None,
-                  scenario_traffic: str | None = None) -> dict:
+                  scenario_traffic: str | None = None, name: str | None = None) -> dict:
     """Evaluate every agent on every route of the route sets; returns the leaderboard rows."""
     import polars as pl
 
@@ -311,6 +313,9 @@ def main(argv=None) -> None:
                                        "or generated on its network in the towns' length bands")
     ap.add_argument("--scenario-traffic", choices=["scenario", "generated"],
                     help="the scenario's own demand (default) or the towns' generated demand on its network")
+    ap.add_argument("--name", help="name the results and MLflow runs (data/eval/<name>/, <agent>/<name>/<set>); default: "
+                                   "the town, the network's file name, or the scenario's (its folder's when the .sumocfg "
+                                   "is called run, osm, simulation...)")
     ap.add_argument("--max-routes", type=int, help="at most this many routes per route set")
     ap.add_argument("--no-replay", action="store_true", help="skip the GIF replays")
     ap.add_argument("--no-mlflow", action="store_true")
@@ -318,7 +323,8 @@ def main(argv=None) -> None:
     board = evaluate(args.profile, agents=args.agents, kinds=args.kinds, town=args.town, net_path=args.net,
                      routes_path=args.routes, replay=False if args.no_replay else None,
                      max_routes_per_kind=args.max_routes, mlflow=not args.no_mlflow, checkpoint=args.checkpoint,
-                     out=args.out, scenario_path=args.scenario, scenario_traffic=args.scenario_traffic)
+                     out=args.out, scenario_path=args.scenario, scenario_traffic=args.scenario_traffic,
+                     name=args.name)
     print_board(board)
 
 

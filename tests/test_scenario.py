@@ -303,3 +303,48 @@ def test_traffic_on_a_bridge_over_the_route_is_not_in_the_egos_world(tmp_path, s
     assert overhead  # cars passed over the ego within 15 m: without the bridge rule they are in its state
     assert not seen
     assert outcome.target_reached and not [i for i in outcome.infractions if i.kind.startswith("collisions")]
+
+
+def test_results_are_named_after_the_scenario_not_a_generic_file_name(tmp_path):
+    from types import SimpleNamespace
+
+    from pipelines.leaderboard.params import EvaluateParams
+    from pipelines.leaderboard.targets import _scenario_cache_name, scenario_name, scenario_town_name
+
+    for rel, name in (("bs3d/run.sumocfg", "bs3d"), ("cologne/sumo/osm.sumocfg", "cologne"), ("a/Simulation.sumocfg", "a"),
+                      ("grid6/grid6.sumocfg", "grid6"), ("x/my_city.sumocfg", "my_city")):
+        assert scenario_name(tmp_path / rel) == name, rel
+
+    def ep(**kw):
+        return SimpleNamespace(**{"name": None, "scenario_path": tmp_path / "bs3d" / "run.sumocfg",
+                                  "scenario_traffic": "scenario", **kw})
+
+    assert scenario_town_name(ep()) == "bs3d" and scenario_town_name(ep(scenario_traffic="generated")) == "bs3d_generated"
+    assert scenario_town_name(ep(name="braunschweig")) == "braunschweig"
+    assert _scenario_cache_name(ep()) == "run"  # built towns keep their cache folder
+    p = EvaluateParams(scenario_path=tmp_path / "bs3d" / "run.sumocfg", name="braunschweig")
+    assert scenario_town_name(p) == "braunschweig"
+    with pytest.raises(ValueError):
+        EvaluateParams(name="../elsewhere")
+
+
+def test_the_name_flag_names_a_towns_results(tmp_path, smoke_params, monkeypatch):
+    from flows.evaluate import main
+
+    monkeypatch.setattr("flows.evaluate.evaluate", lambda profile, **kw: kw)
+    got = {}
+    monkeypatch.setattr("flows.evaluate.print_board", lambda board: got.update(board))
+    main(["--agents", "expert", "--name", "mini_check", "--no-mlflow"])
+    assert got["name"] == "mini_check"
+
+
+def test_the_name_is_the_targets_and_the_town_stays_the_town(mini_town, smoke_params, tmp_path):
+    from pipelines.leaderboard.params import EvaluateParams
+    from pipelines.leaderboard.targets import TownRoots, resolve_routes
+
+    files, _, _ = mini_town
+    roots = TownRoots(files.dir.parent, tmp_path, "code")
+    named = resolve_routes(smoke_params, EvaluateParams(town="Mini01", name="mini_check"), roots)
+    plain = resolve_routes(smoke_params, EvaluateParams(town="Mini01"), roots)
+    assert (named.name, plain.name) == ("mini_check", "Mini01") and named.town_dir == plain.town_dir == files.dir
+    assert [r.id for r in named.routes] == [r.id for r in plain.routes]

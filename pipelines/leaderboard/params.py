@@ -65,6 +65,9 @@ class EvaluateParams(Strict):
         "world.step_length; the ego drives routes_path, or route sets generated on its network when None"))
     scenario_traffic: Literal["scenario", "generated"] = Field("scenario", description=(
         "with scenario_path: the scenario's own demand, or the towns' generated demand on its network instead"))
+    name: str | None = Field(None, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$", description=(
+        "what the results and MLflow runs are named (data/eval/<name>/...); None = the town, the network's file name, or "
+        "the scenario's (its folder's when the .sumocfg's name is generic: run, osm, simulation...)"))
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
     learner_route_kinds: list[Literal["long", "short", "tiny"]] | None = Field(None, description=(
         "route sets the learner policies drive (the experiment's evaluations); None = route_kinds"))

@@ -98,7 +98,8 @@ def check_inputs(ep, params=None) -> None:
 
 
 def resolve_routes(params, ep, roots: TownRoots) -> Target:
-    """The town and routes to evaluate: the scenario's, the user's network's or a town of the towns stage."""
+    """The town and routes to evaluate: the scenario's, the user's network's or a town of the towns stage; the target's
+    name (what the results are named after) is ``ep.name`` when given."""
     from pipelines.leaderboard.routes import plan_all
     from pipelines.world.network import read_net
     from pipelines.world.route import read_routes
@@ -117,14 +118,14 @@ def resolve_routes(params, ep, roots: TownRoots) -> Target:
         town_dir = user_town_dir(net_path, params.towns, roots)
         if not (town_dir / "summary.json").exists():
             build_town(name, net_path, params.towns, town_dir)  # layout and traffic for the user's network
-        return Target(name, town_dir, routes)
+        return Target(ep.name or name, town_dir, routes)
     name = ep.town or params.towns.test
     files = TownFiles(roots.towns / name)
     if not files.routes.exists():
         raise FileNotFoundError(f"town {name}: {files.routes} does not exist (run the towns stage first)")
     routes = read_routes(files.routes)
     plan_all(read_net(files.net), routes)
-    return Target(name, files.dir, routes)
+    return Target(ep.name or name, files.dir, routes)
 
 
 def user_town_dir(net_path: Path, towns_params, roots: TownRoots) -> Path:
@@ -152,11 +153,40 @@ def user_routes(routes_path: Path, net, name: str, towns_params) -> list:
     return parse_sumo_routes(routes_path.read_text(), net, name, source=str(routes_path), params=bands)
 
 
+# .sumocfg names that say nothing of the scenario (OSM web wizard's osm.sumocfg, run.sumocfg, ...): its folder names it
+GENERIC_SCENARIO_NAMES = frozenset({"run", "osm", "simulation", "sim", "scenario", "config", "configuration", "sumo",
+                                    "default", "main", "test", "input", "map", "net", "network"})
+
+
+def scenario_name(path) -> str:
+    """A scenario's name: its .sumocfg's name, or, when that is generic (:data:`GENERIC_SCENARIO_NAMES`), the name of
+    the nearest folder above it that is not (``bs3d/sumo/run.sumocfg`` -> ``bs3d``)."""
+    path = Path(path).resolve()
+    name = path.name.split(".")[0]
+    if name.lower() not in GENERIC_SCENARIO_NAMES:
+        return name
+    for folder in path.parents:
+        if folder.name and folder.name.lower() not in GENERIC_SCENARIO_NAMES:
+            return folder.name
+    return name
+
+
+def _traffic_suffix(ep) -> str:
+    return "" if ep.scenario_traffic == "scenario" else "_generated"
+
+
 def scenario_town_name(ep) -> str:
-    """What a scenario's results, replays and MLflow runs are named after: the .sumocfg's name (with the
-    generated demand instead of its own: ``<name>_generated``)."""
-    name = Path(ep.scenario_path).name.split(".")[0]
-    return name if ep.scenario_traffic == "scenario" else f"{name}_generated"
+    """What a scenario's results, replays and MLflow runs are named after: ``ep.name`` (``--name``) when given, else
+    :func:`scenario_name` (with the generated demand instead of its own: ``<name>_generated``). The scenario's path
+    and content hash stay in the results' ``scenario`` block."""
+    if ep.name:
+        return ep.name
+    return scenario_name(ep.scenario_path) + _traffic_suffix(ep)
+
+
+def _scenario_cache_name(ep) -> str:
+    """The cached town's folder prefix: the .sumocfg's own name, as before names followed the folder (caches kept)."""
+    return Path(ep.scenario_path).name.split(".")[0] + _traffic_suffix(ep)
 
 
 def resolve_scenario(params, ep, roots: TownRoots) -> Target:
@@ -181,7 +211,7 @@ def resolve_scenario(params, ep, roots: TownRoots) -> Target:
             routes = user_routes(routes_path, read_net(net_copy), sc.name, params.towns)
     key = content_hash(sc, ep.scenario_traffic, routes_digest, params.towns.model_dump(mode="json"),
                        params.world.model_dump(mode="json", include={"ego_length", "ego_width", "step_length"}), roots.code)
-    town_dir = roots.user_towns / f"{scenario_town_name(ep)}-{key}"
+    town_dir = roots.user_towns / f"{_scenario_cache_name(ep)}-{key}"
     files = TownFiles(town_dir)
     if not files.summary.exists():
         build_scenario_town(sc, params.towns, params.world, town_dir, traffic=ep.scenario_traffic, routes=routes)
