@@ -10,7 +10,9 @@
 Outputs, under ``data/eval/<town>/<agent>/<route set>/``: ``results.json`` in the
 leaderboard 1.0 layout, ``routes.parquet`` (one row per route), ``routes/<route id>/``
 (the route's outcome and its trace tables, written atomically) and
-``replays/<route id>.gif``; ``data/eval/<town>/<agent>/summary.png``; and
+``replays/<route id>.gif`` (and ``replays/<route id>.collision.png`` for a route with a
+collision: the seconds before each contact, the learner's predicted map and waypoints
+over the truth); ``data/eval/<town>/<agent>/summary.png``; and
 ``data/eval/<town>/leaderboard.json`` with one row per agent and route set. Every
 (agent, route set) is an MLflow run named ``<agent>/<town>/<route set>``. ``<town>`` is
 ``--name`` when given, else the town, the network's file name, or the scenario's (its
@@ -132,6 +134,12 @@ def _evaluate_route(town_dir: str, route_json: dict, agent_name: str, params_jso
         static_map = world.static_map
     tables = trace.tables()
     meta = {"fingerprint": fp, "outcome": outcome.to_json(), "agent": agent_name, "seed": seed}
+    if trace.collisions:  # the seconds before each contact, what the agent predicted over the truth
+        from pipelines.leaderboard.replay import collision_figure
+
+        picture = Path(shard).parent.parent / "replays" / f"{route.id}.collision.png"
+        save_figure(collision_figure(trace.collisions, static_map, plan, f"{agent_name} | {route.id}"), picture)
+        meta["collision_picture"] = str(picture.relative_to(Path(shard).parent.parent))
     write_shard(Path(shard), tables, meta)
     if replay_path:
         t0 = time.perf_counter()

@@ -67,6 +67,7 @@ class Objects:  # a stand-in for the controller's MapObjects (ego frame)
     def __init__(self, xy):
         xy = np.asarray(xy, float).reshape(-1, 2)
         self.x, self.y = xy[:, 0], xy[:, 1]
+        self.yaw, self.length, self.width = np.zeros(len(xy)), np.full(len(xy), 4.5), np.full(len(xy), 1.8)
 
     def __len__(self):
         return len(self.x)
@@ -248,3 +249,20 @@ def test_an_agent_that_crashes_says_where_in_one_line(mini_town, smoke_params):
     e = route_record(outcome, 0)["meta"]["end_cause"]
     assert e["end"] == END_AGENT_ERROR and e["message"] == "agent failed at t=0.5 s: RuntimeError: boom in the policy"
     assert e["time"] == 0.5 and "x" in e and e["summary"].startswith("the agent crashed at")
+
+
+def test_a_collision_picture_draws_the_learners_map_and_waypoints_over_the_truth(tmp_path):
+    from pipelines.leaderboard.replay import collision_figure
+
+    blocker, recs = learner_records([(0.0, 9.0)])
+    i = crash_into(blocker, debug=recs)
+    contact = WorldState(time=0.0, step=20, town="T", ego=ws(0, 50.0).ego, actors=blocker)
+    fig = collision_figure([(i, [*recs, (contact, None)])], road_map(), straight_plan(), "learner | R0")
+    axes = fig.get_axes()
+    assert len(axes) == 3 and axes[0].get_title().startswith("t-2.0 s") and axes[2].get_title().startswith("t+0.0 s")
+    assert "waypoints:" in axes[0].get_title() and "rear-end with a car" in axes[0].get_ylabel() and "map missed it" in axes[0].get_ylabel()
+    orange = [c for c in axes[0].collections if len(c.get_edgecolors()) and tuple(c.get_edgecolors()[0][:3]) ==
+              pytest.approx((0xf5 / 255, 0x79 / 255, 0.0), abs=0.01)]
+    assert len(orange) == 1 and len(orange[0].get_paths()) == 1  # the one predicted object, 9 m beside the car
+    fig.savefig(tmp_path / "c.png")
+    assert (tmp_path / "c.png").stat().st_size > 10_000

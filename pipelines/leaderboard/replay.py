@@ -3,9 +3,13 @@
 The GIF follows the ego over the static map (lanes, buildings, poles), draws the
 traffic and the route's signals from the trace, and marks every infraction where
 and when it happened (a labelled cross that stays for the rest of the replay).
+A route with a collision also gets a still picture (:func:`collision_figure`): the
+seconds before each contact with what the agent predicted drawn over the truth.
 """
 
 from __future__ import annotations
+
+import textwrap
 
 import numpy as np
 
@@ -113,6 +117,94 @@ def render_replay(tables: dict, static_map, plan, infractions: list, title: str,
         frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
     return frames
+
+
+COLLISION_OFFSETS_S = (-2.0, -1.0, 0.0)  # the moments a collision picture shows, relative to the contact
+
+
+def _nearest_record(records: list, t: float):
+    """The state of ``records`` closest to time ``t`` and the agent's debug record decided closest to it (None when
+    the agent kept none, or none within half a second)."""
+    state = min(records, key=lambda sr: abs(sr[0].time - t))[0]
+    said = [sr for sr in records if sr[1] is not None]
+    near = min(said, key=lambda sr: abs(sr[0].time - state.time)) if said else None
+    return state, (near[1] if near is not None and abs(near[0].time - state.time) <= 0.5 else None)
+
+
+def collision_figure(collisions: list, static_map, plan, title: str, view_m: float = 36.0):
+    """One row per collision (``Trace.collisions``: the infraction and its last ``(state, debug record)`` pairs), one
+    panel per :data:`COLLISION_OFFSETS_S`: the truth (the traffic, the partner outlined in red, the ego) and, over it,
+    what the agent said at that moment: the learner's predicted objects (orange, dashed) and waypoints (magenta), the
+    expert's binding hazard; the panel's title says the controller's rule and speeds. A person sees what it missed."""
+    plt = _mpl()
+    from matplotlib.collections import LineCollection, PolyCollection
+
+    from pipelines.leaderboard.explain import collision_words
+
+    rows = len(collisions)
+    fig, axes = plt.subplots(rows, len(COLLISION_OFFSETS_S), figsize=(3.6 * len(COLLISION_OFFSETS_S), 3.9 * rows + 0.4),
+                             dpi=80, squeeze=False)
+    lanes = [ln.shape for ln in static_map.lanes if ln.kind in ("road", "internal")]
+    walks = [ln.shape for ln in static_map.lanes if ln.kind in ("sidewalk", "crossing")]
+    for r, (inf, records) in enumerate(collisions):
+        partner = inf.actor
+        for c, off in enumerate(COLLISION_OFFSETS_S):
+            ax = axes[r, c]
+            state, rec = _nearest_record(records, inf.time + off)
+            ego = state.ego
+            ax.add_collection(LineCollection(lanes, colors="#d3d7cf", linewidths=6, zorder=0))
+            if walks:
+                ax.add_collection(LineCollection(walks, colors="#eeeeec", linewidths=2, zorder=0))
+            if static_map.buildings:
+                ax.add_collection(PolyCollection(static_map.buildings, facecolors="#babdb6", edgecolors="#888a85", zorder=1))
+            if len(static_map.poles):
+                ax.scatter(static_map.poles[:, 0], static_map.poles[:, 1], s=6, c="#2e3436", zorder=2)
+            ax.plot(plan.points[:, 0], plan.points[:, 1], color="#729fcf", lw=1.0, ls="--", zorder=2)
+            a = state.actors
+            if len(a):
+                polys = box_corners(a.x, a.y, a.yaw, a.length, a.width)
+                colours = ["#555753" if p else KIND_COLOURS.get(int(k), "#3465a4") for k, p in zip(a.kind, a.parked)]
+                edges = ["#cc0000" if i == partner else "none" for i in a.ids]
+                ax.add_collection(PolyCollection(list(polys), facecolors=colours, edgecolors=edges, linewidths=2.0, zorder=4))
+            if partner.startswith("building_"):
+                ax.add_collection(PolyCollection([static_map.buildings[int(partner[9:])]], facecolors="none",
+                                                 edgecolors="#cc0000", linewidths=2.0, zorder=4))
+            elif partner.startswith("pole_"):
+                k = int(partner[5:])
+                ax.scatter([static_map.poles[k, 0]], [static_map.poles[k, 1]], s=60, facecolors="none", edgecolors="#cc0000",
+                           linewidths=2.0, zorder=4)
+            ax.add_collection(PolyCollection([box_corners(ego.x, ego.y, ego.yaw, ego.length, ego.width)],
+                                             facecolors="#ef2929", edgecolors="#a40000", zorder=5))
+            said = ""
+            if rec is not None:
+                objs = rec.get("objects")
+                if objs is not None and len(objs):
+                    ox, oy = ego.to_world(np.asarray(objs.x), np.asarray(objs.y))
+                    opoly = box_corners(ox, oy, np.asarray(objs.yaw) + ego.yaw, np.maximum(np.asarray(objs.length), 0.5),
+                                        np.maximum(np.asarray(objs.width), 0.5))
+                    ax.add_collection(PolyCollection(list(opoly), facecolors="none", edgecolors="#f57900", linewidths=1.5,
+                                                     linestyles="--", zorder=6))
+                if "waypoints" in rec:
+                    wp = np.asarray(rec["waypoints"], np.float64).reshape(-1, 2)
+                    wx, wy = ego.to_world(wp[:, 0], wp[:, 1])
+                    ax.plot(np.r_[ego.x, wx], np.r_[ego.y, wy], "-o", color="#ad7fa8", ms=2.5, lw=1.2, zorder=7)
+                if "reason" in rec:
+                    said = f"\n{rec['reason']}: want {rec.get('desired_speed', 0.0):.1f} (wp {rec.get('waypoint_speed', 0.0):.1f}) " \
+                           f"m/s, {rec.get('n_objects', 0)} obj"
+                elif "hazard" in rec:
+                    said = f"\nhazard {rec['hazard']} {rec.get('hazard_actor', '')}"
+            h = view_m / 2
+            ax.set_xlim(ego.x - h, ego.x + h)
+            ax.set_ylim(ego.y - h, ego.y + h)
+            ax.set_aspect("equal")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_title(f"t{state.time - inf.time:+.1f} s  v={ego.speed:.1f} m/s{said}", fontsize=8)
+        if inf.cause:
+            axes[r, 0].set_ylabel("\n".join(textwrap.wrap(collision_words(inf.cause), 55)[:4]), fontsize=7)
+    fig.suptitle(f"{title}\ntruth: boxes (partner in red)  predicted: objects orange dashed, waypoints magenta", fontsize=9)
+    fig.tight_layout()
+    return fig
 
 
 def write_gif(frames: list[np.ndarray], path, fps: float) -> None:
