@@ -334,6 +334,8 @@ stages:
           cache: false
       - data/report/table2.md:
           cache: false
+      - data/report/what_it_hits.md:
+          cache: false
       - data/report/policies.csv:
           cache: false
       - data/report/comparisons.json:

@@ -11,6 +11,7 @@ under ``data/report/``:
 
 * ``table1.md`` (DS / RC / IS, mean ± half-width of the t interval over routes, per policy and
   route set, then per seed), ``table2.md`` (infractions per km, bootstrap intervals),
+  ``what_it_hits.md`` (each policy's collisions by partner and geometry, from their causes),
   ``policies.csv`` (every row of :func:`~pipelines.report.tables.policy_rows`: families, then
   each seed alone);
 * ``comparisons.json``: paired DS tests (``report.comparisons``, cfdriver vs finetuned and vs random
@@ -198,7 +199,8 @@ def log_mlflow(params, rows, comps: dict, metrics: dict, files: list[Path]) -> s
 def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     """Read every evaluation of the experiment and write the report; returns the headline metrics."""
     from pipelines.report import experiment as ex
-    from pipelines.report.tables import comparisons_markdown, table1_markdown, table2_markdown
+    from pipelines.report.tables import (collision_rows, collisions_markdown, comparisons_markdown, table1_markdown,
+                                         table2_markdown)
 
     params = load(profile)
     rp = params.report
@@ -229,6 +231,10 @@ def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     write_text(out / "table1.md", t1)
     write_text(out / "table2.md", f"# Table 2: infractions per km driven\n\npooled rate [{level} bootstrap interval "
                                   f"over routes]\n\n{table2_markdown(fams)}")
+    write_text(out / "what_it_hits.md", "# What each policy hits: collisions by partner and geometry\n\nfrom each "
+                                        "collision's cause (partner, rear-end / side / head-on...; 'Map had it': the "
+                                        "learner's object map had the partner within 2.5 m of its place in the 2 s "
+                                        f"before)\n\n{collisions_markdown(collision_rows(records))}")
     write_csv(out / "policies.csv", rows)
     ds_rows, inf_rows = ex.ds_plot_rows(rows), ex.infraction_plot_rows(rows)
     write_csv(out / "ds_by_policy.csv", ds_rows)
@@ -246,8 +252,8 @@ def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     _save(infractions_figure(inf_rows), out / "figures" / "infractions_per_km.png")
     write_json(out / "metrics.json", clean(metrics))
     if mlflow:
-        files = [out / n for n in ("table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
-                                   "metrics.json")] + sorted((out / "figures").glob("*.png"))
+        files = [out / n for n in ("table1.md", "table2.md", "what_it_hits.md", "comparisons.md", "policies.csv",
+                                   "comparisons.json", "data_sizes.json", "metrics.json")] + sorted((out / "figures").glob("*.png"))
         metrics = {**metrics, "mlflow_run_id": log_mlflow(params, rows, comps, metrics, files)}
     return metrics
 

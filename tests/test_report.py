@@ -231,3 +231,31 @@ def test_pairs_needed_is_the_first_n_that_reaches_the_target():
     assert detectable_difference(30.0, n) <= 11.0 < detectable_difference(30.0, n - 1)
     assert pairs_needed(30.0, 5.5) > 3.5 * n  # half the difference: about 4x the pairs
     assert math.isnan(pairs_needed(math.nan, 11.0))
+
+
+def test_what_it_hits_counts_partner_by_geometry_per_policy():
+    from pipelines.report.tables import collision_rows, collisions_markdown
+
+    def collided(causes):
+        infs = [Infraction("collisions_vehicle" if c["partner"] != "pole" else "collisions_layout", float(k), k, 0.0, 0.0,
+                           "m", actor=f"a{k}", cause=c) for k, c in enumerate(causes)]
+        return route_record(RouteOutcome("r", "T", "short", 500.0, infs, 50.0, False, END_TIMEOUT, 100.0), 0)
+
+    seen = {"partner_predicted": True}
+    missed = {"partner_predicted": False}
+    records = {
+        "learner": [collided([{"partner": "car", "geometry": "rear_end", "in_junction": False, "agent": missed},
+                              {"partner": "car", "geometry": "rear_end", "in_junction": True, "agent": seen},
+                              {"partner": "pole", "geometry": "front", "in_junction": False, "agent": missed}]),
+                    route_record(RouteOutcome("q", "T", "short", 500.0, [], 100.0, True, END_COMPLETED, 50.0), 1)],
+        "expert": [collided([{"partner": "pedestrian", "geometry": "front", "in_junction": True}])],
+        "old": [collided([])],
+    }
+    rows = collision_rows(records)
+    car = rows.filter((rows["policy"] == "learner") & (rows["partner"] == "car")).row(0, named=True)
+    assert (car["geometry"], car["collisions"], car["in_junction"], car["map_predicted"]) == ("rear_end", 2, 1, 1)
+    assert rows.filter(rows["policy"] == "expert")["map_predicted"].to_list() == [None]
+    md = collisions_markdown(rows)
+    assert "## learner" in md and "| car | 2 | 2 | 0 | 1 | 1 |" in md and "| pole | 1 | 0 | 1 | 0 | 0 |" in md
+    assert "Map had it" not in md.split("## expert")[1].split("## learner")[0] and "Map had it" in md.split("## learner")[1]
+    assert "## old" not in md and collisions_markdown(collision_rows({"x": []})) == "No collisions.\n"

@@ -196,3 +196,51 @@ def paired_route_comparison(records_a: list[dict], records_b: list[dict], metric
     result = paired_test(mean["a"], mean["b"], level)
     result["metric"] = metric
     return result
+
+
+# --------------------------------------------------------------------------- what it hits
+HIT_PARTNERS = ("car", "truck_bus", "two_wheeler", "pedestrian", "parked_car", "pole", "building", "unknown")
+HIT_GEOMETRIES = ("rear_end", "hit_from_behind", "side", "head_on", "sideswipe", "front", "rear")
+
+
+def collision_rows(records_by_policy: dict[str, list[dict]]) -> pl.DataFrame:
+    """What each policy hits: one row per (policy, partner, geometry) with its count, the collisions in a junction,
+    and, for the learner, those its object map had near the partner's true place in the 2 s before (null for
+    policies that keep no map). Read from each record's ``meta.collisions`` (``pipelines.leaderboard.explain``)."""
+    counts: dict[tuple, list[int]] = defaultdict(lambda: [0, 0, 0, 0])
+    for policy, records in records_by_policy.items():
+        for r in records:
+            for c in r["meta"].get("collisions", []):
+                n = counts[(policy, c.get("partner", "unknown"), c.get("geometry", ""))]
+                n[0] += 1
+                n[1] += bool(c.get("in_junction"))
+                said = c.get("agent", {})
+                if "partner_predicted" in said:
+                    n[2] += 1
+                    n[3] += bool(said["partner_predicted"])
+    rows = [{"policy": p, "partner": k, "geometry": g, "collisions": n[0], "in_junction": n[1],
+             "map_predicted": n[3] if n[2] else None} for (p, k, g), n in sorted(counts.items())]
+    return pl.DataFrame(rows, schema={"policy": pl.String, "partner": pl.String, "geometry": pl.String,
+                                      "collisions": pl.Int64, "in_junction": pl.Int64, "map_predicted": pl.Int64})
+
+
+def collisions_markdown(rows: pl.DataFrame) -> str:
+    """One table per policy: partners down, geometries across, collision counts; the last columns the ones in a
+    junction and (learners) the ones whose partner the map had."""
+    if not rows.height:
+        return "No collisions.\n"
+    out = []
+    for policy in sorted(set(rows["policy"])):
+        sub = rows.filter(pl.col("policy") == policy)
+        geoms = [g for g in HIT_GEOMETRIES if g in set(sub["geometry"])] + sorted(set(sub["geometry"]) - set(HIT_GEOMETRIES))
+        partners = [p for p in HIT_PARTNERS if p in set(sub["partner"])] + sorted(set(sub["partner"]) - set(HIT_PARTNERS))
+        has_map = sub["map_predicted"].null_count() < sub.height
+        body = []
+        for p in partners:
+            pr = sub.filter(pl.col("partner") == p)
+            cells = [str(int(pr.filter(pl.col("geometry") == g)["collisions"].sum())) for g in geoms]
+            body.append([p.replace("_", " "), str(int(pr["collisions"].sum())), *cells, str(int(pr["in_junction"].sum())),
+                         *([str(int(pr["map_predicted"].fill_null(0).sum()))] if has_map else [])])
+        header = ["Partner", "All", *(g.replace("_", " ") for g in geoms), "In junction", *(["Map had it"] if has_map else [])]
+        out.append(f"## {policy}\n\n" + _markdown(header, body))
+    return "\n".join(out)
