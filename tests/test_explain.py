@@ -266,3 +266,20 @@ def test_a_collision_picture_draws_the_learners_map_and_waypoints_over_the_truth
     assert len(orange) == 1 and len(orange[0].get_paths()) == 1  # the one predicted object, 9 m beside the car
     fig.savefig(tmp_path / "c.png")
     assert (tmp_path / "c.png").stat().st_size > 10_000
+
+
+def test_an_agent_standing_for_nothing_is_told_apart_from_a_queue(mini_town, smoke_params):
+    from pipelines.leaderboard.agents import StandStillAgent
+    from pipelines.leaderboard.runner import run_route
+    from pipelines.world.network import plan_route
+    from pipelines.world.route import read_routes
+    from pipelines.world.session import World
+
+    files, static_map, net = mini_town
+    plan = plan_route(net, next(r for r in read_routes(files.routes) if r.kind == "tiny"))
+    ep = EvaluateParams(criteria=CriteriaParams(blocked_s=15.0))
+    with World(files, smoke_params.world, seed=11, static_map=static_map) as world:
+        outcome, _ = run_route(world, plan, StandStillAgent(), ep, smoke_params.world.step_length)
+    e = outcome.explanation
+    assert outcome.end == END_BLOCKED and e["queue"]["vehicles_ahead"] == 0 and "agent_last" not in e
+    assert e["queue"]["head_waits_for"]["what"] == "nothing_found" and "the agent stood of its own accord" in e["summary"]

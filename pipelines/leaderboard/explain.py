@@ -56,6 +56,17 @@ def _r(v, nd=2):
     return None if v is None or not math.isfinite(float(v)) else round(float(v), nd)
 
 
+def json_scalar(v):
+    """A debug value as JSON: ints and strings kept, floats rounded, anything else as None."""
+    if isinstance(v, (bool, str)) or v is None:
+        return v
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return _r(v, 3)
+    return None
+
+
 # --------------------------------------------------------------------------- collisions
 def partner_kind(state: WorldState, actor_id: str) -> tuple[str, int | None]:
     """(partner kind, index in ``state.actors`` or None) of a collision's ``Infraction.actor``."""
@@ -206,9 +217,8 @@ def learner_said(recs: Sequence[tuple[WorldState, dict]], partner_id: str) -> di
         "waypoints_through_partner": any(through),
         "reasons": dict(reasons.most_common()),
         "speed_capped": bool(capped), "capped_by": capped[-1]["reason"] if capped else "",
-        "last": {k: _r(last[k]) if isinstance(last.get(k), (int, float)) and not isinstance(last.get(k), bool) else last.get(k)
-                 for k in ("reason", "desired_speed", "waypoint_speed", "conflict_distance", "n_objects", "red_light_prob")
-                 if k in last},
+        "last": {k: json_scalar(last[k]) for k in ("reason", "desired_speed", "waypoint_speed", "conflict_distance", "n_objects",
+                                               "red_light_prob") if k in last},
     }
     return out
 
@@ -224,14 +234,24 @@ def expert_said(recs: Sequence[tuple[WorldState, dict]], partner_id: str) -> dic
 def collision_words(c: dict) -> str:
     """One line of a collision cause."""
     where = "in a junction" if c.get("in_junction") else "on a road"
-    s = f"{c['geometry'].replace('_', '-')} with a {c['partner'].replace('_', ' ')} ({c['partner_id']}) {where}, " \
-        f"route {c['route_turn']}, ego at {c['ego_speed']} m/s"
+    partner = f"a {c['partner'].replace('_', ' ')} ({c['partner_id']})"
+    what = f"{partner} at the ego's {c['contact']}" if c["geometry"] in ("front", "side", "rear") \
+        else f"{c['geometry'].replace('_', '-')} with {partner}"
+    s = f"{what} {where}, route {c['route_turn']}, ego at {c['ego_speed']} m/s"
     a = c.get("agent", {})
     if "partner_predicted" in a:
         s += f"; map {'had' if a['partner_predicted'] else 'missed'} it, speed set by {a.get('last', {}).get('reason', '?')}"
     elif "hazard" in a:
         s += f"; expert's hazard {a['hazard']} {a['hazard_actor']}".rstrip()
     return s
+
+
+def decision_summary(record: dict | None) -> dict | None:
+    """The plain, JSON-able scalars of an agent's last debug record (its rule or hazard, its speeds)."""
+    if not record:
+        return None
+    return {k: json_scalar(v) for k, v in record.items()
+            if v is None or isinstance(v, (bool, str, int, float, np.floating, np.integer))}
 
 
 # --------------------------------------------------------------------------- the queue ahead (SUMO)
@@ -325,6 +345,9 @@ def queue_words(q: dict) -> str:
         what = f"pedestrian {w['person']}"
     elif w["what"] == "nothing_found":
         what = "nothing SUMO shows (no light, stop, pedestrian or full exit)"
+        if not q["vehicles_ahead"]:
+            return "nothing in the ego's way that SUMO shows (no queue, light, stop, pedestrian or full exit): " \
+                   "the agent stood of its own accord"
     head = q["chain"][-1] if q["chain"] and q["chain"][-1]["id"] == q["head"] else {}
     state = f" ({head['speed']} m/s, waiting {head['waiting_s']} s)" if head else ""
     who = f"{q['vehicles_ahead']} vehicle(s) ahead in a queue, its head {q['head']}{state} waiting for {what}" \

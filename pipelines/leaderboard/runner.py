@@ -26,7 +26,7 @@ from pipelines.leaderboard.criteria import (
     BlockedCriterion, CollisionCriterion, Criterion, InRouteCriterion, OutsideRouteLanesCriterion, RedLightCriterion,
     RouteCompletionCriterion, RouteProgress, RouteTimeoutCriterion, StopSignCriterion,
 )
-from pipelines.leaderboard.explain import DEBUG_WINDOW_S, collision_cause, end_cause, sumo_queue
+from pipelines.leaderboard.explain import DEBUG_WINDOW_S, collision_cause, decision_summary, end_cause, sumo_queue
 from pipelines.leaderboard.lanes import LaneLocator
 from pipelines.leaderboard.outcome import END_AGENT_ERROR, END_BLOCKED, END_TIMEOUT, Infraction, RouteOutcome
 from pipelines.leaderboard.stop_lines import StopLine, town_stop_lines
@@ -330,15 +330,3 @@ def world_queue(world) -> dict | None:
     except Exception as e:  # noqa: BLE001 - an explanation never fails a route
         return {"error": f"{type(e).__name__}: {e}"}
 
-
-def decision_summary(record: dict | None) -> dict | None:
-    """The plain, JSON-able scalars of an agent's last debug record (its reason or hazard, speeds)."""
-    if not record:
-        return None
-    out = {}
-    for k, v in record.items():
-        if isinstance(v, (bool, str)) or v is None:
-            out[k] = v
-        elif isinstance(v, (int, float, np.floating, np.integer)):
-            out[k] = round(float(v), 3) if math.isfinite(float(v)) else None
-    return out
