@@ -328,7 +328,9 @@ def sumo_queue(ego_id: str = "ego") -> dict:
         pass
     head_wait = float(ls.vehicle.getWaitingTime(head)) if chain else None
     jammed = bool(chain) and ttt is not None and ttt > 0 and head_wait is not None and head_wait >= ttt
-    return {"vehicles_ahead": len(chain), "chain": chain[:5] + chain[-1:] if len(chain) > 6 else chain, "head": head if chain else "", "head_waits_for": _waits_for(ls, head),
+    return {"vehicles_ahead": len(chain), "chain": chain[:5] + chain[-1:] if len(chain) > 6 else chain,
+            "head": head if chain else "", "head_waits_for": _waits_for(ls, head),
+            **({"ego_waits_for": _waits_for(ls, ego_id)} if chain else {}),  # its own light or junction, behind the queue
             "jam": {"head_waiting_s": _r(head_wait, 1), "time_to_teleport_s": ttt, "teleports_so_far": teleports,
                     "jammed": jammed or bool(teleports)}}
 
@@ -348,9 +350,16 @@ def queue_words(q: dict) -> str:
         if not q["vehicles_ahead"]:
             return "nothing in the ego's way that SUMO shows (no queue, light, stop, pedestrian or full exit): " \
                    "the agent stood of its own accord"
+    own = q.get("ego_waits_for", {})
+    if own.get("what") == "red_light":
+        own_words = f"the ego waits at red light {own['tls']} (link {own['link']}, program {own['program']!r}); beyond it "
+    elif own.get("what") == "junction_exit_full":
+        own_words = f"the ego waits at a junction whose exit {own['exit_edge']} is full; "
+    else:
+        own_words = ""
     head = q["chain"][-1] if q["chain"] and q["chain"][-1]["id"] == q["head"] else {}
     state = f" ({head['speed']} m/s, waiting {head['waiting_s']} s)" if head else ""
-    who = f"{q['vehicles_ahead']} vehicle(s) ahead in a queue, its head {q['head']}{state} waiting for {what}" \
+    who = f"{own_words}{q['vehicles_ahead']} vehicle(s) ahead in a queue, its head {q['head']}{state} waiting for {what}" \
         if q["vehicles_ahead"] else f"no queue ahead; the ego faces {what}"
     return who + ("; SUMO deems it jammed" if q["jam"]["jammed"] else "")
 
