@@ -209,6 +209,8 @@ def test_a_route_blocked_behind_a_held_red_says_so(mini_town, smoke_params):
     w = q["head_waits_for"]
     assert w["what"] == "red_light" and w["program"] == "online" and set(w["signal_state"]) == {"r"}, q
     assert e["agent_last"]["hazard"] == "red_light" and e["agent_last"]["hazard_actor"] == w["tls"]
+    held = e["agent_while_standing_s"]
+    assert next(iter(held)) == "red_light" and held["red_light"] > 20.0 and "while standing: red_light" in e["summary"]
     assert q["jam"]["jammed"] is False and q["jam"]["time_to_teleport_s"] is not None
     assert "blocked at" in e["summary"] and f"red light {w['tls']}" in e["summary"] and "red_light" in e["summary"]
 

@@ -390,7 +390,8 @@ def crash_message(text: str) -> str:
 
 def end_cause(end: str, state: WorldState | None, *, rc: float, route_s: float = 0.0, failure: str = "",
               standing_s: float | None = None, queue: dict | None = None, last_decision: dict | None = None,
-              out_of_route_m: float | None = None, collisions: Sequence[dict] = ()) -> dict:
+              held: dict[str, float] | None = None, out_of_route_m: float | None = None,
+              collisions: Sequence[dict] = ()) -> dict:
     """The fields and words of how a route that did not complete ended (empty for a completed route)."""
     if end in (END_COMPLETED, ""):
         return {}
@@ -402,6 +403,8 @@ def end_cause(end: str, state: WorldState | None, *, rc: float, route_s: float =
         out["standing_s"] = _r(standing_s, 1)
     if last_decision:
         out["agent_last"] = last_decision
+    if held and standing_s is not None:  # what held the agent through its last standstill, most first
+        out["agent_while_standing_s"] = {k: _r(v, 1) for k, v in sorted(held.items(), key=lambda kv: -kv[1])}
     if queue is not None:
         out["queue"] = queue
     if collisions:
@@ -422,6 +425,8 @@ def end_cause(end: str, state: WorldState | None, *, rc: float, route_s: float =
         line += f"; the expert's binding hazard {last_decision['hazard']} {last_decision.get('hazard_actor', '')}".rstrip()
     elif last_decision and "reason" in last_decision:
         line += f"; the controller's rule {last_decision['reason']}"
+    if out.get("agent_while_standing_s"):
+        line += " (while standing: " + ", ".join(f"{k} {v} s" for k, v in list(out["agent_while_standing_s"].items())[:3]) + ")"
     if collisions:
         line += f"; after {len(collisions)} collision(s), the last: {collision_words(collisions[-1])}"
     out["summary"] = line

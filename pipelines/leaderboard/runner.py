@@ -121,11 +121,13 @@ class RouteCriteria:
         return new
 
     def finish(self, end: str | None = None, failure_reason: str = "", duration_system: float = 0.0,
-               queue: dict | None = None, last_decision: dict | None = None) -> RouteOutcome:
+               queue: dict | None = None, last_decision: dict | None = None,
+               held: dict[str, float] | None = None) -> RouteOutcome:
         """Close the criteria and return the outcome. ``end`` overrides (agent or simulation errors).
 
         A route that did not complete is explained (``RouteOutcome.explanation``), with the SUMO ``queue`` ahead of
-        the ego (:func:`pipelines.leaderboard.explain.sumo_queue`) and the agent's ``last_decision`` when given."""
+        the ego (:func:`pipelines.leaderboard.explain.sumo_queue`), the agent's ``last_decision`` and what ``held`` it
+        during its last standstill (seconds by binding hazard or controller rule) when given."""
         if self._finished is not None:
             return self._finished
         if end:
@@ -146,7 +148,7 @@ class RouteCriteria:
             standing = st.time - self.blocked.clock.last_moving
         self._finished.explanation = end_cause(
             self.end, st, rc=self._finished.route_completion, route_s=self._s or 0.0, failure=failure_reason,
-            standing_s=standing, queue=queue, last_decision=last_decision, out_of_route_m=self.in_route.out_distance,
+            standing_s=standing, queue=queue, last_decision=last_decision, held=held, out_of_route_m=self.in_route.out_distance,
             collisions=self._finished.collision_causes())
         return self._finished
 
@@ -246,6 +248,8 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     if getattr(type(agent), "debug_record", None) is Agent.debug_record:  # the default keeps none: not even called
         debug_record = None
     recent: deque = deque(maxlen=int(math.ceil(DEBUG_WINDOW_S * params.control_hz)) + 1)
+    held: dict[str, float] = {}  # seconds of the current standstill by the agent's binding hazard or rule
+    still_speed, period_s = params.criteria.blocked_speed, 1.0 / params.control_hz
     new = criteria.update(state)
     trace.record(state, control, new, plan, force=True)
     failure = ""
@@ -273,7 +277,14 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
                 t = clock()
                 control = checked_control(agent.run_step(obs))
                 timing["agent"] += clock() - t
-                recent.append((state, debug_record() if debug_record is not None else None))
+                rec = debug_record() if debug_record is not None else None
+                recent.append((state, rec))
+                if rec is not None:
+                    if state.ego.speed >= still_speed:
+                        held.clear()
+                    else:
+                        why = str(rec.get("hazard", rec.get("reason", "")))
+                        held[why] = held.get(why, 0.0) + period_s
             except Exception as e:  # noqa: BLE001
                 failure = f"agent failed at t={state.time:.1f} s: {type(e).__name__}: {e}"
                 break
@@ -306,7 +317,7 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     last = next((d for _, d in reversed(recent) if d is not None), None)
     outcome = criteria.finish(end=END_AGENT_ERROR if failure else None, failure_reason=failure,
                               duration_system=time.perf_counter() - t_wall, queue=queue,
-                              last_decision=decision_summary(last))
+                              last_decision=decision_summary(last), held=held)
     outcome.meta["agent"] = agent.name
     outcome.meta["steps"] = state.step
     if pop:
