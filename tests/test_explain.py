@@ -99,6 +99,12 @@ def test_the_learner_saw_it_or_missed_it():
     assert c["speed_capped"] is True and c["capped_by"] == "object"
 
 
+def test_the_map_is_not_asked_about_a_pole():
+    _, recs = learner_records([(0.0, 9.0)])
+    c = crash_into(Actors.empty(), smap=road_map(poles=[[52.5, 0.0, 0.2, 6.0]]), debug=recs).cause
+    assert c["agent"]["partner_predicted"] is None and c["agent"]["reasons"] == {"waypoints": 20}
+
+
 def test_only_the_last_two_seconds_count_and_the_expert_says_its_hazard():
     _, recs = learner_records([(0.0, 9.0)], n=40)
     assert decisions_before(recs, "c", 0.0)["records"] == 20

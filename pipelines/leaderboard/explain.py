@@ -211,7 +211,8 @@ def learner_said(recs: Sequence[tuple[WorldState, dict]], partner_id: str) -> di
     capped = [d for _, d in recs if d.get("reason") in ("object", "red_light", "stop_sign")]
     out = {
         "window_s": DEBUG_WINDOW_S, "records": len(recs),
-        "partner_predicted": bool(nearest) and min(nearest) <= PREDICTED_RADIUS_M,
+        # None: the partner is not an actor of the map (a pole, a building) or was never near enough to be in the state
+        "partner_predicted": (min(nearest) <= PREDICTED_RADIUS_M) if nearest else None,
         "partner_predicted_share": _r(np.mean([n <= PREDICTED_RADIUS_M for n in nearest]), 3) if nearest else None,
         "nearest_object_m": {"min": _r(min(nearest)) if nearest else None, "last": _r(nearest[-1]) if nearest else None},
         "waypoints_through_partner": any(through),
@@ -240,7 +241,9 @@ def collision_words(c: dict) -> str:
     s = f"{what} {where}, route {c['route_turn']}, ego at {c['ego_speed']} m/s"
     a = c.get("agent", {})
     if "partner_predicted" in a:
-        s += f"; map {'had' if a['partner_predicted'] else 'missed'} it, speed set by {a.get('last', {}).get('reason', '?')}"
+        if a["partner_predicted"] is not None:
+            s += f"; map {'had' if a['partner_predicted'] else 'missed'} it"
+        s += f"; speed set by {a.get('last', {}).get('reason', '?')}"
     elif "hazard" in a:
         s += f"; expert's hazard {a['hazard']} {a['hazard_actor']}".rstrip()
     return s
