@@ -46,6 +46,7 @@ QUEUE_GAP_M = 20.0  # a leader farther than this from the one behind it is not i
 RED_LIGHT_NEAR_M = 30.0  # a red light this close ahead of the head of a queue is what it waits for
 LANE_END_NEAR_M = 15.0
 PEDESTRIAN_NEAR_M = 12.0
+QUEUE_WORDS_STANDING_S = 5.0  # a route that timed out says what is ahead in words only if the ego stood this long
 
 _WRAPPERS = ("WorkerFailed: ", "WorkerDied: ", "RuntimeError: ", "RetriesExhausted: ")  # flows.common's, around the error
 PARTNERS = ("car", "truck_bus", "two_wheeler", "pedestrian", "parked_car", "pole", "building")
@@ -422,7 +423,8 @@ def end_cause(end: str, state: WorldState | None, *, rc: float, route_s: float =
         out["out_of_route_m"] = _r(out_of_route_m, 1)
     if standing_s is not None and end in (END_BLOCKED, END_TIMEOUT) and standing_s > 1.0:
         line += f", standing {out['standing_s']} s"
-    if queue is not None and "error" not in queue and end in (END_BLOCKED, END_TIMEOUT):
+    standing = standing_s is not None and standing_s >= QUEUE_WORDS_STANDING_S
+    if queue is not None and "error" not in queue and (end == END_BLOCKED or end == END_TIMEOUT and standing):
         line += f"; {queue_words(queue)}"
     if last_decision and "hazard" in last_decision:
         line += f"; the expert's binding hazard {last_decision['hazard']} {last_decision.get('hazard_actor', '')}".rstrip()
