@@ -50,7 +50,7 @@ def main(argv=None) -> dict:
     from flows.collect import route_seed
     from pipelines.counterfactual.drive import is_anchor
     from pipelines.counterfactual.project import Projector
-    from pipelines.counterfactual.realise import realise_at_anchor
+    from pipelines.counterfactual.realise import AnchorFrame, realise_at_anchor
     from pipelines.counterfactual.search import CFSearcher, DiceEngine, QueryResult, make_query
     from pipelines.expert import Expert
     from pipelines.observe.observe import StopMemory, observe
@@ -142,8 +142,8 @@ def main(argv=None) -> dict:
                             st["passing"] += len(passing)
                             t1 = time.perf_counter()
                             rq = res.query  # the target class this path ended with (ours_uncapped may differ from ours)
-                            reals = realise_at_anchor(world, plan, expert, memory, state, action.control, served,
-                                                      [(rq.row, c.raw, rq.slot_ids, rq.target_class) for c in passing], obs,
+                            anchor = AnchorFrame(world, plan, expert, memory, state, action.control, served, obs)
+                            reals = realise_at_anchor(anchor, [(rq.row, c.raw, rq.slot_ids, rq.target_class) for c in passing],
                                                       id_prefix=f"b{key}{n_anchor}", mode="fork") if passing else []
                             st["realise_s"] += time.perf_counter() - t1
                             st["realised"] += sum(r.status == "realised" for r in reals)

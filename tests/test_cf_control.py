@@ -23,7 +23,7 @@ def anchor(mini_town, smoke_params):
     from pipelines.collect.schema import LogBuilder
     from pipelines.counterfactual.constraints import query_spec
     from pipelines.counterfactual.project import Projector
-    from pipelines.counterfactual.realise import realise_at_anchor
+    from pipelines.counterfactual.realise import AnchorFrame, realise_at_anchor
     from pipelines.counterfactual.search import Query, projection_context
     from pipelines.expert import Expert
     from pipelines.observe.observe import observe, round_features
@@ -55,12 +55,12 @@ def anchor(mini_town, smoke_params):
                  (row, cf_row(row, **car_ahead), o.slot_ids, STOP),  # a car standing 12 m ahead
                  (row, cf_row(row, **car_ahead, s0_x=ped_x + 1.0), o.slot_ids, STOP),  # both
                  (row, cf_row(row, s0_x=50.0, s0_y=-12.0), o.slot_ids, GO)]  # the pedestrian out of sight: removed
-        reals = realise_at_anchor(world, plan, expert, memory, state, action.control, False, items, obs, "cf25")
+        anchor = AnchorFrame(world, plan, expert, memory, state, action.control, False, obs)
+        reals = realise_at_anchor(anchor, items, "cf25")
         q = Query("Mini01_short_000:25", row, o.slot_ids, GO, STOP, query_spec(row, obs.n_slots, CF, obs))
         projector = Projector.of_map(static_map, CF, obs)
         controlled = [(f"{q.key}:{j}", r) for j, r in enumerate(reals)]
-        controls = realise_random_controls(world, plan, expert, memory, state, action.control, False, q, controlled,
-                                           projector, CF, obs, ROUTE_SEED, reals[0].null_class, "rnd25")
+        controls = realise_random_controls(anchor, q, controlled, projector, CF, ROUTE_SEED, reals[0].null_class, "rnd25")
         log = LogBuilder(f"{plan.route.id}#random", plan.route.town)
         for i, (_, r) in enumerate(controls):
             log.add(i, r.edited_state, r.expert_action)

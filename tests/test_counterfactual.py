@@ -325,7 +325,7 @@ def _edits_for(state, plan):
 
 @pytest.mark.parametrize("mode", ["reload", "fork"])
 def test_each_edit_kind_realised_and_the_factual_run_continues_unchanged(mini_town, smoke_params, mode):
-    from pipelines.counterfactual.realise import _detour, _in_forked_child, _restore_programs
+    from pipelines.counterfactual.realise import AnchorFrame, _detour, _in_forked_child, _restore_programs
     from pipelines.world.network import plan_route
     from pipelines.world.route import read_routes
 
@@ -339,20 +339,20 @@ def test_each_edit_kind_realised_and_the_factual_run_continues_unchanged(mini_to
         from pathlib import Path
 
         expert = Expert(smoke_params.expert)
+        anchor = AnchorFrame(world, plan, expert, memory, state, action.control, False, OBS)
         edits = _edits_for(state, plan)
         off_net = [MoveActor(edits[0].actor_id, VEHICLE, 1e4, 1e4, 0.0, 1.0)] if isinstance(edits[0], MoveActor) else []
         inserts = [e for e in edits if e.kind == "insert"]
         edits = [e for e in edits if e.kind != "insert"]
         if mode == "fork":
             for e in [edits, off_net, inserts]:
-                got = _in_forked_child(lambda e=e: _detour(world, plan, expert, memory, state, action.control, False, OBS, e, 2), 30)
+                got = _in_forked_child(lambda e=e: _detour(anchor, e, 2), 30)
                 records[len(records)] = got
         else:
             snap = world.checkpoint(Path(tempfile.mkdtemp()) / "a.xml")
             for e in [edits, off_net, inserts]:
                 programs = {}
-                rec = _detour(world, plan, expert, memory, state, action.control, False, OBS, e, 2, force_insert=False,
-                              programs=programs)
+                rec = _detour(anchor, e, 2, force_insert=False, programs=programs)
                 _restore_programs(programs)
                 world.load_state(snap)
                 records[len(records)] = rec

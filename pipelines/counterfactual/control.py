@@ -37,7 +37,7 @@ import numpy as np
 
 from pipelines.counterfactual.edits import Edit, EditPlanError, SetSignal, edit_category, plan_edits
 from pipelines.counterfactual.params import CFParams
-from pipelines.counterfactual.realise import NO_TARGET, Realisation, realise_at_anchor
+from pipelines.counterfactual.realise import NO_TARGET, AnchorFrame, Realisation, realise_at_anchor
 from pipelines.counterfactual.search import Query, projection_context, realisable
 from pipelines.observe.params import ObserveParams
 from pipelines.observe.schema import CHAR_OF_STATE, PAD, SIGNAL, feature_names, slot_col
@@ -126,18 +126,16 @@ def draw_random_edit(q: Query, cf_id: str, pattern: EditPattern, ego: EgoState, 
                       reason=f"no draw of {cf.random_control_attempts} kept the rules and the pattern (last: {last})")
 
 
-def realise_random_controls(world, plan, expert, memory, factual, factual_control, stop_served: bool, q: Query,
-                            controlled: list[tuple[str, Realisation]], projector, cf: CFParams, obs: ObserveParams,
-                            route_seed: int, null_class: int, id_prefix: str
+def realise_random_controls(anchor: AnchorFrame, q: Query, controlled: list[tuple[str, Realisation]], projector,
+                            cf: CFParams, route_seed: int, null_class: int, id_prefix: str
                             ) -> list[tuple[RandomDraw, Realisation | None]]:
-    """For every ``(cf_id, realisation)`` of a valid CF of query ``q``: its random edit, realised at the same anchor
-    against the anchor's ``null_class`` (None where no draw was kept)."""
-    ctx = projection_context(projector, q, factual)
-    draws = [draw_random_edit(q, cf_id, edit_pattern(r.edits), factual.ego,
-                              control_rng(cf.random_control_seed, route_seed, cf_id), projector, ctx, cf, obs)
+    """For every ``(cf_id, realisation)`` of a valid CF of query ``q``: its random edit, realised at the same
+    ``anchor`` against the anchor's ``null_class`` (None where no draw was kept)."""
+    ctx = projection_context(projector, q, anchor.factual)
+    draws = [draw_random_edit(q, cf_id, edit_pattern(r.edits), anchor.factual.ego,
+                              control_rng(cf.random_control_seed, route_seed, cf_id), projector, ctx, cf, anchor.obs)
              for cf_id, r in controlled]
     items = [(q.row, d.row, q.slot_ids, NO_TARGET) for d in draws if d.row is not None]
-    reals = iter(realise_at_anchor(world, plan, expert, memory, factual, factual_control, stop_served, items, obs,
-                                   id_prefix=id_prefix, mode=cf.realise_mode, timeout_s=cf.detour_timeout_s,
-                                   null_class=null_class))
+    reals = iter(realise_at_anchor(anchor, items, id_prefix=id_prefix, mode=cf.realise_mode,
+                                   timeout_s=cf.detour_timeout_s, null_class=null_class))
     return [(d, next(reals) if d.row is not None else None) for d in draws]

@@ -29,7 +29,7 @@ from pipelines.counterfactual.control import realise_random_controls
 from pipelines.counterfactual.edits import edits_to_json
 from pipelines.counterfactual.params import CFParams
 from pipelines.counterfactual.quality import proximity
-from pipelines.counterfactual.realise import Realisation, edit_caused, realise_at_anchor
+from pipelines.counterfactual.realise import AnchorFrame, Realisation, edit_caused, realise_at_anchor
 from pipelines.counterfactual.search import CFSearcher, make_query
 from pipelines.observe.observe import StopMemory, observe
 from pipelines.observe.params import ObserveParams
@@ -50,6 +50,18 @@ class Step2Result:
     summary: DriveSummary | None = None
     n_anchors: int = 0
     timings: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _DriveSetup:
+    """What every anchor of one step-2 drive shares: the student, the CF searcher, the CF params, the per-feature
+    scale of the distances and the route's world seed (which seeds the random-edit control)."""
+
+    student: object
+    searcher: CFSearcher
+    cf: CFParams
+    scale: np.ndarray
+    route_seed: int
 
 
 def is_anchor(obs_row: np.ndarray, student_class: int, t: float, last_anchor_t: float, cf: CFParams, n_slots: int) -> bool:
@@ -81,7 +93,8 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
     budget = route_time_budget(plan.length)
     res = Step2Result(LogBuilder(route_id, town), LogBuilder(f"{route_id}#cf", town),
                       LogBuilder(f"{route_id}#random", town))
-    timings = {"search": 0.0, "realise": 0.0, "random_control": 0.0, "drive": 0.0}
+    res.timings = timings = {"search": 0.0, "realise": 0.0, "random_control": 0.0, "drive": 0.0}
+    setup = _DriveSetup(student, searcher, cf, scale, route_seed)
     memory = None  # the expert starts with an empty memory (ExpertMemory)
     stop_memory = StopMemory(obs)
     state = world.state()
@@ -99,8 +112,8 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
             if is_anchor(row, sc, state.time, last_anchor, cf, obs.n_slots):
                 last_anchor = state.time
                 res.n_anchors += 1
-                _anchor(world, plan, expert, memory, state, action, served, o, frame, student, searcher, obs, cf, scale,
-                        route_seed, res, timings)
+                anchor = AnchorFrame(world, plan, expert, memory, state, action.control, served, obs)
+                _anchor(anchor, action, o, frame, setup, res)
             frame += 1
         timings["drive"] += time.perf_counter() - t0
         outcome = route_outcome(state, plan, budget, standstill)
@@ -112,25 +125,25 @@ def drive_with_counterfactuals(world, plan, expert, student, searcher: CFSearche
         if progress is not None and int(state.ego.route_s) > progress.n:
             progress.update(int(state.ego.route_s) - progress.n)
     res.summary = DriveSummary(route_id, town, outcome, frame, state.step, state.time, plan.length, state.ego.route_s, timings)
-    res.timings = timings
     return res
 
 
-def _anchor(world, plan, expert, memory, state, action, served, o, frame, student, searcher, obs, cf, scale, route_seed,
-            res: Step2Result, timings) -> None:
-    names = feature_names(obs.n_slots)
-    route_id, town = plan.route.id, plan.route.town
+def _anchor(anchor: AnchorFrame, action, o, frame: int, setup: _DriveSetup, res: Step2Result) -> None:
+    """Search the CFs of one anchor frame (its expert ``action`` and observation ``o``), realise the passing ones
+    and their random-edit controls, and add their rows and edited states to ``res``."""
+    student, cf, scale, timings = setup.student, setup.cf, setup.scale, res.timings
+    names = feature_names(anchor.obs.n_slots)
+    route_id, town = anchor.plan.route.id, anchor.plan.route.town
     key = f"{route_id}:{frame}"
     t0 = time.perf_counter()
-    q = make_query(key, o.features, o.slot_ids, student, cf, obs)
-    qr = searcher.search(q, state)
+    q = make_query(key, o.features, o.slot_ids, student, cf, anchor.obs)
+    qr = setup.searcher.search(q, anchor.factual)
     q = qr.query  # with the target class the CFs were found for
     t1 = time.perf_counter()
     timings["search"] += t1 - t0
     passing = [c for c in qr.candidates if c.passes]
     items = [(q.row, c.raw, q.slot_ids, q.target_class) for c in passing]
-    reals = realise_at_anchor(world, plan, expert, memory, state, action.control, served, items, obs,
-                              id_prefix=f"cf{frame}", mode=cf.realise_mode, timeout_s=cf.detour_timeout_s)
+    reals = realise_at_anchor(anchor, items, id_prefix=f"cf{frame}", mode=cf.realise_mode, timeout_s=cf.detour_timeout_s)
     null_class = reals[0].null_class if reals else -1  # every realisation of the anchor carries it
     timings["realise"] += time.perf_counter() - t1
     real_of = {id(c): r for c, r in zip(passing, reals)}
@@ -160,8 +173,8 @@ def _anchor(world, plan, expert, memory, state, action, served, o, frame, studen
     })
     if cf.random_control and controlled:
         t2 = time.perf_counter()
-        controls = realise_random_controls(world, plan, expert, memory, state, action.control, served, q, controlled,
-                                           searcher.projector, cf, obs, route_seed, null_class, id_prefix=f"rnd{frame}")
+        controls = realise_random_controls(anchor, q, controlled, setup.searcher.projector, cf, setup.route_seed,
+                                           null_class, id_prefix=f"rnd{frame}")
         timings["random_control"] += time.perf_counter() - t2
         for (cf_id, cf_real), (draw, r) in zip(controlled, controls):
             l1, l2, sp = proximity(q.row, draw.row, scale) if draw.row is not None else (math.nan, math.nan, 0)

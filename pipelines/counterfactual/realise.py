@@ -1,8 +1,9 @@
 """Realise counterfactuals in the SUMO world: edit, step once, read back, relabel with the expert, restore.
 
 At an anchor frame the caller has the factual state, the expert's factual action and
-memory. For every CF :func:`realise_at_anchor` makes a detour from the factual frame —
-by default in a forked copy of the process (the factual simulation is never edited;
+memory, bundled with the world and the route as an :class:`AnchorFrame`. For every CF
+:func:`realise_at_anchor` makes a detour from the factual frame — by default in a forked copy of
+the process (the factual simulation is never edited;
 measured: SUMO 1.28 segfaulted in the factual step after ~90 move +
 ``loadState`` detours on a Town01 route; a plainer repro with 225 detours did not), or with ``mode="reload"`` by checkpointing the
 world (``World.checkpoint``: save and reload, so the factual branch too continues from a
@@ -38,6 +39,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -49,9 +51,32 @@ from pipelines.observe.params import ObserveParams
 from pipelines.observe.schema import PEDESTRIAN, TWO_WHEELER
 from pipelines.world.state import WorldState, sumo_angle_from_yaw
 
+if TYPE_CHECKING:
+    from pipelines.expert import Expert
+    from pipelines.expert.decision import ExpertMemory
+    from pipelines.world.route import RoutePlan
+    from pipelines.world.session import World
+
 NETWORK_TOLERANCE_M = {"passenger": 4.0, "bicycle": 4.0, "pedestrian": 4.0}
 DETOUR_STEPS = 2
 NO_TARGET = -1  # the target of a null edit or a random edit: none (reaches_target is then always false)
+
+
+@dataclass(frozen=True)
+class AnchorFrame:
+    """What every realisation at one anchor frame starts from: the live world there, the route, the expert with
+    its memory before the frame, the factual state, the expert's factual control (a detour drives the ego with
+    it) and whether the observation counts the stop as served; ``obs`` observes the edited world as the anchor
+    was observed."""
+
+    world: World
+    plan: RoutePlan
+    expert: Expert
+    memory: ExpertMemory | None
+    factual: WorldState
+    factual_control: object
+    stop_served: bool
+    obs: ObserveParams
 
 
 class EditRefused(RuntimeError):
@@ -191,26 +216,26 @@ def realisation_error(edits: list[Edit], edited: WorldState, dt: float, steps: i
     return worst
 
 
-def _detour(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool, obs: ObserveParams,
-            edits: list[Edit], target: int, force_insert: bool = True, programs: dict[str, str] | None = None
-            ) -> Realisation:
+def _detour(anchor: AnchorFrame, edits: list[Edit], target: int, force_insert: bool = True,
+            programs: dict[str, str] | None = None) -> Realisation:
     """Apply ``edits``, advance, read and relabel (the caller restores the world, or throws this process away).
 
     ``programs`` (tls id -> program id) receives the program of every signal an edit switched, for the caller to put back.
     """
     programs = {} if programs is None else programs
+    world = anchor.world
     rec = Realisation("refused", edits=edits, edit_kind=edit_kind(edits))
     try:
         for e in edits:
-            apply_edit(e, factual, programs, force_insert)
+            apply_edit(e, anchor.factual, programs, force_insert)
         if force_insert and any(isinstance(e, InsertActor) for e in edits):
             world.resync_actors()  # a vehicle placed at once departs without SUMO reporting it
         # two steps: SUMO reports a moved person's jump as its speed for one step
         for _ in range(DETOUR_STEPS):
-            world.advance(factual_control)
+            world.advance(anchor.factual_control)
         edited = world.state()
-        action, _ = expert.act(edited, plan, memory)
-        o = observe(edited, plan, obs, stop_served)
+        action, _ = anchor.expert.act(edited, anchor.plan, anchor.memory)
+        o = observe(edited, anchor.plan, anchor.obs, anchor.stop_served)
         rec.status = "realised"
         rec.expert_class = int(action.action_class)
         rec.expert_hazard = action.hazard.name.lower()
@@ -277,9 +302,8 @@ def edit_caused(expert_class: int, null_class: int) -> bool:
     return null_class >= 0 and expert_class >= 0 and expert_class != null_class
 
 
-def realise_at_anchor(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool,
-                      items: list[tuple[np.ndarray, np.ndarray, tuple[str, ...], int]], obs: ObserveParams,
-                      id_prefix: str, state_dir: Path | None = None, mode: str = "fork",
+def realise_at_anchor(anchor: AnchorFrame, items: list[tuple[np.ndarray, np.ndarray, tuple[str, ...], int]],
+                      id_prefix: str, *, state_dir: Path | None = None, mode: str = "fork",
                       timeout_s: float = 30.0, null_class: int | None = None) -> list[Realisation]:
     """Realise every ``(query_row, cf_row, slot_ids, target_class)`` of one anchor frame, each attributed
     against the null edit (module docstring): realised here first, unless the caller gives its class
@@ -293,15 +317,15 @@ def realise_at_anchor(world, plan, expert, memory, factual: WorldState, factual_
     planned: list[tuple[list[Edit] | str, int]] = []
     for j, (qrow, cfrow, slot_ids, target) in enumerate(items):
         try:
-            planned.append((plan_edits(qrow, cfrow, slot_ids, factual.ego, obs, new_id_prefix=f"{id_prefix}_{j}"), target))
+            planned.append((plan_edits(qrow, cfrow, slot_ids, anchor.factual.ego, anchor.obs,
+                                       new_id_prefix=f"{id_prefix}_{j}"), target))
         except EditPlanError as e:
             planned.append((str(e), target))
     if not planned:
         return []
     if null_class is None:
         planned.insert(0, ([], NO_TARGET))  # the null edit: the same detour, nothing changed
-    out = _realise_planned(world, plan, expert, memory, factual, factual_control, stop_served, obs, planned, state_dir,
-                           mode, timeout_s)
+    out = _realise_planned(anchor, planned, state_dir, mode, timeout_s)
     if null_class is None:
         null = out.pop(0)
         null_class = null.expert_class if null.status == "realised" else -1
@@ -311,8 +335,7 @@ def realise_at_anchor(world, plan, expert, memory, factual: WorldState, factual_
     return out
 
 
-def _realise_planned(world, plan, expert, memory, factual: WorldState, factual_control, stop_served: bool,
-                     obs: ObserveParams, planned: list[tuple[list[Edit] | str, int]], state_dir: Path | None,
+def _realise_planned(anchor: AnchorFrame, planned: list[tuple[list[Edit] | str, int]], state_dir: Path | None,
                      mode: str, timeout_s: float) -> list[Realisation]:
     """One detour per planned edit list (a string: the reason it could not be planned), in forks or with reloads."""
     out: list[Realisation] = []
@@ -321,13 +344,13 @@ def _realise_planned(world, plan, expert, memory, factual: WorldState, factual_c
             if isinstance(edits, str):
                 out.append(Realisation("not_planned", edits))
                 continue
-            got = _in_forked_child(lambda: _detour(world, plan, expert, memory, factual, factual_control, stop_served,
-                                                   obs, edits, target), timeout_s)
+            got = _in_forked_child(lambda: _detour(anchor, edits, target), timeout_s)
             out.append(got if isinstance(got, Realisation)
                        else Realisation("refused", got, edits=edits, edit_kind=edit_kind(edits)))
         return out
     if mode != "reload":
         raise ValueError(f"realisation mode {mode!r} is not 'fork' or 'reload'")
+    world = anchor.world
     with tempfile.TemporaryDirectory(dir=state_dir) as tmp:
         snap = world.checkpoint(Path(tmp) / "anchor.xml")
         for edits, target in planned:
@@ -336,8 +359,7 @@ def _realise_planned(world, plan, expert, memory, factual: WorldState, factual_c
                 continue
             programs: dict[str, str] = {}
             try:
-                rec = _detour(world, plan, expert, memory, factual, factual_control, stop_served, obs, edits, target,
-                              force_insert=False, programs=programs)
+                rec = _detour(anchor, edits, target, force_insert=False, programs=programs)
             finally:
                 try:
                     _restore_programs(programs)
