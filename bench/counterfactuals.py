@@ -51,7 +51,8 @@ def main(argv=None) -> dict:
     from pipelines.counterfactual.drive import is_anchor
     from pipelines.counterfactual.project import Projector
     from pipelines.counterfactual.realise import AnchorFrame, realise_at_anchor
-    from pipelines.counterfactual.search import CFSearcher, DiceEngine, QueryResult, make_query
+    from pipelines.counterfactual.dice_engine import DiceEngine
+    from pipelines.counterfactual.search import CFSearcher, QueryResult, make_query
     from pipelines.expert import Expert
     from pipelines.observe.observe import StopMemory, observe
     from pipelines.observe.schema import feature_names

@@ -145,7 +145,7 @@ def test_block_projection_matches_the_one_row_projection_row_by_row():
 
 
 def test_realisable_student_counts_only_cfs_that_survive_projection():
-    from pipelines.counterfactual.search import RealisableStudent
+    from pipelines.counterfactual.dice_engine import RealisableStudent
 
     class Ahead:  # a stand-in booster: STOP (2) when a vehicle is within 10 m ahead in the ego's lane, else GO
         def inplace_predict(self, X):

@@ -25,7 +25,7 @@ the edits are planned from and what the CF samples table records; the raw DiCE r
 is kept beside it (``dice_`` columns) with the projection distance.
 
 The same :meth:`Projector.block` runs inside DiCE's loop, on every sample DiCE draws
-(:class:`~pipelines.counterfactual.search.RealisableStudent`), so DiCE searches on what
+(:class:`~pipelines.counterfactual.dice_engine.RealisableStudent`), so DiCE searches on what
 the world would realise; :meth:`Projector.one`, the check of each returned CF, is that
 block on one row, so the two cannot disagree.
 """
