@@ -19,9 +19,10 @@ import math
 import numpy as np
 
 from pipelines.sensors.base import Sensor, SensorError, TensorSpec, frame_label, require_map
+from pipelines.sensors.mesh import Mesh
 from pipelines.sensors.params import CameraParams
 from pipelines.sensors.raster import rasterise
-from pipelines.sensors.scene import SKY_RGB, Mesh, dynamic_mesh, town_geometry
+from pipelines.sensors.scene import SKY_RGB, dynamic_mesh, town_geometry
 from pipelines.world.state import WorldState
 from pipelines.world.static_map import StaticMap
 

@@ -6,7 +6,8 @@ against the same content in analytic form (oriented boxes, building walls and ro
 the ground plane), which is exact and much faster than ray-triangle tests.
 
 The static part of a town is built once per :class:`StaticMap` and cut into square
-tiles, so a frame only touches the tiles within the sensor's range.
+tiles, so a frame only touches the tiles within the sensor's range. The mesh type and the
+triangle primitives are in :mod:`~pipelines.sensors.mesh`.
 """
 
 from __future__ import annotations
@@ -17,6 +18,10 @@ from enum import IntEnum
 
 import numpy as np
 
+from pipelines.sensors.mesh import (
+    Mesh, box_mesh, box_triangles, dashed, dedupe, flat_mesh, offset_line, strip_triangles, triangulate_polygon,
+    wall_triangles,
+)
 from pipelines.world.state import ActorKind, Actors, WorldState
 from pipelines.world.static_map import StaticMap
 
@@ -62,7 +67,6 @@ MARKING_WIDTH = 0.15
 MARKING_Z = 0.02
 GROUND_Z = -0.03
 TILE_M = 64.0
-_LIGHT = np.array([0.35, 0.25, 0.90]) / np.linalg.norm([0.35, 0.25, 0.90])
 
 # Signal head geometry: housing from SIGNAL_HEAD_HEIGHT up, three lamps red/yellow/green top to bottom.
 HOUSING_DEPTH, HOUSING_WIDTH, HOUSING_HEIGHT = 0.35, 0.45, 1.05
@@ -79,163 +83,6 @@ def lamp_of_state(ch: str) -> str | None:
     if ch in ("g", "G", "s"):
         return "green"
     return None
-
-
-@dataclass
-class Mesh:
-    """Flat-coloured triangles: ``tris`` (M, 3, 3) float64 world coordinates, ``rgb`` (M, 3) uint8 shaded, ``sem`` (M,) uint8."""
-
-    tris: np.ndarray
-    rgb: np.ndarray
-    sem: np.ndarray
-
-    @classmethod
-    def empty(cls) -> Mesh:
-        return cls(np.zeros((0, 3, 3)), np.zeros((0, 3), np.uint8), np.zeros(0, np.uint8))
-
-    @classmethod
-    def concat(cls, meshes: list[Mesh]) -> Mesh:
-        meshes = [m for m in meshes if len(m.tris)]
-        if not meshes:
-            return cls.empty()
-        return cls(np.concatenate([m.tris for m in meshes]), np.concatenate([m.rgb for m in meshes]),
-                   np.concatenate([m.sem for m in meshes]))
-
-    def __len__(self) -> int:
-        return len(self.tris)
-
-
-def shade(tris: np.ndarray, rgb) -> np.ndarray:
-    """Bake a fixed sun into each triangle's colour (lambert on |normal|, so winding does not matter)."""
-    n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-    k = 0.55 + 0.45 * np.abs(n @ _LIGHT)
-    rgb = np.broadcast_to(np.asarray(rgb, np.float64).reshape(-1, 3), (len(tris), 3))
-    return np.clip(np.rint(rgb * k[:, None]), 0, 255).astype(np.uint8)
-
-
-def _mesh(tris, rgb, sem, shaded=True) -> Mesh:
-    tris = np.asarray(tris, np.float64).reshape(-1, 3, 3)
-    col = shade(tris, rgb) if shaded else np.broadcast_to(np.asarray(rgb, np.uint8).reshape(-1, 3), (len(tris), 3)).copy()
-    return Mesh(tris, col, np.broadcast_to(np.asarray(sem, np.uint8), (len(tris),)).copy())
-
-
-# ---------------------------------------------------------------------- primitives
-# unit box [-0.5, 0.5]^2 x [0, 1]: 12 triangles
-_C = np.array([[-.5, -.5, 0], [.5, -.5, 0], [.5, .5, 0], [-.5, .5, 0], [-.5, -.5, 1], [.5, -.5, 1], [.5, .5, 1], [-.5, .5, 1]])
-_BOX_FACES = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4], [1, 2, 6], [1, 6, 5],
-                       [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]])
-UNIT_BOX_TRIS = _C[_BOX_FACES]  # (12, 3, 3)
-_n = np.cross(UNIT_BOX_TRIS[:, 1] - UNIT_BOX_TRIS[:, 0], UNIT_BOX_TRIS[:, 2] - UNIT_BOX_TRIS[:, 0])
-UNIT_BOX_NORMALS = _n / np.linalg.norm(_n, axis=1, keepdims=True)  # axis-aligned: unchanged by the box's scaling
-
-
-def box_triangles(cx, cy, yaw, length, width, z0, z1) -> np.ndarray:
-    """Oriented boxes (arrays of n) -> (n*12, 3, 3) triangles."""
-    cx, cy, yaw, length, width, z0, z1 = (np.atleast_1d(np.asarray(a, np.float64)) for a in (cx, cy, yaw, length, width, z0, z1))
-    u = UNIT_BOX_TRIS[None]  # (1, 12, 3, 3)
-    lx = u[..., 0] * length[:, None, None]
-    ly = u[..., 1] * width[:, None, None]
-    c, s = np.cos(yaw)[:, None, None], np.sin(yaw)[:, None, None]
-    x = cx[:, None, None] + c * lx - s * ly
-    y = cy[:, None, None] + s * lx + c * ly
-    z = z0[:, None, None] + u[..., 2] * (z1 - z0)[:, None, None]
-    return np.stack([x, y, z], -1).reshape(-1, 3, 3)
-
-
-def box_mesh(cx, cy, yaw, length, width, z0, z1, rgb, sem) -> Mesh:
-    """``rgb`` (n, 3) or (3,), ``sem`` (n,) or scalar: per box."""
-    yaw = np.atleast_1d(np.asarray(yaw, np.float64))
-    n = len(yaw)
-    tris = box_triangles(cx, cy, yaw, length, width, z0, z1)
-    # the same lambert as shade(), from the analytic face normals rotated by yaw (no cross products)
-    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    nx, ny, nz = UNIT_BOX_NORMALS[None, :, 0], UNIT_BOX_NORMALS[None, :, 1], UNIT_BOX_NORMALS[None, :, 2]
-    k = 0.55 + 0.45 * np.abs((c * nx - s * ny) * _LIGHT[0] + (s * nx + c * ny) * _LIGHT[1] + nz * _LIGHT[2])
-    rgb = np.broadcast_to(np.asarray(rgb, np.float64).reshape(-1, 3), (n, 3))
-    col = np.clip(np.rint(rgb[:, None, :] * k[:, :, None]), 0, 255).astype(np.uint8).reshape(-1, 3)
-    sem = np.repeat(np.broadcast_to(np.asarray(sem, np.uint8), (n,)), 12)
-    return Mesh(tris, col, sem.copy())
-
-
-def _vertex_normals(shape: np.ndarray) -> np.ndarray:
-    d = np.diff(shape, axis=0)
-    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
-    t = np.concatenate([d[:1], d[:-1] + d[1:], d[-1:]])
-    t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
-    return np.stack([-t[:, 1], t[:, 0]], 1)  # left normal
-
-
-def strip_triangles(shape: np.ndarray, left: float, right: float, z: float) -> np.ndarray:
-    """A flat band along a polyline from ``right`` to ``left`` metres off its centre (left positive)."""
-    shape = _dedupe(shape)
-    if len(shape) < 2:
-        return np.zeros((0, 3, 3))
-    nrm = _vertex_normals(shape)
-    a, b = shape + nrm * left, shape + nrm * right
-    za = np.full((len(shape), 1), z)
-    a3, b3 = np.hstack([a, za]), np.hstack([b, za])
-    t1 = np.stack([a3[:-1], b3[:-1], b3[1:]], 1)
-    t2 = np.stack([a3[:-1], b3[1:], a3[1:]], 1)
-    return np.concatenate([t1, t2])
-
-
-def wall_triangles(line: np.ndarray, z0: float, z1: float) -> np.ndarray:
-    """Vertical quads along a polyline from z0 to z1."""
-    line = np.asarray(line, np.float64)
-    if len(line) < 2:
-        return np.zeros((0, 3, 3))
-    p, q = line[:-1], line[1:]
-    n = len(p)
-    lo_p, hi_p = np.hstack([p, np.full((n, 1), z0)]), np.hstack([p, np.full((n, 1), z1)])
-    lo_q, hi_q = np.hstack([q, np.full((n, 1), z0)]), np.hstack([q, np.full((n, 1), z1)])
-    return np.concatenate([np.stack([lo_p, lo_q, hi_q], 1), np.stack([lo_p, hi_q, hi_p], 1)])
-
-
-def _dedupe(shape: np.ndarray) -> np.ndarray:
-    shape = np.asarray(shape, np.float64)
-    if len(shape) < 2:
-        return shape
-    keep = np.concatenate([[True], np.linalg.norm(np.diff(shape, axis=0), axis=1) > 1e-6])
-    return shape[keep]
-
-
-def triangulate_polygon(poly: np.ndarray, z: float) -> np.ndarray:
-    """Triangles covering a (possibly concave) polygon at height z."""
-    import shapely
-    from shapely.geometry import Polygon
-
-    poly = _dedupe(poly)
-    if len(poly) < 3:
-        return np.zeros((0, 3, 3))
-    geom = Polygon(poly).buffer(0)
-    if geom.is_empty or geom.area < 1e-6:
-        return np.zeros((0, 3, 3))
-    out = []
-    for tri in shapely.get_parts(shapely.constrained_delaunay_triangles(geom)):
-        xy = np.asarray(tri.exterior.coords)[:3]
-        out.append(np.hstack([xy, np.full((3, 1), z)]))
-    return np.array(out).reshape(-1, 3, 3)
-
-
-def dashed(shape: np.ndarray, on: float = 3.0, off: float = 4.5) -> list[np.ndarray]:
-    """Cut a polyline into dashes of ``on`` metres every ``on + off`` metres."""
-    shape = _dedupe(shape)
-    if len(shape) < 2:
-        return []
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(shape, axis=0), axis=1))])
-    out = []
-    t = 0.0
-    while t + 0.5 < s[-1]:
-        ts = np.linspace(t, min(t + on, s[-1]), 3)
-        out.append(np.stack([np.interp(ts, s, shape[:, 0]), np.interp(ts, s, shape[:, 1])], 1))
-        t += on + off
-    return out
-
-
-def _offset_line(shape: np.ndarray, off: float) -> np.ndarray:
-    shape = _dedupe(shape)
-    return shape + _vertex_normals(shape) * off if len(shape) >= 2 else shape
 
 
 # ---------------------------------------------------------------------- static mesh
@@ -330,7 +177,7 @@ def build_static_mesh(static_map: StaticMap) -> Mesh:
         for y0, y1 in zip(ys[:-1], ys[1:]):
             a, b, c, d = (x0, y0, GROUND_Z), (x1, y0, GROUND_Z), (x1, y1, GROUND_Z), (x0, y1, GROUND_Z)
             g += [[a, b, c], [a, c, d]]
-    parts.append(_mesh(g, COLOUR["terrain"], Sem.TERRAIN))
+    parts.append(flat_mesh(g, COLOUR["terrain"], Sem.TERRAIN))
 
     by_edge: dict[str, list] = {}
     road, sidewalk, marking, centre, crossing = [], [], [], [], []
@@ -345,7 +192,7 @@ def build_static_mesh(static_map: StaticMap) -> Mesh:
         elif ln.kind == "sidewalk":
             sidewalk.append(strip_triangles(ln.shape, ln.width / 2, -ln.width / 2, SIDEWALK_HEIGHT))
             for off in (ln.width / 2, -ln.width / 2):
-                kerb.append(wall_triangles(_offset_line(ln.shape, off), 0.0, SIDEWALK_HEIGHT))
+                kerb.append(wall_triangles(offset_line(ln.shape, off), 0.0, SIDEWALK_HEIGHT))
         elif ln.kind == "walkingarea":
             sidewalk.append(triangulate_polygon(ln.shape, SIDEWALK_HEIGHT))
         elif ln.kind == "crossing":
@@ -357,30 +204,30 @@ def build_static_mesh(static_map: StaticMap) -> Mesh:
         lanes = sorted(lanes, key=lambda ln: int(ln.id.rsplit("_", 1)[1]) if ln.id.rsplit("_", 1)[-1].isdigit() else 0)
         for k, ln in enumerate(lanes):
             if k == 0:  # outer edge line
-                marking.append(strip_triangles(_offset_line(ln.shape, -ln.width / 2 + 0.25), MARKING_WIDTH / 2, -MARKING_WIDTH / 2, MARKING_Z))
+                marking.append(strip_triangles(offset_line(ln.shape, -ln.width / 2 + 0.25), MARKING_WIDTH / 2, -MARKING_WIDTH / 2, MARKING_Z))
             if k == len(lanes) - 1:  # the centre line towards the opposite direction
-                centre.append(strip_triangles(_offset_line(ln.shape, ln.width / 2 - 0.1), MARKING_WIDTH / 2, -MARKING_WIDTH / 2, MARKING_Z))
+                centre.append(strip_triangles(offset_line(ln.shape, ln.width / 2 - 0.1), MARKING_WIDTH / 2, -MARKING_WIDTH / 2, MARKING_Z))
             else:
-                for dash in dashed(_offset_line(ln.shape, ln.width / 2)):
+                for dash in dashed(offset_line(ln.shape, ln.width / 2)):
                     marking.append(strip_triangles(dash, MARKING_WIDTH / 2, -MARKING_WIDTH / 2, MARKING_Z))
 
     def cat(lst):
         return np.concatenate(lst) if lst else np.zeros((0, 3, 3))
 
-    parts.append(_mesh(cat(road), COLOUR["road"], Sem.ROAD, shaded=False))
-    parts.append(_mesh(cat(sidewalk), COLOUR["sidewalk"], Sem.SIDEWALK, shaded=False))
-    parts.append(_mesh(cat(kerb), COLOUR["kerb"], Sem.SIDEWALK))
-    parts.append(_mesh(cat(marking), COLOUR["marking"], Sem.LANE_MARKING, shaded=False))
-    parts.append(_mesh(cat(centre), COLOUR["centre_line"], Sem.LANE_MARKING, shaded=False))
-    parts.append(_mesh(cat(crossing), COLOUR["crossing"], Sem.LANE_MARKING, shaded=False))
+    parts.append(flat_mesh(cat(road), COLOUR["road"], Sem.ROAD, shaded=False))
+    parts.append(flat_mesh(cat(sidewalk), COLOUR["sidewalk"], Sem.SIDEWALK, shaded=False))
+    parts.append(flat_mesh(cat(kerb), COLOUR["kerb"], Sem.SIDEWALK))
+    parts.append(flat_mesh(cat(marking), COLOUR["marking"], Sem.LANE_MARKING, shaded=False))
+    parts.append(flat_mesh(cat(centre), COLOUR["centre_line"], Sem.LANE_MARKING, shaded=False))
+    parts.append(flat_mesh(cat(crossing), COLOUR["crossing"], Sem.LANE_MARKING, shaded=False))
     for i, (poly, h) in enumerate(zip(static_map.buildings, static_map.building_heights)):
-        ring = _dedupe(np.asarray(poly, np.float64))
+        ring = dedupe(np.asarray(poly, np.float64))
         if len(ring) < 3:
             continue
         if np.linalg.norm(ring[0] - ring[-1]) > 1e-6:
             ring = np.vstack([ring, ring[:1]])
         tris = np.concatenate([wall_triangles(ring, 0.0, float(h)), triangulate_polygon(ring, float(h))])
-        parts.append(_mesh(tris, BUILDING_RGB[i % len(BUILDING_RGB)], Sem.BUILDING))
+        parts.append(flat_mesh(tris, BUILDING_RGB[i % len(BUILDING_RGB)], Sem.BUILDING))
     sb = static_boxes(static_map)
     if len(sb):
         rgb = np.where((sb[:, 7] == Sem.TRAFFIC_LIGHT)[:, None], COLOUR["housing"], COLOUR["pole"])
@@ -479,7 +326,7 @@ class TownGeometry:
         self.boxes = static_boxes(static_map)  # (K, 8)
         walls, polys, offs, heights = [], [], [0], []
         for poly, h in zip(static_map.buildings, static_map.building_heights):
-            ring = _dedupe(np.asarray(poly, np.float64))
+            ring = dedupe(np.asarray(poly, np.float64))
             if len(ring) < 3:
                 continue
             if np.linalg.norm(ring[0] - ring[-1]) > 1e-6:
