@@ -50,6 +50,7 @@ def shade(tris: np.ndarray, rgb) -> np.ndarray:
 
 
 def flat_mesh(tris, rgb, sem, shaded=True) -> Mesh:
+    """Triangles of one colour and class as a Mesh, shaded by the fixed sun unless ``shaded`` is false."""
     tris = np.asarray(tris, np.float64).reshape(-1, 3, 3)
     col = shade(tris, rgb) if shaded else np.broadcast_to(np.asarray(rgb, np.uint8).reshape(-1, 3), (len(tris), 3)).copy()
     return Mesh(tris, col, np.broadcast_to(np.asarray(sem, np.uint8), (len(tris),)).copy())
@@ -128,6 +129,7 @@ def wall_triangles(line: np.ndarray, z0: float, z1: float) -> np.ndarray:
 
 
 def dedupe(shape: np.ndarray) -> np.ndarray:
+    """A polyline without its repeated consecutive points."""
     shape = np.asarray(shape, np.float64)
     if len(shape) < 2:
         return shape
@@ -169,5 +171,6 @@ def dashed(shape: np.ndarray, on: float = 3.0, off: float = 4.5) -> list[np.ndar
 
 
 def offset_line(shape: np.ndarray, off: float) -> np.ndarray:
+    """A polyline moved ``off`` metres to its left (negative: right)."""
     shape = dedupe(shape)
     return shape + _vertex_normals(shape) * off if len(shape) >= 2 else shape
