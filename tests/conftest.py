@@ -48,3 +48,15 @@ def mini_town(tmp_path_factory, smoke_params):
     files = TownFiles(root / "Mini01")
     net = read_net(files.net)
     return files, load_static_map("Mini01", files.net, files.layout, net=net), net
+
+
+def build_net(d: Path, name: str, nodes_xml: str, edges_xml: str) -> Path:
+    """A network built by netconvert from plain node and edge XML: ``d/<name>.net.xml``."""
+    from pipelines.world.maps import run_tool, sumo_binary
+
+    (d / f"{name}.nod.xml").write_text(nodes_xml)
+    (d / f"{name}.edg.xml").write_text(edges_xml)
+    out = d / f"{name}.net.xml"
+    run_tool([sumo_binary("netconvert"), "-n", str(d / f"{name}.nod.xml"), "-e", str(d / f"{name}.edg.xml"),
+              "--no-turnarounds", "--no-warnings", "-o", str(out)], "netconvert")
+    return out

@@ -52,13 +52,10 @@ STOPS = """<additional><busStop id="bs" lane="CD_0" startPos="10" endPos="30"/><
 
 @pytest.fixture(scope="module")
 def ring(tmp_path_factory):
-    from pipelines.world.maps import run_tool, sumo_binary
+    from tests.conftest import build_net
 
     d = tmp_path_factory.mktemp("ring")
-    (d / "n.nod.xml").write_text(NODES)
-    (d / "e.edg.xml").write_text(EDGES)
-    run_tool([sumo_binary("netconvert"), "-n", str(d / "n.nod.xml"), "-e", str(d / "e.edg.xml"), "--no-turnarounds",
-              "--no-warnings", "-o", str(d / "ring.net.xml")], "netconvert")
+    build_net(d, "ring", NODES, EDGES)
     (d / "demand.rou.xml").write_text(DEMAND)
     (d / "stops.add.xml").write_text(STOPS)
     return d, read_net(d / "ring.net.xml")

@@ -6,11 +6,10 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-from tests.conftest import REPO
+from tests.conftest import REPO, build_net
 
 ROUTES = """<routes>
     <vType id="scn_car" vClass="passenger" length="4.3" sigma="0"/>
@@ -267,7 +266,6 @@ def test_traffic_on_a_bridge_over_the_route_is_not_in_the_egos_world(tmp_path, s
     from pipelines.leaderboard.agents import ExpertAgent
     from pipelines.leaderboard.routes import parse_sumo_routes
     from pipelines.leaderboard.runner import run_route
-    from pipelines.world.maps import run_tool, sumo_binary
     from pipelines.world.network import grade_separated_edges, plan_route, read_net
     from pipelines.world.scenario import read_scenario
     from pipelines.world.session import World
@@ -275,10 +273,7 @@ def test_traffic_on_a_bridge_over_the_route_is_not_in_the_egos_world(tmp_path, s
 
     d = tmp_path / "bridge"
     d.mkdir()
-    (d / "b.nod.xml").write_text(BRIDGE_NODES)
-    (d / "b.edg.xml").write_text(BRIDGE_EDGES)
-    run_tool([sumo_binary("netconvert"), "-n", str(d / "b.nod.xml"), "-e", str(d / "b.edg.xml"), "--no-turnarounds",
-              "--no-warnings", "-o", str(d / "bridge.net.xml")], "netconvert")
+    build_net(d, "bridge", BRIDGE_NODES, BRIDGE_EDGES)
     (d / "demand.rou.xml").write_text(BRIDGE_DEMAND)
     (d / "bridge.sumocfg").write_text(BRIDGE_CFG)
     assert grade_separated_edges(read_net(d / "bridge.net.xml")) == {"AB": frozenset({"CD"}), "CD": frozenset({"AB"})}
