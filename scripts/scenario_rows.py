@@ -13,29 +13,14 @@ import json
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-COLS = ("DS", "RC", "IS", "km_driven", "routes", "vehicles_mean", "vehicles_max", "persons_mean", "persons_max",
-        "per_km_collisions_pedestrian", "per_km_collisions_vehicle", "per_km_collisions_layout", "per_km_red_light",
-        "per_km_stop_infraction", "per_km_outside_route_lanes", "per_km_route_dev", "per_km_route_timeout",
-        "per_km_vehicle_blocked")
 
 
 def rows_of(eval_root: Path, town: str, agent: str) -> tuple[list[dict], list[dict]]:
-    board = json.loads((eval_root / town / "leaderboard.json").read_text())
-    rows, events = [], []
-    for r in board["rows"]:
-        if r["agent"] != agent:
-            continue
-        rows.append({"scenario": town.removesuffix("_generated"),
-                     "traffic": board.get("scenario", {}).get("traffic", "?"), "agent": agent, "route_set": r["route_set"],
-                     **{c: r.get(c) for c in COLS}})
-        doc = json.loads((eval_root / town / agent / r["route_set"] / "results.json").read_text())
-        for rec in doc["_checkpoint"]["records"]:
-            for kind, msgs in rec["infractions"].items():
-                for m in msgs:
-                    events.append({"scenario": town, "route_id": rec["route_id"], "kind": kind, "message": m})
-            if rec["status"] != "Completed":
-                events.append({"scenario": town, "route_id": rec["route_id"], "kind": "status", "message": rec["status"]})
-    return rows, events
+    """The suite's rows and events (pipelines.report.scenarios), the generated-demand town under its scenario's name."""
+    from pipelines.report.scenarios import rows_of as suite_rows
+
+    rows, events = suite_rows(eval_root, town, agent)
+    return [{**r, "scenario": town.removesuffix("_generated")} for r in rows], events
 
 
 def main(argv=None) -> None:

@@ -17,6 +17,7 @@ from pipelines.world.route import Route
 from pipelines.world.route_start import (DepartureCheck, end_edge_problem, fringe_edges, spawn_lane_index,
                                          start_hazards, start_refusal)
 from pipelines.world.routes_gen import generate_routes
+from pipelines.world.scenario import shipped_scenarios_dir
 
 NODES = """<nodes>
     <node id="G" x="-100" y="0"/> <node id="A" x="0" y="0"/> <node id="B" x="100" y="0"/>
@@ -148,31 +149,13 @@ RECIPES = ("Town01", "Town02", "Town03", "Town04", "Town05", "Mini01", "Mini02",
 COUNTS = {"long": 1, "short": 3, "tiny": 3}
 
 
-def _game_dir() -> Path:
-    import sumo
-
-    return Path(sumo.SUMO_HOME) / "tools" / "game"
-
-
 def _game_scenarios() -> list[str]:
-    return sorted(str(p.relative_to(_game_dir())) for p in _game_dir().rglob("*.sumocfg"))
+    return sorted(str(p.relative_to(shipped_scenarios_dir())) for p in shipped_scenarios_dir().rglob("*.sumocfg"))
 
 
-# The shipped scenarios with no car traffic to drive in, and why (test_the_scenarios_left_out_have_no_car_traffic
-# checks each reason, so a scenario is never left out silently)
-NO_CAR_TRAFFIC = {"rail.sumocfg": "no car edge", "rail/test.sumocfg": "no car edge", "rail_demo.sumocfg": "no car edge",
-                  "racing/racing.sumocfg": "no car edge", "hiking/hiking.sumocfg": "no vehicle departs"}
-
-
-def _car_traffic(cfg: str) -> tuple:
-    """(scenario, its network, where its vehicles depart, whether a car may drive any edge)."""
-    from pipelines.world.network import cached_net, is_car_edge
-    from pipelines.world.scenario import departure_edges, read_scenario
-
-    sc = read_scenario(_game_dir() / cfg)
-    net = cached_net(str(sc.net))
-    departures = departure_edges([*sc.route_files, *sc.additional_files], net)
-    return sc, net, departures, any(is_car_edge(e) for e in net.getEdges())
+# The shipped scenarios with no car traffic to drive in (test_the_scenarios_left_out_have_no_car_traffic checks
+# each, so a scenario is never left out silently)
+NO_CAR_TRAFFIC = {"rail.sumocfg", "rail/test.sumocfg", "rail_demo.sumocfg", "racing/racing.sumocfg", "hiking/hiking.sumocfg"}
 
 
 @lru_cache(maxsize=1)
@@ -254,16 +237,21 @@ def test_every_generated_route_departs_in_a_recipe_town(town):
 
 @pytest.mark.parametrize("cfg", [c for c in _game_scenarios() if c not in NO_CAR_TRAFFIC])
 def test_every_generated_route_departs_in_a_shipped_scenario(cfg):
-    sc, net, departures, drivable = _car_traffic(cfg)
-    assert drivable and departures, f"{cfg}: no car traffic; list it in NO_CAR_TRAFFIC with the reason"
-    _check_network(sc.net, net, sc.name, start_hazards(net, departures))
+    from pipelines.world.network import cached_net
+    from pipelines.world.scenario import departure_edges, no_car_traffic, read_scenario
+
+    sc = read_scenario(shipped_scenarios_dir() / cfg)
+    assert no_car_traffic(sc) is None, f"{cfg}: {no_car_traffic(sc)}; list it in NO_CAR_TRAFFIC"
+    net = cached_net(str(sc.net))
+    _check_network(sc.net, net, sc.name, start_hazards(net, departure_edges([*sc.route_files, *sc.additional_files], net)))
 
 
 @pytest.mark.parametrize("cfg", sorted(NO_CAR_TRAFFIC))
 def test_the_scenarios_left_out_have_no_car_traffic(cfg):
-    _, _, departures, drivable = _car_traffic(cfg)
-    got = "no car edge" if not drivable else "no vehicle departs" if not departures else "car traffic"
-    assert got == NO_CAR_TRAFFIC[cfg], f"{cfg}: {got}"
+    from pipelines.world.scenario import no_car_traffic, read_scenario
+
+    why = no_car_traffic(read_scenario(shipped_scenarios_dir() / cfg))
+    assert why is not None and ("hiking" in cfg) == why.startswith("no vehicle departs"), (cfg, why)
 
 
 def test_a_users_routes_in_a_scenario_refused_one_line_each(ring, tmp_path):

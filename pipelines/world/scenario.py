@@ -321,3 +321,23 @@ def scenario_start_hazards(sc: Scenario, net, traffic: str = "scenario") -> dict
 
     files = [*sc.route_files, *sc.additional_files] if traffic == "scenario" else list(sc.additional_files)
     return start_hazards(net, departure_edges(files, net))
+
+
+def shipped_scenarios_dir() -> Path:
+    """The real scenarios eclipse-sumo ships (``sumo/tools/game``): networks, demand and signal programs no one here wrote."""
+    import sumo
+
+    return Path(sumo.SUMO_HOME) / "tools" / "game"
+
+
+def no_car_traffic(sc: Scenario) -> str | None:
+    """Why the ego cannot drive among scenario ``sc``'s traffic (no edge a car may drive, or no vehicle departs:
+    a walkers' game), or None when it can."""
+    from pipelines.world.network import cached_net, is_car_edge
+
+    net = cached_net(str(sc.net))
+    if not any(is_car_edge(e) for e in net.getEdges()):
+        return "its network has no edge a car may drive"
+    if not departure_edges([*sc.route_files, *sc.additional_files], net):
+        return "no vehicle departs (its demand is persons only)"
+    return None
