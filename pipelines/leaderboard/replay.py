@@ -24,6 +24,22 @@ INFRACTION_SHORT = {"collisions_pedestrian": "ped", "collisions_vehicle": "veh",
                     "route_dev": "dev", "route_timeout": "timeout", "vehicle_blocked": "blocked"}
 
 
+
+def draw_static_map(ax, static_map, plan, lane_width: float, pole_size: float) -> None:
+    """The town under a replay: lanes, walkways, buildings, poles and the route's centre line (dashed)."""
+    from matplotlib.collections import LineCollection, PolyCollection
+
+    lanes = [ln.shape for ln in static_map.lanes if ln.kind in ("road", "internal")]
+    ax.add_collection(LineCollection(lanes, colors="#d3d7cf", linewidths=lane_width, zorder=0))
+    walks = [ln.shape for ln in static_map.lanes if ln.kind in ("sidewalk", "crossing")]
+    if walks:
+        ax.add_collection(LineCollection(walks, colors="#eeeeec", linewidths=2, zorder=0))
+    if static_map.buildings:
+        ax.add_collection(PolyCollection(static_map.buildings, facecolors="#babdb6", edgecolors="#888a85", zorder=1))
+    if len(static_map.poles):
+        ax.scatter(static_map.poles[:, 0], static_map.poles[:, 1], s=pole_size, c="#2e3436", zorder=2)
+    ax.plot(plan.points[:, 0], plan.points[:, 1], color="#729fcf", lw=1.0, ls="--", zorder=2)
+
 def _mpl():
     import matplotlib
 
@@ -48,7 +64,7 @@ def render_replay(tables: dict, static_map, plan, infractions: list, title: str,
                   step_length: float = 0.1, max_frames: int = 400, view_m: float = 70.0) -> list[np.ndarray]:
     """RGB frames (H, W, 3) of a route's replay from its trace tables (``Trace.tables()``)."""
     plt = _mpl()
-    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.collections import PolyCollection
 
     trace, actors, signals = tables["trace"], tables["trace_actors"], tables["trace_signals"]
     frames_steps = replay_frames(trace, fps, step_length, max_frames)
@@ -59,16 +75,7 @@ def render_replay(tables: dict, static_map, plan, infractions: list, title: str,
 
     fig, ax = plt.subplots(figsize=(5, 5), dpi=72)
     fig.subplots_adjust(0.02, 0.02, 0.98, 0.92)
-    lanes = [ln.shape for ln in static_map.lanes if ln.kind in ("road", "internal")]
-    ax.add_collection(LineCollection(lanes, colors="#d3d7cf", linewidths=5, zorder=0))
-    walks = [ln.shape for ln in static_map.lanes if ln.kind in ("sidewalk", "crossing")]
-    if walks:
-        ax.add_collection(LineCollection(walks, colors="#eeeeec", linewidths=2, zorder=0))
-    if static_map.buildings:
-        ax.add_collection(PolyCollection(static_map.buildings, facecolors="#babdb6", edgecolors="#888a85", zorder=1))
-    if len(static_map.poles):
-        ax.scatter(static_map.poles[:, 0], static_map.poles[:, 1], s=4, c="#2e3436", zorder=2)
-    ax.plot(plan.points[:, 0], plan.points[:, 1], color="#729fcf", lw=1.0, ls="--", zorder=2)
+    draw_static_map(ax, static_map, plan, lane_width=5, pole_size=4)
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
@@ -137,29 +144,20 @@ def collision_figure(collisions: list, static_map, plan, title: str, view_m: flo
     what the agent said at that moment: the learner's predicted objects (orange, dashed) and waypoints (magenta), the
     expert's binding hazard; the panel's title says the controller's rule and speeds. A person sees what it missed."""
     plt = _mpl()
-    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.collections import PolyCollection
 
     from pipelines.leaderboard.explain import collision_words
 
     rows = len(collisions)
     fig, axes = plt.subplots(rows, len(COLLISION_OFFSETS_S), figsize=(3.6 * len(COLLISION_OFFSETS_S), 3.9 * rows + 0.4),
                              dpi=80, squeeze=False)
-    lanes = [ln.shape for ln in static_map.lanes if ln.kind in ("road", "internal")]
-    walks = [ln.shape for ln in static_map.lanes if ln.kind in ("sidewalk", "crossing")]
     for r, (inf, records) in enumerate(collisions):
         partner = inf.actor
         for c, off in enumerate(COLLISION_OFFSETS_S):
             ax = axes[r, c]
             state, rec = _nearest_record(records, inf.time + off)
             ego = state.ego
-            ax.add_collection(LineCollection(lanes, colors="#d3d7cf", linewidths=6, zorder=0))
-            if walks:
-                ax.add_collection(LineCollection(walks, colors="#eeeeec", linewidths=2, zorder=0))
-            if static_map.buildings:
-                ax.add_collection(PolyCollection(static_map.buildings, facecolors="#babdb6", edgecolors="#888a85", zorder=1))
-            if len(static_map.poles):
-                ax.scatter(static_map.poles[:, 0], static_map.poles[:, 1], s=6, c="#2e3436", zorder=2)
-            ax.plot(plan.points[:, 0], plan.points[:, 1], color="#729fcf", lw=1.0, ls="--", zorder=2)
+            draw_static_map(ax, static_map, plan, lane_width=6, pole_size=6)
             a = state.actors
             if len(a):
                 polys = box_corners(a.x, a.y, a.yaw, a.length, a.width)
