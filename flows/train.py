@@ -158,7 +158,8 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         train_idx, val_idx = split_by_route(frames, tp.val_route_fraction, tp.seed)
     else:
         plan, tp = arm_schedule(frames.meta, params.finetune, tp, arm, seed, max_steps)
-        frames = frames.subset(np.concatenate([plan.train, plan.val]))  # frees the frames no arm row uses
+        # in slot order (arms.arm_plan): position i of every arm holds the same original unless replaced; frees the rest
+        frames = frames.subset(np.concatenate([plan.train, plan.val]))
         train_idx, val_idx = np.arange(len(plan.train)), np.arange(len(plan.train), len(frames))
         d = plan.design
         print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, k {plan.k}, cf_share {d.cf_share:.4f} "

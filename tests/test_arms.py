@@ -179,3 +179,37 @@ def test_class_matched_arm_keeps_the_finetuned_class_mix_with_cfdrivers_cfs():
     del m["action_class"]
     with pytest.raises(ValueError, match="action_class"):
         arm_plan(m, d, "cfdriver_matched", 5)
+
+
+def test_arms_hold_the_same_originals_in_every_slot_but_the_replaced_ones():
+    """train is in slot order: every arm's slot i holds the finetuned arm's original i unless a CF or control
+    replaced it; cfdriver and random replace the same slots (with a CF and its own control), cfdriver_matched
+    slots of the CFs' classes, each with a CF of the same class."""
+    m = meta(originals=60, cfs=6, controls=6)
+    origin = np.asarray(m["origin"])
+    cls = np.where(origin == "original", np.arange(len(origin)) % 3, 0)
+    cls[np.flatnonzero(origin == "cf")[::4]] = 2
+    m["action_class"] = np.array(cls, dtype=object)
+    m["action_class"][origin == "random"] = 1
+    arms = [*ARMS, "cfdriver_matched"]
+    for seed in (0, 4):
+        d, p = plans(m, seed=seed, arms=arms)
+        base = p["finetuned"].train
+        assert d.k > 0 and len(p["finetuned"].replaced) == 0
+        for arm in arms[1:]:
+            x = p[arm]
+            differs = np.flatnonzero(x.train != base)
+            assert np.array_equal(differs, x.replaced) and len(differs) == d.k
+            assert set(origins(m, x.train[x.replaced])) == {"random" if arm == "random" else "cf"}
+            assert np.array_equal(np.sort(base[x.replaced]), x.dropped)
+        assert np.array_equal(p["cfdriver"].replaced, p["random"].replaced)
+        cf_ids = np.asarray(m["cf_id"])
+        assert np.array_equal(cf_ids[p["cfdriver"].train[p["cfdriver"].replaced]],
+                              cf_ids[p["random"].train[p["random"].replaced]])  # a CF and its control share a slot
+        mt = p["cfdriver_matched"]
+        c = np.asarray(m["action_class"]).astype(int)
+        assert np.array_equal(c[mt.train[mt.replaced]], c[base[mt.replaced]])  # a slot keeps its class
+        assert p["cfdriver"].dropped_sha256 == p["random"].dropped_sha256 != p["finetuned"].dropped_sha256
+        assert p["cfdriver"].classes["swapped_in"] == p["cfdriver_matched"].classes["dropped"]
+        assert p["cfdriver_matched"].classes["train"] == p["finetuned"].classes["train"]
+        assert sum(p["cfdriver"].classes["swapped_in"].values()) == d.k

@@ -35,7 +35,7 @@ def shard_rows(spec, source: str, origin: str, route: str, town: str, n: int, rn
         row.update(sample_id=f"{source}/{route}/{i}", source=source, route_id=route, town=town, frame=i, step=i,
                    time=i * 0.5, origin=origin, anchor_frame=i if cf_id else -1, cf_id=cf_id,
                    anchor_sample_id=f"step2/{route}/{i}" if cf_id else "", expert_brake=0.0, expert_target_speed=5.0,
-                   action_class=0, light_state=3, is_red_light=False, stop_sign=False, at_junction=False, command=4)
+                   action_class=(i % 3) if origin == "original" else 2 * (i % 2), light_state=3, is_red_light=False, stop_sign=False, at_junction=False, command=4)
         for name, ts in tensors(spec).items():
             row[name] = (rng.integers(0, 200, ts.shape).astype(np.uint8) if ts.dtype == "uint8"
                          else rng.normal(0, 1, ts.shape).astype(np.float32))
@@ -93,9 +93,51 @@ def test_every_arm_takes_the_same_steps_on_the_same_budget(data):
     assert k == m["random"]["k"] == m["cfdriver"]["k_experiment"] > 0 and m["finetuned"]["k"] == 0
     assert m["cfdriver"]["frames_by_origin"] == {"original": 48 - k, "cf": k}
     assert m["random"]["frames_by_origin"] == {"original": 48 - k, "random": k}
-    # the arms' dropped originals are the same
-    dropped = {a: read_checkpoint(learner / f"{a}_s0" / "model.pt")["meta"]["arm"] for a in ("cfdriver", "random")}
-    assert dropped["cfdriver"]["val_routes"] == dropped["random"]["val_routes"]
+    # the arms' dropped originals are the same (their sample ids' digest), and so are their validation routes
+    plan = {a: read_checkpoint(learner / f"{a}_s0" / "model.pt")["meta"]["arm"] for a in m}
+    assert plan["cfdriver"]["dropped_sha256"] == plan["random"]["dropped_sha256"] != plan["finetuned"]["dropped_sha256"]
+    assert plan["cfdriver"]["val_routes"] == plan["random"]["val_routes"] == plan["finetuned"]["val_routes"]
+    assert sum(plan["cfdriver"]["classes"]["dropped"].values()) == k
+
+
+def test_arms_batches_differ_only_where_a_cf_or_control_replaced_an_original(data, monkeypatch):
+    """On real shards through the flow: every optimiser step's batch, recorded as sample ids at their positions,
+    is the same in every arm except at the positions a CF (cfdriver, cfdriver_matched) or its random control
+    (random) took an original's place; cfdriver and random differ at the same positions, by a CF and its control."""
+    from pipelines.learner.train import Trainer
+
+    ft, learner = data
+    seen: dict[str, list[list[tuple[str, str, str]]]] = {}
+    step = Trainer.train_step
+
+    def recording(self, frames, rows):
+        seen[current].append([(str(frames.meta["sample_id"][r]), str(frames.meta["origin"][r]),
+                               str(frames.meta["cf_id"][r])) for r in rows])
+        return step(self, frames, rows)
+
+    monkeypatch.setattr(Trainer, "train_step", recording)
+    arms = ("finetuned", "cfdriver", "random", "cfdriver_matched")
+    for current in arms:
+        seen[current] = []
+        ft.train_flow.fn("finetune", arm=current, seed=0, max_steps=8)  # 6 batches of 8 per epoch: 2 epochs
+    base = seen["finetuned"]
+    assert len(base) == 8 and {o for b in base for _, o, _ in b} == {"original"}
+    assert len({s for b in base[:6] for s, _, _ in b}) == 48  # epoch 1 sees every original once
+    for arm in arms[1:]:
+        assert len(seen[arm]) == len(base)
+        swapped = 0
+        for b_base, b_arm in zip(base, seen[arm]):
+            assert len(b_base) == len(b_arm)
+            for (s0, _, _), (s1, o1, _) in zip(b_base, b_arm):
+                if s0 != s1:  # only a replacement differs from the original at its position
+                    assert o1 == ("random" if arm == "random" else "cf"), (arm, s0, s1)
+                    swapped += 1
+                else:
+                    assert o1 == "original"
+        assert swapped > 0
+    for b_cf, b_rnd in zip(seen["cfdriver"], seen["random"]):
+        for (s0, o0, c0), (s1, o1, c1) in zip(b_cf, b_rnd):
+            assert (o0 == "cf") == (o1 == "random") and (s0 == s1 or c0 == c1)  # a CF and its control share a position
 
 
 def test_arm_refuses_sources_and_name(data):

@@ -24,10 +24,17 @@ and when the random arm is in the experiment, by the CFs that have a realised ra
 cfdriver arm trains on and both arms have the same ``k``). The seed draws (one stream, the same
 draws whatever the arm) the ``N`` originals when the budget is smaller than the pool, the ``k``
 dropped among them and the ``k`` CFs; the Trainer's batch order takes the seed too.
+
+Only the frames differ: an arm's ``train`` is in *slot* order (:func:`arm_plan`), the finetuned arm's
+originals in the seed's order, each replaced original's slot taken by its replacement. The Trainer
+shuffles positions by ``(seed, epoch)``, so at one seed every arm's batches hold the same originals
+at the same positions except where a CF (cfdriver, cfdriver_matched) or its control (random) took a
+slot; cfdriver and random replace the same slots, cfdriver_matched slots of the CFs' own classes.
 """
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -63,10 +70,13 @@ class ArmPlan:
     seed: int
     train: np.ndarray
     val: np.ndarray
-    dropped: np.ndarray  # the originals the cfdriver and random arms replace (empty for finetuned)
+    dropped: np.ndarray  # the originals the cfdriver and random arms replace (empty for finetuned), sorted
     k: int  # frames of this arm that are not originals (0 for finetuned)
     design: Design
     frames_by_origin: dict[str, int] = field(default_factory=dict)
+    replaced: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # the slots of train not an original
+    classes: dict[str, dict[str, int]] = field(default_factory=dict)  # action classes of train / swapped_in / dropped
+    dropped_sha256: str = ""  # of the dropped originals' sample ids: equal for arms that drop the same originals
 
     def summary(self) -> dict:
         """JSON-able record of the plan (checkpoint meta, metrics.json)."""
@@ -74,7 +84,8 @@ class ArmPlan:
         return {"arm": self.arm, "seed": self.seed, "budget": d.budget, "k": self.k, "k_experiment": d.k,
                 "cf_share": d.cf_share, "cf_share_source": d.cf_share_source, "available": dict(d.available),
                 "frames_by_origin": dict(self.frames_by_origin), "train_frames": int(len(self.train)),
-                "val_frames": int(len(self.val)), "val_routes": list(d.val_routes)}
+                "val_frames": int(len(self.val)), "val_routes": list(d.val_routes),
+                "classes": {part: dict(c) for part, c in self.classes.items()}, "dropped_sha256": self.dropped_sha256}
 
 
 def _check_meta(meta: dict) -> None:
@@ -130,7 +141,14 @@ def design(meta: dict, arms: list[str], budget: int | None, cf_share: float | No
 
 
 def arm_plan(meta: dict, d: Design, arm: str, seed: int) -> ArmPlan:
-    """The rows of ``arm`` at ``seed``: every arm draws the same (originals, dropped, CFs) from the seed."""
+    """The rows of ``arm`` at ``seed``, in slot order: every arm draws the same (originals, dropped, CFs) from the seed.
+
+    ``train`` is not sorted: its position ``i`` is a *slot*. The seed orders the budget's originals once
+    (``order[:budget]``, the finetuned arm's ``train``); every other arm holds the same original in every slot but
+    the ``k`` it replaces, whose slot takes its replacement (a CF, or the random control paired with that CF). The
+    Trainer shuffles positions with ``(seed, epoch)`` alone, so at a seed every arm's batch ``b`` holds the same
+    originals at the same positions and the arms differ only where a CF or control took an original's slot.
+    """
     if arm not in ARM_NAMES:
         raise ValueError(f"arms: unknown arm {arm!r} (known: {', '.join(ARM_NAMES)})")
     if arm == "random" and d.k and not len(d.controls):
@@ -138,39 +156,56 @@ def arm_plan(meta: dict, d: Design, arm: str, seed: int) -> ArmPlan:
     rng = np.random.default_rng([int(seed), SELECTION_STREAM])
     order = rng.permutation(d.pool)  # the budget's originals first, the dropped ones the last k of them
     pick = rng.permutation(len(d.cfs))[: d.k]
-    kept, dropped = order[: d.budget - d.k], order[d.budget - d.k: d.budget]
+    slots = order[: d.budget].astype(np.int64)  # slot i holds this original in the finetuned arm
+    train = slots.copy()
     if arm == "finetuned":
-        train, dropped, k = order[: d.budget], np.zeros(0, np.int64), 0
-    elif arm == "cfdriver":
-        train, k = np.concatenate([kept, d.cfs[pick]]), d.k
+        replaced, k = np.zeros(0, np.int64), 0
     elif arm == "cfdriver_matched":
-        dropped = _class_matched_drop(meta, order[: d.budget], d.cfs[pick])
-        kept = np.setdiff1d(order[: d.budget], dropped)
-        train, k = np.concatenate([kept, d.cfs[pick]]), d.k
+        replaced, cf_order = _class_matched_slots(meta, slots, d.cfs[pick])
+        train[replaced], k = d.cfs[pick][cf_order], d.k
     else:
-        train, k = np.concatenate([kept, d.controls[pick]]), d.k
-    train = np.sort(train)
+        replaced = np.arange(d.budget - d.k, d.budget, dtype=np.int64)  # the last k slots: the same for both arms
+        train[replaced], k = (d.cfs[pick] if arm == "cfdriver" else d.controls[pick]), d.k
+    dropped = np.sort(slots[replaced])
     origin = np.asarray(meta["origin"]).astype(str)
     names, counts = np.unique(origin[train], return_counts=True)
-    return ArmPlan(arm, int(seed), train, d.val, np.sort(dropped), int(k), d,
-                   {str(a): int(c) for a, c in zip(names, counts)})
+    classes = {}
+    if "action_class" in meta:
+        classes = {part: class_counts(meta, rows) for part, rows in
+                   (("train", train), ("swapped_in", train[replaced]), ("dropped", dropped))}
+    digest = hashlib.sha256("\n".join(sorted(np.asarray(meta["sample_id"])[dropped].astype(str))).encode()).hexdigest()
+    return ArmPlan(arm, int(seed), train, d.val, dropped, int(k), d,
+                   {str(a): int(c) for a, c in zip(names, counts)}, np.sort(replaced), classes, digest)
 
 
-def _class_matched_drop(meta: dict, budget_rows: np.ndarray, cf_rows: np.ndarray) -> np.ndarray:
-    """Of the budget's originals (in the seed's order), the last ones of each action class, as many as the CFs
-    swapped in have of that class: dropping them keeps the budget's class mix."""
+def class_counts(meta: dict, rows: np.ndarray) -> dict[str, int]:
+    """Frames of ``rows`` by the expert's action class (GO / SLOW / STOP), every class listed."""
+    from pipelines.student.model import class_names
+
+    cls = np.asarray(meta["action_class"])[rows].astype(np.int64)
+    return {name: int((cls == i).sum()) for i, name in enumerate(class_names())}
+
+
+def _class_matched_slots(meta: dict, slots: np.ndarray, cf_rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(slots replaced, order of ``cf_rows`` into them): of the budget's originals (``slots``, in the seed's order),
+    the last ones of each action class, as many as the CFs swapped in have of that class, each slot taken by a CF
+    of its own class: dropping them keeps the budget's class mix."""
     if "action_class" not in meta:
         raise ValueError("arms: cfdriver_matched needs the frames' action_class (load them with ARM_EXTRA_META)")
     cls = np.asarray(meta["action_class"]).astype(np.int64)
-    want = dict(zip(*np.unique(cls[cf_rows], return_counts=True))) if len(cf_rows) else {}
-    dropped = []
-    for c, n in sorted(want.items()):
-        of_class = budget_rows[cls[budget_rows] == c]
-        if len(of_class) < n:
-            raise ValueError(f"arms: cfdriver_matched: {n} CFs of class {c} but only {len(of_class)} originals of it "
-                             "in the budget to drop")
-        dropped.append(of_class[len(of_class) - n:])
-    return np.sort(np.concatenate(dropped)) if dropped else np.zeros(0, np.int64)
+    slot_cls, cf_cls = cls[slots], cls[cf_rows]
+    replaced, cf_order = [], []
+    for c in sorted(set(cf_cls.tolist())):
+        want = np.flatnonzero(cf_cls == c)
+        of_class = np.flatnonzero(slot_cls == c)
+        if len(of_class) < len(want):
+            raise ValueError(f"arms: cfdriver_matched: {len(want)} CFs of class {c} but only {len(of_class)} originals "
+                             "of it in the budget to drop")
+        replaced.append(of_class[len(of_class) - len(want):])
+        cf_order.append(want)
+    if not replaced:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return np.concatenate(replaced).astype(np.int64), np.concatenate(cf_order).astype(np.int64)
 
 
 def arm_schedule(meta: dict, finetune, train, arm: str, seed: int, max_steps: int | None = None):
