@@ -244,7 +244,7 @@ def main(argv=None) -> None:
           f"expert validity {rep['expert_validity']:.3f} (realised {rep['expert_validity_realised']:.3f}), "
           f"{rep['valid_per_anchor']:.2f} valid per anchor, valid CF share {rep['valid_cf_share_of_finetune_set']:.3f}; "
           f"{rep['n_valid']} valid of {rep['n_valid_unattributed']} by the target alone (the null edit removed "
-          f"{rep['n_removed_by_null_edit']}); {rnd['n_realised']} random edits realised of {rnd['n_controls']}, "
+          f"{rep['n_removed_by_null_edit']}, beyond max_realisation_error {rep['n_beyond_realisation_error']}); {rnd['n_realised']} random edits realised of {rnd['n_controls']}, "
           f"{rnd['decision_changed_share']:.2f} of them changed the decision")
 
 

@@ -57,6 +57,8 @@ def anchor(mini_town, smoke_params):
                  (row, cf_row(row, s0_x=50.0, s0_y=-12.0), o.slot_ids, GO)]  # the pedestrian out of sight: removed
         anchor = AnchorFrame(world, plan, expert, memory, state, action.control, False, obs)
         reals = realise_at_anchor(anchor, items, "cf25")
+        out["strict"] = realise_at_anchor(anchor, items[1:2], "cf25s", null_class=reals[0].null_class,
+                                          max_error_m=-1.0)[0]  # the car ahead again, a tolerance nothing meets
         q = Query("Mini01_short_000:25", row, o.slot_ids, GO, STOP, query_spec(row, obs.n_slots, CF, obs))
         projector = Projector.of_map(static_map, CF, obs)
         controlled = [(f"{q.key}:{j}", r) for j, r in enumerate(reals)]
@@ -81,6 +83,35 @@ def test_a_cf_whose_null_edit_gives_the_same_decision_is_not_valid(anchor):
     for r in (car, both):  # the car ahead made the expert stop: the edit caused it
         assert r.expert_class == STOP and r.reaches_target and r.valid
         assert math.isfinite(r.realisation_error_m)  # the car inserted in the fork is in the edited world
+
+
+def test_a_cf_realised_beyond_max_realisation_error_is_not_valid(anchor):
+    car, strict = anchor["reals"][1], anchor["strict"]
+    assert car.valid and car.realisation_error_m <= CF.max_realisation_error
+    assert strict.status == "realised" and strict.reaches_target and strict.expert_class != strict.null_class
+    assert strict.realisation_error_m > -1.0 and not strict.valid  # the expert stopped, but beyond the tolerance
+
+
+def test_a_random_removal_is_drawn_out_of_sight_not_put_in_a_corner(anchor):
+    from pipelines.counterfactual.control import _draw_row, out_of_sight_point
+    from pipelines.observe.schema import slot_col
+
+    q, obs = anchor["q"], anchor["projector"].obs
+    names = feature_names(obs.n_slots)
+    col = {n: j for j, n in enumerate(names)}
+    pattern = (("removed", PEDESTRIAN),)
+    rows = [_draw_row(q, pattern, np.random.default_rng(i), obs.n_slots, obs.sensor_range) for i in range(40)]
+    box = {n: q.spec.permitted_range[slot_col(0, n)] for n in ("x", "y", "speed")}
+    pts = np.array([[r[col["s0_x"]], r[col["s0_y"]], r[col["s0_speed"]]] for r in rows])
+    assert (np.hypot(pts[:, 0], pts[:, 1]) > obs.sensor_range).all()  # out of sight: a removal
+    for j, n in enumerate(("x", "y", "speed")):
+        assert (pts[:, j] >= box[n][0]).all() and (pts[:, j] <= box[n][1]).all()
+    assert len({tuple(p) for p in pts.round(6)}) == len(rows)  # drawn, not one corner
+    assert np.ptp(pts[:, 1]) > 0.3 * (box["y"][1] - box["y"][0])  # spread over the out-of-sight band
+    # the same rule alone: a vehicle's band on both sides of the road
+    rng = np.random.default_rng(0)
+    xy = np.array([out_of_sight_point((-10.0, 50.0), (-8.0, 8.0), 50.0, rng) for _ in range(200)])
+    assert (np.hypot(xy[:, 0], xy[:, 1]) > 50.0).all() and (xy[:, 1] < 0).any() and (xy[:, 1] > 0).any()
 
 
 def test_random_edits_have_the_kinds_and_counts_of_their_cfs(anchor):
@@ -125,6 +156,24 @@ def test_random_edits_are_deterministic_with_a_seed(anchor):
     assert np.array_equal(draw(CF.random_control_seed, realised.cf_id), realised.row)  # the one realised, drawn again
     assert not np.array_equal(draw(CF.random_control_seed + 1, realised.cf_id), realised.row)  # another seed
     assert not np.array_equal(draw(CF.random_control_seed, f"{q.key}:9"), realised.row)  # another CF
+
+
+def test_quality_counts_the_cfs_beyond_max_realisation_error_apart_from_the_null_edits():
+    from pipelines.counterfactual.quality import cf_quality
+    from pipelines.counterfactual.samples import cf_samples_schema
+
+    names = feature_names(4)
+    # (valid, valid_unattributed, expert, null, error): valid; beyond the 2 m; removed by the null edit (and far)
+    cases = [(True, True, STOP, GO, 0.5), (False, True, STOP, GO, 3.0), (False, True, STOP, STOP, 3.0)]
+    rows = [{"query_key": "q", "cf_index": j, "target_class": STOP, "passes_check": True, "status": "realised",
+             "edit_kind": "vehicle_moved", "valid": v, "valid_unattributed": u, "expert_class": e, "null_class": nc,
+             "check_reason": "", "student_realised": STOP, "realisation_error_m": err, "l1": 1.0, "l2": 1.0,
+             "sparsity": 1, **{f"cf_{n}": float(j) for n in names}} for j, (v, u, e, nc, err) in enumerate(cases)]
+    samples = pl.DataFrame(rows, schema={k: v for k, v in cf_samples_schema(4).items() if k in rows[0]})
+    queries = pl.DataFrame({"target_class": [STOP], "status": ["found"], "elapsed_s": [0.1]})
+    rep = cf_quality(samples, queries, 1, np.ones(len(names)), 4, 2.0)
+    assert (rep["n_valid"], rep["n_valid_unattributed"]) == (1, 3)
+    assert (rep["n_beyond_realisation_error"], rep["n_removed_by_null_edit"]) == (1, 1)
 
 
 def test_quality_counts_the_formerly_valid_cfs_the_null_edit_removes_by_kind():

@@ -11,7 +11,9 @@ the CF's edit          the random edit
 actor moved            a random slot holding an actor of that type, moved to a uniform
                        point of its permitted box (within sight) at a uniform permitted speed
 actor inserted         a random padding slot, an actor of that type at a uniform point and speed
-actor removed          a random slot holding an actor of that type, moved out of sight
+actor removed          a random slot holding an actor of that type, moved to a uniform point
+                       of the part of its permitted box out of sight (beyond ``sensor_range``)
+                       at a uniform permitted speed
 signal turned          a random signal slot, turned to a random other state
 =====================  ==================================================================
 
@@ -73,7 +75,31 @@ def _slot_type_needed(category: str, actor_type: int) -> int:
     return {"inserted": PAD, "signal": SIGNAL}.get(category, actor_type)
 
 
-def _draw_row(q: Query, pattern: EditPattern, rng: np.random.Generator, n_slots: int) -> np.ndarray:
+OUT_OF_SIGHT_DRAWS = 1000  # rejection draws of a removal's point before falling back to the box's far corner
+
+
+def out_of_sight_point(x_rng: tuple[float, float], y_rng: tuple[float, float], sensor_range: float,
+                       rng: np.random.Generator) -> tuple[float, float]:
+    """A uniform point of the box ``x_rng`` x ``y_rng`` farther than ``sensor_range`` from the ego (a removal).
+
+    Rejection sampling in the part of the box that can lie beyond the circle (``x >= sqrt(R^2 - y_max^2)``, the ranges
+    put the box's far side at ``x = sensor_range``); the far corner on the wider side only if no draw gets out of sight
+    (a box whose every point is in sight cannot be left by moving)."""
+    (x_lo, x_hi), (y_lo, y_hi) = x_rng, y_rng
+    y_max = max(abs(y_lo), abs(y_hi))
+    reach = sensor_range ** 2 - y_max ** 2
+    near = max(x_lo, float(np.sqrt(reach))) if reach > 0 else x_lo
+    if x_lo < -sensor_range or near > x_hi:  # behind the ego too, or the shortcut box is empty: draw in the whole box
+        near = x_lo
+    for _ in range(OUT_OF_SIGHT_DRAWS):
+        x, y = rng.uniform(near, x_hi), rng.uniform(y_lo, y_hi)
+        if x * x + y * y > sensor_range ** 2:
+            return float(x), float(y)
+    return float(x_hi), float(y_hi if abs(y_hi) >= abs(y_lo) else y_lo)
+
+
+def _draw_row(q: Query, pattern: EditPattern, rng: np.random.Generator, n_slots: int,
+              sensor_range: float) -> np.ndarray:
     """One random o' of ``q`` with ``pattern`` (the table of the module docstring), before the realisability rules."""
     names = feature_names(n_slots)
     col = {n: j for j, n in enumerate(names)}
@@ -92,10 +118,9 @@ def _draw_row(q: Query, pattern: EditPattern, rng: np.random.Generator, n_slots:
             lo, hi = rng_of[f("state")]
             cur = int(row[col[f("state")]])
             row[col[f("state")]] = rng.choice([s for s in sorted(CHAR_OF_STATE) if lo <= s <= hi and s != cur])
-        elif category == "removed":  # out of sight: the far corner of the actor's permitted box, on its side
-            y_lo, y_hi = rng_of[f("y")]
-            row[col[f("x")]] = rng_of[f("x")][1]
-            row[col[f("y")]] = y_hi if abs(y_hi) >= abs(y_lo) else y_lo
+        elif category == "removed":  # a uniform point of the permitted box beyond sight, a uniform permitted speed
+            row[col[f("x")]], row[col[f("y")]] = out_of_sight_point(rng_of[f("x")], rng_of[f("y")], sensor_range, rng)
+            row[col[f("speed")]] = rng.uniform(*rng_of[f("speed")])
         else:  # moved or inserted: a uniform point of the permitted box at a uniform permitted speed
             if category == "inserted":
                 row[col[f("type")]] = actor_type
@@ -110,7 +135,8 @@ def draw_random_edit(q: Query, cf_id: str, pattern: EditPattern, ego: EgoState, 
     ``projector`` / ``ctx``: the town's Projector and the anchor's ProjectionContext (None: no projection)."""
     last = ""
     for attempt in range(1, cf.random_control_attempts + 1):
-        row, moved_m, reasons = realisable(q, _draw_row(q, pattern, rng, obs.n_slots), projector, ctx, cf, obs)
+        drawn = _draw_row(q, pattern, rng, obs.n_slots, obs.sensor_range)
+        row, moved_m, reasons = realisable(q, drawn, projector, ctx, cf, obs)
         if reasons:
             last = reasons[0]
             continue

@@ -143,7 +143,8 @@ def _anchor(anchor: AnchorFrame, action, o, frame: int, setup: _DriveSetup, res:
     timings["search"] += t1 - t0
     passing = [c for c in qr.candidates if c.passes]
     items = [(q.row, c.raw, q.slot_ids, q.target_class) for c in passing]
-    reals = realise_at_anchor(anchor, items, id_prefix=f"cf{frame}", mode=cf.realise_mode, timeout_s=cf.detour_timeout_s)
+    reals = realise_at_anchor(anchor, items, id_prefix=f"cf{frame}", mode=cf.realise_mode, timeout_s=cf.detour_timeout_s,
+                              max_error_m=cf.max_realisation_error)
     null_class = reals[0].null_class if reals else -1  # every realisation of the anchor carries it
     timings["realise"] += time.perf_counter() - t1
     real_of = {id(c): r for c, r in zip(passing, reals)}

@@ -56,7 +56,9 @@ class CFParams(Strict):
     realise_mode: Literal["fork", "reload"] = Field(
         "fork", description="fork: each detour in a forked copy of the process; reload: edit, then loadState back")
     detour_timeout_s: float = Field(30.0, gt=0, description="a detour (edits + 2 steps + relabel) taking longer is killed")
-    max_realisation_error: float = Field(2.0, gt=0, description="m: a realised actor farther than this from its CF position counts as unrealised")
+    max_realisation_error: float = Field(2.0, gt=0, description=(
+        "m: a CF whose realised actor lies farther than this from its CF position (or whose removal / signal did not "
+        "take) is not valid: it is not the CF the student was asked about"))
     # the random-edit control (pipelines/counterfactual/control.py): per valid CF, an edit of the same kind drawn at random
     random_control: bool = Field(True, description="for every valid CF, realise a random edit of the same kind at its anchor")
     random_control_seed: int = Field(0, description="seed of the random edits (with the route's world seed and the CF id)")

@@ -10,7 +10,9 @@ All metrics are computed from the CF samples table (one row per CF; see
   caused it; refused edits count as not valid); ``expert_validity_realised`` the same among the
   CFs SUMO accepted; ``expert_validity_unattributed`` / ``n_valid_unattributed`` the paper's rule
   (the target class, whatever the null edit gives) and ``n_removed_by_null_edit`` the formerly
-  valid CFs the null edit removes (so per edit kind as well);
+  valid CFs the null edit removes (so per edit kind as well); ``n_beyond_realisation_error``: the CFs
+  that reach the target class but whose realisation lies beyond ``max_realisation_error`` (not valid
+  either: :mod:`~pipelines.counterfactual.realise`);
 * ``proximity_l1`` / ``proximity_l2``: distance query -> CF, each feature divided by its
   range in the training data;
 * ``sparsity``: mean number of features changed;
@@ -82,9 +84,14 @@ def _block(df: pl.DataFrame, max_err: float) -> dict:
     missed = realised.filter(~pl.col("valid_unattributed"))  # the expert did not give the target class
     err = realised["realisation_error_m"].to_numpy() if realised.height else np.zeros(0)
     fin = err[np.isfinite(err)]
+    far = unattributed.filter(pl.col("realisation_error_m") > max_err)
+    if "null_class" in far.columns:  # the null edit first: a CF it removes is counted there, not here
+        far = far.filter((pl.col("null_class") >= 0) & (pl.col("expert_class") != pl.col("null_class")))
+    beyond = far.height
     return {
         "n_cfs": n, "n_passing": passing.height, "n_realised": realised.height, "n_valid": valid.height,
-        "n_valid_unattributed": unattributed.height, "n_removed_by_null_edit": unattributed.height - valid.height,
+        "n_beyond_realisation_error": beyond,
+        "n_valid_unattributed": unattributed.height, "n_removed_by_null_edit": unattributed.height - valid.height - beyond,
         "student_validity": _share(passing.height, n),
         "expert_validity": _share(valid.height, passing.height),
         "expert_validity_realised": _share(valid.height, realised.height),

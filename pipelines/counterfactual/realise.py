@@ -28,7 +28,9 @@ At every anchor :func:`realise_at_anchor` therefore also realises the *null edit
 same detour with nothing changed) and records the expert's class on it (``null_class``).
 ``reaches_target`` is the paper's criterion (the expert's class on the edited world is the
 target class); a CF is ``valid`` only when it also differs from the null edit's class
-(:func:`edit_caused`). A null edit that could not be realised leaves every CF of the
+(:func:`edit_caused`) and its realisation error is within ``max_error_m``
+(``counterfactual.max_realisation_error``: an edit SUMO put elsewhere is not the CF the student
+was asked about). A null edit that could not be realised leaves every CF of the
 anchor not valid: the change cannot be attributed.
 """
 
@@ -304,10 +306,12 @@ def edit_caused(expert_class: int, null_class: int) -> bool:
 
 def realise_at_anchor(anchor: AnchorFrame, items: list[tuple[np.ndarray, np.ndarray, tuple[str, ...], int]],
                       id_prefix: str, *, state_dir: Path | None = None, mode: str = "fork",
-                      timeout_s: float = 30.0, null_class: int | None = None) -> list[Realisation]:
+                      timeout_s: float = 30.0, null_class: int | None = None,
+                      max_error_m: float = math.inf) -> list[Realisation]:
     """Realise every ``(query_row, cf_row, slot_ids, target_class)`` of one anchor frame, each attributed
     against the null edit (module docstring): realised here first, unless the caller gives its class
-    ``null_class`` from an earlier batch at the same anchor.
+    ``null_class`` from an earlier batch at the same anchor. A realisation farther than ``max_error_m``
+    from its CF (:func:`realisation_error`) is not ``valid``.
 
     ``mode="fork"`` (default) runs each detour in a forked copy of this process, so the
     factual simulation is never edited at all and a SUMO crash in a detour costs only
@@ -332,7 +336,8 @@ def realise_at_anchor(anchor: AnchorFrame, items: list[tuple[np.ndarray, np.ndar
         null_class = null.expert_class if null.status == "realised" else -1
     for rec in out:
         rec.null_class = null_class
-        rec.valid = rec.reaches_target and edit_caused(rec.expert_class, null_class)
+        rec.valid = (rec.reaches_target and edit_caused(rec.expert_class, null_class)
+                     and rec.realisation_error_m <= max_error_m)
     return out
 
 
