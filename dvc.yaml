@@ -326,10 +326,18 @@ stages:
       - evaluate.town
       - finetune.arms
       - finetune.seeds
+      - finetune.cf_share        # results.md states the run's settings
+      - finetune.steps
+      - finetune.lr
+      - learner.train.batch_size
       - report
       - profiles.smoke.towns
+      - profiles.smoke.finetune
+      - profiles.smoke.learner
       - profiles.smoke.report
     outs:
+      - data/report/results.md:  # the results page a committed run's README links to
+          cache: false
       - data/report/table1.md:
           cache: false
       - data/report/table2.md:

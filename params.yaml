@@ -25,7 +25,7 @@ towns:
     long: 4
     short: 8
     tiny: 8
-  test_routes:            # the held-out town's: the experiment's sample (12 short x 3 seeds = 36 pairs; 8 x 3 resolved 12.5 DS)
+  test_routes:            # the held-out town's: the experiment's sample; the report gives each set's power for 11 DS and the routes it needs
     long: 4
     short: 12
     tiny: 8
@@ -123,10 +123,10 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
   controller: {}          # InterFuser's safety controller: the defaults of ControllerParams (pipelines/learner/params.py)
 
 finetune:                 # the experiment: each arm fine-tuned from the pre-trained learner at an equal budget (FinetuneParams)
-  arms: [finetuned, cfdriver, random]   # DVC's finetune matrix reads these two lists here, never from a profile (dvc.yaml)
-  seeds: [0, 1, 2, 3, 4]   # 12 routes x 5 seeds = 60 pairs: at the spread of 12 x 3 the paired test needs 58 for 11 DS
+  arms: [finetuned, cfdriver, cfdriver_matched, random]   # DVC's finetune matrix reads these two lists here, never from a profile (dvc.yaml)
+  seeds: [0, 1, 2, 3, 4]   # the route is the test's unit: results.md says how many routes and seeds 80 % power for 11 DS needs
   budget: 8000            # frames per arm (null = every step-2 original of the training routes); 500 steps of 32 = 2 epochs of it
-  cf_share: null          # share of the budget replaced by CFs (random: by random edits); null = the data's share
+  cf_share: 0.122         # share of the budget replaced by CFs (random: by random edits): the paper's 12.2 %, capped by the valid CFs (data_sizes.json cf_use); null = the data's share
   steps: 500              # optimiser steps of every arm (pre-training ran at 158 samples/s: ~2 min each)
   lr: 0.0001
   warmup_steps: 50
@@ -138,7 +138,7 @@ evaluate:                 # closed loop on the held-out town (pipelines/leaderbo
   scenario_path: null     # a SUMO scenario (.sumocfg) with its own traffic; ego routes generated on it unless routes_path
   scenario_traffic: scenario  # scenario | generated (the towns' demand on the scenario's network, to compare)
   route_kinds: [long, short, tiny]
-  learner_route_kinds: [short]   # the learners' sets: on tiny routes every policy scores ~100, long ones cost 2x the wall time
+  learner_route_kinds: [long, short]   # the learners' sets, each its own rows and tests (the paper's Tables: long); tiny stays the expert's check
   max_routes_per_kind: null
   agents: [expert, constant_speed, standstill]
   control_hz: 10.0
@@ -157,7 +157,8 @@ report:                   # data/report: tables, paired comparisons, figures (pi
   power: 0.8
   n_boot: 2000
   seed: 0
-  comparisons: [[cfdriver, finetuned], [cfdriver, random]]   # paired DS tests, a - b
+  target_difference: 11.0  # the paper's gain: each test's power for it and the routes it needs (results.md)
+  comparisons: [[cfdriver, finetuned], [cfdriver, random], [cfdriver, cfdriver_matched], [cfdriver_matched, finetuned], [finetuned, pretrained]]   # paired DS tests, a - b, the route as the unit
 
 profiles:
   smoke:

@@ -9,17 +9,24 @@ Reads ``data/eval/<town>/expert/<set>/results.json`` (the expert's rows),
 ``data/cf_report/quality.json``; ``<town>`` is ``evaluate.town`` or the held-out town. Writes
 under ``data/report/``:
 
+* ``results.md``: the results page (:mod:`pipelines.report.page`): the run, the route-level comparisons
+  (primary), the power for ``report.target_difference`` from the run's own variance components and
+  its calculation, the pair-level comparisons (secondary), Tables 1 and 2 with every route set its own
+  rows, the data and CF dose, the class mix per arm and validation metrics (seed means), and what the
+  result does not cover; a committed run's page is what the README links to;
 * ``table1.md`` (DS / RC / IS, mean ± half-width of the t interval over routes, per policy and
   route set, then per seed), ``table2.md`` (infractions per km, bootstrap intervals),
   ``policies.csv`` (every row of :func:`~pipelines.report.tables.policy_rows`: families, then
   each seed alone);
-* ``comparisons.json``: paired DS tests (``report.comparisons``, cfdriver vs finetuned and vs random
-  by default) over the same (route, seed) pairs, with the interval's half-width and the
-  detectable difference;
-* ``data_sizes.json``: frames by origin, budget, k and CF share per fine-tuned policy, CF validity;
+* ``comparisons.json`` / ``comparisons.md``: paired DS tests (``report.comparisons``) per route set,
+  the route as the unit (``by_route``: each route's seeds averaged) and over (route, seed) pairs
+  (``by_pair``), with half-width, detectable difference, power for the target and routes needed, and
+  the variance components (``variance``);
+* ``data_sizes.json``: frames by origin, budget, k and CF share per fine-tuned policy, CF validity, the CF
+  dose (valid CFs available and used), the class mix per arm, the pre-trained checkpoints used;
 * ``ds_by_policy.csv`` and ``infractions_by_policy.csv`` (DVC plots), ``figures/*.png``;
-* ``metrics.json`` (DVC metrics): DS / RC / IS per policy over all routes, each paired DS
-  difference and its p-value.
+* ``metrics.json`` (DVC metrics): DS / RC / IS per policy and route set, and per comparison and route
+  set the route-level DS difference, interval, p, power and routes needed, then the pair-level ones.
 
 MLflow: one parent run in the ``cf-driver`` experiment with a nested run per policy, and under
 each arm a nested run per seed.
@@ -177,7 +184,10 @@ def log_mlflow(params, rows, comps: dict, metrics: dict, files: list[Path]) -> s
         mlflow.log_params({"arms": ",".join(fp.arms), "seeds": ",".join(map(str, fp.seeds)), "town": town,
                            "budget": fp.budget, "cf_share": fp.cf_share, "steps": fp.steps, "level": rp.level})
         for name, c in comps.items():
-            mlflow.log_metrics({f"{name}.{k}": v for k, v in _finite(c["by_route_set"][ALL_ROUTES]).items()})
+            for route_set, e in c["by_route_set"].items():
+                for unit in ("by_route", "by_pair"):
+                    if e[unit] is not None:
+                        mlflow.log_metrics({f"{name}.{route_set}.{unit}.{k}": v for k, v in _finite(e[unit]).items()})
         for f in files:
             if f.exists():
                 mlflow.log_artifact(str(f), artifact_path="figures" if f.suffix == ".png" else None)
@@ -198,6 +208,7 @@ def log_mlflow(params, rows, comps: dict, metrics: dict, files: list[Path]) -> s
 def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     """Read every evaluation of the experiment and write the report; returns the headline metrics."""
     from pipelines.report import experiment as ex
+    from pipelines.report.page import results_markdown
     from pipelines.report.tables import comparisons_markdown, table1_markdown, table2_markdown
 
     params = load(profile)
@@ -216,7 +227,7 @@ def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
                 raise FileNotFoundError(f"{path} does not exist: fine-tune {arm} seed {seed} first")
             arm_metrics[f"{arm}_s{seed}"] = json.loads(path.read_text())
     quality = json.loads(QUALITY.read_text()) if QUALITY.exists() else None
-    sizes = ex.data_sizes(arm_metrics, quality)
+    sizes = ex.data_sizes(arm_metrics, quality, params.finetune.cf_share)
     metrics = ex.headline(rows, comps)
 
     out = REPORT_ROOT
@@ -235,18 +246,25 @@ def report_flow(profile: str | None = None, mlflow: bool = True) -> dict:
     write_csv(out / "infractions_by_policy.csv", inf_rows)
     write_json(out / "comparisons.json", clean(comps))
     write_text(out / "comparisons.md", (
-        f"# Paired comparisons of DS over the same (route, seed) pairs\n\nmean of a − b [{level} t interval]; "
-        f"'Detectable': the smallest difference the paired t-test finds with power {rp.power:.0%} at this spread and "
-        f"this n; 'n for {rp.target_difference:g}': the n the same spread needs for a difference of "
-        f"{rp.target_difference:g} DS points (the paper's gain). Unit '(route, seed) pairs' treats every seed of a "
-        f"route as a pair of its own; 'routes, seeds averaged' pairs each route's mean over its seeds (the seeds of a "
-        f"route share its traffic: the conservative test)\n\n{comparisons_markdown(comps)}"))
+        f"# Paired comparisons of DS\n\n## The route as the unit (primary)\n\nEach route's seeds averaged, paired across "
+        f"the arms by route; mean of a − b [{level} t interval]; 'Detectable': the smallest difference the paired "
+        f"t-test finds with power {rp.power:.0%} at this spread and n; 'Power for {rp.target_difference:g}': its power "
+        f"for the paper's gain; 'Routes for {rp.target_difference:g}': the routes the same spread needs\n\n"
+        f"{comparisons_markdown(comps, 'by_route')}\n## (route, seed) pairs (secondary)\n\nEvery seed of a route a pair "
+        f"of its own (the seeds share the route's traffic: too narrow by the design effect, results.md)\n\n"
+        f"{comparisons_markdown(comps, 'by_pair')}"))
+    fp, tp = params.finetune, params.learner.train
+    run = {"title": f"Results of the experiment (profile {params.profile})", "town": params.evaluate.town or params.towns.test,
+           "profile": params.profile, "arms": list(fp.arms), "seeds": list(fp.seeds), "steps": fp.steps,
+           "batch_size": tp.batch_size, "lr": fp.lr}
+    write_text(out / "results.md", results_markdown(run, fams, seeded, comps, sizes, arm_metrics, rp.level, rp.power,
+                                                    rp.target_difference))
     write_json(out / "data_sizes.json", clean(sizes))
     _save(ds_figure(ds_rows), out / "figures" / "ds_by_policy.png")
     _save(infractions_figure(inf_rows), out / "figures" / "infractions_per_km.png")
     write_json(out / "metrics.json", clean(metrics))
     if mlflow:
-        files = [out / n for n in ("table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
+        files = [out / n for n in ("results.md", "table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
                                    "metrics.json")] + sorted((out / "figures").glob("*.png"))
         metrics = {**metrics, "mlflow_run_id": log_mlflow(params, rows, comps, metrics, files)}
     return metrics
@@ -262,7 +280,9 @@ def main(argv=None) -> None:
     print((REPORT_ROOT / "comparisons.md").read_text())
     for name, v in m.items():
         if "_vs_" in name:
-            print(f"{name}: DS difference {v['DS_diff']}, paired t-test p {v['p_ttest']}")
+            for route_set, r in v.items():
+                print(f"{name} ({route_set}, {r['routes']} routes): DS difference {r['DS_diff']} [{r['low']}, {r['high']}], "
+                      f"p {r['p_ttest']}, power for the target {r['power_at_target']}")
 
 
 if __name__ == "__main__":

@@ -107,8 +107,8 @@ def final_metrics(history: list[dict], trainer, meta: dict, wall: float, load_s:
                "train_wall_s": wall, "decode_s": load_s, "train_frames": meta["train_frames"], "val_frames": meta["val_frames"],
                "frames_by_origin": meta["frames_by_origin"], "init_sha256": meta["init_sha256"]}
     if "arm" in meta:
-        metrics.update({k: meta["arm"][k] for k in ("arm", "seed", "budget", "k", "k_experiment", "cf_share",
-                                                    "cf_share_source")})
+        metrics.update({k: meta["arm"].get(k) for k in ("arm", "seed", "budget", "k", "k_experiment", "cf_share",
+                                                        "cf_share_source", "available", "classes", "dropped_sha256")})
     return metrics
 
 

@@ -11,7 +11,10 @@ from scipy import stats
 
 from pipelines.leaderboard.outcome import END_COMPLETED, END_TIMEOUT, INFRACTION_KEYS, Infraction, RouteOutcome
 from pipelines.leaderboard.scoring import results_document, route_record
-from pipelines.report.stats import detectable_difference, half_width, mean_ci, paired_test, pairs_needed, pooled_rate_ci
+from pipelines.report.stats import (
+    detectable_difference, half_width, mean_ci, paired_power, paired_test, pairs_needed, pooled_rate_ci, route_mean_sd,
+    routes_needed, variance_components,
+)
 from pipelines.report.tables import INFRACTION_LABELS, paired_comparison, policy_rows, table1_markdown, table2_markdown
 
 T_975_DF1 = 12.706204736  # t(0.975, 1), from tables
@@ -92,6 +95,51 @@ def test_detectable_difference():
     assert detectable_difference(10.0, 10_000) == pytest.approx((1.959964 + 0.841621) * 10.0 / 100.0, rel=2e-3)
     assert detectable_difference(3.0, 20) == pytest.approx(3.0 * detectable_difference(1.0, 20))
     assert math.isnan(detectable_difference(1.0, 1))
+
+
+def test_paired_power_inverts_detectable_difference_and_matches_r():
+    for sd, n in ((1.0, 10), (15.0, 12), (25.0, 27)):
+        assert paired_power(detectable_difference(sd, n), sd, n) == pytest.approx(0.8, abs=1e-8)
+    # against simulated paired t-tests: 12 differences ~ N(11, 20^2), rejected at 5 %
+    x = np.random.default_rng(0).normal(11.0, 20.0, (40_000, 12))
+    t = x.mean(axis=1) / (x.std(axis=1, ddof=1) / math.sqrt(12))
+    assert paired_power(11.0, 20.0, 12) == pytest.approx(float((np.abs(t) > stats.t.ppf(0.975, 11)).mean()), abs=0.01)
+    assert paired_power(-11.0, 20.0, 12) == paired_power(11.0, 20.0, 12)
+    assert math.isnan(paired_power(11.0, 20.0, 1)) and math.isnan(paired_power(11.0, math.nan, 10))
+
+
+def test_variance_components_by_hand():
+    """Three routes of two seeds: route means 1, 4, 7 (grand mean 4); within-route deviations of ±1."""
+    v = variance_components([[0.0, 2.0], [3.0, 5.0], [6.0, 8.0]])
+    ms_b = 2 * ((1 - 4) ** 2 + 0 + (7 - 4) ** 2) / 2  # S sum (mean_r - grand)^2 / (R - 1) = 18
+    ms_w = (1 + 1) * 3 / (6 - 3)  # = 2
+    assert (v["routes"], v["pairs"], v["seeds_per_route"], v["n0"]) == (3, 6, 2.0, 2.0)
+    assert v["ms_between"] == pytest.approx(ms_b) and v["ms_within"] == pytest.approx(ms_w)
+    assert v["sigma2_between"] == pytest.approx((ms_b - ms_w) / 2) and v["sigma2_within"] == pytest.approx(ms_w)
+    icc = 8.0 / (8.0 + 2.0)
+    assert v["icc"] == pytest.approx(icc) and v["design_effect"] == pytest.approx(1 + icc)
+    assert v["effective_pairs"] == pytest.approx(6 / (1 + icc))
+    # the sd of a route's mean over S seeds: what the route-level test sees
+    assert route_mean_sd(8.0, 2.0, 2) == pytest.approx(np.std([1.0, 4.0, 7.0], ddof=1))
+    # no between-route part beyond the seeds' noise: sigma2_between clipped at 0, ICC 0
+    flat = variance_components([[0.0, 2.0], [1.0, 1.0], [2.0, 0.0]])
+    assert flat["sigma2_between"] == 0.0 and flat["icc"] == 0.0 and flat["effective_pairs"] == 6
+    # one seed per route: the within part is not measured; one route: nothing is
+    assert math.isnan(variance_components([[1.0], [2.0], [4.0]])["sigma2_within"])
+    assert math.isnan(variance_components([[1.0, 2.0]])["ms_between"])
+
+
+def test_more_seeds_stop_helping_at_the_between_route_floor():
+    s2b, s2w = 60.0, 240.0
+    need = [routes_needed(s2b, s2w, s, 11.0) for s in (1, 2, 5, 10, 100)]
+    assert all(x >= y for x, y in zip(need, need[1:]))
+    floor = routes_needed(s2b, s2w, math.inf, 11.0)
+    assert floor == pairs_needed(math.sqrt(s2b), 11.0) and need[-1] >= floor
+    assert routes_needed(s2b, s2w, 5, 11.0) == pairs_needed(math.sqrt(s2b + s2w / 5), 11.0)
+    # at equal evaluations (routes x seeds = 60), one seed per route gives the smallest variance of the mean
+    var = {s: (s2b + s2w / s) / (60 / s) for s in (1, 2, 3, 5)}
+    assert min(var, key=var.get) == 1
+    assert math.isnan(routes_needed(math.nan, 1.0, 2, 11.0))
 
 
 # --------------------------------------------------------------------------- tables

@@ -17,7 +17,7 @@ from pipelines.report.tables import ALL_ROUTES
 TOWN = "Town05"
 ROUTES = {"short": [("Town05_short_000", 500.0), ("Town05_short_001", 800.0), ("Town05_short_002", 600.0)],
           "tiny": [("Town05_tiny_000", 200.0), ("Town05_tiny_001", 250.0)]}
-ARMS, SEEDS = ["finetuned", "cfdriver", "random"], [0, 1]
+ARMS, SEEDS = ["finetuned", "cfdriver", "cfdriver_matched", "random"], [0, 1]
 KINDS = ["collisions_vehicle", "red_light", "collisions_pedestrian", "stop_infraction", "collisions_layout"]
 
 
@@ -59,9 +59,14 @@ def tree(tmp_path_factory):
     for a in ARMS:
         for s in SEEDS:
             k = 0 if a == "finetuned" else 7
-            origin = {"original": 100} if a == "finetuned" else {"original": 93, ("cf" if a == "cfdriver" else "random"): 7}
-            m = {"arm": a, "seed": s, "budget": 100, "k": k, "k_experiment": 7, "cf_share": 0.07, "cf_share_source": "data",
-                 "frames_by_origin": origin, "train_frames": 100, "val_frames": 20, "steps": 8, "init_sha256": "ab"}
+            origin = {"original": 100} if a == "finetuned" else {"original": 93, ("random" if a == "random" else "cf"): 7}
+            swapped = {"GO": 0, "SLOW": 0, "STOP": 0} if a == "finetuned" else {"GO": 4 + s, "SLOW": 2, "STOP": 1 - s}
+            dropped = swapped if a == "cfdriver_matched" else ({"GO": 3, "SLOW": 1, "STOP": 3} if k else swapped)
+            m = {"arm": a, "seed": s, "budget": 100, "k": k, "k_experiment": 7, "cf_share": 0.122,
+                 "cf_share_source": "params", "frames_by_origin": origin, "train_frames": 100, "val_frames": 20,
+                 "steps": 8, "init_sha256": "ab", "wp_l2_10": 1.5 + s, "available": {"original": 300, "cf": 7, "random": 7,
+                                                                                    "cf_with_control": 7},
+                 "classes": {"train": {"GO": 40, "SLOW": 20, "STOP": 40}, "swapped_in": swapped, "dropped": dropped}}
             (data / "learner" / f"{a}_s{s}").mkdir(parents=True)
             (data / "learner" / f"{a}_s{s}" / "metrics.json").write_text(json.dumps(m))
     (data / "cf_report").mkdir()
@@ -133,18 +138,51 @@ def test_paired_comparisons_pair_route_and_seed(tree):
             for kind in ROUTES:
                 ds_b = {r["route_id"]: r["scores"]["score_composed"] for r in fb[kind]}
                 diffs += [r["scores"]["score_composed"] - ds_b[r["route_id"]] for r in fa[kind]]
-        res = comps[f"cfdriver_vs_{b}"]["by_route_set"][ALL_ROUTES]
+        c = comps[f"cfdriver_vs_{b}"]
+        assert c["primary"] == "by_route" and c["seeded"]
+        res = c["by_route_set"][ALL_ROUTES]["by_pair"]
         assert res["n"] == len(diffs) == 5 * len(SEEDS)
         assert res["mean_diff"] == pytest.approx(np.mean(diffs))
         assert res["half_width"] == pytest.approx((res["ci_high"] - res["ci_low"]) / 2)
         assert res["detectable_difference"] > 0 and math.isfinite(res["p_ttest"])
-        assert comps[f"cfdriver_vs_{b}"]["by_route_set"]["tiny"]["n"] == 2 * len(SEEDS)
+        assert c["by_route_set"]["tiny"]["by_pair"]["n"] == 2 * len(SEEDS)
+        assert c["by_route_set"]["tiny"]["by_route"]["n"] == 2 and c["by_route_set"]["short"]["by_route"]["n"] == 3
         # the route as the unit: each route's seeds averaged, then paired over the 5 routes (the same mean here,
         # every route having all seeds), a wider interval than the pairs' for the same spread
-        by_route = res["by_route"]
-        per_route = np.mean(np.reshape(diffs, (len(SEEDS), 5)), axis=0)
+        by_route = c["by_route_set"][ALL_ROUTES]["by_route"]
+        per_seed = np.reshape(diffs, (len(SEEDS), 5))
+        per_route = per_seed.mean(axis=0)
         assert by_route["n"] == 5 and by_route["mean_diff"] == pytest.approx(per_route.mean())
         assert by_route["p_ttest"] == pytest.approx(stats.ttest_1samp(per_route, 0.0).pvalue, rel=1e-9)
+        sd = per_route.std(ddof=1)
+        assert by_route["sd_diff"] == pytest.approx(sd)
+        assert by_route["power_at_target"] == pytest.approx(ex.paired_power(11.0, sd, 5))
+        assert by_route["routes_for_target"] == ex.pairs_needed(sd, 11.0)
+        # the variance components of the same differences, routes as groups
+        v = c["by_route_set"][ALL_ROUTES]["variance"]
+        ms_w = ((per_seed - per_route) ** 2).sum() / (5 * (len(SEEDS) - 1))
+        ms_b = len(SEEDS) * ((per_route - per_route.mean()) ** 2).sum() / 4
+        assert v["routes"] == 5 and v["seeds_per_route"] == len(SEEDS)
+        assert v["sigma2_within"] == pytest.approx(ms_w) and v["sigma2_between"] == pytest.approx(max(0, (ms_b - ms_w) / 2))
+        need = v["routes_for_target_by_seeds"]
+        assert set(need) == {"1", "2", "3", "5", "10", "inf"}
+
+
+def test_a_comparison_with_the_pretrained_policy_pairs_route_means(tree):
+    """The pre-trained learner runs each route once and has no training seed: fine-tuned against it is tested over
+    routes, each arm's route averaged over its seeds; no pair-level test, no variance components."""
+    _, roots = tree
+    roots_d = dict(roots)
+    c = ex.comparisons(collected(roots), [("finetuned", "pretrained")])["finetuned_vs_pretrained"]
+    assert not c["seeded"]
+    pre = file_records(roots_d["pretrained"])
+    fine = [file_records(roots_d[f"finetuned_s{s}"]) for s in SEEDS]
+    for kind, routes in ROUTES.items():
+        e = c["by_route_set"][kind]
+        assert e["by_pair"] is None and e["variance"] is None
+        d = [np.mean([next(r for r in f[kind] if r["route_id"] == rid)["scores"]["score_composed"] for f in fine])
+             - next(r for r in pre[kind] if r["route_id"] == rid)["scores"]["score_composed"] for rid, _ in routes]
+        assert e["by_route"]["n"] == len(routes) and e["by_route"]["mean_diff"] == pytest.approx(np.mean(d))
 
 
 def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_path):
@@ -167,26 +205,52 @@ def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_p
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'mlflow.db'}")
     metrics = fr.report_flow.fn(mlflow=True)
     out = tmp_path / "report"
-    for f in ("table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json", "ds_by_policy.csv",
+    for f in ("results.md", "table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
+              "ds_by_policy.csv",
               "infractions_by_policy.csv", "metrics.json", "figures/ds_by_policy.png", "figures/infractions_per_km.png"):
         assert (out / f).exists(), f
     head = json.loads((out / "metrics.json").read_text())
     expert = [r for recs in file_records(dict(roots)["expert"]).values() for r in recs]
-    assert head["expert"]["DS"] == pytest.approx(np.mean([r["scores"]["score_composed"] for r in expert]))
-    assert set(head) == {"expert", "pretrained", *ARMS, "cfdriver_vs_finetuned", "cfdriver_vs_random"}
-    assert all(math.isfinite(v) for d in head.values() for v in d.values())
+    comp_names = {f"{a}_vs_{b}" for a, b in params.report.comparisons}
+    assert set(head) == {"expert", "pretrained", *ARMS, *comp_names}
+    assert head["expert"]["all"]["DS"] == pytest.approx(np.mean([r["scores"]["score_composed"] for r in expert]))
+    assert set(head["cfdriver_vs_finetuned"]) == {*ROUTES, ALL_ROUTES}
+    comps = json.loads((out / "comparisons.json").read_text())
+    for name in comp_names:
+        for route_set, h in head[name].items():
+            r = comps[name]["by_route_set"][route_set]["by_route"]
+            assert h["DS_diff"] == pytest.approx(r["mean_diff"]) and h["routes"] == r["n"]
+            assert h["p_ttest"] == pytest.approx(r["p_ttest"])
     policies = pl.read_csv(out / "policies.csv")
     assert set(policies["policy"]) == {"expert", "pretrained", *ARMS, *(f"{a}_s{s}" for a in ARMS for s in SEEDS)}
-    comps = json.loads((out / "comparisons.json").read_text())
-    md_rows = [line for line in (out / "comparisons.md").read_text().splitlines() if line.startswith("| cfdriver")]
-    assert len(md_rows) == 2 * sum(len(c["by_route_set"]) for c in comps.values())  # per unit: pairs, routes
-    for (name, c), cells in zip(((n, c) for n, c in comps.items() for _ in c["by_route_set"] for _ in range(2)), md_rows):
-        route_set, res = next((k, v) for k, v in c["by_route_set"].items() if f"| {k} |" in cells)
-        unit, r = ("routes, seeds averaged", res["by_route"]) if "routes, seeds averaged" in cells else ("(route, seed) pairs", res)
-        assert cells.startswith(f"| {c['a']} − {c['b']} | {route_set} | {unit} | {r['n']} | {r['mean_diff']:.2f} "), (name, cells)
+    md = (out / "comparisons.md").read_text()
+    route_md, pair_md = md.split("## (route, seed) pairs")
+    for unit, text in (("by_route", route_md), ("by_pair", pair_md)):
+        rows = [line for line in text.splitlines() if line.startswith("| ") and " − " in line]
+        want = [(c, k, e[unit]) for c in comps.values() for k, e in c["by_route_set"].items() if e[unit] is not None]
+        assert len(rows) == len(want), unit
+        for c, route_set, r in want:  # comparisons.json is written with sorted keys: find each row by its cells
+            head_cells = f"| {c['a']} − {c['b']} | {route_set} | {r['n']} | {r['mean_diff']:.2f} "
+            assert sum(line.startswith(head_cells) for line in rows) == 1, (unit, head_cells)
+    # the results page: the run's numbers, from the same files
+    page = (out / "results.md").read_text()
+    for heading in ("## The comparisons, the route as the unit (primary)", "## Power", "## Table 1", "## Table 2",
+                    "## Class mix per arm", "## What the result does not cover"):
+        assert heading in page, heading
+    r = comps["cfdriver_vs_finetuned"]["by_route_set"]["short"]["by_route"]
+    assert f"**cfdriver − finetuned, short**: sd of the route differences {r['sd_diff']:.2f} over {r['n']} routes" in page
+    assert "| cfdriver | short |" in page and "| cfdriver | tiny |" in page
+    assert "k = 7 of N used (7.0 %)" in page and "12.2 % asked" in page and "k is capped by the valid CF yield" in page
+    assert "**One pre-trained checkpoint** (1 distinct: ab)" in page
     sizes = json.loads((out / "data_sizes.json").read_text())
     assert sizes["equal_budget"] and sizes["equal_steps"] and sizes["arms"]["random_s1"]["frames_by_origin"]["random"] == 7
     assert sizes["cf_validity"]["n_valid"] == 9
+    use = sizes["cf_use"]
+    assert (use["k_wanted"], use["k_used"], use["valid_cfs_available"], use["limited_by_yield"]) == (12, 7, 7, True)
+    mix = sizes["class_mix"]["cfdriver"]
+    assert mix["seeds"] == 2 and mix["swapped_in"]["shares"]["GO"] == pytest.approx(np.mean([4 / 7, 5 / 7]))
+    assert sizes["class_mix"]["cfdriver_matched"]["dropped"] == sizes["class_mix"]["cfdriver_matched"]["swapped_in"]
+    assert sizes["init_checkpoints"] == ["ab"]
     assert "| cfdriver | all |" in (out / "table1.md").read_text()
     ds = pl.read_csv(out / "ds_by_policy.csv")
     assert set(ds["policy"]) == {"expert", "pretrained", *ARMS}
@@ -203,4 +267,6 @@ def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_p
     cfd = next(r for r in children if r.info.run_name == "cfdriver")
     seeds = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == cfd.info.run_id]
     assert sorted(r.data.tags["seed"] for r in seeds) == ["0", "1"]
-    assert cfd.data.metrics["DS"] == pytest.approx(head["cfdriver"]["DS"])
+    assert cfd.data.metrics["DS"] == pytest.approx(head["cfdriver"]["all"]["DS"])
+    assert parent.data.metrics["cfdriver_vs_finetuned.short.by_route.mean_diff"] == pytest.approx(
+        head["cfdriver_vs_finetuned"]["short"]["DS_diff"])

@@ -66,8 +66,9 @@ class EvaluateParams(Strict):
     scenario_traffic: Literal["scenario", "generated"] = Field("scenario", description=(
         "with scenario_path: the scenario's own demand, or the towns' generated demand on its network instead"))
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
-    learner_route_kinds: list[Literal["long", "short", "tiny"]] | None = Field(None, description=(
-        "route sets the learner policies drive (the experiment's evaluations); None = route_kinds"))
+    learner_route_kinds: list[Literal["long", "short", "tiny"]] | None = Field(["long", "short"], description=(
+        "route sets the learner policies drive (the experiment's evaluations: the paper's long routes and the short "
+        "ones, each its own rows and tests; tiny routes stay the expert's check); None = route_kinds"))
     max_routes_per_kind: int | None = Field(None, ge=1)
     agents: list[Literal["expert", "constant_speed", "standstill", "learner"]] = ["expert", "constant_speed", "standstill"]
     checkpoint: Path | None = Field(None, description="the learner's checkpoint (needed when agents has 'learner')")

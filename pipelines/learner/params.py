@@ -133,6 +133,7 @@ class LearnerParams(Strict):
 
 
 ARM_NAMES = ("finetuned", "cfdriver", "random", "cfdriver_matched")
+PAPER_CF_SHARE = 0.122  # the paper's CF share of its fine-tuning set: 32,711 CFs among 267,447 frames
 
 
 class FinetuneParams(Strict):
@@ -144,13 +145,14 @@ class FinetuneParams(Strict):
     """
 
     arms: list[Literal[ARM_NAMES]] = Field(
-        ["finetuned", "cfdriver", "random"], min_length=1,
+        ["finetuned", "cfdriver", "cfdriver_matched", "random"], min_length=1,
         description="finetuned: originals only; cfdriver: k originals replaced by valid CFs; random: the same k replaced "
                     "by random-edit controls; cfdriver_matched: cfdriver's CFs in place of originals of their classes")
     seeds: list[int] = Field([0, 1, 2], min_length=1, description="one fine-tune per arm and seed (dropped originals, order)")
     budget: int | None = Field(None, ge=1, description="frames per arm; None = every training original of step 2 (at most that)")
-    cf_share: float | None = Field(None, ge=0, le=1, description="share of the budget replaced; None = the data's, "
-                                                                 "n_cf / (n_original + n_cf)")
+    cf_share: float | None = Field(PAPER_CF_SHARE, ge=0, le=1, description=(
+        "share of the budget replaced by CFs (the paper's 32,711 of 267,447 = 12.2 %); k is capped by the valid CFs "
+        "the training routes offer (data_sizes.json: cf_use); None = the data's, n_cf / (n_original + n_cf)"))
     steps: int = Field(2000, ge=1, description="optimiser steps of every fine-tune (the same for every arm)")
     lr: float = Field(1e-4, gt=0, description="peak learning rate of the fine-tune")
     warmup_steps: int = Field(100, ge=0)

@@ -15,11 +15,17 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
 import polars as pl
 
 from pipelines.leaderboard.outcome import INFRACTION_KEYS
-from pipelines.report.stats import detectable_difference, pairs_needed
-from pipelines.report.tables import ALL_ROUTES, INFRACTION_LABELS, paired_comparison, paired_route_comparison, policy_rows
+from pipelines.report.stats import (
+    detectable_difference, paired_power, pairs_needed, route_mean_sd, routes_needed, variance_components,
+)
+from pipelines.report.tables import (
+    ALL_ROUTES, INFRACTION_LABELS, differences_by_route, paired_comparison, paired_route_comparison, policy_rows,
+    route_mean_comparison,
+)
 
 SEEDED = re.compile(r"^(?P<arm>.+)_s(?P<seed>\d+)$")
 DS = "score_composed"
@@ -78,32 +84,63 @@ def family_rows(rows: pl.DataFrame) -> pl.DataFrame:
     return rows.filter(~pl.col("policy").str.contains(r"_s\d+$"))
 
 
+SEED_OPTIONS = (1, 2, 3, 5, 10)  # seeds per route at which the report says how many routes a test needs
+
+
+def _seeded(records: list[dict]) -> bool:
+    return bool(records) and all(parse_policy(r["policy"])[1] is not None for r in records)
+
+
 def comparisons(records: dict[str, list[dict]], pairs, level: float = 0.95, power: float = 0.8,
                 target: float = 11.0) -> dict:
-    """Paired DS tests of ``a`` vs ``b`` over the same (route, seed) pairs, per route set and over all of them.
+    """Paired DS tests of ``a`` vs ``b`` per route set (and over all of them), the route as the unit.
 
-    Each entry is :func:`~pipelines.report.tables.paired_comparison` (mean difference a - b, its t
-    interval, t and Wilcoxon p) with ``half_width`` of that interval and ``detectable_difference``,
-    the smallest mean difference the paired t-test at ``level`` finds with ``power`` given the
-    observed spread of the differences and n pairs: what this experiment can resolve; and
-    ``pairs_for_target``, the pairs the same spread needs to detect a difference of ``target``;
-    ``by_route`` holds the same with the route as the unit (its seeds averaged: the conservative test).
+    Per route set, ``by_route`` is the primary test: each route's seeds averaged, then the paired t-test over
+    routes (:func:`~pipelines.report.tables.paired_route_comparison`; against an unseeded policy such as
+    ``pretrained``, each side's route means: :func:`~pipelines.report.tables.route_mean_comparison`), with
+    ``half_width``, ``detectable_difference`` (the smallest difference it finds with ``power`` at the spread of
+    the route means and this many routes), ``power_at_target`` (its power for ``target`` at that spread) and
+    ``routes_for_target`` (the routes that spread needs for ``target``, at the run's seeds per route).
+    ``by_pair`` (both sides seeded) is the secondary test over (route, seed) pairs, which treats a route's seeds as
+    independent. ``variance`` (both sides seeded): :func:`~pipelines.report.stats.variance_components` of the
+    pairs' differences grouped by route, and ``routes_for_target_by_seeds``: the routes needed at 1, 2, 3, 5, 10
+    and the run's seeds per route, and with infinitely many (``inf``: the floor set by the between-route part).
     """
     fams = by_family(records)
     out = {}
     for a, b in pairs:
         if a not in fams or b not in fams:
             continue
+        seeded = _seeded(fams[a]) and _seeded(fams[b])
         sets = sorted({r["route_set"] for r in fams[a]} | {r["route_set"] for r in fams[b]})
         by_set = {}
         for route_set in [*sets, ALL_ROUTES]:
             ra = [r for r in fams[a] if route_set in (ALL_ROUTES, r["route_set"])]
             rb = [r for r in fams[b] if route_set in (ALL_ROUTES, r["route_set"])]
-            res = _resolving(paired_comparison(ra, rb, DS, level), level, power, target)
-            res["by_route"] = _resolving(paired_route_comparison(ra, rb, DS, level), level, power, target)
-            by_set[route_set] = res
+            if seeded:
+                route = paired_route_comparison(ra, rb, DS, level)
+            else:
+                route = route_mean_comparison(ra, rb, DS, level)
+            route = _resolving(route, level, power, target)
+            route["power_at_target"] = paired_power(target, route["sd_diff"], route["n"], level)
+            route["routes_for_target"] = route.pop("pairs_for_target")
+            entry = {"by_route": route, "by_pair": None, "variance": None}
+            if seeded:
+                entry["by_pair"] = _resolving(paired_comparison(ra, rb, DS, level), level, power, target)
+                var = variance_components(list(differences_by_route(ra, rb, DS).values()))
+                run_seeds = var["seeds_per_route"]
+                options = sorted({*SEED_OPTIONS, int(round(run_seeds))}) if math.isfinite(run_seeds) else list(SEED_OPTIONS)
+                var["routes_for_target_by_seeds"] = {
+                    **{str(n): routes_needed(var["sigma2_between"], var["sigma2_within"], n, target, level, power)
+                       for n in options},
+                    "inf": routes_needed(var["sigma2_between"], var["sigma2_within"], math.inf, target, level, power)}
+                var["route_mean_sd_model"] = (route_mean_sd(var["sigma2_between"], var["sigma2_within"], run_seeds)
+                                              if math.isfinite(var["sigma2_within"]) else math.nan)
+                entry["variance"] = var
+            by_set[route_set] = entry
         out[f"{a}_vs_{b}"] = {"a": a, "b": b, "metric": "DS", "difference": "a - b", "level": level, "power": power,
-                              "target_difference": target, "by_route_set": by_set}
+                              "target_difference": target, "primary": "by_route", "seeded": seeded,
+                              "by_route_set": by_set}
     return out
 
 
@@ -116,23 +153,68 @@ def _resolving(res: dict, level: float, power: float, target: float) -> dict:
     return res
 
 
-def data_sizes(arm_metrics: dict[str, dict], quality: dict | None) -> dict:
+def data_sizes(arm_metrics: dict[str, dict], quality: dict | None, cf_share_param: float | None = None) -> dict:
     """Frames by origin, budget, k, CF share and steps of every fine-tuned policy; the CFs' validity from the
-    counterfactual stage's quality report; whether budgets and steps are equal across the arms."""
+    counterfactual stage's quality report; whether budgets and steps are equal across the arms; ``cf_use``: the
+    valid CFs the training routes offered (with a random control: the cap when the random arm runs), the k used
+    and the share that gives against the share asked for; ``class_mix``: per arm, the seed means of the action-class
+    shares of its training frames, the frames it swapped in and the originals it dropped; ``init_checkpoints``:
+    the distinct pre-trained checkpoints (SHA-256) the arms started from."""
     arms = {}
     for name, m in arm_metrics.items():
         arms[name] = {k: m.get(k) for k in ("arm", "seed", "budget", "k", "k_experiment", "cf_share", "cf_share_source",
-                                            "frames_by_origin", "train_frames", "val_frames", "steps", "init_sha256")}
+                                            "frames_by_origin", "train_frames", "val_frames", "steps", "init_sha256",
+                                            "available", "classes", "dropped_sha256")}
     q = quality or {}
     validity = {k: q.get(k) for k in ("n_queries", "n_cfs", "n_realised", "n_valid", "expert_validity",
-                                      "expert_validity_realised", "valid_per_anchor", "valid_cf_share_of_finetune_set")}
+                                      "expert_validity_realised", "valid_per_anchor", "valid_cf_share_of_finetune_set",
+                                      "n_beyond_realisation_error", "n_removed_by_null_edit")}
     rc = q.get("random_control") or {}
     validity["random_control"] = {k: rc.get(k) for k in ("n_controls", "n_realised", "decision_changed_share",
                                                           "same_class_as_cf_share")}
     return {"arms": arms, "cf_validity": validity,
             "equal_budget": len({a["train_frames"] for a in arms.values()}) <= 1,
             "equal_steps": len({a["steps"] for a in arms.values()}) <= 1,
-            "cf_share": sorted({a["cf_share"] for a in arms.values() if a["cf_share"] is not None})}
+            "cf_share": sorted({a["cf_share"] for a in arms.values() if a["cf_share"] is not None}),
+            "cf_use": cf_use(arm_metrics, cf_share_param), "class_mix": class_mix(arm_metrics),
+            "init_checkpoints": sorted({m.get("init_sha256") or "" for m in arm_metrics.values()} - {""})}
+
+
+def cf_use(arm_metrics: dict[str, dict], cf_share_param: float | None) -> dict:
+    """The CF dose of the experiment: what was asked (``cf_share`` param, None = the data's share), what the
+    training routes offered and what every arm used (k of the budget)."""
+    m = next(iter(arm_metrics.values()), {})
+    available = m.get("available") or {}
+    budget, k = m.get("budget"), m.get("k_experiment")
+    share = m.get("cf_share")
+    wanted = int(math.floor(share * budget + 0.5)) if share is not None and budget else None
+    return {"cf_share_param": cf_share_param, "cf_share_target": share, "cf_share_source": m.get("cf_share_source"),
+            "budget": budget, "k_wanted": wanted, "k_used": k,
+            "cf_share_used": (k / budget) if k is not None and budget else None,
+            "valid_cfs_available": available.get("cf"), "valid_cfs_with_control": available.get("cf_with_control"),
+            "originals_available": available.get("original"),
+            "limited_by_yield": bool(wanted is not None and k is not None and k < wanted)}
+
+
+def class_mix(arm_metrics: dict[str, dict]) -> dict:
+    """Per arm, per part (``train``, ``swapped_in``, ``dropped``): the seed means of each action class's share
+    and of the part's frames, with the seeds averaged (arms without class counts are left out)."""
+    by_arm: dict[str, list[dict]] = {}
+    for name, m in arm_metrics.items():
+        if m.get("classes"):
+            by_arm.setdefault(parse_policy(name)[0], []).append(m["classes"])
+    out = {}
+    for arm, per_seed in by_arm.items():
+        parts = {}
+        for part in ("train", "swapped_in", "dropped"):
+            counts = [c.get(part) or {} for c in per_seed]
+            names = list(dict.fromkeys(n for c in counts for n in c))
+            totals = [sum(c.values()) for c in counts]
+            shares = {n: float(np.mean([c.get(n, 0) / t for c, t in zip(counts, totals) if t])) if any(totals) else None
+                      for n in names}
+            parts[part] = {"frames": float(np.mean(totals)) if totals else 0.0, "shares": shares}
+        out[arm] = {"seeds": len(per_seed), **parts}
+    return out
 
 
 def ds_plot_rows(rows: pl.DataFrame) -> pl.DataFrame:
@@ -158,12 +240,19 @@ def _num(v):
 
 
 def headline(rows: pl.DataFrame, comps: dict) -> dict:
-    """``data/report/metrics.json``: DS/RC/IS of every family over all routes, each paired DS difference and its p."""
-    out = {}
-    for r in family_rows(rows).filter(pl.col("route_set") == ALL_ROUTES).iter_rows(named=True):
-        out[r["policy"]] = {k: _num(r[k]) for k in ("DS", "RC", "IS")}
+    """``data/report/metrics.json``: DS/RC/IS of every family per route set, and per comparison and route set the
+    route-level DS difference with its interval, p, power for the target and routes it needs, then the pair-level
+    difference and p (``dvc metrics show`` prints them)."""
+    out: dict = {}
+    for r in family_rows(rows).iter_rows(named=True):
+        out.setdefault(r["policy"], {})[r["route_set"]] = {k: _num(r[k]) for k in ("DS", "RC", "IS")}
     for name, c in comps.items():
-        res = c["by_route_set"][ALL_ROUTES]
-        out[name] = {"DS_diff": _num(res["mean_diff"]), "p_ttest": _num(res["p_ttest"]),  # n and the rest: comparisons.json
-                     "p_ttest_by_route": _num(res["by_route"]["p_ttest"])}
+        out[name] = {}
+        for route_set, e in c["by_route_set"].items():
+            route, pair = e["by_route"], e["by_pair"]
+            out[name][route_set] = {
+                "DS_diff": _num(route["mean_diff"]), "low": _num(route["ci_low"]), "high": _num(route["ci_high"]),
+                "p_ttest": _num(route["p_ttest"]), "routes": route["n"], "power_at_target": _num(route["power_at_target"]),
+                "routes_for_target": _num(route["routes_for_target"]),
+                **({"DS_diff_pairs": _num(pair["mean_diff"]), "p_ttest_pairs": _num(pair["p_ttest"])} if pair else {})}
     return out

@@ -151,3 +151,72 @@ def pairs_needed(sd_diff: float, target: float, level: float = 0.95, power: floa
         mid = (low + high) // 2
         low, high = (mid, high) if detectable_difference(sd_diff, mid, level, power) > target else (low, mid)
     return float(high if detectable_difference(sd_diff, low, level, power) > target else low)
+
+
+def paired_power(delta: float, sd_diff: float, n: float, level: float = 0.95) -> float:
+    """Power of the two-sided paired (one-sample) t-test at ``level`` to detect a mean difference ``delta`` with n
+    pairs of spread ``sd_diff``: P(|T'| > t(1 - alpha/2, n-1)), T' noncentral t (df n-1, ncp delta sqrt(n) / sd).
+    nan for n < 2 or an unknown spread."""
+    if n < 2 or not math.isfinite(sd_diff):
+        return NAN
+    if sd_diff == 0.0:
+        return 1.0 if delta != 0 else 1.0 - level
+    df = n - 1
+    t_crit = stats.t.ppf((1.0 + level) / 2.0, df)
+    ncp = abs(delta) * math.sqrt(n) / sd_diff
+    far_tail = stats.nct.cdf(-t_crit, df, ncp)
+    return float(stats.nct.sf(t_crit, df, ncp) + (far_tail if math.isfinite(far_tail) else 0.0))
+
+
+def variance_components(groups) -> dict:
+    """Between- and within-group variance of paired differences grouped by route (one-way random-effects ANOVA).
+
+    ``groups``: one array per route of that route's differences d = a - b, one per seed. With R routes, N
+    differences, n_r per route: MS_within = sum (d_rs - mean_r)^2 / (N - R), MS_between =
+    sum n_r (mean_r - mean)^2 / (R - 1), n0 = (N - sum n_r^2 / N) / (R - 1) (the seeds per route when balanced);
+    sigma2_within = MS_within (the seed-to-seed spread of a route's difference), sigma2_between =
+    max(0, (MS_between - MS_within) / n0) (how much the routes' own differences vary). A route's mean over S seeds
+    then has variance sigma2_between + sigma2_within / S: more seeds shrink only the second term, more routes both.
+    ``icc`` = sigma2_between / (sigma2_between + sigma2_within); ``design_effect`` = 1 + (n0 - 1) icc;
+    ``effective_pairs`` = N / design_effect (what the N correlated pairs are worth as independent ones).
+    nan where the data cannot say (fewer than 2 routes, or no route with 2 seeds for the within part).
+    """
+    groups = [np.asarray(g, dtype=float) for g in groups if len(g)]
+    r = len(groups)
+    n_r = np.array([len(g) for g in groups], dtype=float)
+    big_n = float(n_r.sum())
+    out = {"routes": r, "pairs": int(big_n), "seeds_per_route": float(big_n / r) if r else NAN,
+           "ms_between": NAN, "ms_within": NAN, "n0": NAN, "sigma2_between": NAN, "sigma2_within": NAN,
+           "icc": NAN, "design_effect": NAN, "effective_pairs": NAN}
+    if r < 2:
+        return out
+    means = np.array([g.mean() for g in groups])
+    grand = float(np.concatenate(groups).mean())
+    n0 = (big_n - float((n_r ** 2).sum()) / big_n) / (r - 1)
+    ms_b = float((n_r * (means - grand) ** 2).sum() / (r - 1))
+    out.update(ms_between=ms_b, n0=float(n0))
+    if big_n - r < 1:  # one seed per route: the within-route spread is not measured
+        return out
+    ms_w = float(sum(((g - g.mean()) ** 2).sum() for g in groups) / (big_n - r))
+    s2_b = max(0.0, (ms_b - ms_w) / n0)
+    total = s2_b + ms_w
+    icc = s2_b / total if total > 0 else 0.0
+    deff = 1.0 + (n0 - 1.0) * icc
+    out.update(ms_within=ms_w, sigma2_between=float(s2_b), sigma2_within=ms_w, icc=float(icc),
+               design_effect=float(deff), effective_pairs=float(big_n / deff))
+    return out
+
+
+def route_mean_sd(sigma2_between: float, sigma2_within: float, seeds: float) -> float:
+    """The sd of one route's mean difference over ``seeds`` seeds: sqrt(sigma2_between + sigma2_within / seeds)."""
+    return float(math.sqrt(sigma2_between + sigma2_within / seeds)) if seeds > 0 else NAN
+
+
+def routes_needed(sigma2_between: float, sigma2_within: float, seeds: float, target: float, level: float = 0.95,
+                  power: float = 0.8) -> float:
+    """Routes the route-level paired t-test needs to detect ``target`` with ``power`` when each route runs ``seeds``
+    seeds (``seeds`` inf: the floor no number of seeds goes below, sigma2_between alone). nan if unknown."""
+    if not (math.isfinite(sigma2_between) and math.isfinite(sigma2_within)):
+        return NAN
+    sd = math.sqrt(sigma2_between) if math.isinf(seeds) else route_mean_sd(sigma2_between, sigma2_within, seeds)
+    return pairs_needed(sd, target, level, power)

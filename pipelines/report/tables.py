@@ -129,26 +129,35 @@ def table2_markdown(rows: pl.DataFrame) -> str:
     return _markdown(["Policy", "Route set", "km", *INFRACTION_LABELS.values()], body)
 
 
-def comparisons_markdown(comps: dict) -> str:
-    """The paired DS comparisons (``comparisons`` of pipelines/report/experiment.py) as one table: per comparison
-    and route set, the pairs, mean difference with its interval, p-values, what the experiment can resolve."""
-    def num(v, digits=2):
-        return f"{v:.{digits}f}" if v is not None and np.isfinite(v) else "–"
+def _num(v, digits=2):
+    return f"{v:.{digits}f}" if v is not None and np.isfinite(v) else "–"
 
+
+def comparisons_markdown(comps: dict, unit: str = "by_route") -> str:
+    """The paired DS comparisons (``comparisons`` of pipelines/report/experiment.py) as one table, for one unit:
+    ``by_route`` (the primary test: each route's seeds averaged, n = routes; with the power for the target and the
+    routes it needs) or ``by_pair`` (the secondary one over (route, seed) pairs, n = pairs). Per comparison and route
+    set: n, mean difference with its interval, p-values, a>b / a<b / tie, what the experiment can resolve."""
     body = []
     for c in comps.values():
-        for route_set, res in c["by_route_set"].items():
-            for unit, r in (("(route, seed) pairs", res), ("routes, seeds averaged", res.get("by_route"))):
-                if r is None:
-                    continue
-                body.append([f"{c['a']} − {c['b']}", route_set, unit, str(r["n"]),
-                             _bracket(r["mean_diff"], r["ci_low"], r["ci_high"], 2), num(r["half_width"]),
-                             num(r["p_ttest"], 3), num(r["p_wilcoxon"], 3),
-                             f"{r['n_a_greater']}/{r['n_a_less']}/{r['n_equal']}",
-                             num(r["detectable_difference"]), num(r["pairs_for_target"], 0)])
+        for route_set, e in c["by_route_set"].items():
+            r = e.get(unit)
+            if r is None:
+                continue
+            cells = [f"{c['a']} − {c['b']}", route_set, str(r["n"]),
+                     _bracket(r["mean_diff"], r["ci_low"], r["ci_high"], 2), _num(r["half_width"]),
+                     _num(r["p_ttest"], 3), _num(r["p_wilcoxon"], 3), f"{r['n_a_greater']}/{r['n_a_less']}/{r['n_equal']}",
+                     _num(r["detectable_difference"])]
+            if unit == "by_route":
+                cells += [_num(r["power_at_target"]), _num(r["routes_for_target"], 0)]
+            else:
+                cells += [_num(r["pairs_for_target"], 0)]
+            body.append(cells)
     target = next(iter(comps.values()))["target_difference"] if comps else float("nan")
-    return _markdown(["Comparison (DS)", "Route set", "Unit", "n", "Mean difference [interval]", "Half-width",
-                      "p (paired t)", "p (Wilcoxon)", "a>b / a<b / tie", "Detectable", f"n for {target:g}"], body)
+    n_name = "Routes" if unit == "by_route" else "Pairs"
+    tail = ([f"Power for {target:g}", f"Routes for {target:g}"] if unit == "by_route" else [f"Pairs for {target:g}"])
+    return _markdown(["Comparison (DS)", "Route set", n_name, "Mean difference [interval]", "Half-width",
+                      "p (paired t)", "p (Wilcoxon)", "a>b / a<b / tie", "Detectable", *tail], body)
 
 
 def _by_pair(records: list[dict], side: str) -> dict[tuple[str, object], dict]:
@@ -194,5 +203,38 @@ def paired_route_comparison(records_a: list[dict], records_b: list[dict], metric
     mean = {side: [float(np.mean([r["scores"][metric] for (route, _), r in recs.items() if route == rid])) for rid in routes]
             for side, recs in (("a", a), ("b", b))}
     result = paired_test(mean["a"], mean["b"], level)
+    result["metric"] = metric
+    return result
+
+
+def differences_by_route(records_a: list[dict], records_b: list[dict], metric: str = "score_composed"
+                         ) -> dict[str, list[float]]:
+    """The paired differences a - b of ``metric`` grouped by route id, in seed order: one per (route, seed) pair."""
+    a, b = _matched_pairs(records_a, records_b, metric)
+    out: dict[str, list[float]] = {}
+    for key in sorted(a, key=str):
+        out.setdefault(key[0], []).append(float(a[key]["scores"][metric] - b[key]["scores"][metric]))
+    return out
+
+
+def route_means(records: list[dict], metric: str = "score_composed") -> dict[str, float]:
+    """Each route's ``metric`` averaged over its runs (its seeds), by route id."""
+    if metric not in SCORE_KEYS:
+        raise ValueError(f"route_means: metric {metric!r} is not one of {SCORE_KEYS}")
+    runs: dict[str, list[float]] = defaultdict(list)
+    for r in records:
+        runs[str(r["route_id"])].append(float(r["scores"][metric]))
+    return {rid: float(np.mean(v)) for rid, v in sorted(runs.items())}
+
+
+def route_mean_comparison(records_a: list[dict], records_b: list[dict], metric: str = "score_composed",
+                          level: float = 0.95) -> dict:
+    """Paired test over routes of each route's mean over its runs: for two policies that need not share seeds
+    (a fine-tuned arm's seeds against the pre-trained policy's one run per route). Both must hold the same routes."""
+    a, b = route_means(records_a, metric), route_means(records_b, metric)
+    if a.keys() != b.keys():
+        raise ValueError(f"route_mean_comparison: the routes differ; only in a: {sorted(a.keys() - b.keys())}; "
+                         f"only in b: {sorted(b.keys() - a.keys())}")
+    result = paired_test([a[k] for k in a], [b[k] for k in a], level)
     result["metric"] = metric
     return result
