@@ -50,7 +50,14 @@ def class_shares(meta: dict, rows: np.ndarray, names: tuple[str, ...]) -> dict[s
     return out
 
 
-TELEPORT_STANDING_S = 119.0  # SUMO's default time-to-teleport (120 s) of the session these runs used
+def teleport_standing_s() -> float:
+    """Seconds of standing after which SUMO teleported a standing vehicle in the evaluated runs: the session's
+    ``--time-to-teleport`` (``pipelines.world.session.TIME_TO_TELEPORT_S``, 300 s now; 120 s before), less the step
+    it takes. The evaluations record no time-to-teleport of their own, so a run made before the change needs
+    ``--teleport-s 119``."""
+    from pipelines.world.session import TIME_TO_TELEPORT_S
+
+    return TIME_TO_TELEPORT_S - 1.0
 
 
 def standing_before(trace, time_s: float, speed: float = 0.1) -> float:
@@ -60,11 +67,13 @@ def standing_before(trace, time_s: float, speed: float = 0.1) -> float:
     return float(time_s - (moving.max() if moving.size else t.min()))
 
 
-def route_outcomes(eval_root: Path) -> dict:
-    """End reasons and infraction counts of every route; vehicle collisions after 2 min standing apart: SUMO
-    teleported the standing ego then (time-to-teleport 120 s), so those hits are the coupling's, not the policy's."""
+def route_outcomes(eval_root: Path, teleport_s: float | None = None) -> dict:
+    """End reasons and infraction counts of every route; vehicle collisions after ``teleport_s`` of standing apart
+    (default :func:`teleport_standing_s`): SUMO teleported the standing ego then, so those hits are the coupling's,
+    not the policy's."""
     import polars as pl
 
+    teleport_s = teleport_standing_s() if teleport_s is None else teleport_s
     ends, infractions, rc, teleport_hits = collections.Counter(), collections.Counter(), [], []
     for meta in sorted(eval_root.glob("*/learner/*/routes/*/meta.json")):
         o = json.loads(meta.read_text())["outcome"]
@@ -75,9 +84,9 @@ def route_outcomes(eval_root: Path) -> dict:
             infractions[inf["kind"]] += 1
             if inf["kind"] == "collisions_vehicle":
                 trace = trace if trace is not None else pl.read_parquet(meta.parent / "trace.parquet")
-                if standing_before(trace, inf["time"]) >= TELEPORT_STANDING_S:
+                if standing_before(trace, inf["time"]) >= teleport_s:
                     teleport_hits.append(o["route_id"])
-    return {"routes": len(rc), "ends": dict(ends), "infractions": dict(infractions),
+    return {"routes": len(rc), "ends": dict(ends), "infractions": dict(infractions), "teleport_standing_s": teleport_s,
             "vehicle_collisions_after_teleport_standing": len(teleport_hits), "teleport_hit_routes": teleport_hits,
             "rc_mean": statistics.fmean(rc) if rc else float("nan")}
 
@@ -86,6 +95,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=os.environ.get("CFD_DATA", str(REPO / "data")))
     ap.add_argument("--out", default=str(REPO / "docs" / "results" / "experiment" / "experiment_analysis.json"))
+    ap.add_argument("--teleport-s", type=float, default=None,
+                    help="standing seconds after which SUMO teleported (default: the session's time-to-teleport - 1; "
+                         "119 for runs before the 300 s setting)")
     args = ap.parse_args()
     data = Path(args.data)
 
@@ -113,10 +125,10 @@ def main() -> None:
                 "swapped_in": class_shares(meta, swapped_in, DEFAULT_CLASS_NAMES),
                 "dropped": class_shares(meta, plan.dropped, DEFAULT_CLASS_NAMES),
                 "validation": {k: metrics.get(k) for k in VAL_KEYS},
-                "closed_loop": route_outcomes(data / "eval_learner" / f"{arm}_s{seed}"),
+                "closed_loop": route_outcomes(data / "eval_learner" / f"{arm}_s{seed}", args.teleport_s),
             })
         arms[arm] = {"seeds": per_seed}
-    pretrained = route_outcomes(data / "eval_learner" / "pretrained")
+    pretrained = route_outcomes(data / "eval_learner" / "pretrained", args.teleport_s)
     quality_path = data / "cf_report" / "quality.json"
     quality = json.loads(quality_path.read_text()) if quality_path.exists() else {}
     doc = {"budget": d.budget, "k": d.k, "cf_share": d.cf_share, "cf_share_source": d.cf_share_source,
