@@ -13,7 +13,7 @@ from pipelines.leaderboard.outcome import END_COMPLETED, END_TIMEOUT, INFRACTION
 from pipelines.leaderboard.scoring import results_document, route_record
 from pipelines.report.stats import (
     detectable_difference, half_width, mean_ci, paired_power, paired_test, pairs_needed, pooled_rate_ci, route_mean_sd,
-    routes_needed, variance_components,
+    components_from_sds, routes_needed, variance_components,
 )
 from pipelines.report.tables import INFRACTION_LABELS, paired_comparison, policy_rows, table1_markdown, table2_markdown
 
@@ -127,6 +127,18 @@ def test_variance_components_by_hand():
     # one seed per route: the within part is not measured; one route: nothing is
     assert math.isnan(variance_components([[1.0], [2.0], [4.0]])["sigma2_within"])
     assert math.isnan(variance_components([[1.0, 2.0]])["ms_between"])
+
+
+def test_components_from_the_two_sds_a_report_keeps_equal_the_anova():
+    rng = np.random.default_rng(3)
+    groups = [rng.normal(m, 5.0, 4) for m in rng.normal(0.0, 8.0, 9)]
+    v = variance_components(groups)
+    flat = np.concatenate(groups)
+    w = components_from_sds(float(flat.std(ddof=1)), flat.size, float(np.std([g.mean() for g in groups], ddof=1)), 9)
+    for k in ("ms_between", "ms_within", "sigma2_between", "sigma2_within", "icc", "design_effect", "effective_pairs"):
+        assert w[k] == pytest.approx(v[k]), k
+    with pytest.raises(ValueError, match="balanced"):
+        components_from_sds(1.0, 10, 1.0, 3)
 
 
 def test_more_seeds_stop_helping_at_the_between_route_floor():

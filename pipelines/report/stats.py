@@ -220,3 +220,26 @@ def routes_needed(sigma2_between: float, sigma2_within: float, seeds: float, tar
         return NAN
     sd = math.sqrt(sigma2_between) if math.isinf(seeds) else route_mean_sd(sigma2_between, sigma2_within, seeds)
     return pairs_needed(sd, target, level, power)
+
+
+def components_from_sds(sd_pairs: float, n_pairs: int, sd_routes: float, n_routes: int) -> dict:
+    """:func:`variance_components` of a balanced run (``n_pairs / n_routes`` seeds per route) from what a paired
+    report keeps: the sd of the (route, seed) differences and the sd of the route means of the differences.
+
+    Exact for a balanced design: SS_total = (N - 1) sd_pairs^2 = SS_between + SS_within, SS_between =
+    S (R - 1) sd_routes^2; MS_within = SS_within / (R (S - 1)), MS_between = S sd_routes^2."""
+    r, big_n = int(n_routes), int(n_pairs)
+    if r < 2 or big_n % r or big_n // r < 2:
+        raise ValueError(f"components_from_sds: needs a balanced run of >= 2 routes and >= 2 seeds, got {big_n} pairs "
+                         f"over {r} routes")
+    s = big_n // r
+    ss_b = s * (r - 1) * sd_routes ** 2
+    ms_w = ((big_n - 1) * sd_pairs ** 2 - ss_b) / (r * (s - 1))
+    ms_b = s * sd_routes ** 2
+    s2_b = max(0.0, (ms_b - ms_w) / s)
+    total = s2_b + ms_w
+    icc = s2_b / total if total > 0 else 0.0
+    deff = 1.0 + (s - 1) * icc
+    return {"routes": r, "pairs": big_n, "seeds_per_route": float(s), "ms_between": ms_b, "ms_within": ms_w,
+            "n0": float(s), "sigma2_between": s2_b, "sigma2_within": ms_w, "icc": icc, "design_effect": deff,
+            "effective_pairs": big_n / deff}
