@@ -238,15 +238,53 @@ stages:
         - data/eval_learner/${item}:
             persist: true      # finished routes survive a killed run (resume)
 
-  # The experiment: one stage per (arm, seed), expanded from the top-level finetune.arms and finetune.seeds of
-  # params.yaml. DVC expands a matrix from params.yaml's own keys, never from a profile's overlay, so the two lists
+  # The experiment: one stage per (arm, seed), expanded from the top-level finetune.arms / cf_arms and finetune.seeds
+  # of params.yaml. DVC expands a matrix from params.yaml's own keys, never from a profile's overlay, so the lists
   # are not profile settings: pipelines/params.py refuses them under profiles, and a smaller run sets them directly
   # (dvc exp run -S profile=smoke -S 'finetune.seeds=[0]', as the smoke test does). Each (arm, seed) is then its own
   # DVC stage, cached and rerun alone (dvc repro finetune@cfdriver-1); adding a seed adds stages and leaves the
-  # finished ones up to date, since no stage depends on the seeds list (finetune.arms is a param: it sets k).
+  # finished ones up to date, since no stage depends on the seeds list. The finetuned arm has a stage of its own: its
+  # frames are step-2 originals chosen without the CFs (pipelines/learner/arms.py), so it lists neither the CF and
+  # random shards nor finetune.cf_share / finetune.arms, and `dvc exp run -S finetune.cf_share=...` leaves it and its
+  # evaluations alone. The CF arms list finetune.arms: with the random arm in it, k is capped by the CFs with a control.
+  finetune_originals:
+    foreach: ${finetune.seeds}
+    do:
+      cmd: python -m flows.train finetune --arm finetuned --seed ${item}
+      deps:
+        - data/learner/pretrained/model.pt
+        - data/sensors/step2
+        - flows/train.py
+        - flows/common.py
+        - pipelines/learner
+        - pipelines/sensors
+      params:
+        - profile
+        - sensors
+        - learner
+        - finetune.budget
+        - finetune.steps
+        - finetune.lr
+        - finetune.warmup_steps
+        - profiles.smoke.sensors
+        - profiles.smoke.learner
+        - profiles.smoke.finetune
+      outs:
+        - data/learner/finetuned_s${item}/model.pt
+        - data/learner/finetuned_s${item}/last.pt:
+            persist: true
+      metrics:
+        - data/learner/finetuned_s${item}/metrics.json:
+            cache: false
+      plots:
+        - data/learner/finetuned_s${item}/history.csv:
+            cache: false
+            x: epoch
+            y: val_loss
+
   finetune:
     matrix:
-      arm: ${finetune.arms}
+      arm: ${finetune.cf_arms}
       seed: ${finetune.seeds}
     cmd: python -m flows.train finetune --arm ${item.arm} --seed ${item.seed}
     deps:

@@ -123,7 +123,8 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
   controller: {}          # InterFuser's safety controller: the defaults of ControllerParams (pipelines/learner/params.py)
 
 finetune:                 # the experiment: each arm fine-tuned from the pre-trained learner at an equal budget (FinetuneParams)
-  arms: [finetuned, cfdriver, cfdriver_matched, random]   # DVC's finetune matrix reads these two lists here, never from a profile (dvc.yaml)
+  arms: [finetuned, cfdriver, cfdriver_matched, random]   # DVC's finetune stages read these lists here, never from a profile (dvc.yaml)
+  cf_arms: [cfdriver, cfdriver_matched, random]           # the arms but finetuned (its own stage depends on no CF and not on cf_share)
   seeds: [0, 1, 2, 3, 4]   # the route is the test's unit: results.md says how many routes and seeds 80 % power for 11 DS needs
   budget: 8000            # frames per arm (null = every step-2 original of the training routes); 500 steps of 32 = 2 epochs of it
   cf_share: 0.122         # share of the budget replaced by CFs (random: by random edits): the paper's 12.2 %, capped by the valid CFs (data_sizes.json cf_use); null = the data's share

@@ -6,7 +6,8 @@
 
 An arm (``--arm finetuned|cfdriver|random|cfdriver_matched --seed S``, name ``<arm>_s<seed>``) starts from
 ``data/learner/pretrained/model.pt`` and trains on its frames at the experiment's equal budget
-(:mod:`pipelines.learner.arms`, from the step-2, CF and random-edit frames) for exactly
+(:mod:`pipelines.learner.arms`, from the step-2, CF and random-edit frames; finetuned from the step-2 ones
+alone, so it depends on no CF: dvc.yaml's finetune_originals) for exactly
 ``finetune.steps`` optimiser steps with the ``finetune`` learning rate and warm-up and the rest
 of ``learner.train``'s schedule; the seed sets the dropped originals and the batch order. Its
 metrics.json and checkpoint meta record the frames by origin, k, cf_share, seed and the init
@@ -37,7 +38,13 @@ from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, 
 LEARNER_ROOT = DATA / "learner"
 SENSOR_ROOT = DATA / "sensors"
 PRETRAINED = LEARNER_ROOT / "pretrained" / "model.pt"
-ARM_SOURCES = ["step2", "cf", "random"]  # every arm reads all three: k is the same for every arm
+ARM_SOURCES = ["step2", "cf", "random"]  # every CF arm reads all three: k is the same for every arm
+
+
+def arm_sources(arm: str) -> list[str]:
+    """The rendered sources an arm reads: the step-2 originals alone for finetuned (its frames depend on no CF), all
+    three for the others; the originals come first either way, so the arms' rows of them are the same."""
+    return ["step2"] if arm == "finetuned" else list(ARM_SOURCES)
 HEADLINE = ("wp_l2_1", "wp_l2_5", "wp_l2_10", "light_acc", "red_light_acc", "stop_sign_acc", "junction_acc",
             "map_prob_l1", "map_iou", "loss")
 
@@ -136,7 +143,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         if mode != "finetune" or seed is None or sources or name:
             raise ValueError("--arm is a fine-tune with --seed, its sources and name are the arm's "
                              "(finetune --arm ARM --seed S)")
-        init, sources, name = init or str(PRETRAINED), ARM_SOURCES, arm_name(arm, seed)
+        init, sources, name = init or str(PRETRAINED), arm_sources(arm), arm_name(arm, seed)
     if mode == "finetune" and not init:
         raise ValueError("finetune needs --init, the checkpoint to start from")
     params = load(profile)

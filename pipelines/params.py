@@ -56,10 +56,10 @@ class Params(Strict):
     @field_validator("profiles")
     @classmethod
     def _no_matrix_overlay(cls, v):
-        # dvc.yaml expands its finetune matrix from the top-level finetune.arms / finetune.seeds of params.yaml: an
+        # dvc.yaml expands its finetune stages from the top-level finetune.arms / cf_arms / seeds of params.yaml: an
         # overlay cannot change what DVC expands, so a profile that set them would train other seeds than DVC tracks
         for name, over in v.items():
-            for key in ("arms", "seeds"):
+            for key in ("arms", "cf_arms", "seeds"):
                 if key in ((over or {}).get("finetune") or {}):
                     raise ValueError(f"profile {name!r} sets finetune.{key}: DVC expands the finetune stages from the "
                                      f"top-level finetune.{key}; set that instead (dvc exp run -S 'finetune.{key}=[...]')")

@@ -91,6 +91,9 @@ def test_every_arm_takes_the_same_steps_on_the_same_budget(data):
         assert meta["step"] == 3 and meta["init_sha256"] == init and meta["arm"]["k"] == x["k"]
     k = m["cfdriver"]["k"]
     assert k == m["random"]["k"] == m["cfdriver"]["k_experiment"] > 0 and m["finetuned"]["k"] == 0
+    # the finetuned arm is made from the step-2 originals alone: nothing of the CFs in its record
+    assert m["finetuned"]["cf_share"] is None and m["finetuned"]["k_experiment"] is None
+    assert m["finetuned"]["available"] == {"original": 48} and m["cfdriver"]["available"]["cf"] > 0
     assert m["cfdriver"]["frames_by_origin"] == {"original": 48 - k, "cf": k}
     assert m["random"]["frames_by_origin"] == {"original": 48 - k, "random": k}
     # the arms' dropped originals are the same (their sample ids' digest), and so are their validation routes

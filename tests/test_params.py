@@ -105,3 +105,18 @@ def test_learners_drive_their_own_route_sets_unless_told():
     assert with_overrides(ep, agents=["expert"]).replay and not with_overrides(ep, agents=["learner"], checkpoint="m").replay
     assert with_overrides(ep.model_copy(update={"learner_replay": True}), agents=["learner"], checkpoint="m").replay
     assert not with_overrides(ep, agents=["expert"], replay=False).replay
+
+
+def test_cf_arms_are_the_arms_but_finetuned():
+    from pydantic import ValidationError
+
+    from pipelines.learner.params import FinetuneParams
+
+    fp = FinetuneParams()
+    assert fp.arms == ["finetuned", "cfdriver", "cfdriver_matched", "random"] and fp.cf_share == 0.122
+    assert fp.cf_arms == ["cfdriver", "cfdriver_matched", "random"]
+    assert FinetuneParams(arms=["finetuned", "cfdriver"], cf_arms=["cfdriver"]).cf_arms == ["cfdriver"]
+    with pytest.raises(ValidationError, match="cf_arms"):
+        FinetuneParams(arms=["finetuned", "cfdriver"])
+    with pytest.raises(ValidationError, match="must hold finetuned"):
+        FinetuneParams(arms=["cfdriver"], cf_arms=["cfdriver"])

@@ -177,9 +177,16 @@ def test_every_arm_fine_tuned_at_the_same_budget_and_steps_and_reported(fresh_cl
         assert sorted((data / "eval_learner" / f"{a}_s0").glob("*/learner/*/results.json")), a
     head = json.loads((data / "report" / "metrics.json").read_text())
     assert {"expert", "pretrained", *arms, "cfdriver_vs_finetuned"} <= set(head)
-    values = [v for d in head.values() for v in d.values()]
-    assert values and all(isinstance(v, (int, float)) and math.isfinite(v) for v in values), head
-    for f in ("table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
+
+    def leaves(d):
+        for v in d.values():
+            yield from (leaves(v) if isinstance(v, dict) else [v])
+
+    values = list(leaves(head))  # per policy / comparison and route set; null only where a figure has no finite value
+    assert values and all(v is None or (isinstance(v, (int, float)) and math.isfinite(v)) for v in values), head
+    assert all(math.isfinite(head[a]["all"]["DS"]) for a in arms)
+    assert math.isfinite(head["cfdriver_vs_finetuned"]["all"]["DS_diff"])
+    for f in ("results.md", "table1.md", "table2.md", "comparisons.md", "policies.csv", "comparisons.json", "data_sizes.json",
               "figures/ds_by_policy.png", "figures/infractions_per_km.png"):
         assert (data / "report" / f).exists(), f
 

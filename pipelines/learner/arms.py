@@ -79,10 +79,13 @@ class ArmPlan:
     dropped_sha256: str = ""  # of the dropped originals' sample ids: equal for arms that drop the same originals
 
     def summary(self) -> dict:
-        """JSON-able record of the plan (checkpoint meta, metrics.json)."""
+        """JSON-able record of the plan (checkpoint meta, metrics.json). The finetuned arm's holds nothing of the CFs
+        (k_experiment, cf_share None): it is made without them (:func:`arm_schedule`) and depends on none of them."""
         d = self.design
-        return {"arm": self.arm, "seed": self.seed, "budget": d.budget, "k": self.k, "k_experiment": d.k,
-                "cf_share": d.cf_share, "cf_share_source": d.cf_share_source, "available": dict(d.available),
+        cf = self.arm != "finetuned"
+        return {"arm": self.arm, "seed": self.seed, "budget": d.budget, "k": self.k, "k_experiment": d.k if cf else None,
+                "cf_share": d.cf_share if cf else None, "cf_share_source": d.cf_share_source if cf else None,
+                "available": dict(d.available) if cf else {"original": d.available["original"]},
                 "frames_by_origin": dict(self.frames_by_origin), "train_frames": int(len(self.train)),
                 "val_frames": int(len(self.val)), "val_routes": list(d.val_routes),
                 "classes": {part: dict(c) for part, c in self.classes.items()}, "dropped_sha256": self.dropped_sha256}
@@ -211,10 +214,17 @@ def _class_matched_slots(meta: dict, slots: np.ndarray, cf_rows: np.ndarray) -> 
 def arm_schedule(meta: dict, finetune, train, arm: str, seed: int, max_steps: int | None = None):
     """``arm`` at ``seed`` with its schedule: (its :class:`ArmPlan` at the experiment's equal budget, the train params
     it runs with). Every arm takes exactly ``finetune.steps`` optimiser steps (``max_steps`` instead when given) at the
-    ``finetune`` learning rate and warm-up, the rest of ``train``'s schedule, and its batch order from ``seed``."""
+    ``finetune`` learning rate and warm-up, the rest of ``train``'s schedule, and its batch order from ``seed``.
+
+    The finetuned arm's plan is made from the originals alone (``meta`` may hold only the step-2 frames: the originals
+    come first in every arm's metadata, so its rows and their order are the same either way), so its fine-tune
+    depends on neither the CF frames nor ``finetune.cf_share`` / ``finetune.arms`` (dvc.yaml: finetune_originals)."""
     from pipelines.learner.train import steps_per_epoch
 
-    d = design(meta, finetune.arms, finetune.budget, finetune.cf_share, train.val_route_fraction, train.seed)
+    if arm == "finetuned":  # originals only: neither the CFs, the other arms nor cf_share choose its frames
+        d = design(meta, ["finetuned"], finetune.budget, 0.0, train.val_route_fraction, train.seed)
+    else:
+        d = design(meta, finetune.arms, finetune.budget, finetune.cf_share, train.val_route_fraction, train.seed)
     plan = arm_plan(meta, d, arm, seed)
     steps = max_steps or finetune.steps
     return plan, train.model_copy(update={"lr": finetune.lr, "warmup_steps": finetune.warmup_steps, "max_steps": steps,

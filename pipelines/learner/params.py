@@ -148,6 +148,10 @@ class FinetuneParams(Strict):
         ["finetuned", "cfdriver", "cfdriver_matched", "random"], min_length=1,
         description="finetuned: originals only; cfdriver: k originals replaced by valid CFs; random: the same k replaced "
                     "by random-edit controls; cfdriver_matched: cfdriver's CFs in place of originals of their classes")
+    cf_arms: list[Literal[ARM_NAMES]] = Field(
+        ["cfdriver", "cfdriver_matched", "random"],
+        description="the arms but finetuned, in the same order: dvc.yaml's finetune matrix expands them (they read the "
+                    "CFs and cf_share); finetuned has a stage of its own (finetune_originals) that depends on neither")
     seeds: list[int] = Field([0, 1, 2], min_length=1, description="one fine-tune per arm and seed (dropped originals, order)")
     budget: int | None = Field(None, ge=1, description="frames per arm; None = every training original of step 2 (at most that)")
     cf_share: float | None = Field(PAPER_CF_SHARE, ge=0, le=1, description=(
@@ -162,4 +166,11 @@ class FinetuneParams(Strict):
         for name, values in (("arms", self.arms), ("seeds", self.seeds)):
             if len(set(values)) != len(values):
                 raise ValueError(f"{name} lists a value twice: {values}")
+        if "finetuned" not in self.arms:
+            raise ValueError("arms must hold finetuned: the baseline of every comparison (dvc.yaml trains it in "
+                             "finetune_originals whatever the list)")
+        want = [a for a in self.arms if a != "finetuned"]
+        if self.cf_arms != want:
+            raise ValueError(f"cf_arms {self.cf_arms} must be the arms but finetuned, {want}: dvc.yaml expands the CF "
+                             f"arms' stages from it (dvc exp run -S 'finetune.cf_arms=[{','.join(want)}]')")
         return self

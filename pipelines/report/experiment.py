@@ -183,7 +183,8 @@ def data_sizes(arm_metrics: dict[str, dict], quality: dict | None, cf_share_para
 def cf_use(arm_metrics: dict[str, dict], cf_share_param: float | None) -> dict:
     """The CF dose of the experiment: what was asked (``cf_share`` param, None = the data's share), what the
     training routes offered and what every arm used (k of the budget)."""
-    m = next(iter(arm_metrics.values()), {})
+    cf_arms = [m for m in arm_metrics.values() if m.get("arm") != "finetuned" and m.get("k_experiment") is not None]
+    m = cf_arms[0] if cf_arms else {}  # the finetuned arm is made without the CFs: its record holds none of them
     available = m.get("available") or {}
     budget, k = m.get("budget"), m.get("k_experiment")
     share = m.get("cf_share")
