@@ -1,6 +1,7 @@
 """What the committed runs say about sizing the experiment: variance components, routes needed, and their cost.
 
-For each committed run under ``docs/results/<run>/`` with a ``comparisons.json`` and a ``stage_starts.txt``:
+For each committed run under ``docs/results/<run>/`` with a ``comparisons.json`` and its stage timings
+(``stage_seconds.json`` of ``scripts/commit_run.py``, or the older runs' ``stage_starts.txt``):
 the between- and within-route variance of every comparison's paired DS differences (recovered exactly from the
 pair-level and route-level sds the report kept: :func:`pipelines.report.stats.components_from_sds`), the
 route-level power for the target at the run's own routes, the routes 80 % power needs at 1, 2, 3, 5, 10 and
@@ -64,10 +65,14 @@ def run_summary(run_dir: Path, target: float, arms: int) -> dict:
                 **{str(s): routes_needed(v["sigma2_between"], v["sigma2_within"], s, target) for s in SEEDS},
                 "inf": routes_needed(v["sigma2_between"], v["sigma2_within"], math.inf, target)}
             out["comparisons"].setdefault(name, {})[route_set] = v
-    starts = run_dir / "stage_starts.txt"
-    if starts.exists():
+    starts, seconds = run_dir / "stage_starts.txt", run_dir / "stage_seconds.json"
+    mins = None
+    if seconds.exists():  # scripts/commit_run.py's timings
+        mins = {k: v / 60.0 for k, v in json.loads(seconds.read_text())["stages"].items()}
+    elif starts.exists():
         mins = stage_minutes(starts.read_text())
-        fine = [m for s, m in mins.items() if s.startswith("finetune@")]
+    if mins:
+        fine = [m for s, m in mins.items() if s.startswith(("finetune@", "finetune_originals@"))]
         ev = [m for s, m in mins.items() if s.startswith("evaluate_finetuned@")]
         routes = next(iter(next(iter(out["comparisons"].values())).values()))["routes"] if out["comparisons"] else None
         out["cost"] = {"finetune_min": statistics.fmean(fine) if fine else None, "finetunes_timed": len(fine),

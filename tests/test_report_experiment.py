@@ -270,3 +270,34 @@ def test_report_flow_writes_every_output_from_the_files(tree, monkeypatch, tmp_p
     assert cfd.data.metrics["DS"] == pytest.approx(head["cfdriver"]["all"]["DS"])
     assert parent.data.metrics["cfdriver_vs_finetuned.short.by_route.mean_diff"] == pytest.approx(
         head["cfdriver_vs_finetuned"]["short"]["DS_diff"])
+
+
+def test_commit_run_copies_what_the_report_wrote_with_the_lock_and_stage_timings(tmp_path):
+    import subprocess
+    import sys
+
+    from .conftest import REPO
+
+    sys.path.insert(0, str(REPO / "scripts"))
+    from commit_run import REPORT_FILES, commit_run
+
+    clone = tmp_path / "clone"
+    report = clone / "data" / "report"
+    (report / "figures").mkdir(parents=True)
+    for f in REPORT_FILES:
+        (report / f).write_text(f"{f} of the run")
+    (report / "figures" / "ds_by_policy.png").write_bytes(b"png")
+    (clone / "dvc.lock").write_text("schema: '2.0'\n")
+    subprocess.run(["git", "init", "-q"], cwd=clone, check=True)
+    log = tmp_path / "pipeline.log"
+    log.write_text("Running stage 'towns':\n10:00:00.000 | INFO | flow\n10:00:30.000 | INFO | done\n"
+                   "Running stage 'report':\n10:01:00.000 | INFO | flow\n10:01:05.500 | INFO | done\n")
+    out = commit_run("run1", clone, log, tmp_path / "docs")
+    for f in REPORT_FILES:
+        assert (out / f).read_text() == f"{f} of the run"
+    assert (out / "ds_by_policy.png").read_bytes() == b"png" and (out / "run_dvc_lock.yaml").exists()
+    timing = json.loads((out / "stage_seconds.json").read_text())
+    assert timing["stages"] == {"towns": 60.0, "report": 5.5}
+    (report / "results.md").unlink()
+    with pytest.raises(FileNotFoundError, match="results.md"):
+        commit_run("run2", clone, None, tmp_path / "docs")
