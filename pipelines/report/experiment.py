@@ -6,8 +6,11 @@ records (``results.json["_checkpoint"]["records"]``) get its ``route_set`` and a
 training seed of an ``<arm>_s<seed>`` policy, else the route's traffic seed
 (``routes/<id>/meta.json`` "seed", the same for every policy on a route), kept as ``traffic_seed``
 too. An arm's seeds are pooled into one policy named by the arm (:func:`by_family`): there the
-route is the unit of :func:`~pipelines.report.tables.policy_rows`, its seeds averaged, and the
-paired tests pair the (route, seed) runs of two arms.
+route is the unit of :func:`~pipelines.report.tables.policy_rows`, its seeds averaged, and of the
+primary paired test (:func:`comparisons`: each route's seeds averaged, paired across the arms by
+route, every route set its own test, with its power for the target difference from the run's own
+spread and the variance components that say how many routes and seeds it needs); the test over
+(route, seed) pairs is the secondary one.
 """
 
 from __future__ import annotations
