@@ -169,8 +169,8 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         frames = frames.subset(np.concatenate([plan.train, plan.val]))
         train_idx, val_idx = np.arange(len(plan.train)), np.arange(len(plan.train), len(frames))
         d = plan.design
-        print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, k {plan.k}, cf_share {d.cf_share:.4f} "
-              f"from the {d.cf_share_source}), {tp.max_steps} steps")
+        dose = "originals only" if arm == "finetuned" else f"k {plan.k}, cf_share {d.cf_share:.4f} from the {d.cf_share_source}"
+        print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, {dose}), {tp.max_steps} steps")
 
     # the model: new, or the checkpoint fine-tuned; a killed run resumes from its last epoch
     torch.set_num_threads(tp.threads)

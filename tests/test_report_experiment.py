@@ -301,3 +301,20 @@ def test_commit_run_copies_what_the_report_wrote_with_the_lock_and_stage_timings
     (report / "results.md").unlink()
     with pytest.raises(FileNotFoundError, match="results.md"):
         commit_run("run2", clone, None, tmp_path / "docs")
+
+
+def test_no_spread_states_no_power():
+    """Every route differing by the same amount: the route-level sd is 0 and the report sizes nothing from it."""
+    from pipelines.leaderboard.scoring import route_record
+
+    def recs(policy, ds_by_route):
+        out = []
+        for rid, rc in ds_by_route.items():
+            o = RouteOutcome(rid, TOWN, "tiny", 200.0, [], rc, rc >= 100.0, END_COMPLETED if rc >= 100 else END_TIMEOUT, 60.0)
+            out.append({**json.loads(json.dumps(route_record(o, 0))), "policy": policy, "route_set": "tiny", "seed": 0})
+        return out
+
+    records = {"cfdriver_s0": recs("cfdriver_s0", {"a": 100.0, "b": 100.0}),
+               "finetuned_s0": recs("finetuned_s0", {"a": 100.0, "b": 100.0})}
+    r = ex.comparisons(records, [("cfdriver", "finetuned")])["cfdriver_vs_finetuned"]["by_route_set"]["tiny"]["by_route"]
+    assert r["sd_diff"] == 0.0 and math.isnan(r["power_at_target"]) and math.isnan(r["routes_for_target"])

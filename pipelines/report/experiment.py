@@ -103,7 +103,8 @@ def comparisons(records: dict[str, list[dict]], pairs, level: float = 0.95, powe
     ``pretrained``, each side's route means: :func:`~pipelines.report.tables.route_mean_comparison`), with
     ``half_width``, ``detectable_difference`` (the smallest difference it finds with ``power`` at the spread of
     the route means and this many routes), ``power_at_target`` (its power for ``target`` at that spread) and
-    ``routes_for_target`` (the routes that spread needs for ``target``, at the run's seeds per route).
+    ``routes_for_target`` (the routes that spread needs for ``target``, at the run's seeds per route); all three nan
+    when every route differs by the same amount (no spread measured).
     ``by_pair`` (both sides seeded) is the secondary test over (route, seed) pairs, which treats a route's seeds as
     independent. ``variance`` (both sides seeded): :func:`~pipelines.report.stats.variance_components` of the
     pairs' differences grouped by route, and ``routes_for_target_by_seeds``: the routes needed at 1, 2, 3, 5, 10
@@ -127,6 +128,8 @@ def comparisons(records: dict[str, list[dict]], pairs, level: float = 0.95, powe
             route = _resolving(route, level, power, target)
             route["power_at_target"] = paired_power(target, route["sd_diff"], route["n"], level)
             route["routes_for_target"] = route.pop("pairs_for_target")
+            if route["sd_diff"] == 0.0:  # every route differs by the same amount: no spread measured, nothing to size
+                route["power_at_target"] = route["routes_for_target"] = route["detectable_difference"] = math.nan
             entry = {"by_route": route, "by_pair": None, "variance": None}
             if seeded:
                 entry["by_pair"] = _resolving(paired_comparison(ra, rb, DS, level), level, power, target)

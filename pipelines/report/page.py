@@ -65,6 +65,10 @@ def power_section(comps: dict, level: float, power: float, target: float) -> str
     for c in comps.values():
         for route_set, e in c["by_route_set"].items():
             r = e["by_route"]
+            if r["sd_diff"] == 0.0:
+                out.append(f"- **{c['a']} − {c['b']}, {route_set}**: every one of the {r['n']} routes differs by the "
+                           f"same {_f(r['mean_diff'])} DS: no spread measured, so no power to state.")
+                continue
             out.append(f"- **{c['a']} − {c['b']}, {route_set}**: sd of the route differences {_f(r['sd_diff'])} over "
                        f"{r['n']} routes → power {_f(r['power_at_target'])} for {target:g} DS; {power:.0%} power needs "
                        f"{_f(r['routes_for_target'], 0)} routes at this spread (detectable at {power:.0%}: "
