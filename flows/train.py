@@ -6,7 +6,8 @@
 
 An arm (``--arm finetuned|cfdriver|random|cfdriver_matched --seed S``, name ``<arm>_s<seed>``) starts from
 ``data/learner/pretrained/model.pt`` and trains on its frames at the experiment's equal budget
-(:mod:`pipelines.learner.arms`, from the step-2, CF and random-edit frames) for exactly
+(:mod:`pipelines.learner.arms`, from the step-2, CF and random-edit frames; finetuned from the step-2 ones
+alone, so it depends on no CF: dvc.yaml's finetune_originals) for exactly
 ``finetune.steps`` optimiser steps with the ``finetune`` learning rate and warm-up and the rest
 of ``learner.train``'s schedule; the seed sets the dropped originals and the batch order. Its
 metrics.json and checkpoint meta record the frames by origin, k, cf_share, seed and the init
@@ -37,7 +38,13 @@ from flows.common import DATA, code_fingerprint, fingerprint, load, mlflow_run, 
 LEARNER_ROOT = DATA / "learner"
 SENSOR_ROOT = DATA / "sensors"
 PRETRAINED = LEARNER_ROOT / "pretrained" / "model.pt"
-ARM_SOURCES = ["step2", "cf", "random"]  # every arm reads all three: k is the same for every arm
+ARM_SOURCES = ["step2", "cf", "random"]  # every CF arm reads all three: k is the same for every arm
+
+
+def arm_sources(arm: str) -> list[str]:
+    """The rendered sources an arm reads: the step-2 originals alone for finetuned (its frames depend on no CF), all
+    three for the others; the originals come first either way, so the arms' rows of them are the same."""
+    return ["step2"] if arm == "finetuned" else list(ARM_SOURCES)
 HEADLINE = ("wp_l2_1", "wp_l2_5", "wp_l2_10", "light_acc", "red_light_acc", "stop_sign_acc", "junction_acc",
             "map_prob_l1", "map_iou", "loss")
 
@@ -107,8 +114,8 @@ def final_metrics(history: list[dict], trainer, meta: dict, wall: float, load_s:
                "train_wall_s": wall, "decode_s": load_s, "train_frames": meta["train_frames"], "val_frames": meta["val_frames"],
                "frames_by_origin": meta["frames_by_origin"], "init_sha256": meta["init_sha256"]}
     if "arm" in meta:
-        metrics.update({k: meta["arm"][k] for k in ("arm", "seed", "budget", "k", "k_experiment", "cf_share",
-                                                    "cf_share_source")})
+        metrics.update({k: meta["arm"].get(k) for k in ("arm", "seed", "budget", "k", "k_experiment", "cf_share",
+                                                        "cf_share_source", "available", "classes", "dropped_sha256")})
     return metrics
 
 
@@ -136,7 +143,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         if mode != "finetune" or seed is None or sources or name:
             raise ValueError("--arm is a fine-tune with --seed, its sources and name are the arm's "
                              "(finetune --arm ARM --seed S)")
-        init, sources, name = init or str(PRETRAINED), ARM_SOURCES, arm_name(arm, seed)
+        init, sources, name = init or str(PRETRAINED), arm_sources(arm), arm_name(arm, seed)
     if mode == "finetune" and not init:
         raise ValueError("finetune needs --init, the checkpoint to start from")
     params = load(profile)
@@ -158,11 +165,12 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         train_idx, val_idx = split_by_route(frames, tp.val_route_fraction, tp.seed)
     else:
         plan, tp = arm_schedule(frames.meta, params.finetune, tp, arm, seed, max_steps)
-        frames = frames.subset(np.concatenate([plan.train, plan.val]))  # frees the frames no arm row uses
+        # in slot order (arms.arm_plan): position i of every arm holds the same original unless replaced; frees the rest
+        frames = frames.subset(np.concatenate([plan.train, plan.val]))
         train_idx, val_idx = np.arange(len(plan.train)), np.arange(len(plan.train), len(frames))
         d = plan.design
-        print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, k {plan.k}, cf_share {d.cf_share:.4f} "
-              f"from the {d.cf_share_source}), {tp.max_steps} steps")
+        dose = "originals only" if arm == "finetuned" else f"k {plan.k}, cf_share {d.cf_share:.4f} from the {d.cf_share_source}"
+        print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, {dose}), {tp.max_steps} steps")
 
     # the model: new, or the checkpoint fine-tuned; a killed run resumes from its last epoch
     torch.set_num_threads(tp.threads)

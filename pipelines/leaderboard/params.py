@@ -69,8 +69,9 @@ class EvaluateParams(Strict):
         "what the results and MLflow runs are named (data/eval/<name>/...); None = the town, the network's file name, or "
         "the scenario's (its folder's when the .sumocfg's name is generic: run, osm, simulation...)"))
     route_kinds: list[Literal["long", "short", "tiny"]] = ["long", "short", "tiny"]
-    learner_route_kinds: list[Literal["long", "short", "tiny"]] | None = Field(None, description=(
-        "route sets the learner policies drive (the experiment's evaluations); None = route_kinds"))
+    learner_route_kinds: list[Literal["long", "short", "tiny"]] | None = Field(["long", "short"], description=(
+        "route sets the learner policies drive (the experiment's evaluations: the paper's long routes and the short "
+        "ones, each its own rows and tests; tiny routes stay the expert's check); None = route_kinds"))
     max_routes_per_kind: int | None = Field(None, ge=1)
     agents: list[Literal["expert", "constant_speed", "standstill", "learner"]] = ["expert", "constant_speed", "standstill"]
     checkpoint: Path | None = Field(None, description="the learner's checkpoint (needed when agents has 'learner')")
