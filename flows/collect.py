@@ -28,6 +28,7 @@ def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, sha
     from tqdm import tqdm
 
     from pipelines.collect.drive import drive_expert
+    from pipelines.collect.noise import NoiseInjector
     from pipelines.expert import Expert
     from pipelines.params import Params
     from pipelines.world.network import read_net, plan_route
@@ -45,7 +46,8 @@ def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, sha
         world.start(plan)
         t_start = time.perf_counter() - t0
         with tqdm(total=round(plan.length), desc=route.id, unit="m", leave=False, mininterval=1.0) as bar:
-            log, summary = drive_expert(world, plan, expert, params.collect.log_hz, progress=bar)
+            noise = NoiseInjector(params.collect.noise, plan, seed, params.world.step_length)
+            log, summary = drive_expert(world, plan, expert, params.collect.log_hz, progress=bar, noise=noise)
     meta = {"fingerprint": fp, "summary": summary.to_json(), "startup_s": t_start, "wall_s": time.perf_counter() - t0}
     write_shard(Path(shard), log.tables(), meta)
     return meta
@@ -57,6 +59,7 @@ def plan_collection(params, towns: list[str] | None = None) -> list[Job]:
     Every town file is validated and every route planned on its network here, so a
     missing file or a route naming an unknown edge stops the stage before any route runs.
     """
+    from pipelines.collect.noise import route_noise
     from pipelines.world.network import plan_route, read_net
     from pipelines.world.route import read_routes
     from pipelines.world.town import TownFiles
@@ -72,7 +75,10 @@ def plan_collection(params, towns: list[str] | None = None) -> list[Job]:
         net = read_net(files.net)
         for r in routes:
             plan_route(net, r)
-            fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz, code)
+            # a clean route's shard does not depend on the noise params (None), so changing them redrives only noisy routes
+            noise = route_noise(params.collect.noise, route_seed(params.world.seed, r.id))
+            fp = fingerprint(r.to_json(), params.world.model_dump(), params.expert.model_dump(), params.collect.log_hz,
+                             code, *([noise] if noise is not None else []))
             jobs.append(Job(r.id, (LOG_ROOT / town / r.id,), fp, town=town, route=r))
     return jobs
 
@@ -116,11 +122,14 @@ def shard_meta(shard: Path) -> dict:
 def collection_report(metas: list[dict], failed: list[dict], removed: list[str]) -> dict:
     frames = sum(m["summary"]["frames"] for m in metas)
     sim = sum(m["summary"]["sim_seconds"] for m in metas)
+    noise = [m["summary"].get("noise") or {} for m in metas]  # shards made before the noise was logged have none
     outcomes: dict[str, int] = {}
     for m in metas:
         outcomes[m["summary"]["outcome"]] = outcomes.get(m["summary"]["outcome"], 0) + 1
     return {"routes": len(metas), "frames": frames, "sim_seconds": sim, "outcomes": outcomes,
-            "failed": failed, "pruned": removed}
+            "noisy_routes": sum(bool(n.get("noisy")) for n in noise),
+            "noisy_steps": sum(n.get("noisy_steps", 0) for n in noise),
+            "steps": sum(m["summary"]["steps"] for m in metas), "failed": failed, "pruned": removed}
 
 
 def main(argv=None) -> None:

@@ -43,16 +43,19 @@ class DriveSummary:
     route_length: float
     progress_m: float
     timings: dict = field(default_factory=dict)  # wall seconds per phase: sumo, read, expert, log
+    noise: dict = field(default_factory=dict)  # NoiseStats.to_json() of the drive ({} without an injector)
 
     def to_json(self) -> dict:
         return dict(self.__dict__)
 
 
-def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[LogBuilder, DriveSummary]:
+def drive_expert(world, plan, expert, log_hz: float, progress=None, noise=None) -> tuple[LogBuilder, DriveSummary]:
     """Run the expert closed loop from the route start until the goal, the timeout or a block.
 
     ``world`` is a started :class:`~pipelines.world.session.World` whose first state
     is ``world.state()``; one frame in ``1 / (log_hz * step_length)`` steps is logged.
+    ``noise`` (a :class:`~pipelines.collect.noise.NoiseInjector`, asked once per step) turns the
+    expert's control into the one executed; the log keeps the expert's as the label and both.
     """
     dt = world.params.step_length
     every = max(int(round(1.0 / (log_hz * dt))), 1)
@@ -66,17 +69,18 @@ def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[Log
     while True:
         t0 = time.perf_counter()
         action, memory = expert.act(state, plan, memory)
+        executed, noisy = (action.control, False) if noise is None else noise.executed(state, action)
         t1 = time.perf_counter()
         timings["expert"] += t1 - t0
         if state.step % every == 0:
-            log.add(frame, state, action)
+            log.add(frame, state, action, executed, noisy)
             frame += 1
         t2 = time.perf_counter()
         timings["log"] += t2 - t1
         outcome = route_outcome(state, plan, budget, standstill)
         if outcome is not None:
             break
-        world.advance(action.control)
+        world.advance(executed)
         t3 = time.perf_counter()
         state = world.state()
         t4 = time.perf_counter()
@@ -85,5 +89,5 @@ def drive_expert(world, plan, expert, log_hz: float, progress=None) -> tuple[Log
         if progress is not None and int(state.ego.route_s) > progress.n:
             progress.update(int(state.ego.route_s) - progress.n)
     summary = DriveSummary(plan.route.id, plan.route.town, outcome, frame, state.step, state.time, plan.length,
-                           state.ego.route_s, timings)
+                           state.ego.route_s, timings, noise.stats.to_json() if noise is not None else {})
     return log, summary

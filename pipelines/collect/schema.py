@@ -1,9 +1,14 @@
 """The raw expert log: four tables per route shard, one schema each, checked on read.
 
-* ``frames``   one row per logged frame: ego state and the expert's action;
+* ``frames``   one row per logged frame: ego state, the expert's action (the label) and the
+  control executed from that state (``exec_*``; it differs from the label, ``noisy`` true,
+  only while DART noise is injected: pipelines/collect/noise.py);
 * ``actors``   one row per actor per frame (parked cars included, ``parked`` true);
 * ``controls`` the stop lines ahead on the route at that frame, with live state;
 * ``signals``  every traffic light of the town at that frame (tls id, state string).
+
+Logs written before the executed control was logged are still read: their ``exec_*``
+columns are the label and ``noisy`` is false (:data:`FRAMES_FILLED`).
 
 A frame is rebuilt into a :class:`~pipelines.world.state.WorldState` with
 :func:`world_states`, so every later stage reads the same truth the expert saw.
@@ -28,7 +33,11 @@ FRAMES_SCHEMA = {
     "wp_x": pl.Array(pl.Float64, N_WAYPOINTS), "wp_y": pl.Array(pl.Float64, N_WAYPOINTS),
     "target_speed": pl.Float64, "steer": pl.Float64, "throttle": pl.Float64, "brake": pl.Float64,
     "action_class": pl.Int8, "hazard": pl.String, "hazard_actor": pl.String,
+    "exec_steer": pl.Float64, "exec_throttle": pl.Float64, "exec_brake": pl.Float64, "noisy": pl.Boolean,
 }
+# the frames columns an older log may lack, and how they are filled on read: executed = labelled, no noise
+FRAMES_FILLED = {"exec_steer": pl.col("steer"), "exec_throttle": pl.col("throttle"), "exec_brake": pl.col("brake"),
+                 "noisy": pl.lit(False)}
 ACTORS_SCHEMA = {
     "route_id": pl.String, "frame": pl.Int32, "actor_id": pl.String, "kind": pl.Int8, "x": pl.Float64,
     "y": pl.Float64, "yaw": pl.Float64, "speed": pl.Float64, "length": pl.Float64, "width": pl.Float64,
@@ -68,7 +77,19 @@ def read_table(path: Path, schema: dict) -> pl.DataFrame:
         df = pl.read_parquet(path)
     except Exception as e:  # polars raises ComputeError / OSError for a truncated file
         raise SchemaError(f"{path}: not a readable Parquet file ({type(e).__name__}: {e})") from e
+    if schema is FRAMES_SCHEMA:
+        df = fill_frames(df)
     return check_schema(df, schema, str(path))
+
+
+def fill_frames(df: pl.DataFrame) -> pl.DataFrame:
+    """A frames table with the columns of :data:`FRAMES_FILLED` it lacks (all or none: a log with only some is an error)."""
+    missing = [c for c in FRAMES_FILLED if c not in df.columns]
+    if not missing or len(missing) < len(FRAMES_FILLED):
+        return df
+    if not {"steer", "throttle", "brake"} <= set(df.columns):
+        return df  # check_schema names the missing column
+    return df.with_columns(**FRAMES_FILLED)
 
 
 def read_log(shard_dir: Path) -> dict[str, pl.DataFrame]:
@@ -86,8 +107,11 @@ class LogBuilder:
         self.controls: list[dict] = []
         self.signals: list[dict] = []
 
-    def add(self, frame: int, state: WorldState, action) -> None:
+    def add(self, frame: int, state: WorldState, action, executed=None, noisy: bool = False) -> None:
+        """Log ``state`` and the expert's ``action`` (the label); ``executed`` is the control actually applied
+        from ``state`` (None: the label itself)."""
         e = state.ego
+        ex = action.control if executed is None else executed
         self.frames.append({
             "route_id": self.route_id, "town": self.town, "frame": frame, "step": state.step, "time": state.time,
             "ego_x": e.x, "ego_y": e.y, "ego_yaw": e.yaw, "ego_speed": e.speed, "ego_accel": e.accel,
@@ -98,6 +122,8 @@ class LogBuilder:
             "throttle": float(action.control.throttle), "brake": float(action.control.brake),
             "action_class": int(action.action_class), "hazard": action.hazard.name.lower(),
             "hazard_actor": action.hazard_actor or "",
+            "exec_steer": float(ex.steer), "exec_throttle": float(ex.throttle), "exec_brake": float(ex.brake),
+            "noisy": bool(noisy),
         })
         a = state.actors
         n = len(a)
