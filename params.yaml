@@ -42,15 +42,15 @@ collect:
   max_routes_per_town: null
   noise:                  # DART: noise on the executed control, the expert's clean action logged as the label (pipelines/collect/noise.py)
     route_share: 0.0      # share of routes driven with noise; 0 = off
-    steer_std: 0.15       # OU steering noise, steer units (1 = 0.6 rad)
+    steer_std: 0.2        # OU steering noise, steer units (1 = 0.6 rad)
     pedal_std: 0.0        # OU noise on throttle - brake
     tau_s: 1.0            # its correlation time
-    burst_s: 2.5          # bursts of noise this long ...
-    gap_s: 5.0            # ... a mean of this apart
+    burst_s: 3.0          # bursts of noise this long ...
+    gap_s: 3.0            # ... a mean of this apart
     min_speed: 2.0        # gates: no noise below this speed,
     junction_margin_m: 8.0   # near junctions and lane changes,
     hazard_margin_m: 20.0    # near a hazard the expert binds to,
-    actor_clearance_m: 1.5   # beside an actor,
+    actor_clearance_m: 1.5   # beside an actor or a pole,
     max_lateral_m: 1.0       # or once this far off the route centre
     max_heading_deg: 15.0    # or this far off its heading
     seed: 0

@@ -36,6 +36,19 @@ from bench.host import save  # noqa: E402
 QUANTILES = (0.5, 0.9, 0.99)
 
 
+class RecordingNoise:
+    """The noise injector, remembering for every step whether it injected (to tell what a collision followed)."""
+
+    def __init__(self, noise):
+        self.noise, self.stats = noise, noise.stats
+        self.on: dict[int, bool] = {}
+
+    def executed(self, state, action):
+        control, noisy = self.noise.executed(state, action)
+        self.on[state.step] = noisy
+        return control, noisy
+
+
 class CriteriaExpert:
     """The real expert, with the leaderboard criteria and the drift measured on every state it is asked about."""
 
@@ -81,7 +94,8 @@ def drive(town, net, route, params, noise_params, criteria_params):
         world.start(plan)
         criteria = RouteCriteria(plan, world.static_map, criteria_params, params.world.step_length)
         expert = CriteriaExpert(Expert(params.expert), plan, criteria)
-        noise = NoiseInjector(noise_params, plan, seed, params.world.step_length)
+        noise = RecordingNoise(NoiseInjector(noise_params, plan, seed, params.world.step_length,
+                                             world.static_map.poles))
         log, summary = drive_expert(world, plan, expert, params.collect.log_hz, noise=noise)
     wall = time.perf_counter() - t0
     outcome = criteria.finish()
@@ -90,6 +104,11 @@ def drive(town, net, route, params, noise_params, criteria_params):
     head = np.array([abs(math.degrees(heading_error(st, plan))) for _, st in _states(frames)])
     noisy = frames["noisy"].to_numpy()
     kinds = [i.kind for i in outcome.infractions]
+    window = int(round(3.0 / params.world.step_length))  # a collision "after noise": noise in the 3 s before it
+    events = [{"kind": i.kind, "time": i.time, "actor": i.actor, "message": i.message,
+               "lateral_m": float(expert.lateral[min(i.step, len(expert.lateral) - 1)]),
+               "noise_in_3s_before": any(noise.on.get(k, False) for k in range(i.step - window, i.step + 1))}
+              for i in outcome.infractions if i.kind.startswith("collisions_") or i.kind in ("outside_route_lanes", "route_dev")]
     return {
         "route": route.id, "kind": route.kind, "length_m": plan.length, "outcome": summary.outcome, "end": outcome.end,
         "route_completion": outcome.route_completion, "frames": summary.frames, "steps": summary.steps,
@@ -97,8 +116,9 @@ def drive(town, net, route, params, noise_params, criteria_params):
         "collisions": sum(k.startswith("collisions_") for k in kinds),
         "collisions_by_kind": {k: kinds.count(k) for k in sorted(set(kinds)) if k.startswith("collisions_")},
         "off_lane": kinds.count("outside_route_lanes"), "outside_lanes_pct": outcome.outside_lanes_pct,
-        "route_dev": kinds.count("route_dev"), "noise": summary.noise,
-        "_lat": lat, "_head": head, "_noisy": noisy, "_lat_steps": np.array(expert.lateral),
+        "route_dev": kinds.count("route_dev"), "noise": summary.noise, "events": events,
+        "_lat": lat, "_head": head, "_noisy": noisy,
+        "_moving": frames["ego_speed"].to_numpy() >= noise_params.min_speed, "_lat_steps": np.array(expert.lateral),
     }
 
 
@@ -118,6 +138,7 @@ def totals(rows: list[dict]) -> dict:
     lat = np.concatenate([r["_lat"] for r in rows])
     head = np.concatenate([r["_head"] for r in rows])
     noisy = np.concatenate([r["_noisy"] for r in rows])
+    moving = np.concatenate([r["_moving"] for r in rows])
     out = {
         "drives": len(rows), "km_driven": km, "frames": sum(r["frames"] for r in rows),
         "sim_s": sum(r["sim_s"] for r in rows), "wall_min": sum(r["wall_s"] for r in rows) / 60.0,
@@ -129,10 +150,16 @@ def totals(rows: list[dict]) -> dict:
         "off_lane": sum(r["off_lane"] for r in rows), "drives_off_lane": sum(r["off_lane"] > 0 for r in rows),
         "off_lane_per_km": sum(r["off_lane"] for r in rows) / max(km, 1e-9),
         "route_dev": sum(r["route_dev"] for r in rows),
+        "collisions_after_noise": sum(e["kind"].startswith("collisions_") and e["noise_in_3s_before"]
+                                      for r in rows for e in r["events"]),
+        "collisions_by_kind": {k: sum(r["collisions_by_kind"].get(k, 0) for r in rows)
+                               for k in sorted({k for r in rows for k in r["collisions_by_kind"]})},
         "lateral_m": distribution(lat), "heading_deg": distribution(head),
         "frames_lateral_over": {f"{b:g}m": float(np.mean(lat > b)) for b in (0.25, 0.5, 1.0, 1.5)},
         "frames_heading_over": {f"{b:g}deg": float(np.mean(head > b)) for b in (2.0, 5.0, 10.0)},
         "noisy_frames": int(noisy.sum()), "noisy_frame_share": float(noisy.mean()) if len(noisy) else 0.0,
+        "moving_frames": int(moving.sum()), "noisy_share_of_moving_frames": float(noisy[moving].mean()) if moving.any() else 0.0,
+        "lateral_m_moving_frames": distribution(lat[moving]),
     }
     if noisy.any():
         out["lateral_m_noisy_frames"] = distribution(lat[noisy])
@@ -153,6 +180,8 @@ def main() -> None:
     ap.add_argument("--short", type=int, default=3)
     ap.add_argument("--tiny", type=int, default=1)
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override collect.noise fields")
+    ap.add_argument("--modes", nargs="*", default=["clean", "noisy"], choices=["clean", "noisy"],
+                    help="noisy alone to compare noise settings (no cost ratio then)")
     ap.add_argument("--out", default=str(REPO / "bench" / "results" / "recovery.json"))
     args = ap.parse_args()
 
@@ -179,6 +208,8 @@ def main() -> None:
                 for r in [r for r in routes if r.kind == k][:n]]
         for route in pick:
             for mode, npar in (("clean", NoiseParams()), ("noisy", noise_params)):
+                if mode not in args.modes:
+                    continue
                 r = drive(town, net, route, params, npar, criteria_params)
                 rows[mode].append(r)
                 n = r["noise"]
@@ -187,15 +218,19 @@ def main() -> None:
                       f"max {r['_lat'].max():.2f} m  coll {r['collisions']} off-lane {r['off_lane']} dev {r['route_dev']}"
                       + (f"  noise {n['noisy_share']:.0%} of steps, {n['bursts']} bursts" if n.get("noisy") else ""),
                       flush=True)
+                for e in r["events"]:
+                    print(f"    {e['kind']} t={e['time']:.1f} s |lat| {e['lateral_m']:.2f} m"
+                          f"{' after noise' if e['noise_in_3s_before'] else ''}: {e['message']}", flush=True)
     result = {"towns": towns, "routes_per_town": {"long": args.long, "short": args.short, "tiny": args.tiny},
               "noise": noise_params.model_dump(), "cores": 1,
-              "clean": totals(rows["clean"]), "noisy": totals(rows["noisy"]),
+              **{m: totals(rows[m]) for m in args.modes},
               "routes": [{k: v for k, v in r.items() if not k.startswith("_")} | {"mode": m}
                          for m in rows for r in rows[m]]}
-    c, n = result["clean"], result["noisy"]
-    result["cost"] = {"frames_ratio": n["frames"] / c["frames"], "wall_ratio": n["wall_min"] / c["wall_min"],
-                      "extra_routes": 0}
-    for m in ("clean", "noisy"):
+    if len(args.modes) == 2:
+        c, n = result["clean"], result["noisy"]
+        result["cost"] = {"frames_ratio": n["frames"] / c["frames"], "wall_ratio": n["wall_min"] / c["wall_min"],
+                          "sim_ratio": n["sim_s"] / c["sim_s"], "extra_routes": 0}
+    for m in args.modes:
         t = result[m]
         print(f"\n{m}: {t['drives']} drives, {t['km_driven']:.2f} km, {t['frames']} frames ({t['frames_per_route']:.0f}/route), "
               f"{t['wall_min']:.1f} wall min ({t['wall_min_per_route']:.2f}/route); |lateral| p50/p90/p99/max "
@@ -204,10 +239,14 @@ def main() -> None:
               f"frames > 0.5 m {t['frames_lateral_over']['0.5m']:.1%}; collisions {t['collisions']} "
               f"({t['collisions_per_km']:.2f}/km, {t['drives_with_collision']} drives), off-lane {t['off_lane']} "
               f"({t['drives_off_lane']} drives), route deviations {t['route_dev']}; outcomes {t['outcomes']}")
+    n = result.get("noisy", {})
     if "noisy_step_share" in n:
-        print(f"noise on {n['noisy_step_share']:.1%} of steps, {n['bursts_per_km']:.1f} bursts/km; gates closed: "
+        print(f"noise on {n['noisy_step_share']:.1%} of steps ({n['noisy_share_of_moving_frames']:.1%} of the frames "
+              f"moving at {noise_params.min_speed:g} m/s or more), {n['bursts_per_km']:.1f} bursts/km; gates closed: "
               + ", ".join(f"{g} {v:.0%}" for g, v in n["gate_closed_share"].items()))
-    print(f"cost: frames x{result['cost']['frames_ratio']:.3f}, wall x{result['cost']['wall_ratio']:.3f} (no extra routes)")
+    if "cost" in result:
+        print(f"cost: frames x{result['cost']['frames_ratio']:.3f}, simulated time x{result['cost']['sim_ratio']:.3f}, "
+              f"wall x{result['cost']['wall_ratio']:.3f} (no extra routes: noise replaces clean drives)")
     save(args.out, result)
 
 

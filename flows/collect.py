@@ -46,7 +46,8 @@ def collect_route_worker(town_dir: str, route_json: dict, params_json: dict, sha
         world.start(plan)
         t_start = time.perf_counter() - t0
         with tqdm(total=round(plan.length), desc=route.id, unit="m", leave=False, mininterval=1.0) as bar:
-            noise = NoiseInjector(params.collect.noise, plan, seed, params.world.step_length)
+            noise = NoiseInjector(params.collect.noise, plan, seed, params.world.step_length,
+                                  world.static_map.poles if params.collect.noise.route_share > 0 else None)
             log, summary = drive_expert(world, plan, expert, params.collect.log_hz, progress=bar, noise=noise)
     meta = {"fingerprint": fp, "summary": summary.to_json(), "startup_s": t_start, "wall_s": time.perf_counter() - t0}
     write_shard(Path(shard), log.tables(), meta)

@@ -19,9 +19,10 @@ added to the steering, and optionally a second one (``pedal_std``) to the net pe
   its exit, or within ``junction_margin_m`` of a lane change the route blends in;
 * the expert's binding constraint is an actor, a signal, a stop line, a blocked exit,
   a lane-change wait or the route end nearer than ``hazard_margin_m``;
-* another actor (parked cars and pedestrians included) overlaps the ego's box along
-  the ego's heading, or is at most ``2 s`` of driving ahead, with a lateral gap below
-  ``actor_clearance_m``;
+* another actor (parked cars and pedestrians included) or a pole of the town's layout
+  overlaps the ego's box along the ego's heading, or is at most ``2 s`` of driving ahead,
+  with a lateral gap below ``actor_clearance_m`` (poles stand at the kerb: a drift of
+  0.7 m hit one in the first measurement, bench/recovery.py);
 * ``|lateral|`` (offset from the route centre line) is above ``max_lateral_m`` or the
   heading error above ``max_heading_deg``: the expert recovers undisturbed from there.
 
@@ -37,16 +38,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipelines.collect.params import NoiseParams
-from pipelines.expert.decision import Hazard
 from pipelines.world.state import Control, WorldState, wrap_angle
 
-# hazards that are something in the world to stop or slow for (route-shape caps, TURN, JUNCTION, SPEED_LIMIT, are not)
-WORLD_HAZARDS = frozenset({Hazard.RED_LIGHT, Hazard.YELLOW_LIGHT, Hazard.STOP_SIGN, Hazard.YIELD, Hazard.VEHICLE,
-                           Hazard.PEDESTRIAN, Hazard.TWO_WHEELER, Hazard.JUNCTION_BLOCKED, Hazard.ROUTE_END,
-                           Hazard.LANE_CHANGE})
+# the expert's hazards (pipelines.expert.decision.Hazard, by name: collect sits beside expert, not above it) that are
+# something in the world to stop or slow for; the route-shape caps (TURN, JUNCTION, SPEED_LIMIT) are not
+WORLD_HAZARDS = frozenset({"RED_LIGHT", "YELLOW_LIGHT", "STOP_SIGN", "YIELD", "VEHICLE", "PEDESTRIAN", "TWO_WHEELER",
+                           "JUNCTION_BLOCKED", "ROUTE_END", "LANE_CHANGE"})
 AHEAD_S = 2.0  # the actor gate looks this many seconds of driving ahead
 STREAM_SELECT, STREAM_NOISE = 0x5E1EC7, 0xDA27  # independent random streams of one route seed
-GATES = ("slow", "junction", "hazard", "actor", "lateral", "heading")
+GATES = ("slow", "junction", "hazard", "lateral", "heading", "actor", "pole")
 
 
 def route_is_noisy(p: NoiseParams, seed: int) -> bool:
@@ -69,22 +69,28 @@ def quiet_intervals(plan, margin: float) -> np.ndarray:
     return np.array(sorted(iv), dtype=np.float64).reshape(-1, 2)
 
 
-def actor_too_close(state: WorldState, clearance: float) -> bool:
-    """Whether an actor is beside or just ahead of the ego (see the module doc) with a lateral gap below ``clearance``."""
-    a, e = state.actors, state.ego
-    if len(a) == 0:
-        return False
+def too_close(e, x, y, half_lon, half_lat, clearance: float) -> bool:
+    """Whether any of the objects at ``x, y`` (half extents along and across the ego's heading) is beside or at
+    most ``AHEAD_S`` of driving ahead of the ego ``e`` with a lateral gap below ``clearance``."""
     c, s = math.cos(e.yaw), math.sin(e.yaw)
-    dx, dy = a.x - e.x, a.y - e.y
+    dx, dy = x - e.x, y - e.y
     lon = c * dx + s * dy
     lat = -s * dx + c * dy
-    rel = a.yaw - e.yaw
-    half_lon = 0.5 * (np.abs(np.cos(rel)) * a.length + np.abs(np.sin(rel)) * a.width)
-    half_lat = 0.5 * (np.abs(np.sin(rel)) * a.length + np.abs(np.cos(rel)) * a.width)
     ahead = 0.5 * e.length + AHEAD_S * e.speed
     overlap = (lon + half_lon > -0.5 * e.length) & (lon - half_lon < ahead)
     gap = np.abs(lat) - half_lat - 0.5 * e.width
     return bool(np.any(overlap & (gap < clearance)))
+
+
+def actor_too_close(state: WorldState, clearance: float) -> bool:
+    """Whether an actor is beside or just ahead of the ego (see the module doc) with a lateral gap below ``clearance``."""
+    a = state.actors
+    if len(a) == 0:
+        return False
+    rel = a.yaw - state.ego.yaw
+    half_lon = 0.5 * (np.abs(np.cos(rel)) * a.length + np.abs(np.sin(rel)) * a.width)
+    half_lat = 0.5 * (np.abs(np.sin(rel)) * a.length + np.abs(np.cos(rel)) * a.width)
+    return too_close(state.ego, a.x, a.y, half_lon, half_lat, clearance)
 
 
 @dataclass
@@ -105,11 +111,13 @@ class NoiseStats:
 class NoiseInjector:
     """``executed(state, action) -> (Control, noisy)`` once per simulation step, in step order.
 
-    ``active`` is False for a clean route: every step then executes the expert's own control.
+    ``active`` is False for a clean route: every step then executes the expert's own control. ``poles``
+    is the town's :attr:`~pipelines.world.static_map.StaticMap.poles` (``(N, >=3)``: x, y, radius).
     """
 
-    def __init__(self, p: NoiseParams, plan, seed: int, dt: float):
+    def __init__(self, p: NoiseParams, plan, seed: int, dt: float, poles: np.ndarray | None = None):
         self.p, self.plan, self.dt = p, plan, dt
+        self._poles = np.zeros((0, 3)) if poles is None else np.asarray(poles, dtype=np.float64).reshape(len(poles), -1)[:, :3]
         self.active = route_is_noisy(p, seed)
         self.stats = NoiseStats(noisy=self.active)
         self._rng = np.random.default_rng([seed, p.seed, STREAM_NOISE])
@@ -132,7 +140,7 @@ class NoiseInjector:
         q = self._quiet
         if len(q) and np.any((q[:, 0] <= front) & (e.route_s - 0.5 * e.length <= q[:, 1])):
             return "junction"
-        if action.hazard in WORLD_HAZARDS and action.hazard_distance < p.hazard_margin_m:
+        if action.hazard.name in WORLD_HAZARDS and action.hazard_distance < p.hazard_margin_m:
             return "hazard"
         if abs(e.lateral) > p.max_lateral_m:
             return "lateral"
@@ -140,6 +148,11 @@ class NoiseInjector:
             return "heading"
         if actor_too_close(state, p.actor_clearance_m):
             return "actor"
+        if len(self._poles):
+            near = self._poles[(self._poles[:, 0] - e.x) ** 2 + (self._poles[:, 1] - e.y) ** 2
+                               < (e.length + AHEAD_S * e.speed + 5.0) ** 2]
+            if len(near) and too_close(e, near[:, 0], near[:, 1], near[:, 2], near[:, 2], p.actor_clearance_m):
+                return "pole"
         return ""
 
     def executed(self, state: WorldState, action) -> tuple[Control, bool]:
