@@ -41,7 +41,8 @@ collect:
   route_kinds: [long, short, tiny]
   max_routes_per_town: null
   noise:                  # DART: noise on the executed control, the expert's clean action logged as the label (pipelines/collect/noise.py)
-    route_share: 0.0      # share of routes driven with noise; 0 = off
+    route_share: 1.0      # share of routes driven with noise; 0 = off (the ablation: dvc exp run -S collect.noise.route_share=0)
+                          # on: bench/results/recovery.json, same frames and minutes, |lateral| p99 0.34 -> 0.88 m, no collision or off-lane in 24 km
     steer_std: 0.2        # OU steering noise, steer units (1 = 0.6 rad)
     pedal_std: 0.0        # OU noise on throttle - brake
     tau_s: 1.0            # its correlation time
