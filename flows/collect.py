@@ -6,6 +6,10 @@
 A shard (``data/logs/step1/<town>/<route id>/``) appears all at once when its
 route is done; a killed run started again keeps every finished shard whose
 fingerprint (route + the params it was made with) still matches.
+
+With ``collect.noise`` on, a share of the routes is driven with DART noise on the executed
+control (pipelines/collect/noise.py): the expert still labels every frame; a clean route's
+fingerprint leaves the noise params out, so changing them redrives only the noisy routes.
 """
 
 from __future__ import annotations

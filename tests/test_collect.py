@@ -189,6 +189,7 @@ def test_killed_collection_resumes_keeping_finished_shards(mini_town, tmp_path):
     assert not list(root.parent.rglob("*.tmp-*")), "leftovers of the killed write were not cleaned"
     report = json.loads((data / "logs" / "step1" / "collection.json").read_text())
     assert report["routes"] == n_routes and report["outcomes"].get("goal", 0) >= 1
+    assert 0 <= report["noisy_routes"] <= n_routes and report["noisy_steps"] <= report["steps"]
 
 
 def test_collection_fans_out_on_a_dask_cluster(mini_town, tmp_path):
