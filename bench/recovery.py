@@ -1,6 +1,6 @@
 """Benchmark of DART recovery data (collect.noise): what noise on the executed control costs and the drift it makes.
 
-    python bench/recovery.py [--towns Town01 Town02 Town03 Town04] [--long 1] [--short 3] [--tiny 1]
+    python bench/recovery.py [--towns Town01 Town02 Town03 Town04] [--long 2] [--short 4] [--tiny 2] [--modes clean noisy]
                              [--set steer_std=0.2 ...]
 
 Every selected route of the default profile's training towns is driven twice with the same
@@ -176,9 +176,9 @@ def totals(rows: list[dict]) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--towns", nargs="*", default=None, help="default: the default profile's training towns")
-    ap.add_argument("--long", type=int, default=1, help="long routes per town (first N)")
-    ap.add_argument("--short", type=int, default=3)
-    ap.add_argument("--tiny", type=int, default=1)
+    ap.add_argument("--long", type=int, default=2, help="long routes per town (first N; the committed JSON: 2, 4, 2)")
+    ap.add_argument("--short", type=int, default=4)
+    ap.add_argument("--tiny", type=int, default=2)
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="override collect.noise fields")
     ap.add_argument("--modes", nargs="*", default=["clean", "noisy"], choices=["clean", "noisy"],
                     help="noisy alone to compare noise settings (no cost ratio then)")
