@@ -13,7 +13,7 @@ from pipelines.leaderboard.agents import PrivilegedObservation, RouteInfo, RoadO
 from pipelines.learner.agent import LearnerAgent
 from pipelines.learner.checkpoint import Checkpoint
 from pipelines.learner.controller import (
-    REASONS, MapObjects, SafetyController, conflict_distance, decode_density_map, decode_interfuser,
+    REASONS, MapObjects, SafetyController, conflict_distance, controller_objects, decode_interfuser,
 )
 from pipelines.learner.model import LearnerModel
 from pipelines.learner.params import ControllerParams, ModelSize
@@ -92,7 +92,7 @@ def test_decode_interfuser_inverts_interfuser_encoding_on_random_occupied_cells(
 
 def test_the_map_of_two_cars_decodes_to_two_objects_at_their_places():
     dmap = model_map(car(8.0, 0.3, yaw=0.1, speed=3.0), car(4.0, -4.0, yaw=-1.2, speed=0.0, length=4.0, width=1.8))
-    found = decode_density_map(dmap, P.object_threshold, GRID, P.merge_radius_m)
+    found = controller_objects(dmap, P, GRID)
     assert len(found) == 2
     order = np.argsort(-found.x)
     np.testing.assert_allclose(np.stack([found.x, found.y], 1)[order], [[8.0, 0.3], [4.0, -4.0]], atol=1e-4)
@@ -190,7 +190,7 @@ def test_the_controller_is_deterministic_and_reset_forgets_the_route():
 # --------------------------------------------------------------------------- the agent
 SPEC = InputSpec(cameras=(("front", 32, 48),), lidar_shape=(2, 32, 32), lidar_hist_max=5, n_commands=6,
                  speed_scale=10.0, n_waypoints=10, grid_cells=GRID.grid_cells)
-SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16), map_block=2,
+SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16), map_channels=8,
                  gru_hidden=16)
 
 
@@ -316,3 +316,32 @@ def test_a_learner_standing_with_nothing_to_stop_for_creeps_forward_but_not_at_a
             assert reasons.index("unblock") == steps - 1 and reasons[0] == "waypoints"
             control, why = controller.step(standing, 0.0, DT)
             assert why["reason"] == "unblock" and why["desired_speed"] == P.creep_speed and control.throttle > 0
+
+
+def test_interfusers_rule_reads_a_weak_peak_and_every_sure_cell():
+    """Cells above object_threshold (0.9) all count; below it only 3x3 local maxima above peak_threshold (0.4)."""
+    from pipelines.learner.controller import find_objects
+
+    dmap = np.zeros((20, 20, 7))
+    dmap[..., 4], dmap[..., 5] = 4.5, 1.8
+    dmap[4, 4, 0], dmap[4, 5, 0] = 0.5, 0.45  # a weak object: its peak only
+    dmap[12, 8, 0], dmap[12, 9, 0] = 0.95, 0.93  # two sure cells next to each other: both (merge_radius 0)
+    dmap[16, 16, 0] = 0.35  # a peak below peak_threshold: nothing
+    found = find_objects(dmap, P.object_threshold, GRID, 0.0, peak_threshold=P.peak_threshold)
+    xs, ys = grid_centres(GRID)
+    assert sorted(zip(found.x, found.y)) == sorted([(xs[4], ys[4]), (xs[12], ys[8]), (xs[12], ys[9])])
+
+
+def test_map_score_counts_matches_misses_and_phantoms_in_the_lane():
+    from pipelines.learner.map_eval import MapScore, true_objects
+
+    truth = density_map(ego_state([car(8.0, 0.3), car(4.0, -4.0, yaw=-1.2)]), None, GRID).astype(np.float64)
+    true = true_objects(truth, GRID)
+    assert len(true) == 2
+    pred = objects((8.5, 0.0, 0.0, 0.0), (14.0, 0.5, 0.0, 0.0), (5.0, 8.0, 0.0, 0.0))  # a hit, a lane phantom, a phantom
+    score = MapScore()
+    score.add(pred, true)
+    s = score.summary()
+    assert (score.tp, score.fp, score.fn, score.lane_fp) == (1, 2, 1, 1)
+    assert s["precision"] == pytest.approx(1 / 3) and s["recall"] == 0.5 and s["lane_phantoms_per_frame"] == 1.0
+    assert (s["recall_x0_6m"], s["recall_x6_12m"], s["recall_x12_18m"]) == (0.0, 1.0, None)

@@ -1,4 +1,4 @@
-"""The learner network and its objective: shapes, map block layout, every loss term by hand, one training step."""
+"""The learner network and its objective: shapes, the map head's cells, every loss term by hand, one training step."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ torch.set_num_threads(1)
 TINY_SPEC = InputSpec(cameras=(("front", 32, 48),), lidar_shape=(2, 32, 32), lidar_hist_max=5, n_commands=6,
                       speed_scale=10.0, n_waypoints=4, grid_cells=8)
 TINY_SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16),
-                      map_block=2, gru_hidden=16)
+                      map_channels=8, gru_hidden=16)
 DEFAULT_SPEC = InputSpec(cameras=(("front", 96, 128), ("focus", 64, 64)), lidar_shape=(2, 64, 64), lidar_hist_max=5,
                          n_commands=6, speed_scale=10.0, n_waypoints=10, grid_cells=20)
 
@@ -70,30 +70,22 @@ def test_real_sizes_build_and_run_on_the_default_spec(name, batch):
     assert {k: tuple(v.shape) for k, v in outputs.items()} == expected_shapes(DEFAULT_SPEC, batch)
 
 
-def test_map_query_block_lands_on_its_rows_and_columns():
-    """Map query k = block row k // 4, block col k % 4 of the 8x8 map; inside the block, row-major cells."""
-    torch.manual_seed(0)
-    model = LearnerModel(TINY_SIZE, TINY_SPEC).eval()
-    block_row, block_col = 1, 2
-    query = block_row * 4 + block_col
-    # decoder output: only the chosen map query carries a feature, in dimension 0
-    marked = torch.zeros(1, 16 + 1 + TINY_SPEC.n_waypoints, TINY_SIZE.width)
-    marked[0, query, 0] = 1.0
-    model.decoder.register_forward_hook(lambda module, args, output: marked)
-    with torch.no_grad():
-        model.map_head.weight.zero_()
-        model.map_head.bias.zero_()
-        # head outputs are (row in block, col in block, channel); give the 4 cells' channel 0 distinct values
-        weight = model.map_head.weight.view(2, 2, 7, TINY_SIZE.width)
-        weight[0, 0, 0, 0], weight[0, 1, 0, 0], weight[1, 0, 0, 0], weight[1, 1, 0, 0] = 1.0, 2.0, 3.0, 4.0
-        model.map_head.bias.view(2, 2, 7)[0, 1, 3] = 9.0  # the bias is shared by every block: cell (0, 1) of each
-        density = model(random_inputs(TINY_SPEC, 1))["density_map"][0]
-    expected = torch.zeros(8, 8)
-    expected[2, 4], expected[2, 5], expected[3, 4], expected[3, 5] = 1.0, 2.0, 3.0, 4.0
-    assert torch.equal(density[..., 0], expected)
-    yaw_channel = torch.zeros(8, 8)
-    yaw_channel[0::2, 1::2] = 9.0
-    assert torch.equal(density[..., 3], yaw_channel)
+@pytest.mark.parametrize("bev_side", [64, 32, 16])  # BEV cells of 0.5, 1 and 2 m on the default 32 m extent
+def test_a_lidar_return_lands_in_the_map_cell_that_holds_its_point(bev_side):
+    """The map head reads the BEV at the map's own cells: a return at (x, y) is in the cell covering (x, y)."""
+    spec = InputSpec(**{**DEFAULT_SPEC.to_json(), "cameras": (("front", 32, 48),), "lidar_shape": (2, bev_side, bev_side)})
+    head = LearnerModel(TINY_SIZE, spec).map_head
+    cell = 32.0 / bev_side
+    for x, y in [(5.25, 2.25), (17.6, -9.9), (-1.9, 9.6), (0.3, -0.3)]:
+        bev = torch.zeros(1, 2, bev_side, bev_side)
+        bev[0, 1, int((28.0 - x) // cell), int((16.0 - y) // cell)] = 1.0
+        cells = {(int(r), int(c)) for _, r, c in head.resample(bev)[0].nonzero().tolist()}
+        row, col = int(18.0 - x) if x >= 0 else 19, int(10.0 - y)  # pipelines.sensors.targets' grid: row 0 at 17..18 m
+        m = head.margin
+        assert (row + m, col + m) in cells, (x, y)
+        assert all(abs(r - row - m) <= 1 and abs(c - col - m) <= 1 for r, c in cells)  # a 2 m BEV cell spans 2 map cells
+        if bev_side == 64:
+            assert cells == {(row + m, col + m)}
 
 
 def hand_case() -> tuple[dict, dict]:
@@ -119,8 +111,9 @@ def test_every_loss_term_by_hand():
     outputs, targets = hand_case()
     total, terms = learner_loss(outputs, targets, LossParams())
     waypoints = (1 + 2 + 0 + 2) / 4
-    map_prob = 0.5 * ((0.25 + 0.0) / 2) + 0.5 * ((0.5 + 0.25) / 2)  # occupied cells, empty cells
-    map_attr = (6 * 0.2 + 6 * 0.0) / 12
+    # quality focal loss |y - p|^2 BCE(p, y) of the four cells (p 0.75, 0.5, 0.5, 0.25; y 1, 0.5, 0, 0) per occupied cell
+    map_prob = (0.25 ** 2 * -math.log(0.75) + 0.0 + 0.5 ** 2 * math.log(2) + 0.25 ** 2 * -math.log(0.75)) / 2
+    map_attr = (1.0 * 0.2 + 0.5 * 0.0) / 1.5  # per-cell mean L1 of the attributes, weighed by target prob
     light = -math.log(3 / 6)  # softmax of (0, log 3, 0, 0) at the red class
     stop_sign = -math.log(0.5)
     junction = -math.log(1 - 0.75)
@@ -139,7 +132,9 @@ def test_map_loss_without_occupied_cells_is_the_empty_term_alone():
     outputs, targets = hand_case()
     targets["density_map"].zero_()
     _, terms = learner_loss(outputs, targets, LossParams())
-    assert terms["map_prob"] == pytest.approx((0.75 + 0.5 + 0.5 + 0.25) / 4, abs=1e-6)
+    # every cell empty: the focal terms p^2 BCE(p, 0), summed, divided by max(occupied cells, 1) = 1
+    expected = 0.75 ** 2 * -math.log(0.25) + 2 * 0.5 ** 2 * math.log(2) + 0.25 ** 2 * -math.log(0.75)
+    assert terms["map_prob"] == pytest.approx(expected, abs=1e-6)
     assert terms["map_attr"] == 0.0
 
 
@@ -152,10 +147,24 @@ def test_validation_metrics_by_hand():
     assert metrics["stop_sign_acc"] == 0.0  # logit 0 is not a predicted stop sign
     assert metrics["junction_acc"] == 0.0
     assert metrics["map_prob_l1"] == pytest.approx((0.25 + 0.0 + 0.5 + 0.25) / 4, abs=1e-6)
-    assert metrics["map_iou"] == pytest.approx(1 / 2, abs=1e-6)  # predicted {(0,0)}, target {(0,0), (0,1)}
+    # predicted (prob >= 0.3) {(0,0), (0,1), (1,0)}, target {(0,0), (0,1)}
+    assert metrics["map_iou"] == pytest.approx(2 / 3, abs=1e-6)
+    assert (metrics["map_inter"], metrics["map_union"]) == (2.0, 3.0)
     targets["density_map"].zero_()
     outputs["density_map"][..., 0] = -5.0
-    assert validation_metrics(outputs, targets)["map_iou"] == 1.0
+    assert validation_metrics(outputs, targets)["map_iou"] == 0.0  # no object: nothing found, not a perfect 1.0
+
+
+def test_map_iou_is_pooled_over_occupied_cells_not_averaged_per_frame():
+    """An empty frame predicted empty adds nothing: it neither scores 1.0 nor dilutes the occupied frames' IoU."""
+    outputs, targets = hand_case()
+    empty_out = {k: v.clone() for k, v in outputs.items()}
+    empty_out["density_map"][..., 0] = -5.0
+    empty_target = {k: v.clone() for k, v in targets.items()}
+    empty_target["density_map"].zero_()
+    both_out = {k: torch.cat([outputs[k], empty_out[k]]) for k in outputs}
+    both_target = {k: torch.cat([targets[k], empty_target[k]]) for k in targets}
+    assert validation_metrics(both_out, both_target)["map_iou"] == pytest.approx(2 / 3, abs=1e-6)
 
 
 @pytest.mark.parametrize("key, index, term", [("waypoints", (0, 1, 0), "waypoints"), ("light", (0, 2), "light"),

@@ -20,7 +20,7 @@ torch.set_num_threads(1)
 
 SPEC = InputSpec(cameras=(("front", 16, 24),), lidar_shape=(2, 16, 16), lidar_hist_max=5, n_commands=6,
                  speed_scale=10.0, n_waypoints=4, grid_cells=8)
-SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16), map_block=2,
+SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16), map_channels=8,
                  gru_hidden=16)
 TENSORS = {"front_rgb": TensorSpec((16, 24, 3), "uint8"), "lidar_bev": TensorSpec((2, 16, 16), "uint8"),
            "speed": TensorSpec((1,), "float32"), "waypoints": TensorSpec((4, 2), "float32"),

@@ -8,9 +8,10 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
 * waypoint speed: ``|waypoint 1 - waypoint 0| / waypoint_dt`` (TransFuser's and InterFuser's rule),
   capped at ``max_speed``;
 * objects: the density map (sigmoid on the occupancy logit, attributes de-normalised) is read
-  as the 3x3 local maxima with prob > ``object_threshold``, each an object at cell centre + (dx, dy);
-  cells whose centres are within ``merge_radius_m`` merge into the most probable one. Objects
-  whose centre is behind the ego (x < 0) are dropped;
+  as InterFuser reads it: every cell with prob > ``object_threshold``, and the 3x3 local maxima with
+  prob > ``peak_threshold``, each an object at cell centre + (dx, dy); cells whose centres are within
+  ``merge_radius_m`` merge into the most probable one. Objects whose centre is behind the ego (x < 0)
+  are dropped;
 * conflicts: at t = 0, ``rollout_dt``, ... ``horizon_s`` each object moves at its speed along its
   yaw, and the ego is at its predicted path at the same time (its centre now at t = 0, waypoint
   k at ``(k + 1) * waypoint_dt``, linear in between, heading along the path). In the frame of the
@@ -125,22 +126,26 @@ class MapObjects:
 
 
 def find_objects(physical: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float,
-                 peaks_only: bool = False) -> MapObjects:
-    """Objects of a physical-unit density map: cells with prob > ``threshold`` (only 3x3 local maxima with
-    ``peaks_only``), centres within ``merge_radius_m`` merged.
+                 peaks_only: bool = False, peak_threshold: float | None = None) -> MapObjects:
+    """Objects of a physical-unit density map, centres within ``merge_radius_m`` merged.
 
-    Greedy in order of decreasing prob (ties by cell order), so the most probable cell describes its object.
+    A cell holds an object when its prob is above ``threshold`` (only at a 3x3 local maximum with
+    ``peaks_only``), or, with ``peak_threshold``, above that at a 3x3 local maximum (InterFuser's rule:
+    cells above 0.9, or above 0.4 at a local maximum). Greedy in order of decreasing prob (ties by cell
+    order), so the most probable cell describes its object.
     """
     n = grid.grid_cells
     if physical.shape != (n, n, 7):
         raise ValueError(f"density map has shape {physical.shape}, the grid is {(n, n, 7)}")
     xs, ys = grid_centres(grid)
     prob = physical[..., 0]
-    if peaks_only:  # InterFuser reads detections at the map's local maxima, not every warm cell around them
-        padded = np.pad(prob, 1, constant_values=-np.inf)
-        neighbourhood = np.stack([padded[1 + di:1 + di + n, 1 + dj:1 + dj + n] for di in (-1, 0, 1) for dj in (-1, 0, 1)])
-        prob = np.where(prob >= neighbourhood.max(0), prob, 0.0)
-    rows, cols = np.nonzero(prob > threshold)
+    padded = np.pad(prob, 1, constant_values=-np.inf)
+    neighbourhood = np.stack([padded[1 + di:1 + di + n, 1 + dj:1 + dj + n] for di in (-1, 0, 1) for dj in (-1, 0, 1)])
+    peak = prob >= neighbourhood.max(0)  # InterFuser reads detections at the map's local maxima
+    keep = (prob > threshold) & (peak if peaks_only else True)
+    if peak_threshold is not None:
+        keep |= peak & (prob > peak_threshold)
+    rows, cols = np.nonzero(keep)
     cells = physical[rows, cols]
     order = np.argsort(-cells[:, 0], kind="stable")
     cx = xs[rows] + cells[:, 1]
@@ -156,12 +161,23 @@ def find_objects(physical: np.ndarray, threshold: float, grid: TargetsParams, me
                       width=np.maximum(c[:, 5], 0.0), speed=np.maximum(c[:, 6], 0.0), prob=c[:, 0])
 
 
-def decode_density_map(raw: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float,
-                       peaks_only: bool = True) -> MapObjects:
-    """The model's density map (channel 0 a logit, 1..6 InterFuser-normalised) -> its objects (local maxima)."""
+def physical_map(raw: np.ndarray) -> np.ndarray:
+    """The model's density map (channel 0 a logit, 1..6 InterFuser-normalised) in physical units, prob in [0, 1]."""
     encoded = np.array(raw, np.float64)
     encoded[..., 0] = sigmoid(encoded[..., 0])
-    return find_objects(decode_interfuser(encoded), threshold, grid, merge_radius_m, peaks_only)
+    return decode_interfuser(encoded)
+
+
+def decode_density_map(raw: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float,
+                       peaks_only: bool = True, peak_threshold: float | None = None) -> MapObjects:
+    """The model's density map -> its objects (see :func:`find_objects`; default: local maxima above ``threshold``)."""
+    return find_objects(physical_map(raw), threshold, grid, merge_radius_m, peaks_only, peak_threshold)
+
+
+def controller_objects(raw: np.ndarray, p: ControllerParams, grid: TargetsParams) -> MapObjects:
+    """The objects the controller brakes for: cells above ``object_threshold`` or local maxima above ``peak_threshold``."""
+    return decode_density_map(raw, p.object_threshold, grid, p.merge_radius_m, peaks_only=False,
+                              peak_threshold=p.peak_threshold)
 
 
 @dataclass(frozen=True)
@@ -270,7 +286,7 @@ class SafetyController:
 
         waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt
         desired, reason = (waypoint_speed, "waypoints") if waypoint_speed < p.max_speed else (p.max_speed, "cruise")
-        objects = decode_density_map(pred["density_map"], p.object_threshold, self.grid, p.merge_radius_m)
+        objects = controller_objects(pred["density_map"], p, self.grid)
         distance = conflict_distance(objects, waypoints, p)
         if distance is not None:
             cap = math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))

@@ -4,10 +4,14 @@ Outputs are :class:`~pipelines.learner.model.LearnerModel`'s; targets are
 :func:`~pipelines.learner.spec.model_targets`' (density map already InterFuser-encoded).
 
 * ``L_pt``: mean L1 of the waypoints (m).
-* ``L_map``: InterFuser's MVTL1 map loss. The occupancy term weighs occupied cells (target prob >= 0.01)
-  and empty cells equally: the mean of the L1 of sigmoid(prob logit) over each set (only the set that
-  is present when the batch lacks the other; InterFuser instead halves the lone term). The attribute
-  term is the L1 of channels 1..6 over occupied cells (0 without any). ``L_map`` is their sum.
+* ``L_map``: a heatmap loss. The occupancy term is the quality focal loss (GFL, Li et al. 2020) of the
+  prob logit against the soft target prob (InterFuser's ``sqrt(0.5 / max(0.5, d))``, 0 on empty cells):
+  ``|y - sigmoid(z)|^gamma * BCE(z, y)`` summed over all cells and divided by the number of occupied cells
+  (target prob >= 0.01; at least 1), so the ~97 % of empty cells cannot drown the few occupied ones and
+  easy cells fade out. The attribute term is the L1 of channels 1..6 over occupied cells only, each cell
+  weighed by its target prob (the cells near an actor's centre, which the decoder reads, count most;
+  0 without any). ``L_map`` is their sum. (InterFuser's MVTL1 weighed the L1 of occupied and empty cells
+  equally; with 100 block queries it left the map blind: bench/results/map_decoding.json.)
 * ``L_tf``: cross-entropy of the 4 light classes + binary cross-entropy of the stop-sign and junction logits.
 """
 
@@ -29,18 +33,23 @@ class NonFiniteLoss(RuntimeError):
     """The total loss is NaN or infinite (the message names the terms that are)."""
 
 
-def _occupancy_loss(prob: Tensor, target_prob: Tensor, occupied: Tensor) -> Tensor:
-    """L1 of the predicted occupancy probability, occupied and empty cells weighted equally."""
-    error = (prob - target_prob).abs()
-    terms = [error[cells].mean() for cells in (occupied, ~occupied) if cells.any()]
-    return torch.stack(terms).mean()
+IOU_PROB = 0.3  # a predicted cell is occupied at prob >= this: every cell of an actor up to ~11 m long has a target this high
 
 
-def _attribute_loss(attributes: Tensor, target_attributes: Tensor, occupied: Tensor) -> Tensor:
-    """L1 of the six regressed attributes over occupied cells only (empty cells have none to regress)."""
+def occupancy_loss(logit: Tensor, target_prob: Tensor, occupied: Tensor, gamma: float) -> Tensor:
+    """Quality focal loss of the occupancy logits against the soft target prob, per occupied cell (module docstring)."""
+    bce = F.binary_cross_entropy_with_logits(logit, target_prob, reduction="none")
+    modulation = (torch.sigmoid(logit) - target_prob).abs().pow(gamma) if gamma else 1.0
+    return (modulation * bce).sum() / occupied.sum().clamp(min=1)
+
+
+def attribute_loss(attributes: Tensor, target_attributes: Tensor, target_prob: Tensor, occupied: Tensor) -> Tensor:
+    """L1 of the six regressed attributes over occupied cells, weighed by target prob (empty cells have none)."""
     if not occupied.any():
         return attributes.new_zeros(())
-    return (attributes[occupied] - target_attributes[occupied]).abs().mean()
+    weight = target_prob[occupied]
+    error = (attributes[occupied] - target_attributes[occupied]).abs().mean(-1)
+    return (weight * error).sum() / weight.sum()
 
 
 def learner_loss(outputs: dict[str, Tensor], targets: dict[str, Tensor],
@@ -53,8 +62,8 @@ def learner_loss(outputs: dict[str, Tensor], targets: dict[str, Tensor],
 
     pred_map, target_map = outputs["density_map"], targets["density_map"]
     occupied = target_map[..., 0] >= OCCUPIED_PROB
-    map_prob = _occupancy_loss(torch.sigmoid(pred_map[..., 0]), target_map[..., 0], occupied)
-    map_attr = _attribute_loss(pred_map[..., 1:], target_map[..., 1:], occupied)
+    map_prob = occupancy_loss(pred_map[..., 0], target_map[..., 0], occupied, weights.map_focal_gamma)
+    map_attr = attribute_loss(pred_map[..., 1:], target_map[..., 1:], target_map[..., 0], occupied)
     density_map = map_prob + map_attr
 
     light = F.cross_entropy(outputs["light"], targets["light"])
@@ -78,9 +87,11 @@ def learner_loss(outputs: dict[str, Tensor], targets: dict[str, Tensor],
 def validation_metrics(outputs: dict[str, Tensor], targets: dict[str, Tensor]) -> dict[str, float]:
     """One batch's validation metrics, each a mean over the batch's samples.
 
-    A dataset's metric is therefore the batch-size-weighted mean of its batches' values. ``map_iou`` is
-    the mean of per-sample IoUs (1.0 for a sample with neither predicted nor target objects), not a
-    pooled IoU; ``wp_l2_k`` is the mean Euclidean error (m) of waypoint ``k`` (1-based).
+    A dataset's metric is therefore the batch-size-weighted mean of its batches' values, except ``map_iou``:
+    the IoU of the occupied cells pooled over the batch (predicted: prob >= ``IOU_PROB``; target: prob >=
+    ``OCCUPIED_PROB``), ``map_inter`` / ``map_union`` (cells per sample), so frames without objects neither
+    count as 1.0 nor dilute it (``Trainer.validate`` pools it over the whole set from the two counts; 0 when
+    neither map has an occupied cell). ``wp_l2_k`` is the mean Euclidean error (m) of waypoint ``k`` (1-based).
     """
     metrics: dict[str, float] = {}
     step_errors = (outputs["waypoints"] - targets["waypoints"]).norm(dim=-1).mean(0)
@@ -95,9 +106,13 @@ def validation_metrics(outputs: dict[str, Tensor], targets: dict[str, Tensor]) -
 
     prob, target_prob = torch.sigmoid(outputs["density_map"][..., 0]), targets["density_map"][..., 0]
     metrics["map_prob_l1"] = (prob - target_prob).abs().mean().item()
-    predicted_cells, target_cells = (prob > 0.5).flatten(1), (target_prob >= OCCUPIED_PROB).flatten(1)
-    intersection = (predicted_cells & target_cells).sum(1).float()
-    union = (predicted_cells | target_cells).sum(1).float()
-    iou = torch.where(union > 0, intersection / union.clamp(min=1), torch.ones_like(union))
-    metrics["map_iou"] = iou.mean().item()
+    predicted_cells, target_cells = prob >= IOU_PROB, target_prob >= OCCUPIED_PROB
+    metrics["map_inter"] = (predicted_cells & target_cells).sum().item() / len(prob)
+    metrics["map_union"] = (predicted_cells | target_cells).sum().item() / len(prob)
+    metrics["map_iou"] = pooled_iou(metrics["map_inter"], metrics["map_union"])
     return metrics
+
+
+def pooled_iou(intersection: float, union: float) -> float:
+    """IoU from pooled cell counts (0 when the union is empty: no object was there to find)."""
+    return intersection / union if union > 0 else 0.0

@@ -1,4 +1,5 @@
-"""The InterFuser-style learner: conv stems -> transformer encoder -> query decoder -> map, traffic and waypoint heads.
+"""The InterFuser-style learner: conv stems -> transformer encoder -> query decoder -> traffic and waypoint heads,
+and a convolutional bird's-eye head for the density map.
 
 Every sensor of the :class:`~pipelines.learner.spec.InputSpec` (each camera, the LiDAR BEV) has its
 own conv stem whose feature map becomes tokens, tagged with a learned sensor embedding and a learned
@@ -6,13 +7,18 @@ own conv stem whose feature map becomes tokens, tagged with a learned sensor emb
 tokens plus a learned embedding), and the measurements one more token. A transformer encoder mixes all
 tokens; a transformer decoder reads them with learned queries:
 
-* ``(grid_cells // map_block) ** 2`` map queries; map query ``k`` predicts the ``map_block x map_block``
-  block of cells at block row ``k // (grid_cells // map_block)`` and block column ``k % (grid_cells // map_block)``
-  of the density map (cell ``(i, j)`` is row ``i``, column ``j`` as in :mod:`pipelines.sensors.targets`:
-  row 0 farthest ahead, column 0 leftmost);
 * one traffic query: light (4 logits), stop sign and junction (one logit each);
 * ``n_waypoints`` waypoint queries, read in order by InterFuser's GRU waypoint predictor, whose initial
   state comes from the target point and whose per-step offsets are summed into ego-frame waypoints (m).
+
+The density map comes from :class:`BEVMapHead`, not from decoder queries: the LiDAR BEV is resampled at
+the map's own cells (``map_cell_m``, with ``map_margin`` cells of context around the map), each map cell's
+sub-cells stacked as channels (space-to-depth, so no return is averaged away), then a small conv net at
+1 cell (with one stride-2 branch for the ~5 m context of a car) gives the 7 channels of every cell.
+Cell ``(i, j)`` is row ``i``, column ``j`` as in :mod:`pipelines.sensors.targets` (row 0 farthest ahead,
+column 0 leftmost). The mean of the encoder's tokens (cameras, LiDAR, measurements) enters the head as
+a per-channel bias, so it can use what the cameras see. Without a LiDAR the map is a linear read of
+that mean (no spatial evidence; the default learner has the LiDAR).
 
 Outputs are exactly :data:`~pipelines.learner.spec.OUTPUT_KEYS`; see :mod:`pipelines.learner.spec`.
 """
@@ -28,6 +34,7 @@ from pipelines.learner.params import ModelSize
 from pipelines.learner.spec import N_LIGHT_CLASSES, InputSpec, SpecError
 
 MAP_CHANNELS = 7  # prob logit, dx, dy, yaw, length, width, speed (pipelines.sensors.targets.DENSITY_CHANNELS)
+PRIOR_OCCUPIED = 0.03  # the map head's initial occupancy probability (about the share of occupied cells)
 LIDAR_KEY = "lidar"
 MEASUREMENTS_KEY = "measurements"
 TARGET_POINT_KEY = "target_point"
@@ -68,6 +75,60 @@ class SensorTokens(nn.Module):
         return tokens, global_token
 
 
+def _conv(in_channels: int, out: int, stride: int = 1) -> list[nn.Module]:
+    """3x3 conv, GroupNorm (batch-independent: the closed loop runs batch 1), ReLU."""
+    return [nn.Conv2d(in_channels, out, 3, stride=stride, padding=1, bias=False), nn.GroupNorm(math.gcd(8, out), out),
+            nn.ReLU(inplace=True)]
+
+
+class BEVMapHead(nn.Module):
+    """The LiDAR BEV (B, 2, R, C) -> the density map (B, grid, grid, 7) at the map's own cells (module docstring)."""
+
+    def __init__(self, spec: InputSpec, channels: int, margin: int, context_width: int):
+        super().__init__()
+        n, cell = spec.grid_cells, spec.map_cell_m
+        rows, cols = spec.lidar_shape[1], spec.lidar_shape[2]
+        bx0, bx1, by0, by1 = spec.lidar_extent
+        bev_cell = min((bx1 - bx0) / rows, (by1 - by0) / cols)
+        self.factor = max(1, round(cell / bev_cell))  # BEV samples per map cell and axis
+        self.margin = margin
+        mx0, mx1, my0, my1 = spec.map_extent
+        side = (n + 2 * margin) * self.factor
+        step = cell / self.factor
+        # sample centres, row 0 farthest ahead (x falls with the row), column 0 leftmost (y falls with the column)
+        xs = mx1 + margin * cell - (torch.arange(side, dtype=torch.float64) + 0.5) * step
+        ys = my1 + margin * cell - (torch.arange(side, dtype=torch.float64) + 0.5) * step
+        u_row = 2.0 * (bx1 - xs) / (bx1 - bx0) - 1.0  # grid_sample's normalised coordinates (align_corners=False)
+        u_col = 2.0 * (by1 - ys) / (by1 - by0) - 1.0
+        grid = torch.stack(torch.broadcast_tensors(u_col[None, :], u_row[:, None]), -1).float()  # (side, side, (col, row))
+        self.register_buffer("sample_grid", grid.unsqueeze(0), persistent=False)
+        c, in_channels = channels, spec.lidar_shape[0] * self.factor ** 2
+        self.stem = nn.Sequential(*_conv(in_channels, c), *_conv(c, c))
+        self.down = nn.Sequential(*_conv(c, 2 * c, stride=2), *_conv(2 * c, 2 * c))
+        self.up = nn.Conv2d(2 * c, c, 1)
+        self.context = nn.Linear(context_width, c)
+        self.fuse = nn.Sequential(*_conv(c, c))
+        self.head = nn.Sequential(nn.Conv2d(c, c, 1), nn.ReLU(inplace=True), nn.Conv2d(c, MAP_CHANNELS, 1))
+        with torch.no_grad():  # start at the rarity of occupied cells (~3 %), as detectors' focal-loss heads do
+            self.head[-1].bias[0] = -math.log((1 - PRIOR_OCCUPIED) / PRIOR_OCCUPIED)
+        self.grid_cells = n
+
+    def resample(self, bev: Tensor) -> Tensor:
+        """(B, 2, R, C) BEV -> (B, 2 * factor**2, grid + 2 margin, grid + 2 margin): the map's cells, sub-cells as channels."""
+        grid = self.sample_grid.expand(bev.shape[0], -1, -1, -1)
+        sampled = nn.functional.grid_sample(bev, grid, mode="nearest", padding_mode="zeros", align_corners=False)
+        return nn.functional.pixel_unshuffle(sampled, self.factor) if self.factor > 1 else sampled
+
+    def forward(self, bev: Tensor, context: Tensor) -> Tensor:
+        """The BEV and a (B, context_width) context vector -> (B, grid, grid, 7)."""
+        x = self.stem(self.resample(bev))
+        coarse = self.down(x)
+        up = nn.functional.interpolate(self.up(coarse), size=x.shape[-2:], mode="nearest")
+        x = self.fuse(x + up + self.context(context)[:, :, None, None])
+        m, n = self.margin, self.grid_cells
+        return self.head(x[:, :, m:m + n, m:m + n]).permute(0, 2, 3, 1)
+
+
 class GRUWaypoints(nn.Module):
     """InterFuser's GRU waypoint predictor: query features + target point -> cumulative ego-frame waypoints (m)."""
 
@@ -89,9 +150,6 @@ class LearnerModel(nn.Module):
 
     def __init__(self, size: ModelSize, spec: InputSpec):
         super().__init__()
-        if spec.grid_cells % size.map_block:
-            raise SpecError(f"map_block {size.map_block} does not divide the {spec.grid_cells}x{spec.grid_cells} "
-                            f"density map of the learner's input spec ({spec.describe()})")
         camera_names = [name for name, _, _ in spec.cameras]
         reserved = {LIDAR_KEY, MEASUREMENTS_KEY, TARGET_POINT_KEY}
         if len(set(camera_names)) != len(camera_names) or reserved & set(camera_names):
@@ -113,14 +171,13 @@ class LearnerModel(nn.Module):
             nn.TransformerDecoderLayer(d, size.heads, size.ffn, size.dropout, batch_first=True, norm_first=True),
             size.decoder_layers, norm=nn.LayerNorm(d))
 
-        self.map_blocks = spec.grid_cells // size.map_block  # map queries per side
-        self.map_query = _embedding(d)
-        self.map_row_embedding = _embedding(self.map_blocks, 1, d)
-        self.map_col_embedding = _embedding(1, self.map_blocks, d)
         self.traffic_query = _embedding(1, d)
         self.waypoint_queries = _embedding(spec.n_waypoints, d)
 
-        self.map_head = nn.Linear(d, size.map_block * size.map_block * MAP_CHANNELS)
+        if spec.lidar_shape:
+            self.map_head = BEVMapHead(spec, size.map_channels, size.map_margin, d)
+        else:
+            self.map_head = nn.Linear(d, spec.grid_cells * spec.grid_cells * MAP_CHANNELS)
         self.light_head = nn.Linear(d, N_LIGHT_CLASSES)
         self.stop_sign_head = nn.Linear(d, 1)
         self.junction_head = nn.Linear(d, 1)
@@ -145,17 +202,6 @@ class LearnerModel(nn.Module):
                 raise SpecError(f"model input {key!r} has shape {tuple(inputs[key].shape[1:])} per sample, "
                                 f"the learner ({self.spec.describe()}) expects {shape}")
 
-    def _map_queries(self, batch: int) -> Tensor:
-        """(B, map_blocks**2, width): one shared content vector plus each block's 2-D position, block-row-major."""
-        position = (self.map_row_embedding + self.map_col_embedding).flatten(0, 1)
-        return (self.map_query + position).unsqueeze(0).expand(batch, -1, -1)
-
-    def _blocks_to_grid(self, blocks: Tensor) -> Tensor:
-        """Map-head outputs (B, map_blocks**2, block*block*7) -> the density map (B, grid, grid, 7)."""
-        n, b = self.map_blocks, self.size.map_block
-        grid = blocks.reshape(-1, n, n, b, b, MAP_CHANNELS)  # (B, block row, block col, row in block, col in block, ch)
-        return grid.permute(0, 1, 3, 2, 4, 5).reshape(-1, n * b, n * b, MAP_CHANNELS)
-
     def forward(self, inputs: dict[str, Tensor]) -> dict[str, Tensor]:
         """Model inputs (:func:`pipelines.learner.spec.model_inputs`) -> the predictions of ``OUTPUT_KEYS``."""
         self._check_inputs(inputs)
@@ -168,16 +214,20 @@ class LearnerModel(nn.Module):
         memory = self.encoder(torch.cat(tokens + global_tokens + [measurements], 1))
 
         batch = memory.shape[0]
-        queries = torch.cat([self._map_queries(batch),
-                             self.traffic_query.unsqueeze(0).expand(batch, -1, -1),
+        queries = torch.cat([self.traffic_query.unsqueeze(0).expand(batch, -1, -1),
                              self.waypoint_queries.unsqueeze(0).expand(batch, -1, -1)], 1)
         decoded = self.decoder(queries, memory)
-        n_map = self.map_blocks ** 2
-        map_features, traffic, waypoint_features = decoded[:, :n_map], decoded[:, n_map], decoded[:, n_map + 1:]
+        traffic, waypoint_features = decoded[:, 0], decoded[:, 1:]
+        context = memory.mean(1)
+        if self.spec.lidar_shape:
+            density = self.map_head(inputs[LIDAR_KEY], context)
+        else:
+            n = self.spec.grid_cells
+            density = self.map_head(context).reshape(batch, n, n, MAP_CHANNELS)
 
         return {
             "waypoints": self.waypoint_head(waypoint_features, inputs[TARGET_POINT_KEY]),
-            "density_map": self._blocks_to_grid(self.map_head(map_features)),
+            "density_map": density,
             "light": self.light_head(traffic),
             "stop_sign": self.stop_sign_head(traffic).squeeze(1),
             "junction": self.junction_head(traffic).squeeze(1),

@@ -1,8 +1,8 @@
 """Params of the learner (``learner`` section of params.yaml): model size, inputs, objective, training, controller.
 
 The ``cpu`` size is the default, chosen with ``bench/train.py`` on a 2-core machine
-without a GPU; ``paper`` is InterFuser's (width 256, 6 + 6 layers, 400 map queries) for
-users with a GPU. Both are trained from scratch.
+without a GPU; ``paper`` is InterFuser's transformer (width 256, 6 + 6 layers) for
+users with a GPU. Both read the density map from a conv head on the LiDAR BEV (pipelines/learner/model.py). Both are trained from scratch.
 """
 
 from __future__ import annotations
@@ -25,7 +25,9 @@ class ModelSize(Strict):
     stem_channels: tuple[int, ...] = Field((16, 32, 64, 64), description=(
         "conv stem channels; each stage halves the resolution (4 stages: 48 tokens from the 128x96 front camera, about "
         "InterFuser's 49 per view; 3 stages gave 4x as many, and attention over them dominated the step)"))
-    map_block: int = Field(2, ge=1, description="each map query predicts a map_block x map_block block of cells")
+    map_channels: int = Field(24, ge=8, description=(
+        "width of the conv density-map head on the LiDAR BEV at the map's 1 m cells (2x as wide at 2 m cells)"))
+    map_margin: int = Field(2, ge=0, description="cells of BEV context read around the map on each side")
     gru_hidden: int = Field(64, ge=8)
     dropout: float = Field(0.0, ge=0, lt=1)
 
@@ -35,11 +37,16 @@ class ModelSize(Strict):
             raise ValueError(f"width {self.width} is not divisible by heads {self.heads}")
         return self
 
+    @property
+    def map_block(self) -> int:
+        """Map cells per side predicted by one output of the map head: 1 (the conv head predicts every cell)."""
+        return 1
+
 
 SIZES: dict[str, ModelSize] = {
     "cpu": ModelSize(),
     "paper": ModelSize(width=256, heads=8, ffn=2048, encoder_layers=6, decoder_layers=6, stem_channels=(32, 64, 128, 256),
-                       map_block=1, gru_hidden=64, dropout=0.1),
+                       map_channels=64, gru_hidden=64, dropout=0.1),
 }
 
 
@@ -58,6 +65,7 @@ class LossParams(Strict):
     waypoints: float = Field(0.4, ge=0)
     density_map: float = Field(0.4, ge=0)
     traffic: float = Field(1.0, ge=0)
+    map_focal_gamma: float = Field(2.0, ge=0, description="focusing exponent of the map's quality focal loss (0: BCE)")
 
 
 class TrainParams(Strict):
@@ -93,11 +101,11 @@ class ControllerParams(Strict):
     brake_ratio: float = Field(1.1, ge=1, description="brake when speed > desired * brake_ratio")
     clip_delta: float = Field(0.35, gt=0, description="max speed error fed to the speed PID")
     waypoint_dt: float = Field(0.5, gt=0, description="s between predicted waypoints")
-    object_threshold: float = Field(0.75, ge=0, le=1, description=(
-        "map peaks with prob above this hold an object. bench/map_decoding.py on the cpu model pre-trained on the "
-        "default profile: precision <= 0.12 at every threshold on held-out routes; every warm cell above 0.3 gave 5.0 "
-        "phantom objects per frame in the ego's lane (it stopped for them on every Town05 route); peaks above 0.75 "
-        "give 0.003 and recall 0: braking is then left to the predicted waypoints until the map head improves"))
+    object_threshold: float = Field(0.9, ge=0, le=1, description=(
+        "every map cell with prob above this holds an object (InterFuser: 0.9); bench/map_decoding.py measures it"))
+    peak_threshold: float = Field(0.4, ge=0, le=1, description=(
+        "and every 3x3 local maximum above this (InterFuser: 0.4). The query-decoder map these replaced was blind: "
+        "precision <= 0.12 at every threshold on held-out routes (bench/results/map_decoding.json before issue 19)"))
     horizon_s: float = Field(3.0, gt=0, description="objects and the ego's path rolled forward this far")
     rollout_dt: float = Field(0.25, gt=0, description="s between rollout samples (0.5 missed fast crossing objects)")
     safety_margin_m: float = Field(0.6, ge=0, description="lateral clearance between the ego's path and an object (a car parallel in the next 3.2 m lane must not count)")

@@ -47,6 +47,17 @@ class InputSpec:
     n_waypoints: int
     grid_cells: int
     shard_format: str = SHARD_FORMAT
+    # where the LiDAR BEV and the density map lie in the ego frame (metres), so the map head reads the BEV at the
+    # map's own cells; the defaults are the default sensors' (a spec saved without them had these)
+    lidar_extent: tuple[float, float, float, float] = (-4.0, 28.0, -16.0, 16.0)  # BEV x_min, x_max, y_min, y_max
+    map_cell_m: float = 1.0
+    map_behind_m: float = 2.0
+
+    @property
+    def map_extent(self) -> tuple[float, float, float, float]:
+        """The density map's x_min, x_max, y_min, y_max (ego frame, m): row 0 at x_max, column 0 at y_max."""
+        span = self.grid_cells * self.map_cell_m
+        return (-self.map_behind_m, span - self.map_behind_m, -span / 2, span / 2)
 
     @property
     def measurement_dim(self) -> int:
@@ -60,6 +71,8 @@ class InputSpec:
         d = dict(d)
         d["cameras"] = tuple(tuple(c) for c in d["cameras"])
         d["lidar_shape"] = tuple(d["lidar_shape"]) if d["lidar_shape"] is not None else None
+        if "lidar_extent" in d:
+            d["lidar_extent"] = tuple(float(v) for v in d["lidar_extent"])
         return cls(**d)
 
     def describe(self) -> str:
@@ -82,7 +95,9 @@ def input_spec(sensors: SensorsParams, cameras: list[str], lidar: bool, n_comman
     return InputSpec(cameras=tuple((c, by_name[c].height, by_name[c].width) for c in cameras),
                      lidar_shape=(2, *lp.bev_shape) if lidar else None, lidar_hist_max=lp.bev_hist_max,
                      n_commands=n_commands, speed_scale=speed_scale, n_waypoints=sensors.targets.n_waypoints,
-                     grid_cells=sensors.targets.grid_cells)
+                     grid_cells=sensors.targets.grid_cells,
+                     lidar_extent=(lp.bev_x_min, lp.bev_x_max, lp.bev_y_min, lp.bev_y_max),
+                     map_cell_m=sensors.targets.cell_m, map_behind_m=sensors.targets.grid_behind_m)
 
 
 def check_data_spec(spec: InputSpec, tensor_specs: dict, where: str) -> None:

@@ -17,9 +17,12 @@ import numpy as np
 import torch
 
 from pipelines.learner.frames import FrameSet
-from pipelines.learner.losses import learner_loss, validation_metrics
-from pipelines.learner.params import LossParams, TrainParams
+from pipelines.learner.controller import controller_objects
+from pipelines.learner.losses import learner_loss, pooled_iou, validation_metrics
+from pipelines.learner.map_eval import MapScore, true_objects
+from pipelines.learner.params import ControllerParams, LossParams, TrainParams
 from pipelines.learner.spec import InputSpec, model_inputs, model_targets
+from pipelines.sensors.params import TargetsParams
 
 
 def schedule(step: int, warmup: int, total: int, min_ratio: float) -> float:
@@ -64,8 +67,12 @@ class EpochStats:
 class Trainer:
     """Owns the optimiser and schedule of one model; ``run_epoch`` and ``validate`` over in-memory frames."""
 
-    def __init__(self, model: torch.nn.Module, spec: InputSpec, params: TrainParams, loss: LossParams, n_train: int):
+    def __init__(self, model: torch.nn.Module, spec: InputSpec, params: TrainParams, loss: LossParams, n_train: int,
+                 controller: ControllerParams | None = None):
+        """``controller``: whose object decoding validation scores (default: ControllerParams())."""
         self.model, self.spec, self.params, self.loss = model, spec, params, loss
+        self.controller = controller or ControllerParams()
+        self.grid = TargetsParams(grid_cells=spec.grid_cells, cell_m=spec.map_cell_m, grid_behind_m=spec.map_behind_m)
         self.total_steps = total_steps(n_train, params)
         self.optimizer = torch.optim.AdamW(model.parameters(), lr=params.lr, weight_decay=params.weight_decay)
         self.scheduler = torch.optim.lr_scheduler.LambdaLR(
@@ -117,9 +124,15 @@ class Trainer:
 
     @torch.inference_mode()
     def validate(self, frames: FrameSet, index: np.ndarray, batch_size: int = 128) -> dict[str, float]:
-        """Validation metrics and loss terms over ``index``, weighted by batch size."""
+        """Validation metrics and loss terms over ``index``, weighted by batch size.
+
+        ``map_iou`` is pooled over every frame's occupied cells; ``map_precision``, ``map_recall`` and
+        ``map_lane_phantoms`` (per frame) score the objects the controller decodes against the true ones,
+        ahead of the ego (:class:`~pipelines.learner.map_eval.MapScore`).
+        """
         self.model.eval()
         sums: dict[str, float] = {}
+        score = MapScore(ahead_only=True)
         for start in range(0, len(index), batch_size):
             rows = index[start:start + batch_size]
             batch = frames.batch(rows)
@@ -130,7 +143,15 @@ class Trainer:
                       **validation_metrics(outputs, targets)}
             for k, v in values.items():
                 sums[k] = sums.get(k, 0.0) + v * len(rows)
-        return {k: v / max(len(index), 1) for k, v in sums.items()}
+            for raw, true in zip(outputs["density_map"].numpy(), np.asarray(batch["density_map"])):
+                score.add(controller_objects(raw, self.controller, self.grid), true_objects(true, self.grid))
+        out = {k: v / max(len(index), 1) for k, v in sums.items()}
+        if "map_iou" in out:
+            out["map_iou"] = pooled_iou(out["map_inter"], out["map_union"])
+        if len(index):
+            s = score.summary()
+            out.update(map_precision=s["precision"], map_recall=s["recall"], map_lane_phantoms=s["lane_phantoms_per_frame"])
+        return out
 
     def state(self) -> dict:
         """What a checkpoint needs to resume: optimiser, schedule, counters and the torch RNG."""

@@ -1,0 +1,83 @@
+"""How well a density map finds the actors: objects matched to the true ones, precision, recall, phantoms.
+
+One scorer serves validation (``Trainer.validate``) and ``bench/map_decoding.py``. The true objects
+of a frame are its target map's (every occupied cell points at its actor's centre; centres within
+1.5 m are one actor). A predicted object matches the nearest unmatched true object within
+``MATCH_M``; otherwise it is a phantom, "on the lane" when it is ahead of the ego (x > 0) within
+``LANE_HALF_WIDTH_M`` of its centre line, where the controller would brake for it. ``ahead`` scores
+count only objects (true and predicted) whose centre is ahead of the ego (x >= 0, the map's 18 m),
+the ones the controller checks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pipelines.learner.controller import MapObjects, find_objects
+from pipelines.sensors.params import TargetsParams
+
+MATCH_M = 2.0
+LANE_HALF_WIDTH_M = 1.6
+TRUE_MERGE_M = 1.5
+RANGE_BINS_M = (0.0, 6.0, 12.0, 18.0)  # recall by distance ahead of the true object's centre
+
+
+def true_objects(physical: np.ndarray, grid: TargetsParams) -> MapObjects:
+    """The actors of a target map (physical units)."""
+    return find_objects(np.asarray(physical, np.float64), 0.0, grid, TRUE_MERGE_M)
+
+
+def match(pred: MapObjects, true: MapObjects) -> tuple[np.ndarray, np.ndarray]:
+    """Which predicted objects match a true one, and which true objects are found (greedy, most probable first)."""
+    found = np.zeros(len(true), bool)
+    hit = np.zeros(len(pred), bool)
+    for i in np.argsort(-pred.prob, kind="stable"):
+        if not len(true):
+            break
+        d = np.hypot(true.x - pred.x[i], true.y - pred.y[i])
+        d[found] = np.inf
+        j = int(np.argmin(d))
+        if d[j] < MATCH_M:
+            found[j] = hit[i] = True
+    return hit, found
+
+
+@dataclass
+class MapScore:
+    """Counts over frames; :meth:`summary` gives the rates."""
+
+    ahead_only: bool = False
+    frames: int = 0
+    tp: int = 0
+    fp: int = 0
+    fn: int = 0
+    lane_fp: int = 0
+    bins_true: list = field(default_factory=lambda: [0] * (len(RANGE_BINS_M) - 1))
+    bins_found: list = field(default_factory=lambda: [0] * (len(RANGE_BINS_M) - 1))
+
+    def add(self, pred: MapObjects, true: MapObjects) -> None:
+        """Score one frame."""
+        if self.ahead_only:
+            pred, true = pred.select(pred.x >= 0.0), true.select(true.x >= 0.0)
+        hit, found = match(pred, true)
+        self.frames += 1
+        self.tp += int(hit.sum())
+        self.fp += int((~hit).sum())
+        self.fn += int((~found).sum())
+        self.lane_fp += int(((~hit) & (pred.x > 0) & (np.abs(pred.y) < LANE_HALF_WIDTH_M)).sum())
+        b = np.digitize(true.x, RANGE_BINS_M) - 1
+        for k in range(len(RANGE_BINS_M) - 1):
+            self.bins_true[k] += int((b == k).sum())
+            self.bins_found[k] += int((found & (b == k)).sum())
+
+    def summary(self) -> dict:
+        n = max(self.frames, 1)
+        out = {"precision": self.tp / max(self.tp + self.fp, 1), "recall": self.tp / max(self.tp + self.fn, 1),
+               "objects_per_frame": (self.tp + self.fp) / n, "true_objects_per_frame": (self.tp + self.fn) / n,
+               "lane_phantoms_per_frame": self.lane_fp / n}
+        for k in range(len(RANGE_BINS_M) - 1):
+            lo, hi = RANGE_BINS_M[k], RANGE_BINS_M[k + 1]
+            out[f"recall_x{lo:g}_{hi:g}m"] = self.bins_found[k] / self.bins_true[k] if self.bins_true[k] else None
+        return out
