@@ -1,43 +1,48 @@
-"""How well the learner's density map localises objects on held-out routes, per decoding threshold.
+"""How well the learner's density map finds the actors on held-out routes, per decoding rule.
 
     python bench/map_decoding.py [--data data] [--checkpoint data/learner/pretrained/model.pt] [--frames 600]
+                                 [--out bench/results/map_decoding.json]
 
 The safety controller brakes for the objects it reads from the predicted map, so a phantom
-object in the ego's lane stops the car. For held-out step-1 frames (the checkpoint's validation
-routes) this decodes the predicted map at several thresholds, every warm cell or only the 3x3
-local maxima, and matches the objects to the true ones (the target map's objects, within 2 m):
-precision, recall, objects per frame, and phantom objects per frame in the ego's lane (ahead,
-|y| < 1.6 m). Prints a table and writes bench/results/map_decoding.json.
+object in the ego's lane stops the car and a missed one is hit. For held-out step-1 frames (the
+checkpoint's validation routes: Town05 is never rendered for pre-training, so these are whole
+training-town routes the learner never saw) this decodes the predicted map with several rules:
+every cell above a threshold (``cells``), the 3x3 local maxima above it (``peaks``), and
+InterFuser's rule the controller uses (``interfuser``: cells above ``object_threshold``, or local
+maxima above ``peak_threshold``, from ``learner.controller``), and matches the objects to the true
+ones (the target map's, within 2 m; :mod:`pipelines.learner.map_eval`): precision, recall (also by
+distance ahead), objects per frame and phantom objects per frame in the ego's lane (ahead,
+|y| < 1.6 m). ``scope`` ``map`` scores the whole map (2 m behind to 18 m ahead, 10 m either
+side), ``ahead`` only centres ahead of the ego (x >= 0), the objects the controller checks.
+``floor`` says whether the controller's rule meets issue 19's floor (precision and recall >= 0.6,
+lane phantoms <= 0.1 per frame, scope ``ahead``). Also the pooled IoU of occupied cells. Prints a
+table and writes the JSON (with ``before``: the headline of the JSON it replaces, if it was of
+another checkpoint).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-THRESHOLDS = (0.3, 0.4, 0.5, 0.6, 0.65, 0.7, 0.75, 0.8)
-MATCH_M = 2.0
-LANE_HALF_WIDTH_M = 1.6
+THRESHOLDS = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
+FLOOR = {"precision": 0.6, "recall": 0.6, "lane_phantoms_per_frame": 0.1}
 
 
-def match(pred, true) -> tuple[int, int, int, int]:
-    """(true positives, false positives, misses, false positives in the ego's lane) of one frame."""
-    import numpy as np
-
-    used, tp, fp, lane_fp = set(), 0, 0, 0
-    for i in range(len(pred)):
-        d = np.hypot(true.x - pred.x[i], true.y - pred.y[i]) if len(true) else np.zeros(0)
-        j = int(np.argmin(d)) if len(d) else -1
-        if j >= 0 and d[j] < MATCH_M and j not in used:
-            tp += 1
-            used.add(j)
-        else:
-            fp += 1
-            lane_fp += int(pred.x[i] > 0 and abs(pred.y[i]) < LANE_HALF_WIDTH_M)
-    return tp, fp, len(true) - len(used), lane_fp
+def headline(doc: dict) -> dict:
+    """The controller's rule at scope ``ahead`` (or, for a JSON of the old format, its best-precision row)."""
+    rows = doc.get("results", [])
+    rule = [r for r in rows if r.get("decoding") == "interfuser" and r.get("scope") == "ahead"]
+    if rule:
+        return {k: doc.get(k) for k in ("checkpoint", "checkpoint_sha256", "frames")} | {"controller_rule": rule[0]}
+    best = max(rows, key=lambda r: r["precision"], default=None)
+    at_75 = [r for r in rows if r.get("decoding") == "peaks" and r.get("threshold") == 0.75]
+    return {k: doc.get(k) for k in ("checkpoint", "checkpoint_sha256", "frames")} | {
+        "best_precision_row": best, "controller_rule_then": at_75[0] if at_75 else None}
 
 
 def main() -> None:
@@ -45,51 +50,70 @@ def main() -> None:
     ap.add_argument("--data", default=os.environ.get("CFD_DATA", str(REPO / "data")))
     ap.add_argument("--checkpoint", help="default: <data>/learner/pretrained/model.pt")
     ap.add_argument("--frames", type=int, default=600)
+    ap.add_argument("--out", default=str(REPO / "bench" / "results" / "map_decoding.json"))
     args = ap.parse_args()
     sys.path.insert(0, str(REPO))
     import numpy as np
     import torch
 
     from pipelines.learner.checkpoint import load_checkpoint
-    from pipelines.learner.controller import decode_interfuser, find_objects, sigmoid
+    from pipelines.learner.controller import find_objects, physical_map
     from pipelines.learner.frames import load_frames
+    from pipelines.learner.losses import IOU_PROB, OCCUPIED_PROB
+    from pipelines.learner.map_eval import MATCH_M, MapScore, true_objects
     from pipelines.learner.spec import model_inputs
+    from pipelines.params import load_params
     from pipelines.sensors.params import SensorsParams
 
     torch.set_num_threads(1)
     ckpt_path = Path(args.checkpoint or Path(args.data) / "learner" / "pretrained" / "model.pt")
     ck = load_checkpoint(ckpt_path)
     grid = SensorsParams.model_validate(ck.sensors).targets
+    cp = load_params().learner.controller
     held_out = set(ck.meta["val_routes"])
     shards = [p for p in sorted((Path(args.data) / "sensors" / "step1").rglob("*.arrow")) if p.stem in held_out]
     frames = load_frames(shards, ck.spec, progress=False)
     rows = np.sort(np.random.default_rng(0).permutation(len(frames))[:args.frames])
     maps = []
+    inter = union = 0
     with torch.inference_mode():
         for start in range(0, len(rows), 64):
             batch = frames.batch(rows[start:start + 64])
             predicted = ck.model(model_inputs(batch, ck.spec))["density_map"].numpy()
-            for raw, true in zip(predicted, batch["density_map"]):
-                encoded = raw.astype(np.float64)
-                encoded[..., 0] = sigmoid(encoded[..., 0])
-                maps.append((decode_interfuser(encoded), true))
+            for raw, true in zip(predicted, np.asarray(batch["density_map"], np.float64)):
+                physical = physical_map(raw)
+                maps.append((physical, true_objects(true, grid)))
+                p, t = physical[..., 0] >= IOU_PROB, true[..., 0] >= OCCUPIED_PROB
+                inter, union = inter + int((p & t).sum()), union + int((p | t).sum())
+    rules = [("cells", th, dict(threshold=th, peaks_only=False)) for th in THRESHOLDS]
+    rules += [("peaks", th, dict(threshold=th, peaks_only=True)) for th in THRESHOLDS]
+    rules.append(("interfuser", [cp.object_threshold, cp.peak_threshold],
+                  dict(threshold=cp.object_threshold, peaks_only=False, peak_threshold=cp.peak_threshold)))
     results = []
-    for peaks in (False, True):
-        for th in THRESHOLDS:
-            tp = fp = fn = lane_fp = 0
+    for scope in ("map", "ahead"):
+        for name, th, kw in rules:
+            score = MapScore(ahead_only=scope == "ahead")
             for physical, true in maps:
-                counts = match(find_objects(physical, th, grid, 1.0, peaks_only=peaks), find_objects(true, 0.0, grid, 1.5))
-                tp, fp, fn, lane_fp = tp + counts[0], fp + counts[1], fn + counts[2], lane_fp + counts[3]
-            r = {"decoding": "peaks" if peaks else "cells", "threshold": th, "precision": tp / max(tp + fp, 1),
-                 "recall": tp / max(tp + fn, 1), "objects_per_frame": (tp + fp) / len(maps),
-                 "true_objects_per_frame": (tp + fn) / len(maps), "lane_phantoms_per_frame": lane_fp / len(maps)}
+                score.add(find_objects(physical, grid=grid, merge_radius_m=cp.merge_radius_m, **kw), true)
+            r = {"scope": scope, "decoding": name, "threshold": th, **score.summary()}
             results.append(r)
-            print(f"{r['decoding']:5s} threshold {th:.2f}: precision {r['precision']:.2f} recall {r['recall']:.2f} "
+            print(f"{scope:5s} {name:10s} {str(th):10s}: precision {r['precision']:.3f} recall {r['recall']:.3f} "
                   f"objects/frame {r['objects_per_frame']:.2f} (true {r['true_objects_per_frame']:.2f}) "
-                  f"in-lane phantoms/frame {r['lane_phantoms_per_frame']:.3f}")
-    out = REPO / "bench" / "results" / "map_decoding.json"
+                  f"lane phantoms/frame {r['lane_phantoms_per_frame']:.3f}")
+    rule = next(r for r in results if r["scope"] == "ahead" and r["decoding"] == "interfuser")
+    floor = {"precision": rule["precision"] >= FLOOR["precision"], "recall": rule["recall"] >= FLOOR["recall"],
+             "lane_phantoms_per_frame": rule["lane_phantoms_per_frame"] <= FLOOR["lane_phantoms_per_frame"]}
+    out = Path(args.out)
+    before = None
+    if out.exists():
+        old = json.loads(out.read_text())
+        before = old.get("before") if old.get("checkpoint_sha256") == ck.sha256 else headline(old)
     doc = {"checkpoint": str(ckpt_path), "checkpoint_sha256": ck.sha256, "frames": len(maps),
-           "routes": sorted(held_out), "match_m": MATCH_M, "results": results}
+           "frames_from": "step-1 frames of the checkpoint's validation routes (training towns, routes held out)",
+           "routes": sorted(held_out), "match_m": MATCH_M, "merge_radius_m": cp.merge_radius_m,
+           "occupied_cell_iou": inter / union if union else 0.0, "floor": FLOOR,
+           "controller_rule_meets_floor": floor, "results": results, "before": before}
+    print(f"occupied-cell IoU {doc['occupied_cell_iou']:.3f}; controller rule (ahead) meets the floor: {floor}")
     from bench.host import save
 
     save(out, doc)

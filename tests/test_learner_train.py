@@ -134,7 +134,9 @@ def test_training_lowers_the_validation_loss(shards):
     after = trainer.validate(frames, val)
     assert stats.steps == 6 and trainer.step == 36 and stats.samples_per_s > 0
     assert after["loss"] < 0.8 * before
-    assert {"wp_l2_1", "wp_l2_4", "red_light_acc", "map_iou", "loss_waypoints"} <= set(after)
+    assert {"wp_l2_1", "wp_l2_4", "red_light_acc", "map_iou", "loss_waypoints", "map_precision", "map_recall",
+            "map_lane_phantoms"} <= set(after)
+    assert 0.0 <= after["map_iou"] <= 1.0 and 0.0 <= after["map_recall"] <= 1.0
 
 
 def test_a_resumed_run_takes_the_same_next_steps(shards, tmp_path):
