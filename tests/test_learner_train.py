@@ -190,3 +190,25 @@ def test_a_checkpoint_of_another_size_or_spec_is_refused_naming_both(tmp_path):
     (tmp_path / "junk.pt").write_bytes(b"junk")
     with pytest.raises(CheckpointError, match="junk.pt is unreadable"):
         load_checkpoint(tmp_path / "junk.pt")
+
+
+def test_driving_score_rewards_each_part_and_the_best_epoch_is_kept(shards):
+    from pipelines.learner.train import driving_score
+
+    base = {"map_precision": 0.5, "map_recall": 0.5, "red_light_acc": 0.9, **{f"wp_l2_{k}": 1.0 for k in range(1, 11)}}
+    assert driving_score(base) == pytest.approx((0.5 + 0.9 + 0.5) / 3)
+    for better in ({"map_recall": 0.7}, {"red_light_acc": 0.95}, {"wp_l2_3": 0.5}):
+        assert driving_score({**base, **better}) > driving_score(base)
+    assert driving_score({**base, "wp_l2_10": 0.1}) == driving_score(base)  # beyond the controller's 3 s
+
+    frames = load_frames(shards, SPEC, progress=False)
+    train, val = split_by_route(frames, 0.34, seed=0)
+    trainer = make_trainer(frames, train, epochs=3)
+    trainer.run_epoch(frames, train)
+    assert trainer.keep_best({**base, "map_recall": 0.9})
+    kept = {k: v.clone() for k, v in trainer.model.state_dict().items()}
+    trainer.run_epoch(frames, train)
+    assert not trainer.keep_best(base)  # a worse epoch is not kept
+    assert trainer.state()["best"]["epoch"] == 1
+    assert trainer.restore_best() == 1
+    assert all(torch.equal(v, kept[k]) for k, v in trainer.model.state_dict().items())

@@ -9,6 +9,7 @@ run takes from there (bit-exact on one thread). Nothing here reads or writes fil
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from dataclasses import dataclass, field
@@ -49,6 +50,25 @@ def epochs_needed(n_train: int, params: TrainParams) -> int:
     return math.ceil(total_steps(n_train, params) / steps_per_epoch(n_train, params.batch_size))
 
 
+DRIVING_HORIZON_WAYPOINTS = 6  # waypoints within the controller's 3 s rollout (0.5 s apart)
+
+
+def driving_score(val: dict[str, float]) -> float:
+    """How fit a model is to drive, from its validation metrics (higher is better, in [0, 1]).
+
+    The mean of three things the closed loop needs: the F1 of the objects the controller decodes
+    ahead (what it brakes for; phantoms lower the precision), the red-light accuracy (what it stops
+    for), and ``1 / (1 + L2)`` of the mean waypoint error (m) over the controller's 3 s horizon
+    (where it steers and how fast). A model that is better at any of them without being worse at the
+    others scores higher; the validation loss, by contrast, is dominated by whichever head is noisiest.
+    """
+    p, r = val.get("map_precision", 0.0), val.get("map_recall", 0.0)
+    f1 = 2 * p * r / (p + r) if p + r > 0 else 0.0
+    l2 = [val[f"wp_l2_{k}"] for k in range(1, DRIVING_HORIZON_WAYPOINTS + 1) if f"wp_l2_{k}" in val]
+    path = 1.0 / (1.0 + sum(l2) / len(l2)) if l2 else 0.0
+    return (f1 + val.get("red_light_acc", 0.0) + path) / 3.0
+
+
 @dataclass
 class EpochStats:
     """Mean loss terms of one epoch, its samples and throughput."""
@@ -79,6 +99,22 @@ class Trainer:
             self.optimizer, lambda s: schedule(s, params.warmup_steps, self.total_steps, params.min_lr_ratio))
         self.step = 0
         self.epoch = 0  # epochs completed
+        self.best: dict | None = None  # the best epoch by driving_score: score, epoch, weights
+
+    def keep_best(self, val: dict[str, float]) -> bool:
+        """Remember the model's weights if ``val`` (this epoch's validation) has the best driving score yet."""
+        score = driving_score(val)
+        if self.best is not None and score <= self.best["score"]:
+            return False
+        self.best = {"score": score, "epoch": self.epoch, "state_dict": copy.deepcopy(self.model.state_dict())}
+        return True
+
+    def restore_best(self) -> int | None:
+        """Load the best epoch's weights into the model (none kept: leave it); returns that epoch."""
+        if self.best is None:
+            return None
+        self.model.load_state_dict(self.best["state_dict"])
+        return self.best["epoch"]
 
     def batch_order(self, train_index: np.ndarray, epoch: int) -> np.ndarray:
         """The epoch's shuffled rows, from (seed, epoch) only."""
@@ -156,10 +192,11 @@ class Trainer:
     def state(self) -> dict:
         """What a checkpoint needs to resume: optimiser, schedule, counters and the torch RNG."""
         return {"optimizer": self.optimizer.state_dict(), "scheduler": self.scheduler.state_dict(),
-                "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state()}
+                "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state(), "best": self.best}
 
     def load_state(self, state: dict) -> None:
         self.optimizer.load_state_dict(state["optimizer"])
         self.scheduler.load_state_dict(state["scheduler"])
         self.step, self.epoch = int(state["step"]), int(state["epoch"])
         torch.set_rng_state(state["torch_rng"])
+        self.best = state.get("best")
