@@ -95,7 +95,11 @@ class ControllerParams(Strict):
     speed_ki: float = 0.5
     speed_kd: float = 1.0
     speed_window: int = Field(20, ge=1)
-    max_speed: float = Field(8.0, gt=0, description="m/s; the expert's cruise speed")
+    max_speed: float = Field(8.0, gt=0, description=(
+        "m/s; the expert's cruise speed. InterFuser caps at 5 m/s; kept at 8 while the map sees: from 8 m/s it stops in "
+        "10.7 m at comfort_decel + stop_margin_m 3 m, inside the map's 18 m, and bench/map_decoding.py's recall_x12_18m "
+        "says how often an actor that far is seen in one frame (the controller re-reads the map at 10 Hz). "
+        "Lower it if the closed loop still rear-ends at that recall"))
     max_throttle: float = Field(0.75, gt=0, le=1)
     brake_speed: float = Field(0.4, ge=0, description="below this desired speed the controller brakes")
     brake_ratio: float = Field(1.1, ge=1, description="brake when speed > desired * brake_ratio")
@@ -108,8 +112,10 @@ class ControllerParams(Strict):
         "precision <= 0.12 at every threshold on held-out routes (bench/results/map_decoding.json before issue 19)"))
     horizon_s: float = Field(3.0, gt=0, description="objects and the ego's path rolled forward this far")
     rollout_dt: float = Field(0.25, gt=0, description="s between rollout samples (0.5 missed fast crossing objects)")
-    safety_margin_m: float = Field(0.6, ge=0, description="lateral clearance between the ego's path and an object (a car parallel in the next 3.2 m lane must not count)")
-    stop_margin_m: float = Field(3.0, ge=0, description="stop this far short of a conflict")
+    safety_margin_m: float = Field(0.6, ge=0, description=(
+        "lateral clearance between the ego's path and an object (a car parallel in the next 3.2 m lane must not count); "
+        "2 x 0.6 = InterFuser's 1.2 m lateral enlargement of the ego's box (its 2.5 m ahead: stop_margin_m)"))
+    stop_margin_m: float = Field(3.0, ge=0, description="stop this far short of a conflict (at least InterFuser's 2.5 m)")
     comfort_decel: float = Field(3.0, gt=0, description="m/s^2 used to turn a conflict distance into a speed")
     light_threshold: float = Field(0.5, ge=0, le=1, description="red-light probability above which it stops")
     stop_sign_threshold: float = Field(0.6, ge=0, le=1)
