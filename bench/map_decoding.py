@@ -1,7 +1,7 @@
 """How well the learner's density map finds the actors on held-out routes, per decoding rule.
 
     python bench/map_decoding.py [--data data] [--checkpoint data/learner/pretrained/model.pt] [--frames 600]
-                                 [--out bench/results/map_decoding.json]
+                                 [--out bench/results/map_decoding.json] [--note "how it was trained"]
 
 The safety controller brakes for the objects it reads from the predicted map, so a phantom
 object in the ego's lane stops the car and a missed one is hit. For held-out step-1 frames (the
@@ -51,6 +51,7 @@ def main() -> None:
     ap.add_argument("--checkpoint", help="default: <data>/learner/pretrained/model.pt")
     ap.add_argument("--frames", type=int, default=600)
     ap.add_argument("--out", default=str(REPO / "bench" / "results" / "map_decoding.json"))
+    ap.add_argument("--note", default="", help="how the checkpoint was trained, recorded in the JSON")
     args = ap.parse_args()
     sys.path.insert(0, str(REPO))
     import numpy as np
@@ -108,7 +109,8 @@ def main() -> None:
     if out.exists():
         old = json.loads(out.read_text())
         before = old.get("before") if old.get("checkpoint_sha256") == ck.sha256 else headline(old)
-    doc = {"checkpoint": str(ckpt_path), "checkpoint_sha256": ck.sha256, "frames": len(maps),
+    doc = {"checkpoint": str(ckpt_path), "checkpoint_sha256": ck.sha256, "checkpoint_note": args.note,
+           "checkpoint_epoch": ck.meta.get("epoch"), "checkpoint_step": ck.meta.get("step"), "frames": len(maps),
            "frames_from": "step-1 frames of the checkpoint's validation routes (training towns, routes held out)",
            "routes": sorted(held_out), "match_m": MATCH_M, "merge_radius_m": cp.merge_radius_m,
            "occupied_cell_iou": inter / union if union else 0.0, "floor": FLOOR,
