@@ -108,8 +108,9 @@ class ControllerParams(Strict):
     object_threshold: float = Field(0.9, ge=0, le=1, description=(
         "every map cell with prob above this holds an object (InterFuser: 0.9); bench/map_decoding.py measures it"))
     peak_threshold: float = Field(0.4, ge=0, le=1, description=(
-        "and every 3x3 local maximum above this (InterFuser: 0.4). The query-decoder map these replaced was blind: "
-        "precision <= 0.12 at every threshold on held-out routes (bench/results/map_decoding.json before issue 19)"))
+        "and every 3x3 local maximum above this (InterFuser: 0.4). bench/results/map_decoding.json, held-out routes, "
+        "actors ahead: the conv BEV head after 1500 steps, precision 0.82, recall 0.89, 0.025 phantoms per frame in the "
+        "lane; the query-decoder map it replaced, at 1546 steps, 0.07 / 0.26 / 0.72 (map_decoding_queries_before.json)"))
     horizon_s: float = Field(3.0, gt=0, description="objects and the ego's path rolled forward this far")
     rollout_dt: float = Field(0.25, gt=0, description="s between rollout samples (0.5 missed fast crossing objects)")
     safety_margin_m: float = Field(0.6, ge=0, description=(
