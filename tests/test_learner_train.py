@@ -20,7 +20,7 @@ torch.set_num_threads(1)
 
 SPEC = InputSpec(cameras=(("front", 16, 24),), lidar_shape=(2, 16, 16), lidar_hist_max=5, n_commands=6,
                  speed_scale=10.0, n_waypoints=4, grid_cells=8)
-SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16), map_block=2,
+SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, stem_channels=(8, 16), map_channels=8,
                  gru_hidden=16)
 TENSORS = {"front_rgb": TensorSpec((16, 24, 3), "uint8"), "lidar_bev": TensorSpec((2, 16, 16), "uint8"),
            "speed": TensorSpec((1,), "float32"), "waypoints": TensorSpec((4, 2), "float32"),
@@ -134,7 +134,9 @@ def test_training_lowers_the_validation_loss(shards):
     after = trainer.validate(frames, val)
     assert stats.steps == 6 and trainer.step == 36 and stats.samples_per_s > 0
     assert after["loss"] < 0.8 * before
-    assert {"wp_l2_1", "wp_l2_4", "red_light_acc", "map_iou", "loss_waypoints"} <= set(after)
+    assert {"wp_l2_1", "wp_l2_4", "red_light_acc", "map_iou", "loss_waypoints", "map_precision", "map_recall",
+            "map_lane_phantoms"} <= set(after)
+    assert 0.0 <= after["map_iou"] <= 1.0 and 0.0 <= after["map_recall"] <= 1.0
 
 
 def test_a_resumed_run_takes_the_same_next_steps(shards, tmp_path):
@@ -188,3 +190,25 @@ def test_a_checkpoint_of_another_size_or_spec_is_refused_naming_both(tmp_path):
     (tmp_path / "junk.pt").write_bytes(b"junk")
     with pytest.raises(CheckpointError, match="junk.pt is unreadable"):
         load_checkpoint(tmp_path / "junk.pt")
+
+
+def test_driving_score_rewards_each_part_and_the_best_epoch_is_kept(shards):
+    from pipelines.learner.train import driving_score
+
+    base = {"map_precision": 0.5, "map_recall": 0.5, "red_light_acc": 0.9, **{f"wp_l2_{k}": 1.0 for k in range(1, 11)}}
+    assert driving_score(base) == pytest.approx((0.5 + 0.9 + 0.5) / 3)
+    for better in ({"map_recall": 0.7}, {"red_light_acc": 0.95}, {"wp_l2_3": 0.5}):
+        assert driving_score({**base, **better}) > driving_score(base)
+    assert driving_score({**base, "wp_l2_10": 0.1}) == driving_score(base)  # beyond the controller's 3 s
+
+    frames = load_frames(shards, SPEC, progress=False)
+    train, val = split_by_route(frames, 0.34, seed=0)
+    trainer = make_trainer(frames, train, epochs=3)
+    trainer.run_epoch(frames, train)
+    assert trainer.keep_best({**base, "map_recall": 0.9})
+    kept = {k: v.clone() for k, v in trainer.model.state_dict().items()}
+    trainer.run_epoch(frames, train)
+    assert not trainer.keep_best(base)  # a worse epoch is not kept
+    assert trainer.state()["best"]["epoch"] == 1
+    assert trainer.restore_best() == 1
+    assert all(torch.equal(v, kept[k]) for k, v in trainer.model.state_dict().items())

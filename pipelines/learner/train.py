@@ -9,6 +9,7 @@ run takes from there (bit-exact on one thread). Nothing here reads or writes fil
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from dataclasses import dataclass, field
@@ -17,9 +18,12 @@ import numpy as np
 import torch
 
 from pipelines.learner.frames import FrameSet
-from pipelines.learner.losses import learner_loss, validation_metrics
-from pipelines.learner.params import LossParams, TrainParams
+from pipelines.learner.controller import controller_objects
+from pipelines.learner.losses import learner_loss, pooled_iou, validation_metrics
+from pipelines.learner.map_eval import MapScore, true_objects
+from pipelines.learner.params import ControllerParams, LossParams, TrainParams
 from pipelines.learner.spec import InputSpec, model_inputs, model_targets
+from pipelines.sensors.params import TargetsParams
 
 
 def schedule(step: int, warmup: int, total: int, min_ratio: float) -> float:
@@ -46,6 +50,25 @@ def epochs_needed(n_train: int, params: TrainParams) -> int:
     return math.ceil(total_steps(n_train, params) / steps_per_epoch(n_train, params.batch_size))
 
 
+DRIVING_HORIZON_WAYPOINTS = 6  # waypoints within the controller's 3 s rollout (0.5 s apart)
+
+
+def driving_score(val: dict[str, float]) -> float:
+    """How fit a model is to drive, from its validation metrics (higher is better, in [0, 1]).
+
+    The mean of three things the closed loop needs: the F1 of the objects the controller decodes
+    ahead (what it brakes for; phantoms lower the precision), the red-light accuracy (what it stops
+    for), and ``1 / (1 + L2)`` of the mean waypoint error (m) over the controller's 3 s horizon
+    (where it steers and how fast). A model that is better at any of them without being worse at the
+    others scores higher; the validation loss, by contrast, is dominated by whichever head is noisiest.
+    """
+    p, r = val.get("map_precision", 0.0), val.get("map_recall", 0.0)
+    f1 = 2 * p * r / (p + r) if p + r > 0 else 0.0
+    l2 = [val[f"wp_l2_{k}"] for k in range(1, DRIVING_HORIZON_WAYPOINTS + 1) if f"wp_l2_{k}" in val]
+    path = 1.0 / (1.0 + sum(l2) / len(l2)) if l2 else 0.0
+    return (f1 + val.get("red_light_acc", 0.0) + path) / 3.0
+
+
 @dataclass
 class EpochStats:
     """Mean loss terms of one epoch, its samples and throughput."""
@@ -64,14 +87,34 @@ class EpochStats:
 class Trainer:
     """Owns the optimiser and schedule of one model; ``run_epoch`` and ``validate`` over in-memory frames."""
 
-    def __init__(self, model: torch.nn.Module, spec: InputSpec, params: TrainParams, loss: LossParams, n_train: int):
+    def __init__(self, model: torch.nn.Module, spec: InputSpec, params: TrainParams, loss: LossParams, n_train: int,
+                 controller: ControllerParams | None = None):
+        """``controller``: whose object decoding validation scores (default: ControllerParams())."""
         self.model, self.spec, self.params, self.loss = model, spec, params, loss
+        self.controller = controller or ControllerParams()
+        self.grid = TargetsParams(grid_cells=spec.grid_cells, cell_m=spec.map_cell_m, grid_behind_m=spec.map_behind_m)
         self.total_steps = total_steps(n_train, params)
         self.optimizer = torch.optim.AdamW(model.parameters(), lr=params.lr, weight_decay=params.weight_decay)
         self.scheduler = torch.optim.lr_scheduler.LambdaLR(
             self.optimizer, lambda s: schedule(s, params.warmup_steps, self.total_steps, params.min_lr_ratio))
         self.step = 0
         self.epoch = 0  # epochs completed
+        self.best: dict | None = None  # the best epoch by driving_score: score, epoch, weights
+
+    def keep_best(self, val: dict[str, float]) -> bool:
+        """Remember the model's weights if ``val`` (this epoch's validation) has the best driving score yet."""
+        score = driving_score(val)
+        if self.best is not None and score <= self.best["score"]:
+            return False
+        self.best = {"score": score, "epoch": self.epoch, "state_dict": copy.deepcopy(self.model.state_dict())}
+        return True
+
+    def restore_best(self) -> int | None:
+        """Load the best epoch's weights into the model (none kept: leave it); returns that epoch."""
+        if self.best is None:
+            return None
+        self.model.load_state_dict(self.best["state_dict"])
+        return self.best["epoch"]
 
     def batch_order(self, train_index: np.ndarray, epoch: int) -> np.ndarray:
         """The epoch's shuffled rows, from (seed, epoch) only."""
@@ -117,9 +160,15 @@ class Trainer:
 
     @torch.inference_mode()
     def validate(self, frames: FrameSet, index: np.ndarray, batch_size: int = 128) -> dict[str, float]:
-        """Validation metrics and loss terms over ``index``, weighted by batch size."""
+        """Validation metrics and loss terms over ``index``, weighted by batch size.
+
+        ``map_iou`` is pooled over every frame's occupied cells; ``map_precision``, ``map_recall`` and
+        ``map_lane_phantoms`` (per frame) score the objects the controller decodes against the true ones,
+        ahead of the ego (:class:`~pipelines.learner.map_eval.MapScore`).
+        """
         self.model.eval()
         sums: dict[str, float] = {}
+        score = MapScore(ahead_only=True)
         for start in range(0, len(index), batch_size):
             rows = index[start:start + batch_size]
             batch = frames.batch(rows)
@@ -130,15 +179,24 @@ class Trainer:
                       **validation_metrics(outputs, targets)}
             for k, v in values.items():
                 sums[k] = sums.get(k, 0.0) + v * len(rows)
-        return {k: v / max(len(index), 1) for k, v in sums.items()}
+            for raw, true in zip(outputs["density_map"].numpy(), np.asarray(batch["density_map"])):
+                score.add(controller_objects(raw, self.controller, self.grid), true_objects(true, self.grid))
+        out = {k: v / max(len(index), 1) for k, v in sums.items()}
+        if "map_iou" in out:
+            out["map_iou"] = pooled_iou(out["map_inter"], out["map_union"])
+        if len(index):
+            s = score.summary()
+            out.update(map_precision=s["precision"], map_recall=s["recall"], map_lane_phantoms=s["lane_phantoms_per_frame"])
+        return out
 
     def state(self) -> dict:
         """What a checkpoint needs to resume: optimiser, schedule, counters and the torch RNG."""
         return {"optimizer": self.optimizer.state_dict(), "scheduler": self.scheduler.state_dict(),
-                "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state()}
+                "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state(), "best": self.best}
 
     def load_state(self, state: dict) -> None:
         self.optimizer.load_state_dict(state["optimizer"])
         self.scheduler.load_state_dict(state["scheduler"])
         self.step, self.epoch = int(state["step"]), int(state["epoch"])
         torch.set_rng_state(state["torch_rng"])
+        self.best = state.get("best")
