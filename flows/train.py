@@ -46,7 +46,7 @@ def arm_sources(arm: str) -> list[str]:
     three for the others; the originals come first either way, so the arms' rows of them are the same."""
     return ["step2"] if arm == "finetuned" else list(ARM_SOURCES)
 HEADLINE = ("wp_l2_1", "wp_l2_5", "wp_l2_10", "light_acc", "red_light_acc", "stop_sign_acc", "junction_acc",
-            "map_prob_l1", "map_iou", "loss")
+            "map_prob_l1", "map_iou", "map_precision", "map_recall", "loss")
 
 
 def source_shards(sources: list[str], sensor_root: Path | None = None) -> list[Path]:
@@ -104,12 +104,14 @@ def run_meta(run_fp: str, mode: str, name: str, sources: list[str], init: str | 
             "parameters": count_parameters(model), "size": size, **({"arm": arm_meta} if arm_meta else {})}
 
 
-def final_metrics(history: list[dict], trainer, meta: dict, wall: float, load_s: float) -> dict:
-    """metrics.json: the last epoch's validation figures, the run's size and speed (an arm's design too)."""
+def final_metrics(history: list[dict], trainer, meta: dict, wall: float, load_s: float, kept_epoch: int | None = None) -> dict:
+    """metrics.json: the validation figures of the epoch kept in model.pt (``kept_epoch``, 1-based; default the
+    last), the run's size and speed (an arm's design too)."""
     import numpy as np
 
-    final = history[-1] if history else {}
+    final = (history[kept_epoch - 1] if kept_epoch else history[-1]) if history else {}
     metrics = {**{k: final.get(f"val_{k}") for k in HEADLINE}, "epochs": trainer.epoch, "steps": trainer.step,
+               "kept_epoch": kept_epoch or trainer.epoch,
                "train_samples_per_s": float(np.mean([h["train_samples_per_s"] for h in history])) if history else 0.0,
                "train_wall_s": wall, "decode_s": load_s, "train_frames": meta["train_frames"], "val_frames": meta["val_frames"],
                "frames_by_origin": meta["frames_by_origin"], "init_sha256": meta["init_sha256"]}
@@ -206,13 +208,17 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
             while trainer.epoch < n_epochs:
                 stats = trainer.run_epoch(frames, train_idx, bar)
                 val = trainer.validate(frames, val_idx) if len(val_idx) else {}
+                if mode == "pretrain" and val:  # the pre-trained model kept is the best epoch to drive with
+                    trainer.keep_best(val)
                 row = {"epoch": stats.epoch, "step": trainer.step, "train_samples_per_s": stats.samples_per_s,
                        **{f"train_{k}": v for k, v in stats.terms.items()}, **{f"val_{k}": v for k, v in val.items()}}
                 history.append(row)
                 mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "epoch"}, step=stats.epoch)
                 save_checkpoint(last, model, lp.size, sensors_json,
                                 {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step}, trainer.state())
-        metrics = final_metrics(history, trainer, meta, time.perf_counter() - t0, load_s)
+        # pre-training keeps its best epoch by driving_score; a fine-tuned arm keeps its last (equal steps per arm)
+        kept_epoch = trainer.restore_best() if mode == "pretrain" else None  # epochs completed when it was kept
+        metrics = final_metrics(history, trainer, meta, time.perf_counter() - t0, load_s, kept_epoch)
         save_checkpoint(out / "model.pt", model, lp.size, sensors_json,
                         {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step, "metrics": metrics})
         write_json(out / "metrics.json", metrics)

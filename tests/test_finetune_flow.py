@@ -149,3 +149,22 @@ def test_arm_refuses_sources_and_name(data):
         ft.train_flow.fn("finetune", arm="cfdriver", seed=0, name="other")
     with pytest.raises(ValueError, match="--arm"):
         ft.train_flow.fn("pretrain", arm="cfdriver", seed=0)
+
+
+def test_pretraining_keeps_its_best_epoch_by_driving_score(data, monkeypatch):
+    """model.pt and metrics.json are the epoch with the best validation driving_score, not the last one: with a
+    score that falls epoch by epoch, the first epoch is kept (last.pt still holds the last)."""
+    import torch
+
+    import pipelines.learner.train as lt
+    from pipelines.learner.checkpoint import read_checkpoint
+
+    ft, learner = data
+    falling = iter(range(100, 0, -1))
+    monkeypatch.setattr(lt, "driving_score", lambda val: float(next(falling)))
+    m = ft.train_flow.fn("pretrain", sources=["step2"], name="pre", max_steps=24)
+    kept, last = read_checkpoint(learner / "pre" / "model.pt"), read_checkpoint(learner / "pre" / "last.pt")
+    history = kept["meta"]["history"]
+    assert m["epochs"] == len(history) >= 2 and m["kept_epoch"] == 1
+    assert m["loss"] == history[0]["val_loss"] != history[-1]["val_loss"]
+    assert any(not torch.equal(v, last["state_dict"][k]) for k, v in kept["state_dict"].items())
