@@ -161,3 +161,255 @@ stages:
       md5: baa976cee7e8c676cdb2b746dff907d4.dir
       size: 19110671
       nfiles: 401
+  render_pretrain:
+    cmd: python -m flows.render --sources step1
+    deps:
+    - path: data/logs/step1
+      hash: md5
+      md5: baa976cee7e8c676cdb2b746dff907d4.dir
+      size: 19110671
+      nfiles: 401
+    - path: data/towns
+      hash: md5
+      md5: 558994e2287309fb81e4b22f93e26547.dir
+      size: 6730654
+      nfiles: 31
+    - path: flows/common.py
+      hash: md5
+      md5: d842461e2610991c7fa98d40c28e9b2b
+      size: 11651
+    - path: flows/render.py
+      hash: md5
+      md5: ee8084c0cece89e7fdae24caea3cbe28
+      size: 13366
+    - path: pipelines/collect/schema.py
+      hash: md5
+      md5: f4e081fa2007dedbd335335a39ffaf2a
+      size: 8641
+    - path: pipelines/sensors
+      hash: md5
+      md5: 503f6830e8c2f3fc3c19109f4ad5c4e6.dir
+      size: 96370
+      nfiles: 12
+    - path: pipelines/world
+      hash: md5
+      md5: c058a5824ef817368fd9c73e6719359f.dir
+      size: 158620
+      nfiles: 18
+    params:
+      params.yaml:
+        profile: default
+        profiles.smoke.sensors:
+          cameras:
+          - name: front
+            width: 64
+            height: 48
+          - name: focus
+            width: 32
+            height: 32
+            fov_deg: 30.0
+            pitch_deg: 4.0
+            max_distance: 80.0
+          lidar:
+            channels: 16
+            points_per_second: 81920
+            bev_cell_m: 1.0
+        sensors:
+          cameras:
+          - name: front
+            width: 128
+            height: 96
+            fov_deg: 100.0
+            x: 1.3
+            y: 0.0
+            z: 2.3
+            yaw_deg: 0.0
+            pitch_deg: 0.0
+            max_distance: 150.0
+            semantic: false
+          - name: focus
+            width: 64
+            height: 64
+            fov_deg: 30.0
+            x: 1.3
+            y: 0.0
+            z: 2.3
+            yaw_deg: 0.0
+            pitch_deg: 4.0
+            max_distance: 80.0
+            semantic: false
+          side_cameras: false
+          camera_backend: auto
+          lidar:
+            channels: 32
+            upper_fov_deg: 10.0
+            lower_fov_deg: -30.0
+            range_m: 85.0
+            rotation_hz: 10.0
+            points_per_second: 327680
+            x: 1.3
+            z: 2.5
+            bev_cell_m: 0.5
+            keep_points: false
+          targets:
+            light_distance_m: 30.0
+            stop_sign_distance_m: 20.0
+            target_spacing_m: 50.0
+            target_reached_m: 7.5
+          shard_batch_rows: 4
+          compression: lz4
+          sources:
+          - step1
+          - step2
+          - cf
+          cf_valid_only: true
+          task_runner:
+            kind: process
+            max_workers: 2
+            retries: 1
+    outs:
+    - path: data/sensors/step1
+      hash: md5
+      md5: 17ff5d476930bb63719d0d6a0ed02504.dir
+      size: 141000140
+      nfiles: 162
+  pretrain:
+    cmd: python -m flows.train pretrain
+    deps:
+    - path: data/sensors/step1
+      hash: md5
+      md5: 17ff5d476930bb63719d0d6a0ed02504.dir
+      size: 141000140
+      nfiles: 162
+    - path: flows/common.py
+      hash: md5
+      md5: d842461e2610991c7fa98d40c28e9b2b
+      size: 11651
+    - path: flows/train.py
+      hash: md5
+      md5: bf1e626e522aaaa14807861df2d53d81
+      size: 13940
+    - path: pipelines/learner
+      hash: md5
+      md5: 0ccc8c3396c8f00aeb2f04c651cbe9ef.dir
+      size: 87900
+      nfiles: 12
+    - path: pipelines/sensors
+      hash: md5
+      md5: 503f6830e8c2f3fc3c19109f4ad5c4e6.dir
+      size: 96370
+      nfiles: 12
+    params:
+      params.yaml:
+        learner:
+          size: cpu
+          inputs:
+            cameras:
+            - front
+            - focus
+            lidar: true
+          loss:
+            waypoints: 0.4
+            density_map: 0.4
+            traffic: 1.0
+          train:
+            batch_size: 32
+            epochs: 6
+            lr: 0.0005
+            warmup_steps: 200
+            grad_clip: 5.0
+            val_route_fraction: 0.15
+            threads: 1
+            seed: 0
+          controller: {}
+        profile: default
+        profiles.smoke.learner:
+          train:
+            epochs: 2
+            warmup_steps: 5
+            batch_size: 16
+        profiles.smoke.sensors:
+          cameras:
+          - name: front
+            width: 64
+            height: 48
+          - name: focus
+            width: 32
+            height: 32
+            fov_deg: 30.0
+            pitch_deg: 4.0
+            max_distance: 80.0
+          lidar:
+            channels: 16
+            points_per_second: 81920
+            bev_cell_m: 1.0
+        sensors:
+          cameras:
+          - name: front
+            width: 128
+            height: 96
+            fov_deg: 100.0
+            x: 1.3
+            y: 0.0
+            z: 2.3
+            yaw_deg: 0.0
+            pitch_deg: 0.0
+            max_distance: 150.0
+            semantic: false
+          - name: focus
+            width: 64
+            height: 64
+            fov_deg: 30.0
+            x: 1.3
+            y: 0.0
+            z: 2.3
+            yaw_deg: 0.0
+            pitch_deg: 4.0
+            max_distance: 80.0
+            semantic: false
+          side_cameras: false
+          camera_backend: auto
+          lidar:
+            channels: 32
+            upper_fov_deg: 10.0
+            lower_fov_deg: -30.0
+            range_m: 85.0
+            rotation_hz: 10.0
+            points_per_second: 327680
+            x: 1.3
+            z: 2.5
+            bev_cell_m: 0.5
+            keep_points: false
+          targets:
+            light_distance_m: 30.0
+            stop_sign_distance_m: 20.0
+            target_spacing_m: 50.0
+            target_reached_m: 7.5
+          shard_batch_rows: 4
+          compression: lz4
+          sources:
+          - step1
+          - step2
+          - cf
+          cf_valid_only: true
+          task_runner:
+            kind: process
+            max_workers: 2
+            retries: 1
+    outs:
+    - path: data/learner/pretrained/history.csv
+      hash: md5
+      md5: f0178e0ba156af6d239930c0f4936f5b
+      size: 4883
+    - path: data/learner/pretrained/last.pt
+      hash: md5
+      md5: 022cd50e244aa3cf0775f81a0f98912e
+      size: 4293016
+    - path: data/learner/pretrained/metrics.json
+      hash: md5
+      md5: 5b64b2241a546dbb405087521c69ccd0
+      size: 595
+    - path: data/learner/pretrained/model.pt
+      hash: md5
+      md5: c77d028661e2d96468ad4828ee89d930
+      size: 1430603
