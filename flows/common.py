@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pipelines.files import atomic_path
+from pipelines.files import atomic_path, fingerprint  # noqa: F401  (flows import fingerprint from here)
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("CFD_DATA", REPO / "data"))  # tests point it at a temporary directory
@@ -116,10 +116,6 @@ def route_seed(base: int, route_id: str) -> int:
     return (base * 1_000_003 + int(fingerprint(route_id), 16)) % (2**31 - 1)
 
 
-def fingerprint(*parts) -> str:
-    """Stable short hash of JSON-able parts (params sections, route records)."""
-    blob = json.dumps(parts, sort_keys=True, default=str).encode()
-    return hashlib.sha256(blob).hexdigest()[:16]
 
 
 def stage_code(stage: str) -> tuple[str, ...]:

@@ -17,7 +17,7 @@ def _eval_dir(root, town: str) -> None:
     records = [{"route_id": f"{town}_tiny_000", "status": "Completed", "infractions": {"red_light": []}},
                {"route_id": f"{town}_tiny_001", "status": "Failed - Agent got blocked",
                 "infractions": {"vehicle_blocked": ["Agent got blocked at (1, 2)"]},
-                "cause": "queue of 3 behind a red light of tls J1"}]
+                "meta": {"end_cause": {"end": "vehicle_blocked", "summary": "queue of 3 behind a red light of tls J1"}}}]
     (root / town / "expert" / "tiny" / "results.json").write_text(json.dumps({"_checkpoint": {"records": records}}))
 
 
@@ -41,7 +41,6 @@ def test_the_events_take_their_causes_from_the_runners_fields(tmp_path):
     doc = tmp_path / "cross" / "expert" / "tiny" / "results.json"
     d = json.loads(doc.read_text())
     rec = d["_checkpoint"]["records"][1]
-    del rec["cause"]
     rec["infractions"]["collisions_vehicle"] = ["Agent collided against object with type=vehicle.car and id=c1"]
     rec["meta"] = {"end_cause": {"end": "vehicle_blocked", "summary": "blocked at 50 % of the route; red light J1"},
                    "collisions": [{"kind": "collisions_vehicle", "partner": "car", "partner_id": "c1", "geometry": "rear_end",

@@ -9,11 +9,12 @@ code that builds it (:data:`TOWN_CODE`). The caller gives the directories and th
 
 from __future__ import annotations
 
-import hashlib
 import json
 import tempfile
 from pathlib import Path
 from typing import NamedTuple
+
+from pipelines.files import fingerprint
 
 # the code that builds a user's town: part of its cache key, so a fix to the layout or routes rebuilds it
 TOWN_CODE = ("pipelines/world/layout.py", "pipelines/world/town.py", "pipelines/world/scenario.py",
@@ -34,11 +35,6 @@ class Target(NamedTuple):
     name: str
     town_dir: Path
     routes: list
-
-
-def _key(*parts) -> str:
-    """Short stable hash of JSON-able parts (the one ``flows.common.fingerprint`` computes: cache keys unchanged)."""
-    return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def _require(*paths) -> None:
@@ -130,7 +126,7 @@ def resolve_routes(params, ep, roots: TownRoots) -> Target:
 
 def user_town_dir(net_path: Path, towns_params, roots: TownRoots) -> Path:
     """The cached town of a user's network: keyed by the network file's contents and the towns params, not its path."""
-    key = _key(file_digest(net_path), towns_params.model_dump(mode="json"), roots.code)
+    key = fingerprint(file_digest(net_path), towns_params.model_dump(mode="json"), roots.code)
     return roots.user_towns / f"{Path(net_path).name.split('.')[0]}-{key}"
 
 

@@ -37,11 +37,6 @@ class ModelSize(Strict):
             raise ValueError(f"width {self.width} is not divisible by heads {self.heads}")
         return self
 
-    @property
-    def map_block(self) -> int:
-        """Map cells per side predicted by one output of the map head: 1 (the conv head predicts every cell)."""
-        return 1
-
 
 SIZES: dict[str, ModelSize] = {
     "cpu": ModelSize(),

@@ -15,20 +15,9 @@ COLS = ("DS", "RC", "IS", "km_driven", "routes", "vehicles_mean", "vehicles_max"
         "per_km_collisions_pedestrian", "per_km_collisions_vehicle", "per_km_collisions_layout", "per_km_red_light",
         "per_km_stop_infraction", "per_km_outside_route_lanes", "per_km_route_dev", "per_km_route_timeout",
         "per_km_vehicle_blocked")
-# what a route's record may say of why it ended early, besides meta.end_cause (pipelines.leaderboard.explain)
-CAUSE_KEYS = ("cause", "explanation")
-
-
 def _cause(rec: dict) -> str:
-    """Why a route did not complete: its ``meta.end_cause`` summary (the runner's), else a cause at the record's top."""
-    end = rec.get("meta", {}).get("end_cause")
-    if end:
-        return end.get("summary", "")
-    for k in CAUSE_KEYS:
-        v = rec.get(k)
-        if v:
-            return v if isinstance(v, str) else v.get("summary") or json.dumps(v, sort_keys=True)
-    return ""
+    """Why a route did not complete: its ``meta.end_cause`` summary (``pipelines.leaderboard.explain``)."""
+    return (rec.get("meta", {}).get("end_cause") or {}).get("summary", "")
 
 
 def _collision_causes(rec: dict) -> dict[str, list[str]]:
