@@ -14,8 +14,9 @@ def _eval_dir(root, town: str) -> None:
     (root / town / "expert" / "tiny").mkdir(parents=True)
     (root / town / "leaderboard.json").write_text(json.dumps({"town": town, "rows": [row],
                                                               "scenario": {"traffic": "scenario"}}))
-    records = [{"route_id": f"{town}_tiny_000", "status": "Completed", "infractions": {"red_light": []}},
-               {"route_id": f"{town}_tiny_001", "status": "Failed - Agent got blocked",
+    records = [{"route_id": f"{town}_tiny_000", "status": "Completed", "infractions": {"red_light": []},
+                "scores": {"score_composed": 100.0}},
+               {"route_id": f"{town}_tiny_001", "status": "Failed - Agent got blocked", "scores": {"score_composed": 0.0},
                 "infractions": {"vehicle_blocked": ["Agent got blocked at (1, 2)"]},
                 "meta": {"end_cause": {"end": "vehicle_blocked", "summary": "queue of 3 behind a red light of tls J1"}}}]
     (root / town / "expert" / "tiny" / "results.json").write_text(json.dumps({"_checkpoint": {"records": records}}))
@@ -30,7 +31,7 @@ def test_rows_events_and_markdown_from_the_evaluations(tmp_path):
     assert [(e["route_id"], e["kind"]) for e in events] == [("cross_tiny_001", "vehicle_blocked"), ("cross_tiny_001", "status")]
     assert events[1]["cause"] == "queue of 3 behind a red light of tls J1"  # the early end carries its cause
     md = suite_markdown(rows, events, {"rail.sumocfg": "its network has no edge a car may drive"}, {"cross": 12.3})
-    assert "| cross | tiny | 2 | 50.00 | 50.00 | 1.000 | 0.40 | 12.0 | 12 |" in md
+    assert "| cross | tiny | 2 | 50.00 | 50.00 | 1.000 | 0.40 | 12.0 | 0 | 50.00 | 12 |" in md
     assert "queue of 3 behind a red light" in md and "`rail.sumocfg`: its network has no edge" in md
 
 
@@ -57,3 +58,47 @@ def test_an_unknown_scenario_name_is_a_clear_error():
 
     with pytest.raises(ValueError, match="no shipped scenario named \\['nowhere'\\]"):
         scenarios_flow.fn(only=["nowhere"])
+
+
+def _blocked(queue: dict, end: str = "vehicle_blocked") -> dict:
+    return {"route_id": "r", "status": "Failed - Agent got blocked", "scores": {"score_composed": 10.0},
+            "infractions": {}, "meta": {"end_cause": {"end": end, "queue": queue}}}
+
+
+def _queue(head_waits: dict, ahead: int = 1, jammed: bool = False, head_waiting_s: float = 30.0, own: dict | None = None):
+    chain = [{"id": "v1", "gap_m": 2.5, "speed": 0.0, "waiting_s": head_waiting_s}] if ahead else []
+    return {"vehicles_ahead": ahead, "chain": chain, "head": "v1" if ahead else "", "head_waits_for": head_waits,
+            **({"ego_waits_for": own} if own else {}), "jam": {"jammed": jammed}}
+
+
+def test_what_the_scenario_itself_blocked_is_counted_apart_and_nothing_else():
+    from pipelines.report.scenarios import HELD_RED_S, scenario_block
+
+    held = {"what": "red_light", "tls": "J1", "next_switch_s": 9746.3}
+    assert "red light J1 held 9746 s" in scenario_block(_blocked(_queue(held)))
+    assert "red light J1" in scenario_block(_blocked(_queue(held, ahead=0)))  # the ego itself at the game's held red
+    cycling = {"what": "red_light", "tls": "J1", "next_switch_s": 12.0}
+    assert scenario_block(_blocked(_queue(cycling))) is None  # an ordinary red: the policy should have waited it out
+    assert scenario_block(_blocked(_queue(cycling, head_waiting_s=HELD_RED_S + 1))) is not None  # the head stood a held red
+    assert "jammed" in scenario_block(_blocked(_queue({"what": "nothing_found"}, jammed=True)))
+    assert "exit E7" in scenario_block(_blocked(_queue({"what": "junction_exit_full", "exit_edge": "E7"})))
+    assert "schedule" in scenario_block(_blocked(_queue({"what": "scheduled_stop"}), end="route_timeout"))
+    # the policy's own: standing with nothing in the way, a pedestrian, a crash, no queue read at all
+    assert scenario_block(_blocked(_queue({"what": "nothing_found"}, ahead=0))) is None
+    assert scenario_block(_blocked(_queue({"what": "pedestrian", "person": "p0"}))) is None
+    assert scenario_block(_blocked(_queue(held), end="crashed")) is None
+    assert scenario_block({"route_id": "r", "meta": {"end_cause": {"end": "vehicle_blocked"}}}) is None
+
+
+def test_the_table_gives_the_ds_of_the_routes_the_scenario_did_not_block(tmp_path):
+    from pipelines.report.scenarios import rows_of, suite_markdown
+
+    _eval_dir(tmp_path, "A10KW")
+    doc = tmp_path / "A10KW" / "expert" / "tiny" / "results.json"
+    d = json.loads(doc.read_text())
+    d["_checkpoint"]["records"][1]["meta"]["end_cause"]["queue"] = _queue({"what": "red_light", "tls": "GS", "next_switch_s": 9000.0})
+    doc.write_text(json.dumps(d))
+    rows, events = rows_of(tmp_path, "A10KW", "expert")
+    assert rows[0]["routes_scenario_blocked"] == 1 and rows[0]["DS_own_routes"] == 100.0
+    assert events[-1]["scenario_block"].startswith("the queue's head waits at red light GS")
+    assert "| A10KW | tiny | 2 | 50.00 | 50.00 | 1.000 | 0.40 | 12.0 | 1 | 100.00 | 1 |" in suite_markdown(rows, events, {}, {"A10KW": 1.0})

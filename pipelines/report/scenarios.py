@@ -15,6 +15,38 @@ COLS = ("DS", "RC", "IS", "km_driven", "routes", "vehicles_mean", "vehicles_max"
         "per_km_collisions_pedestrian", "per_km_collisions_vehicle", "per_km_collisions_layout", "per_km_red_light",
         "per_km_stop_infraction", "per_km_outside_route_lanes", "per_km_route_dev", "per_km_route_timeout",
         "per_km_vehicle_blocked")
+HELD_RED_S = 120.0  # a red held this long is a game's held signal: no real cycle keeps a queue that long
+
+
+def scenario_block(rec: dict) -> str | None:
+    """Why a route that ended blocked or timed out was stopped by the scenario itself, in words; None when the
+    policy's own (or the route did not end so). Read from the runner's ``meta.end_cause.queue``
+    (:func:`pipelines.leaderboard.explain.sumo_queue`): a queue whose head waits at a red held longer than
+    ``HELD_RED_S``, a queue SUMO deems jammed, a junction whose exit the queue's own traffic fills, a
+    vehicle of the scenario stopped on schedule in the ego's lane."""
+    cause = rec.get("meta", {}).get("end_cause") or {}
+    q = cause.get("queue")
+    if cause.get("end") not in ("vehicle_blocked", "route_timeout") or not q:
+        return None
+    ahead = q.get("vehicles_ahead", 0)
+    head = q["chain"][-1] if q.get("chain") and q["chain"][-1].get("id") == q.get("head") else {}
+    for who, waits in (("the queue's head", q.get("head_waits_for", {}) if ahead else {}),
+                       ("the ego", q.get("ego_waits_for", {}) if ahead else q.get("head_waits_for", {}))):
+        what = waits.get("what")
+        if what == "red_light":
+            held = max(float(waits.get("next_switch_s") or 0.0),
+                       float(head.get("waiting_s") or 0.0) if who != "the ego" else 0.0)
+            if held > HELD_RED_S:
+                return f"{who} waits at red light {waits.get('tls')} held {held:.0f} s by the scenario"
+        elif what == "junction_exit_full" and ahead:
+            return f"{who} waits at a junction whose exit {waits.get('exit_edge')} the scenario's traffic fills"
+        elif what == "scheduled_stop" and ahead:
+            return "a vehicle of the scenario stands on its schedule ahead of the ego"
+    if ahead and q.get("jam", {}).get("jammed"):
+        return f"a queue of {ahead} vehicle(s) ahead that SUMO deems jammed (the scenario's own grid-lock)"
+    return None
+
+
 def _cause(rec: dict) -> str:
     """Why a route did not complete: its ``meta.end_cause`` summary (``pipelines.leaderboard.explain``)."""
     return (rec.get("meta", {}).get("end_cause") or {}).get("summary", "")
@@ -38,33 +70,43 @@ def rows_of(eval_root: Path, town: str, agent: str) -> tuple[list[dict], list[di
     for r in board["rows"]:
         if r["agent"] != agent:
             continue
-        rows.append({"scenario": town, "traffic": board.get("scenario", {}).get("traffic", "?"), "agent": agent,
-                     "route_set": r["route_set"], **{c: r.get(c) for c in COLS}})
         doc = json.loads((Path(eval_root) / town / agent / r["route_set"] / "results.json").read_text())
-        for rec in doc["_checkpoint"]["records"]:
+        records = doc["_checkpoint"]["records"]
+        apart = {rec["route_id"]: scenario_block(rec) for rec in records}
+        own = [float(rec["scores"]["score_composed"]) for rec in records if apart[rec["route_id"]] is None]
+        rows.append({"scenario": town, "traffic": board.get("scenario", {}).get("traffic", "?"), "agent": agent,
+                     "route_set": r["route_set"], **{c: r.get(c) for c in COLS},
+                     "routes_scenario_blocked": sum(v is not None for v in apart.values()),
+                     "DS_own_routes": sum(own) / len(own) if own else None})
+        for rec in records:
             hits = _collision_causes(rec)
             for kind, msgs in rec["infractions"].items():
                 why = iter(hits.get(kind, []))
                 for m in msgs:
                     events.append({"scenario": town, "route_set": r["route_set"], "route_id": rec["route_id"],
-                                   "kind": kind, "message": m, "cause": next(why, "")})
+                                   "kind": kind, "message": m, "cause": next(why, ""), "scenario_block": None})
             if rec["status"] != "Completed":
                 events.append({"scenario": town, "route_set": r["route_set"], "route_id": rec["route_id"],
-                               "kind": "status", "message": rec["status"], "cause": _cause(rec)})
+                               "kind": "status", "message": rec["status"], "cause": _cause(rec),
+                               "scenario_block": apart[rec["route_id"]]})
     return rows, events
 
 
 def suite_markdown(rows: list[dict], events: list[dict], left_out: dict[str, str], wall_s: dict[str, float]) -> str:
-    """The suite as Markdown: one row per scenario and route set, then every event, then what was left out and why."""
-    lines = ["| scenario | set | routes | DS | RC | IS | km | vehicles (mean) | wall s |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    """The suite as Markdown: one row per scenario and route set (with the routes the scenario itself blocked counted
+    apart: :func:`scenario_block`), then every event, then what was left out and why."""
+    lines = ["| scenario | set | routes | DS | RC | IS | km | vehicles (mean) | blocked by the scenario | DS of the rest | "
+             "wall s |", "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
+        rest = r.get("DS_own_routes")
         lines.append(f"| {r['scenario']} | {r['route_set']} | {int(r['routes'] or 0)} | {r['DS']:.2f} | {r['RC']:.2f} | "
                      f"{r['IS']:.3f} | {r['km_driven']:.2f} | {(r['vehicles_mean'] or 0):.1f} | "
+                     f"{r.get('routes_scenario_blocked', 0)} | {'-' if rest is None else f'{rest:.2f}'} | "
                      f"{wall_s.get(r['scenario'], float('nan')):.0f} |")
     if events:
-        lines += ["", "| scenario | route | what | message | cause |", "|---|---|---|---|---|"]
-        lines += [f"| {e['scenario']} | {e['route_id']} | {e['kind']} | {e['message'][:160]} | {e['cause'][:200]} |"
-                  for e in events]
+        lines += ["", "| scenario | route | what | message | cause | counted apart |", "|---|---|---|---|---|---|"]
+        lines += [f"| {e['scenario']} | {e['route_id']} | {e['kind']} | {e['message'][:160]} | {e['cause'][:200]} | "
+                  f"{e.get('scenario_block') or ''} |" for e in events]
     if left_out:
         lines += ["", "Left out (no car traffic to drive among):", ""]
         lines += [f"- `{cfg}`: {why}" for cfg, why in sorted(left_out.items())]
