@@ -55,11 +55,14 @@ def scenarios_flow(profile: str | None = None, agents: list[str] | None = None, 
             rows += r
             events += e
     dst = Path(out) if out else SUITE_OUT
+    # wall_s: this invocation's time per scenario (a resumed suite skips finished routes); the rows' route_wall_s
+    # sum every route's own time
     doc = {"agents": agents, "kinds": kinds, "rows": rows, "events": events, "left_out": left_out, "wall_s": wall_s,
-           "wall_s_total": round(sum(wall_s.values()), 1)}
+           "wall_s_total": round(sum(wall_s.values()), 1),
+           "route_wall_s_total": round(sum(r["route_wall_s"] for r in rows), 1)}
     write_json(dst.with_suffix(".json"), doc)
     write_csv(dst.with_suffix(".csv"), pl.DataFrame(rows))
-    write_text(dst.with_suffix(".md"), suite_markdown(rows, events, left_out, wall_s))
+    write_text(dst.with_suffix(".md"), suite_markdown(rows, events, left_out))
     return doc
 
 

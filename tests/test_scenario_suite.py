@@ -15,10 +15,11 @@ def _eval_dir(root, town: str) -> None:
     (root / town / "leaderboard.json").write_text(json.dumps({"town": town, "rows": [row],
                                                               "scenario": {"traffic": "scenario"}}))
     records = [{"route_id": f"{town}_tiny_000", "status": "Completed", "infractions": {"red_light": []},
-                "scores": {"score_composed": 100.0}},
+                "scores": {"score_composed": 100.0}, "meta": {"duration_system": 8.2}},
                {"route_id": f"{town}_tiny_001", "status": "Failed - Agent got blocked", "scores": {"score_composed": 0.0},
                 "infractions": {"vehicle_blocked": ["Agent got blocked at (1, 2)"]},
-                "meta": {"end_cause": {"end": "vehicle_blocked", "summary": "queue of 3 behind a red light of tls J1"}}}]
+                "meta": {"duration_system": 4.1,
+                         "end_cause": {"end": "vehicle_blocked", "summary": "queue of 3 behind a red light of tls J1"}}}]
     (root / town / "expert" / "tiny" / "results.json").write_text(json.dumps({"_checkpoint": {"records": records}}))
 
 
@@ -30,7 +31,7 @@ def test_rows_events_and_markdown_from_the_evaluations(tmp_path):
     assert [(r["scenario"], r["route_set"], r["DS"]) for r in rows] == [("cross", "tiny", 50.0)]
     assert [(e["route_id"], e["kind"]) for e in events] == [("cross_tiny_001", "vehicle_blocked"), ("cross_tiny_001", "status")]
     assert events[1]["cause"] == "queue of 3 behind a red light of tls J1"  # the early end carries its cause
-    md = suite_markdown(rows, events, {"rail.sumocfg": "its network has no edge a car may drive"}, {"cross": 12.3})
+    md = suite_markdown(rows, events, {"rail.sumocfg": "its network has no edge a car may drive"})
     assert "| cross | tiny | 2 | 50.00 | 50.00 | 1.000 | 0.40 | 12.0 | 0 | 50.00 | 12 |" in md
     assert "queue of 3 behind a red light" in md and "`rail.sumocfg`: its network has no edge" in md
 
@@ -101,4 +102,4 @@ def test_the_table_gives_the_ds_of_the_routes_the_scenario_did_not_block(tmp_pat
     rows, events = rows_of(tmp_path, "A10KW", "expert")
     assert rows[0]["routes_scenario_blocked"] == 1 and rows[0]["DS_own_routes"] == 100.0
     assert events[-1]["scenario_block"].startswith("the queue's head waits at red light GS")
-    assert "| A10KW | tiny | 2 | 50.00 | 50.00 | 1.000 | 0.40 | 12.0 | 1 | 100.00 | 1 |" in suite_markdown(rows, events, {}, {"A10KW": 1.0})
+    assert "| A10KW | tiny | 2 | 50.00 | 50.00 | 1.000 | 0.40 | 12.0 | 1 | 100.00 | 12 |" in suite_markdown(rows, events, {})

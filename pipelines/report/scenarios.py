@@ -77,7 +77,9 @@ def rows_of(eval_root: Path, town: str, agent: str) -> tuple[list[dict], list[di
         rows.append({"scenario": town, "traffic": board.get("scenario", {}).get("traffic", "?"), "agent": agent,
                      "route_set": r["route_set"], **{c: r.get(c) for c in COLS},
                      "routes_scenario_blocked": sum(v is not None for v in apart.values()),
-                     "DS_own_routes": sum(own) / len(own) if own else None})
+                     "DS_own_routes": sum(own) / len(own) if own else None,
+                     # each route's own wall time, summed: true of a suite resumed shard by shard too
+                     "route_wall_s": round(sum(float(rec.get("meta", {}).get("duration_system", 0.0)) for rec in records), 1)})
         for rec in records:
             hits = _collision_causes(rec)
             for kind, msgs in rec["infractions"].items():
@@ -92,17 +94,17 @@ def rows_of(eval_root: Path, town: str, agent: str) -> tuple[list[dict], list[di
     return rows, events
 
 
-def suite_markdown(rows: list[dict], events: list[dict], left_out: dict[str, str], wall_s: dict[str, float]) -> str:
+def suite_markdown(rows: list[dict], events: list[dict], left_out: dict[str, str]) -> str:
     """The suite as Markdown: one row per scenario and route set (with the routes the scenario itself blocked counted
     apart: :func:`scenario_block`), then every event, then what was left out and why."""
     lines = ["| scenario | set | routes | DS | RC | IS | km | vehicles (mean) | blocked by the scenario | DS of the rest | "
-             "wall s |", "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "route wall s |", "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         rest = r.get("DS_own_routes")
         lines.append(f"| {r['scenario']} | {r['route_set']} | {int(r['routes'] or 0)} | {r['DS']:.2f} | {r['RC']:.2f} | "
                      f"{r['IS']:.3f} | {r['km_driven']:.2f} | {(r['vehicles_mean'] or 0):.1f} | "
                      f"{r.get('routes_scenario_blocked', 0)} | {'-' if rest is None else f'{rest:.2f}'} | "
-                     f"{wall_s.get(r['scenario'], float('nan')):.0f} |")
+                     f"{r.get('route_wall_s', float('nan')):.0f} |")
     if events:
         lines += ["", "| scenario | route | what | message | cause | counted apart |", "|---|---|---|---|---|---|"]
         lines += [f"| {e['scenario']} | {e['route_id']} | {e['kind']} | {e['message'][:160]} | {e['cause'][:200]} | "
