@@ -7,7 +7,8 @@ import math
 import pytest
 import torch
 
-from pipelines.learner.losses import NonFiniteLoss, learner_loss, validation_metrics
+from pipelines.learner.losses import (YAW_ATTRIBUTE, NonFiniteLoss, attribute_loss, circular_l1, learner_loss,
+                                      validation_metrics)
 from pipelines.learner.model import LearnerModel, count_parameters
 from pipelines.learner.params import SIZES, LossParams, ModelSize
 from pipelines.learner.spec import OUTPUT_KEYS, InputSpec, SpecError
@@ -195,3 +196,21 @@ def test_one_adamw_step_lowers_the_loss():
     with torch.no_grad():
         _, after = learner_loss(model(inputs), targets, LossParams())
     assert after["loss"] < before["loss"]
+
+
+def test_the_yaw_error_is_measured_on_the_circle():
+    # InterFuser's yaw code is a fraction of a turn: 0.999 and 0.001 are both a car heading as the ego does
+    assert circular_l1(torch.tensor([0.999, 0.25, 1.75]), torch.tensor([0.001, 0.75, 0.25])).tolist() == \
+        pytest.approx([0.002, 0.5, 0.5], abs=1e-6)
+    # fitting one yaw to cars just either side of the seam lands on the seam, not across the lane (plain L1: 0.5)
+    occupied = torch.ones(2, dtype=torch.bool)
+    targets = torch.zeros(2, 6)
+    targets[:, YAW_ATTRIBUTE] = torch.tensor([0.02, 0.98])
+    yaw = torch.full((1,), 0.4, requires_grad=True)
+    opt = torch.optim.SGD([yaw], lr=0.05)
+    for _ in range(200):
+        opt.zero_grad()
+        attributes = torch.zeros(2, 6).index_put((torch.arange(2), torch.full((2,), YAW_ATTRIBUTE)), yaw.expand(2))
+        attribute_loss(attributes, targets, torch.ones(2), occupied).backward()
+        opt.step()
+    assert min(float(yaw) % 1.0, 1.0 - float(yaw) % 1.0) < 0.03

@@ -8,8 +8,8 @@ Outputs are :class:`~pipelines.learner.model.LearnerModel`'s; targets are
   prob logit against the soft target prob (InterFuser's ``sqrt(0.5 / max(0.5, d))``, 0 on empty cells):
   ``|y - sigmoid(z)|^gamma * BCE(z, y)`` summed over all cells and divided by the number of occupied cells
   (target prob >= 0.01; at least 1), so the ~97 % of empty cells cannot drown the few occupied ones and
-  easy cells fade out. The attribute term is the L1 of channels 1..6 over occupied cells only, each cell
-  weighed by its target prob (the cells near an actor's centre, which the decoder reads, count most;
+  easy cells fade out. The attribute term is the L1 of channels 1..6 over occupied cells only, the yaw's
+  (channel 3, a fraction of a turn) on the circle (:func:`circular_l1`), each cell weighed by its target prob (the cells near an actor's centre, which the decoder reads, count most;
   0 without any). ``L_map`` is their sum. (InterFuser's MVTL1 weighed the L1 of occupied and empty cells
   equally; with 100 block queries it left the map blind: bench/results/map_decoding.json.)
 * ``L_tf``: cross-entropy of the 4 light classes + binary cross-entropy of the stop-sign and junction logits.
@@ -43,12 +43,30 @@ def occupancy_loss(logit: Tensor, target_prob: Tensor, occupied: Tensor, gamma: 
     return (modulation * bce).sum() / occupied.sum().clamp(min=1)
 
 
+YAW_ATTRIBUTE = 2  # the yaw's index among the attributes (map channel 3): InterFuser's ((yaw / pi + 2) mod 2) / 2
+
+
+def circular_l1(pred: Tensor, target: Tensor) -> Tensor:
+    """|pred - target| on a circle of circumference 1 (turns): at most 0.5, and 0.999 is 0.002 from 0.001.
+
+    A car heading as the ego does has yaw 0, encoded as 0 or just below 1 on either side of the seam; a plain
+    L1 learns their median (about 0.5 to 0.75: a car across the lane), which the controller read as a
+    box across the ego's path beside every parked car (docs/results/learner_map_head).
+    """
+    d = torch.remainder(pred - target, 1.0)
+    return torch.minimum(d, 1.0 - d)
+
+
 def attribute_loss(attributes: Tensor, target_attributes: Tensor, target_prob: Tensor, occupied: Tensor) -> Tensor:
-    """L1 of the six regressed attributes over occupied cells, weighed by target prob (empty cells have none)."""
+    """L1 of the six regressed attributes over occupied cells (the yaw's on the circle), weighed by target prob."""
     if not occupied.any():
         return attributes.new_zeros(())
     weight = target_prob[occupied]
-    error = (attributes[occupied] - target_attributes[occupied]).abs().mean(-1)
+    pred, target = attributes[occupied], target_attributes[occupied]
+    error = (pred - target).abs()
+    error = torch.cat([error[:, :YAW_ATTRIBUTE], circular_l1(pred[:, YAW_ATTRIBUTE:YAW_ATTRIBUTE + 1],
+                                                             target[:, YAW_ATTRIBUTE:YAW_ATTRIBUTE + 1]),
+                       error[:, YAW_ATTRIBUTE + 1:]], dim=1).mean(-1)
     return (weight * error).sum() / weight.sum()
 
 
