@@ -146,7 +146,7 @@ def test_a_red_light_stops_it_and_a_green_one_does_not():
     assert why["reason"] == "cruise" and control.brake == 0.0
 
 
-def test_a_stop_sign_stops_it_for_the_hold_time_then_is_ignored_for_the_release_time():
+def test_a_stop_sign_stops_it_for_the_hold_time_then_is_ignored_for_the_release_distance():
     controller = SafetyController(P, DT)
     at_stop_sign = prediction(straight(8.0), stop_sign=YES_LOGIT)
     control, why = controller.step(at_stop_sign, 5.0, DT)
@@ -157,11 +157,14 @@ def test_a_stop_sign_stops_it_for_the_hold_time_then_is_ignored_for_the_release_
         assert why["reason"] == "stop_sign" and control.brake == 1.0
     control, why = controller.step(at_stop_sign, 0.0, DT)  # the hold time is reached: go
     assert why["reason"] == "cruise" and control.throttle > 0.0 and control.brake == 0.0
-    release_steps = round(P.stop_sign_release_s / DT)
+    for _ in range(round(60.0 / DT)):  # standing on after the stop, the same sign is not served again
+        _, why = controller.step(at_stop_sign, 0.0, DT)
+        assert why["reason"] != "stop_sign"
+    release_steps = round(P.stop_sign_release_m / (3.0 * DT))
     for _ in range(release_steps - 1):  # the same stop sign, still predicted, is ignored while driving off
         control, why = controller.step(at_stop_sign, 3.0, DT)
         assert why["reason"] == "cruise" and control.brake == 0.0
-    _, why = controller.step(at_stop_sign, 3.0, DT)  # the release time is over: a stop sign counts again
+    _, why = controller.step(at_stop_sign, 3.0, DT)  # the release distance is driven: a stop sign counts again
     assert why["reason"] == "stop_sign"
 
 
@@ -348,3 +351,17 @@ def test_map_score_counts_matches_misses_and_phantoms_in_the_lane():
     assert (score.tp, score.fp, score.fn, score.lane_fp) == (1, 2, 1, 1)
     assert s["precision"] == pytest.approx(1 / 3) and s["recall"] == 0.5 and s["lane_phantoms_per_frame"] == 1.0
     assert (s["recall_x0_6m"], s["recall_x6_12m"], s["recall_x12_18m"]) == (0.0, 1.0, None)
+
+
+def test_map_score_measures_the_box_orientation_of_matched_objects():
+    from pipelines.learner.map_eval import MapScore, box_yaw_error, true_objects
+
+    # a box turned by pi is the same footprint; a quarter turn is the worst
+    assert box_yaw_error(np.array([np.pi, 0.1, np.pi / 2, -3.0]), np.array([0.0, -0.1, 0.0, 3.0])) == \
+        pytest.approx([0.0, 0.2, np.pi / 2, 2 * np.pi - 6.0])
+    truth = density_map(ego_state([car(8.0, 0.3), car(4.0, -4.0, yaw=-1.2)]), None, GRID).astype(np.float64)
+    pred = objects((8.5, 0.0, np.pi / 2, 0.0), (4.2, -4.0, -1.2 + np.pi, 0.0))  # across its lane; right but turned by pi
+    score = MapScore()
+    score.add(pred, true_objects(truth, GRID))
+    s = score.summary()
+    assert s["box_yaw_error_deg_median"] == pytest.approx(45.0, abs=0.5) and s["box_yaw_error_over_30deg"] == 0.5

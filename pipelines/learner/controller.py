@@ -23,7 +23,9 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
 * red light: softmax prob of class 1 (red) > ``light_threshold`` -> desired speed 0;
 * stop sign: sigmoid > ``stop_sign_threshold`` latches a stop (desired speed 0) until the ego has
   stood still (speed < ``standstill_speed``) for ``stop_sign_hold_s`` without moving; then stop
-  signs are ignored for ``stop_sign_release_s``;
+  signs are ignored until the ego has driven ``stop_sign_release_m`` (a time window re-latched the
+  same sign every few seconds while the learner's waypoints stood still after its stop, and the
+  deadlock breaker never fired: Town05 long routes, docs/results/learner_map_head);
 * longitudinal: the speed PID of ``clip(desired - speed, 0, clip_delta)`` clipped to
   [0, ``max_throttle``]; full brake (and no throttle) when desired < ``brake_speed`` or
   speed > desired * ``brake_ratio``.
@@ -256,21 +258,21 @@ class SafetyController:
         self.speed_pid.reset()
         self.stop_sign_active = False  # a stop sign is being served
         self.standstill_s = 0.0  # time stood still while serving it
-        self.stop_sign_ignore_s = 0.0  # time left during which stop signs are ignored
+        self.stop_sign_ignore_m = 0.0  # distance left to drive during which stop signs are ignored
         self.still_s = 0.0  # time stood still with no red light or stop sign predicted
         self.forced_s = 0.0  # time left of a forced creep forward
 
     def _stop_sign(self, prob: float, speed: float, dt: float) -> bool:
         """Advance the stop-sign state; True while the ego must stay stopped for a stop sign."""
         p = self.params
-        self.stop_sign_ignore_s = max(0.0, self.stop_sign_ignore_s - dt)
-        if not self.stop_sign_active and self.stop_sign_ignore_s <= 0.0 and prob > p.stop_sign_threshold:
+        self.stop_sign_ignore_m = max(0.0, self.stop_sign_ignore_m - speed * dt)
+        if not self.stop_sign_active and self.stop_sign_ignore_m <= 0.0 and prob > p.stop_sign_threshold:
             self.stop_sign_active, self.standstill_s = True, 0.0
         if not self.stop_sign_active:
             return False
         self.standstill_s = self.standstill_s + dt if speed < p.standstill_speed else 0.0
         if self.standstill_s >= p.stop_sign_hold_s:
-            self.stop_sign_active, self.stop_sign_ignore_s = False, p.stop_sign_release_s
+            self.stop_sign_active, self.stop_sign_ignore_m = False, p.stop_sign_release_m
             return False
         return True
 

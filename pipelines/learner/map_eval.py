@@ -31,17 +31,32 @@ def true_objects(physical: np.ndarray, grid: TargetsParams) -> MapObjects:
 
 def match(pred: MapObjects, true: MapObjects) -> tuple[np.ndarray, np.ndarray]:
     """Which predicted objects match a true one, and which true objects are found (greedy, most probable first)."""
+    partner = match_partners(pred, true)
     found = np.zeros(len(true), bool)
-    hit = np.zeros(len(pred), bool)
+    found[partner[partner >= 0]] = True
+    return partner >= 0, found
+
+
+def match_partners(pred: MapObjects, true: MapObjects) -> np.ndarray:
+    """For each predicted object, the index of the true object it matches, or -1 (greedy, most probable first)."""
+    partner = np.full(len(pred), -1)
+    taken = np.zeros(len(true), bool)
     for i in np.argsort(-pred.prob, kind="stable"):
         if not len(true):
             break
         d = np.hypot(true.x - pred.x[i], true.y - pred.y[i])
-        d[found] = np.inf
+        d[taken] = np.inf
         j = int(np.argmin(d))
         if d[j] < MATCH_M:
-            found[j] = hit[i] = True
-    return hit, found
+            taken[j], partner[i] = True, j
+    return partner
+
+
+def box_yaw_error(pred_yaw: np.ndarray, true_yaw: np.ndarray) -> np.ndarray:
+    """The angle (rad, 0 to pi/2) between two boxes' long axes: a box is the same turned by pi, so this is what a
+    footprint check sees (a car predicted across its lane blocks the lane beside it)."""
+    d = np.abs(np.asarray(pred_yaw) - np.asarray(true_yaw)) % np.pi
+    return np.minimum(d, np.pi - d)
 
 
 @dataclass
@@ -56,12 +71,17 @@ class MapScore:
     lane_fp: int = 0
     bins_true: list = field(default_factory=lambda: [0] * (len(RANGE_BINS_M) - 1))
     bins_found: list = field(default_factory=lambda: [0] * (len(RANGE_BINS_M) - 1))
+    box_yaw_errors: list = field(default_factory=list)  # rad, of each matched object
 
     def add(self, pred: MapObjects, true: MapObjects) -> None:
         """Score one frame."""
         if self.ahead_only:
             pred, true = pred.select(pred.x >= 0.0), true.select(true.x >= 0.0)
-        hit, found = match(pred, true)
+        partner = match_partners(pred, true)
+        hit = partner >= 0
+        found = np.zeros(len(true), bool)
+        found[partner[hit]] = True
+        self.box_yaw_errors += box_yaw_error(pred.yaw[hit], true.yaw[partner[hit]]).tolist()
         self.frames += 1
         self.tp += int(hit.sum())
         self.fp += int((~hit).sum())
@@ -77,6 +97,9 @@ class MapScore:
         out = {"precision": self.tp / max(self.tp + self.fp, 1), "recall": self.tp / max(self.tp + self.fn, 1),
                "objects_per_frame": (self.tp + self.fp) / n, "true_objects_per_frame": (self.tp + self.fn) / n,
                "lane_phantoms_per_frame": self.lane_fp / n}
+        errors = np.degrees(self.box_yaw_errors)
+        out["box_yaw_error_deg_median"] = float(np.median(errors)) if len(errors) else None
+        out["box_yaw_error_over_30deg"] = float((errors > 30.0).mean()) if len(errors) else None
         for k in range(len(RANGE_BINS_M) - 1):
             lo, hi = RANGE_BINS_M[k], RANGE_BINS_M[k + 1]
             out[f"recall_x{lo:g}_{hi:g}m"] = self.bins_found[k] / self.bins_true[k] if self.bins_true[k] else None

@@ -120,7 +120,8 @@ class ControllerParams(Strict):
                                    "it creeps forward (InterFuser's deadlock breaker)")
     unblock_for_s: float = Field(1.5, gt=0, description="length of the forced creep")
     creep_speed: float = Field(2.0, gt=0, description="m/s desired during the forced creep")
-    stop_sign_release_s: float = Field(4.0, ge=0, description="after serving a stop sign, ignore it this long")
+    stop_sign_release_m: float = Field(8.0, ge=0, description=(
+        "m; after serving a stop sign, ignore stop signs until the ego has driven this far (past the junction)"))
     standstill_speed: float = Field(0.1, gt=0, description="m/s below which the ego stands still (a full stop)")
     ego_half_width: float = Field(0.95, gt=0, description="m; the ego's half width in the conflict check")
     ego_half_length: float = Field(2.3, gt=0, description="m; the ego's half length in the conflict check")
