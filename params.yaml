@@ -134,6 +134,7 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
     grad_clip: 5.0
     val_route_fraction: 0.15
     threads: 1             # bit-exact; under load 2 threads fell to 1/10 of their speed here (OpenMP spinning)
+    device: auto           # auto (a CUDA GPU when torch sees one, else the CPU) | cpu | cuda | cuda:N; bit-exact on the CPU only
     seed: 0
   controller: {}          # InterFuser's safety controller: the defaults of ControllerParams (pipelines/learner/params.py)
 
@@ -165,6 +166,7 @@ evaluate:                 # closed loop on the held-out town (pipelines/leaderbo
   replay_fps: 5.0
   replay_max_frames: 400
   trace_every_steps: 1
+  device: cpu             # where the learner's model runs in closed loop (auto | cpu | cuda | cuda:N, as learner.train.device)
   task_runner: {kind: process, max_workers: 2, dask_address: null, retries: 1}
   criteria: {}            # leaderboard 1.0 constants (CriteriaParams); change only for sensitivity studies
 

@@ -1,8 +1,9 @@
 """The base of every params model: unknown keys are errors, values are immutable."""
 
-from typing import Literal
+import re
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 
 class Strict(BaseModel):
@@ -18,3 +19,17 @@ class TaskRunnerParams(Strict):
     max_workers: int = Field(2, ge=1)
     dask_address: str | None = Field(None, description="tcp://host:port of a Dask scheduler (kind=dask)")
     retries: int = Field(1, ge=0, description="retries of a route whose SUMO process died")
+
+
+DEVICE_NAME = re.compile(r"auto|cpu|cuda(:\d+)?")
+
+
+def _device_name(value: str) -> str:
+    if not DEVICE_NAME.fullmatch(value):
+        raise ValueError(f"device must be auto, cpu, cuda or cuda:N (a GPU's index), not {value!r}")
+    return value
+
+
+# where torch computes: auto (CUDA when torch sees a GPU, else the CPU), cpu, cuda or cuda:N; checked against the
+# machine only when used (pipelines/learner/device.py: resolve_device), so params validate on any machine
+Device = Annotated[str, AfterValidator(_device_name)]

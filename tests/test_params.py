@@ -41,6 +41,8 @@ def test_smoke_profile_overlays_only_what_it_names():
     (lambda d: d["towns"].__setitem__("train", ["Town01", "Atlantis"]), "towns.train", "Atlantis"),
     (lambda d: d["towns"].__setitem__("test", "Town01"), "towns", "held out"),
     (lambda d: d["collect"]["task_runner"].__setitem__("kind", "slurm"), "collect.task_runner.kind", "process"),
+    (lambda d: d["learner"]["train"].__setitem__("device", "gpu"), "learner.train.device", "auto, cpu, cuda or cuda:N"),
+    (lambda d: d["evaluate"].__setitem__("device", "cuda:one"), "evaluate.device", "not 'cuda:one'"),
 ])
 def test_bad_values_name_key_and_file(tmp_path, mutate, key, words):
     path = write(tmp_path, mutate)

@@ -11,7 +11,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from pipelines.base import Strict, TaskRunnerParams
+from pipelines.base import Device, Strict, TaskRunnerParams
 from pipelines.world.route_end import BLOCKED_AFTER_S, BLOCKED_SPEED, TIMEOUT_INITIAL_S, TIMEOUT_S_PER_M
 
 AGENT_NAMES = ("expert", "constant_speed", "standstill", "learner")
@@ -75,6 +75,9 @@ class EvaluateParams(Strict):
     max_routes_per_kind: int | None = Field(None, ge=1)
     agents: list[Literal["expert", "constant_speed", "standstill", "learner"]] = ["expert", "constant_speed", "standstill"]
     checkpoint: Path | None = Field(None, description="the learner's checkpoint (needed when agents has 'learner')")
+    device: Device = Field("cpu", description=(
+        "where the learner's model runs in closed loop: cpu (default: batch-1 inference, one route per process) | auto "
+        "| cuda | cuda:N, as learner.train.device"))
     control_hz: float = Field(10.0, gt=0, description="agent calls per simulated second; must divide the world step rate")
     constant_speed_mps: float = Field(8.0, gt=0, description="speed of the constant-speed reference agent")
     seed: int = 5

@@ -11,7 +11,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from pipelines.base import Strict
+from pipelines.base import Device, Strict
 
 
 class ModelSize(Strict):
@@ -75,6 +75,9 @@ class TrainParams(Strict):
     grad_clip: float = Field(5.0, gt=0)
     val_route_fraction: float = Field(0.15, ge=0, lt=1, description="routes held out per town for validation")
     threads: int = Field(2, ge=1, description="torch threads (1 for bit-exact determinism)")
+    device: Device = Field("auto", description=(
+        "auto (CUDA when torch sees a GPU, else the CPU) | cpu | cuda | cuda:N; under torchrun each rank takes GPU "
+        "LOCAL_RANK (auto or cuda). Bit-exact on the CPU only"))
     seed: int = 0
     max_steps: int | None = Field(None, ge=1, description="cap on optimiser steps (the fine-tunes' equal budget)")
 
