@@ -165,7 +165,7 @@ def build_agent(name: str, ep, params):
     # one thread per route process: routes fan out over processes, and two OpenMP threads on a shared
     # core spun for ~1.4 s per 4 ms forward pass here
     torch.set_num_threads(1)
-    agent = LearnerAgent.from_checkpoint(Path(ep.checkpoint), params.learner.controller)
+    agent = LearnerAgent.from_checkpoint(Path(ep.checkpoint), params.learner.controller, ep.device)
     trained_on = SensorsParams.model_validate(agent.checkpoint.sensors)
     return agent, SensorSuite(trained_on, only=agent.required_sensors()), trained_on.targets
 
@@ -194,8 +194,8 @@ def out_dir(root: Path, town: str, agent: str, route_set: str) -> Path:
 def route_fingerprint(route, agent: str, params, ep, ckpt_sha: str | None) -> str:
     scored = ep.model_dump(mode="json", include={"control_hz", "constant_speed_mps", "seed", "criteria", "trace_every_steps"})
     expert = params.expert.model_dump(mode="json") if agent == "expert" else None
-    learner = (ckpt_sha, params.learner.controller.model_dump(mode="json"), code_fingerprint("pipelines/learner")) \
-        if agent == "learner" else None
+    learner = (ckpt_sha, params.learner.controller.model_dump(mode="json"), code_fingerprint("pipelines/learner"),
+               ep.device) if agent == "learner" else None
     return fingerprint(route.to_json(), agent, params.world.model_dump(mode="json"), scored, expert, learner,
                        code_fingerprint(*stage_code("evaluate")))
 
@@ -292,7 +292,12 @@ def evaluate(profile: str | None = None, **kwargs) -> dict:
     """Run the flow on the task runner named in ``evaluate.task_runner``."""
     params = load(profile)
     # bad input is one line before the flow starts (inside it Prefect would log a traceback first)
-    check_inputs(eval_params(params, kwargs), params)
+    ep = eval_params(params, kwargs)
+    check_inputs(ep, params)
+    if "learner" in ep.agents:  # a GPU asked for on a machine without one, before any route process starts
+        from pipelines.learner.device import resolve_device
+
+        resolve_device(ep.device)
     return evaluate_flow.with_options(task_runner=task_runner(params.evaluate.task_runner))(profile=profile, **kwargs)
 
 

@@ -21,11 +21,20 @@ epoch with every loss term and validation metric) and an MLflow run in the ``lea
 experiment with every param, the per-epoch values, and the model (``mlflow.pytorch``).
 Validation is on whole routes held out per town. A non-finite loss stops the run with
 one line naming the term; the last good checkpoint is kept.
+
+It trains on ``learner.train.device`` (auto: a GPU when torch sees one). Several GPUs (or CPU
+processes) train one model through DistributedDataParallel when ``torchrun`` launches it:
+
+    torchrun --standalone --nproc_per_node 2 -m flows.train pretrain
+
+every rank reads all frames and steps on its shard of each batch (the batches those of one process);
+rank 0 alone runs the Prefect flow and writes the checkpoints, metrics and MLflow run.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 import time
@@ -133,6 +142,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
 
     from pipelines.learner.arms import ARM_EXTRA_META, arm_schedule
     from pipelines.learner.checkpoint import load_checkpoint, resume, save_checkpoint
+    from pipelines.learner.device import join_ranks, launched_ranks, leave_ranks, resolve_device
     from pipelines.learner.frames import load_frames, split_by_route
     from pipelines.learner.model import LearnerModel
     from pipelines.learner.spec import input_spec
@@ -151,6 +161,8 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
     params = load(profile)
     lp = params.learner
     tp = lp.train if max_steps is None else lp.train.model_copy(update={"max_steps": max_steps})
+    ranks = launched_ranks()  # torchrun: this process's rank; rank 0 alone writes
+    join_ranks(ranks, resolve_device(tp.device, ranks))
     sources = sources or (["step1"] if mode == "pretrain" else ["step2", "cf"])
     name = name or ("pretrained" if mode == "pretrain" else "finetuned")
     out = LEARNER_ROOT / name
@@ -172,7 +184,8 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         train_idx, val_idx = np.arange(len(plan.train)), np.arange(len(plan.train), len(frames))
         d = plan.design
         dose = "originals only" if arm == "finetuned" else f"k {plan.k}, cf_share {d.cf_share:.4f} from the {d.cf_share_source}"
-        print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, {dose}), {tp.max_steps} steps")
+        if ranks.main:
+            print(f"{name}: {plan.frames_by_origin} (budget {d.budget}, {dose}), {tp.max_steps} steps")
 
     # the model: new, or the checkpoint fine-tuned; a killed run resumes from its last epoch
     torch.set_num_threads(tp.threads)
@@ -187,10 +200,10 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
     run_fp = fingerprint(mode, lp.model_dump(mode="json"), tp.model_dump(mode="json"), sensors_json,
                          data_fingerprint(shards), init_sha, code_fingerprint("flows/train.py", "pipelines/learner"),
                          *([arm_meta] if arm_meta else []))
-    trainer = Trainer(model, spec, tp, lp.loss, len(train_idx))
+    trainer = Trainer(model, spec, tp, lp.loss, len(train_idx), ranks=ranks)
     last = out / "last.pt"
     history = resume(last, run_fp, model, trainer)
-    if history is not None:
+    if history is not None and ranks.main:
         print(f"resuming {name} after epoch {trainer.epoch} (step {trainer.step})")
     history = history or []
     n_epochs = epochs_needed(len(train_idx), tp)
@@ -198,13 +211,17 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
 
     # the epochs, each one checkpointed; then the final checkpoint, metrics and history
     t0 = time.perf_counter()
-    with mlflow_run("learner", name, tags={"stage": "train", "mode": mode, "profile": params.profile}) as run:
-        import mlflow
+    writes = ranks.main
+    with (mlflow_run("learner", name, tags={"stage": "train", "mode": mode, "profile": params.profile}) if writes
+          else contextlib.nullcontext()) as run:
+        if writes:
+            import mlflow
 
-        if arm_meta:
-            mlflow.set_tags({"arm": arm, "seed": str(seed)})
-        mlflow.log_params(run_params(mode, lp, tp, spec, sources, init, meta))
-        with tqdm(total=trainer.total_steps, initial=trainer.step, desc=f"train {name}", unit="step") as bar:
+            if arm_meta:
+                mlflow.set_tags({"arm": arm, "seed": str(seed)})
+            mlflow.log_params(run_params(mode, lp, tp, spec, sources, init, meta))
+        with tqdm(total=trainer.total_steps, initial=trainer.step, desc=f"train {name}", unit="step",
+                  disable=not writes) as bar:
             while trainer.epoch < n_epochs:
                 stats = trainer.run_epoch(frames, train_idx, bar)
                 val = trainer.validate(frames, val_idx) if len(val_idx) else {}
@@ -213,12 +230,17 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
                 row = {"epoch": stats.epoch, "step": trainer.step, "train_samples_per_s": stats.samples_per_s,
                        **{f"train_{k}": v for k, v in stats.terms.items()}, **{f"val_{k}": v for k, v in val.items()}}
                 history.append(row)
-                mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "epoch"}, step=stats.epoch)
-                save_checkpoint(last, model, lp.size, sensors_json,
-                                {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step}, trainer.state())
+                if writes:
+                    mlflow.log_metrics({k: float(v) for k, v in row.items() if k != "epoch"}, step=stats.epoch)
+                    save_checkpoint(last, model, lp.size, sensors_json,
+                                    {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step},
+                                    trainer.state())
         # pre-training keeps its best epoch by driving_score; a fine-tuned arm keeps its last (equal steps per arm)
         kept_epoch = trainer.restore_best() if mode == "pretrain" else None  # epochs completed when it was kept
         metrics = final_metrics(history, trainer, meta, time.perf_counter() - t0, load_s, kept_epoch)
+        leave_ranks()
+        if not writes:
+            return metrics
         save_checkpoint(out / "model.pt", model, lp.size, sensors_json,
                         {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step, "metrics": metrics})
         write_json(out / "metrics.json", metrics)
@@ -235,6 +257,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
 
 
 def main(argv=None) -> None:
+    from pipelines.learner.device import launched_ranks
     from pipelines.learner.losses import NonFiniteLoss
     from pipelines.learner.params import ARM_NAMES
     from pipelines.learner.spec import SpecError
@@ -253,11 +276,15 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     if (args.arm is None) != (args.seed is None):
         ap.error("--arm and --seed go together")
+    main_rank = launched_ranks().main
+    run = train_flow if main_rank else train_flow.fn  # torchrun: one Prefect flow run, rank 0's
     try:
-        m = train_flow(args.mode, args.profile, args.init, args.sources, args.name, args.max_steps, args.arm, args.seed)
+        m = run(args.mode, args.profile, args.init, args.sources, args.name, args.max_steps, args.arm, args.seed)
     except (SpecError, ShardError, NonFiniteLoss) as e:  # bad data, a mismatched checkpoint, a diverged run
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
+    if not main_rank:
+        return
     print(f"{args.mode}: {m['epochs']} epochs, {m['steps']} steps in {m['train_wall_s']:.0f} s "
           f"({m['train_samples_per_s']:.0f} samples/s); val waypoint L2 @1 {m['wp_l2_1']}, @10 {m['wp_l2_10']}, "
           f"red-light acc {m['red_light_acc']}")

@@ -194,12 +194,12 @@ SIZE = ModelSize(width=16, heads=2, ffn=32, encoder_layers=1, decoder_layers=1, 
                  gru_hidden=16)
 
 
-def tiny_agent() -> LearnerAgent:
+def tiny_agent(device: str = "cpu") -> LearnerAgent:
     torch.manual_seed(0)
     model = LearnerModel(SIZE, SPEC).eval()
     checkpoint = Checkpoint(model, SPEC, "tiny", SIZE, SensorsParams().model_dump(mode="json"), {}, {},
                             Path("tiny.pt"), "")
-    return LearnerAgent(checkpoint, P)
+    return LearnerAgent(checkpoint, P, device)
 
 
 def straight_plan(length=100.0) -> RoutePlan:
@@ -277,6 +277,19 @@ def test_the_agent_drives_from_a_sensor_observation_with_a_real_tiny_model():
         rec = agent.debug_record()  # what a collision's explanation reads: the rule, the waypoints, the objects braked for
         assert rec["reason"] == agent.last_debug["reason"] and rec["objects"] is agent.controller.last_objects
         assert len(rec["objects"]) == rec["n_objects"]
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a CUDA GPU: auto is not the CPU here")
+def test_the_agents_device_auto_is_the_cpu_here_and_cuda_is_refused_in_one_line():
+    from pipelines.learner.device import DeviceError
+
+    on_cpu, auto = tiny_agent("cpu"), tiny_agent("auto")
+    assert on_cpu.device == auto.device == next(auto.model.parameters()).device == torch.device("cpu")
+    obs = runner_observation(0.0)
+    for key, value in on_cpu.predict(obs).items():
+        np.testing.assert_array_equal(value, auto.predict(obs)[key])
+    with pytest.raises(DeviceError, match=r"device 'cuda' asked for, but torch .* sees no CUDA GPU: set [^\n]*$"):
+        tiny_agent("cuda")
 
 
 def test_the_agent_refuses_privileged_observations_and_missing_sensors():

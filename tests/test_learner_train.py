@@ -212,3 +212,141 @@ def test_driving_score_rewards_each_part_and_the_best_epoch_is_kept(shards):
     assert trainer.state()["best"]["epoch"] == 1
     assert trainer.restore_best() == 1
     assert all(torch.equal(v, kept[k]) for k, v in trainer.model.state_dict().items())
+
+
+def test_on_the_cpu_training_is_the_code_path_it_was(shards):
+    """device cpu and auto (the CPU on a machine without a GPU) take bit for bit the steps of the training step
+    as it was before devices (written out here: the batch's tensors as they are, the bare model), losses and weights."""
+    from pipelines.learner.losses import learner_loss
+    from pipelines.learner.spec import model_targets
+
+    frames = load_frames(shards, SPEC, progress=False)
+    train, _ = split_by_route(frames, 0.34, seed=0)
+    batches = [np.sort(train[i:i + 8]) for i in range(0, 24, 8)]
+
+    torch.manual_seed(0)
+    model = LearnerModel(SIZE, SPEC)
+    reference = make_trainer(frames, train)  # only its optimiser and schedule, on its own model below
+    reference.optimizer = torch.optim.AdamW(model.parameters(), lr=2e-3, weight_decay=reference.params.weight_decay)
+    reference.scheduler = torch.optim.lr_scheduler.LambdaLR(
+        reference.optimizer, lambda s: schedule(s, 2, reference.total_steps, reference.params.min_lr_ratio))
+    want = []
+    for rows in batches:
+        model.train()
+        batch = frames.batch(rows)
+        total, terms = learner_loss(model(model_inputs(batch, SPEC)), model_targets(batch), LossParams())
+        reference.optimizer.zero_grad(set_to_none=True)
+        total.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), reference.params.grad_clip)
+        reference.optimizer.step()
+        reference.scheduler.step()
+        want.append(terms["loss"])
+
+    for device in ("cpu", "auto"):
+        torch.manual_seed(0)
+        trainer = Trainer(LearnerModel(SIZE, SPEC), SPEC, TrainParams(batch_size=8, epochs=2, lr=2e-3, warmup_steps=2,
+                                                                      threads=1, seed=0, device=device),
+                          LossParams(), len(train))
+        assert trainer.device == torch.device("cpu") or torch.cuda.is_available()
+        if trainer.device.type != "cpu":
+            continue  # auto on a GPU machine: not the CPU path
+        assert [trainer.train_step(frames, rows)["loss"] for rows in batches] == want, device
+        for (name, a), b in zip(model.state_dict().items(), trainer.model.state_dict().values()):
+            assert torch.equal(a, b), (device, name)
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a CUDA GPU: nothing to refuse")
+def test_a_gpu_asked_for_without_one_is_one_line():
+    from pipelines.learner.device import DeviceError, Ranks, resolve_device
+    from pipelines.params import ParamsError
+
+    assert resolve_device("auto") == torch.device("cpu") == resolve_device("auto", Ranks(1, 2, 1))
+    for name in ("cuda", "cuda:1"):
+        with pytest.raises(DeviceError, match=f"device '{name}' asked for, but torch .* sees no CUDA GPU") as e:
+            resolve_device(name)
+        assert "\n" not in str(e.value) and isinstance(e.value, ParamsError)  # the CLIs print it as one line
+    with pytest.raises(DeviceError, match="sees no CUDA GPU"):
+        make_trainer_on("cuda")
+
+
+def make_trainer_on(device: str) -> Trainer:
+    return Trainer(LearnerModel(SIZE, SPEC), SPEC, TrainParams(device=device), LossParams(), 10)
+
+
+def test_shard_shares_make_the_mean_of_the_shards_losses_the_whole_batchs(shards):
+    """Split over ranks, a batch whose shards hold different numbers of occupied map cells: the mean of the shards'
+    plain losses is not the whole batch's (its map terms divide by each shard's own cells), the mean of their
+    losses scaled by shard_shares is, up to float rounding, and so are its gradients; a rank without rows adds 0."""
+    from pipelines.learner.device import Ranks
+    from pipelines.learner.losses import learner_loss, loss_normalizers, shard_shares
+    from pipelines.learner.spec import model_targets
+
+    frames = load_frames(shards, SPEC, progress=False)
+    frames.arrays["density_map"][::3] = 0.0  # frames without an object: the shards' occupied cells differ
+    rows = np.arange(11)
+    torch.manual_seed(0)
+    model = LearnerModel(SIZE, SPEC)
+
+    def loss_and_grads(index, shares=None):
+        model.zero_grad()
+        batch = frames.batch(index)
+        total, terms = learner_loss(model(model_inputs(batch, SPEC)), model_targets(batch), LossParams(), shares)
+        total.backward()
+        return terms, torch.cat([p.grad.flatten() for p in model.parameters()])
+
+    whole, whole_grad = loss_and_grads(rows)
+    for world in (2, 3):
+        parts = [Ranks(r, world).shard(rows) for r in range(world)]
+        local = [loss_normalizers(model_targets(frames.batch(p))) for p in parts]
+        assert len({float(n[1]) for n in local}) > 1  # uneven occupied cells
+        total = sum(local)
+        scaled = [loss_and_grads(p, shard_shares(n, total, world)) for p, n in zip(parts, local)]
+        plain = [loss_and_grads(p)[0] for p in parts]
+        for key in ("loss", "map_prob", "map_attr", "waypoints", "light"):
+            assert np.mean([t[key] for t, _ in scaled]) == pytest.approx(whole[key], rel=1e-5), (world, key)
+        assert np.mean([t["map_prob"] for t in plain]) != pytest.approx(whole["map_prob"], rel=1e-3)
+        torch.testing.assert_close(sum(g for _, g in scaled) / world, whole_grad, rtol=1e-4, atol=1e-6)
+    assert Ranks(1, 2).shard(rows[:1]).size == 0
+    assert shard_shares(torch.zeros(3, dtype=torch.float64), total, 2) == {"samples": 0.0, "occupied": 0.0, "weight": 0.0}
+
+
+@pytest.mark.skipif(not torch.distributed.is_available(), reason="this torch has no torch.distributed (no DDP)")
+def test_two_ddp_ranks_on_the_cpu_take_the_steps_of_one_process(shards, tmp_path):
+    """torchrun, two ranks, Gloo: every rank steps on its shard of each batch (shards of 4 and 3 rows, a last batch of
+    one row), and after two epochs their weights are one model, the single-process run's up to float rounding, as
+    are the epochs' loss terms; they ran on the CPU (device auto here)."""
+    import subprocess
+    import sys
+
+    from tests.ddp_worker import EPOCHS, ddp_frames, ddp_trainer
+
+    from .conftest import REPO
+
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2",
+           "-m", "tests.ddp_worker", str(tmp_path), *map(str, shards)]
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300,
+                          env={**__import__("os").environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stderr[-3000:]
+    ranks = [torch.load(tmp_path / f"rank{r}.pt", weights_only=False) for r in (0, 1)]
+
+    frames, train = ddp_frames(shards)
+    one = ddp_trainer(train)
+    epochs = [one.run_epoch(frames, train).terms for _ in range(EPOCHS)]
+    assert ranks[0]["world"] == 2 and ranks[0]["steps"] == ranks[1]["steps"] == one.step == 10
+    for name, w in ranks[0]["state_dict"].items():
+        assert torch.equal(w, ranks[1]["state_dict"][name]), name  # DDP keeps the ranks' replicas identical
+        want = one.model.state_dict()[name]
+        if name.endswith("in_proj_bias"):  # attention's key bias: its gradient is 0 but for rounding (softmax ignores
+            keep = torch.ones_like(w, dtype=torch.bool)  # a score added to every key), which AdamW scales to lr steps
+            keep[SIZE.width:2 * SIZE.width] = False
+            w, want = w[keep], want[keep]
+        torch.testing.assert_close(w, want, rtol=1e-4, atol=1e-6, msg=name)
+    ddp = LearnerModel(SIZE, SPEC)
+    ddp.load_state_dict(ranks[0]["state_dict"])
+    inputs = model_inputs(frames.batch(np.arange(16)), SPEC)
+    with torch.inference_mode():  # the key biases that differ change no output
+        for key, got in ddp.eval()(inputs).items():
+            torch.testing.assert_close(got, one.model.eval()(inputs)[key], rtol=1e-4, atol=1e-5, msg=key)
+    for got, want in zip(ranks[0]["epochs"], epochs):
+        for key in ("loss", "map_prob", "map_attr", "waypoints", "traffic", "grad_norm", "lr"):
+            assert got[key] == pytest.approx(want[key], rel=1e-4), key

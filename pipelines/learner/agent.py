@@ -3,7 +3,8 @@
 A SENSORS-track agent: it reads only a :class:`~pipelines.leaderboard.agents.SensorObservation`
 (its rendered sensors, the speedometer, the target point and command), never the world state.
 The observation goes through :func:`pipelines.learner.spec.model_inputs`, the transform training
-uses, so the model sees its training distribution.
+uses, so the model sees its training distribution. The model runs on the agent's device
+(``evaluate.device``, the CPU by default); the controller reads its outputs on the CPU.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import torch
 from pipelines.leaderboard.agents import Agent, RouteInfo, SensorObservation
 from pipelines.learner.checkpoint import Checkpoint, load_checkpoint
 from pipelines.learner.controller import SafetyController
+from pipelines.learner.device import resolve_device, to_device
 from pipelines.learner.params import ControllerParams
 from pipelines.learner.spec import SpecError, model_inputs
 from pipelines.sensors.params import SensorsParams
@@ -29,9 +31,11 @@ class LearnerAgent(Agent):
     name = "learner"
     track = "sensors"
 
-    def __init__(self, checkpoint: Checkpoint, controller_params: ControllerParams | None = None):
+    def __init__(self, checkpoint: Checkpoint, controller_params: ControllerParams | None = None, device: str = "cpu"):
+        """``device``: where the model runs (a params device name: auto, cpu, cuda, cuda:N)."""
         self.checkpoint = checkpoint
-        self.model = checkpoint.model.eval()
+        self.device = resolve_device(device)
+        self.model = checkpoint.model.to(self.device).eval()
         self.spec = checkpoint.spec
         self.controller_params = controller_params or ControllerParams()
         # the map grid the checkpoint's training targets were made on
@@ -45,9 +49,10 @@ class LearnerAgent(Agent):
         self.timings = {"model": 0.0, "controller": 0.0}  # wall seconds over the route, for the closed-loop bench
 
     @classmethod
-    def from_checkpoint(cls, path: Path, controller_params: ControllerParams | None = None) -> LearnerAgent:
-        """The agent of the checkpoint at ``path``."""
-        return cls(load_checkpoint(path), controller_params)
+    def from_checkpoint(cls, path: Path, controller_params: ControllerParams | None = None,
+                        device: str = "cpu") -> LearnerAgent:
+        """The agent of the checkpoint at ``path``, its model on ``device``."""
+        return cls(load_checkpoint(path), controller_params, device)
 
     def required_sensors(self) -> tuple[str, ...]:
         """The rendered arrays ``obs.sensors`` must hold."""
@@ -71,8 +76,8 @@ class LearnerAgent(Agent):
         batch.update(speed=np.array([obs.speed], np.float32), command=np.array([int(obs.command)]),
                      target_point=np.asarray(obs.target_point, np.float32)[None])
         with torch.inference_mode():
-            outputs = self.model(model_inputs(batch, self.spec))
-        return {k: v[0].numpy() for k, v in outputs.items()}
+            outputs = self.model(to_device(model_inputs(batch, self.spec), self.device))
+        return {k: v[0].cpu().numpy() for k, v in outputs.items()}
 
     def run_step(self, obs: SensorObservation) -> Control:
         """One control decision from a sensor observation (anything else is refused)."""

@@ -4,7 +4,8 @@ A checkpoint records the model size (name and every width), the input spec (came
 LiDAR shapes, dataset format), the sensors params the data was rendered with (so the
 closed loop renders the same views), the trainer's state (optimiser, schedule, step and
 epoch counters, torch RNG) and the training history. Writes are atomic (temporary name, then
-rename), so a killed run keeps the last complete checkpoint.
+rename), so a killed run keeps the last complete checkpoint. Tensors are saved on the CPU, so a
+checkpoint trained on a GPU loads on a machine without one.
 """
 
 from __future__ import annotations
@@ -41,6 +42,21 @@ class Checkpoint:
     sha256: str
 
 
+def on_cpu(value):
+    """``value`` with every tensor in it (in dicts, lists and tuples, at any depth) on the CPU; one already there is
+    kept as it is (no copy). A state dict stays an OrderedDict with its ``_metadata`` (module versions it loads by)."""
+    if isinstance(value, torch.Tensor):
+        return value.cpu()
+    if isinstance(value, dict):
+        out = type(value)((k, on_cpu(v)) for k, v in value.items())
+        if hasattr(value, "_metadata"):
+            out._metadata = value._metadata
+        return out
+    if isinstance(value, (list, tuple)):
+        return type(value)(on_cpu(v) for v in value)
+    return value
+
+
 def save_checkpoint(path: Path, model, size_name: str, sensors_json: dict, meta: dict,
                     train_state: dict | None = None) -> Path:
     """Write a checkpoint atomically (``train_state``: the Trainer's, to resume); returns the path."""
@@ -48,8 +64,8 @@ def save_checkpoint(path: Path, model, size_name: str, sensors_json: dict, meta:
     path.parent.mkdir(parents=True, exist_ok=True)
     doc = {
         "format": CHECKPOINT_FORMAT, "size_name": size_name, "size": model.size.model_dump(mode="json"),
-        "spec": model.spec.to_json(), "sensors": sensors_json, "meta": meta, "state_dict": model.state_dict(),
-        "train_state": train_state,
+        "spec": model.spec.to_json(), "sensors": sensors_json, "meta": meta, "state_dict": on_cpu(model.state_dict()),
+        "train_state": on_cpu(train_state),
     }
     with atomic_path(path) as tmp:
         torch.save(doc, tmp)

@@ -52,11 +52,37 @@ def attribute_loss(attributes: Tensor, target_attributes: Tensor, target_prob: T
     return (weight * error).sum() / weight.sum()
 
 
-def learner_loss(outputs: dict[str, Tensor], targets: dict[str, Tensor],
-                 weights: LossParams) -> tuple[Tensor, dict[str, float]]:
+def loss_normalizers(targets: dict[str, Tensor]) -> Tensor:
+    """What the terms of :func:`learner_loss` divide by, as float64: samples (waypoints, traffic), occupied cells
+    (occupancy, before its clamp at one) and their summed target prob (attributes)."""
+    prob = targets["density_map"][..., 0]
+    occupied = prob >= OCCUPIED_PROB
+    return torch.stack([prob.new_tensor(len(prob), dtype=torch.float64), occupied.sum().double(),
+                        prob[occupied].double().sum()])
+
+
+def shard_shares(local: Tensor, total: Tensor, world: int) -> dict[str, float]:
+    """One rank's shares of a batch split over ``world`` DDP ranks, times ``world``: ``local`` and ``total`` are
+    :func:`loss_normalizers` of its shard (zeros for an empty one) and of the whole batch (their sum over the ranks).
+
+    A term averaged over the shard (``samples``), or divided by its occupied cells (``occupied``, at least one) or
+    target prob (``weight``), scaled by its share is the shard's part of the whole batch's term times ``world``; DDP
+    averages the ranks' gradients, so the step's gradient is the whole batch's (up to float rounding), though the
+    occupied cells are spread unevenly over the shards.
+    """
+    (samples, occupied, weight), (n, n_occupied, n_weight) = local.tolist(), total.tolist()
+    if samples == 0:  # a rank without rows runs a sample of another rank's and adds nothing
+        return {"samples": 0.0, "occupied": 0.0, "weight": 0.0}
+    return {"samples": world * samples / n, "occupied": world * max(occupied, 1.0) / max(n_occupied, 1.0),
+            "weight": world * weight / n_weight if n_weight > 0 else 0.0}
+
+
+def learner_loss(outputs: dict[str, Tensor], targets: dict[str, Tensor], weights: LossParams,
+                 shares: dict[str, float] | None = None) -> tuple[Tensor, dict[str, float]]:
     """The weighted total loss to minimise, and every term as a float (``loss`` is the total).
 
-    Raises :class:`NonFiniteLoss` when the total is NaN or infinite.
+    ``shares``: a DDP rank's :func:`shard_shares`, which scale its terms (their mean over the ranks is the whole
+    batch's); None: the batch is the whole batch. Raises :class:`NonFiniteLoss` when the total is NaN or infinite.
     """
     waypoints = (outputs["waypoints"] - targets["waypoints"]).abs().mean()
 
@@ -64,11 +90,14 @@ def learner_loss(outputs: dict[str, Tensor], targets: dict[str, Tensor],
     occupied = target_map[..., 0] >= OCCUPIED_PROB
     map_prob = occupancy_loss(pred_map[..., 0], target_map[..., 0], occupied, weights.map_focal_gamma)
     map_attr = attribute_loss(pred_map[..., 1:], target_map[..., 1:], target_map[..., 0], occupied)
-    density_map = map_prob + map_attr
 
     light = F.cross_entropy(outputs["light"], targets["light"])
     stop_sign = F.binary_cross_entropy_with_logits(outputs["stop_sign"], targets["stop_sign"])
     junction = F.binary_cross_entropy_with_logits(outputs["junction"], targets["junction"])
+    if shares is not None:
+        waypoints, light, stop_sign, junction = (t * shares["samples"] for t in (waypoints, light, stop_sign, junction))
+        map_prob, map_attr = map_prob * shares["occupied"], map_attr * shares["weight"]
+    density_map = map_prob + map_attr
     traffic = light + stop_sign + junction
 
     total = weights.waypoints * waypoints + weights.density_map * density_map + weights.traffic * traffic

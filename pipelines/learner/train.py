@@ -4,7 +4,9 @@ One code path serves pre-training (a model from scratch on the step-1 frames) an
 fine-tuning (a model loaded from a checkpoint, on another frame set, for a fixed number
 of optimiser steps). An epoch's batch order is drawn from ``(seed, epoch)`` alone, so a
 run resumed from the checkpoint of epoch ``e`` takes exactly the steps an uninterrupted
-run takes from there (bit-exact on one thread). Nothing here reads or writes files.
+run takes from there (bit-exact on one thread). The model trains on ``learner.train.device``; under
+``torchrun`` every rank runs its shard of each batch through DistributedDataParallel, the batches and their
+order those of one process (:mod:`pipelines.learner.device`). Nothing here reads or writes files.
 """
 
 from __future__ import annotations
@@ -19,7 +21,8 @@ import torch
 
 from pipelines.learner.frames import FrameSet
 from pipelines.learner.controller import controller_objects
-from pipelines.learner.losses import learner_loss, pooled_iou, validation_metrics
+from pipelines.learner.device import Ranks, mean_over_ranks, resolve_device, sum_over_ranks, to_device
+from pipelines.learner.losses import learner_loss, loss_normalizers, pooled_iou, shard_shares, validation_metrics
 from pipelines.learner.map_eval import MapScore, true_objects
 from pipelines.learner.params import ControllerParams, LossParams, TrainParams
 from pipelines.learner.spec import InputSpec, model_inputs, model_targets
@@ -88,9 +91,20 @@ class Trainer:
     """Owns the optimiser and schedule of one model; ``run_epoch`` and ``validate`` over in-memory frames."""
 
     def __init__(self, model: torch.nn.Module, spec: InputSpec, params: TrainParams, loss: LossParams, n_train: int,
-                 controller: ControllerParams | None = None):
-        """``controller``: whose object decoding validation scores (default: ControllerParams())."""
-        self.model, self.spec, self.params, self.loss = model, spec, params, loss
+                 controller: ControllerParams | None = None, ranks: Ranks = Ranks()):
+        """``controller``: whose object decoding validation scores (default: ControllerParams()); ``ranks``: the
+        processes of a torchrun launch (their process group open: :func:`~pipelines.learner.device.join_ranks`).
+
+        The model moves to ``params.device`` (a rank on GPUs: its own); ``model`` stays the bare module (what
+        checkpoints save), ``train_model`` the one the steps run: under several ranks its DDP wrapper, which averages
+        their gradients.
+        """
+        self.ranks, self.device = ranks, resolve_device(params.device, ranks)
+        self.model, self.spec, self.params, self.loss = model.to(self.device), spec, params, loss
+        self.train_model = model
+        if ranks.world > 1:
+            self.train_model = torch.nn.parallel.DistributedDataParallel(
+                model, device_ids=[self.device.index] if self.device.type == "cuda" else None)
         self.controller = controller or ControllerParams()
         self.grid = TargetsParams(grid_cells=spec.grid_cells, cell_m=spec.map_cell_m, grid_behind_m=spec.map_behind_m)
         self.total_steps = total_steps(n_train, params)
@@ -121,11 +135,19 @@ class Trainer:
         return np.random.default_rng([self.params.seed, epoch]).permutation(train_index)
 
     def train_step(self, frames: FrameSet, rows: np.ndarray) -> dict[str, float]:
-        """One optimiser step on ``rows``; raises NonFiniteLoss (before any update) if the loss is not finite."""
-        self.model.train()
-        batch = frames.batch(rows)
-        outputs = self.model(model_inputs(batch, self.spec))
-        total, terms = learner_loss(outputs, model_targets(batch), self.loss)
+        """One optimiser step on ``rows`` (several ranks: each on its shard of them, the terms those of all ``rows``);
+        raises NonFiniteLoss (before any update) if the loss is not finite."""
+        self.train_model.train()
+        shard = self.ranks.shard(rows)
+        batch = frames.batch(shard if len(shard) else rows[:1])
+        targets = to_device(model_targets(batch), self.device)
+        shares = None
+        if self.ranks.world > 1:
+            local = loss_normalizers(targets) if len(shard) else torch.zeros(3, dtype=torch.float64, device=self.device)
+            shares = shard_shares(local, sum_over_ranks(local, self.ranks), self.ranks.world)
+        outputs = self.train_model(to_device(model_inputs(batch, self.spec), self.device))
+        total, terms = learner_loss(outputs, targets, self.loss, shares)
+        terms = mean_over_ranks(terms, self.ranks, self.device)
         self.optimizer.zero_grad(set_to_none=True)
         total.backward()
         terms["grad_norm"] = float(torch.nn.utils.clip_grad_norm_(self.model.parameters(), self.params.grad_clip))
@@ -172,14 +194,14 @@ class Trainer:
         for start in range(0, len(index), batch_size):
             rows = index[start:start + batch_size]
             batch = frames.batch(rows)
-            outputs = self.model(model_inputs(batch, self.spec))
-            targets = model_targets(batch)
+            outputs = self.model(to_device(model_inputs(batch, self.spec), self.device))
+            targets = to_device(model_targets(batch), self.device)
             _, terms = learner_loss(outputs, targets, self.loss)
             values = {**{f"loss_{k}" if k != "loss" else "loss": v for k, v in terms.items()},
                       **validation_metrics(outputs, targets)}
             for k, v in values.items():
                 sums[k] = sums.get(k, 0.0) + v * len(rows)
-            for raw, true in zip(outputs["density_map"].numpy(), np.asarray(batch["density_map"])):
+            for raw, true in zip(outputs["density_map"].cpu().numpy(), np.asarray(batch["density_map"])):
                 score.add(controller_objects(raw, self.controller, self.grid), true_objects(true, self.grid))
         out = {k: v / max(len(index), 1) for k, v in sums.items()}
         if "map_iou" in out:
@@ -190,13 +212,18 @@ class Trainer:
         return out
 
     def state(self) -> dict:
-        """What a checkpoint needs to resume: optimiser, schedule, counters and the torch RNG."""
-        return {"optimizer": self.optimizer.state_dict(), "scheduler": self.scheduler.state_dict(),
-                "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state(), "best": self.best}
+        """What a checkpoint needs to resume: optimiser, schedule, counters and the torch RNG (on a GPU: its too)."""
+        state = {"optimizer": self.optimizer.state_dict(), "scheduler": self.scheduler.state_dict(),
+                 "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state(), "best": self.best}
+        if self.device.type == "cuda":
+            state["cuda_rng"] = torch.cuda.get_rng_state(self.device)
+        return state
 
     def load_state(self, state: dict) -> None:
         self.optimizer.load_state_dict(state["optimizer"])
         self.scheduler.load_state_dict(state["scheduler"])
         self.step, self.epoch = int(state["step"]), int(state["epoch"])
         torch.set_rng_state(state["torch_rng"])
+        if self.device.type == "cuda" and "cuda_rng" in state:  # a run resumed on another kind of device: the CPU's
+            torch.cuda.set_rng_state(state["cuda_rng"], self.device)
         self.best = state.get("best")
