@@ -1,0 +1,70 @@
+"""The pre-trained learner's ablation table: each step of its recipe on the same Town05 routes, what it bought.
+
+    python scripts/learner_ablation.py          # docs/results/learner_ablation.json -> docs/results/learner_ablation.md
+
+Each row of the manifest (``docs/results/learner_ablation.json``) names a committed evaluation: its leaderboard
+(the rows ``flows.evaluate`` wrote, long and short) and, where committed, each set's ``results.json`` (for how
+its routes ended). The table gives per route set DS, RC, collisions per km (pedestrian + vehicle + layout),
+off-lane and route deviations per km, and how many routes ended blocked or timed out; every figure is read from
+those files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import Counter
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+MANIFEST = REPO / "docs" / "results" / "learner_ablation.json"
+SETS = ("long", "short")
+COLLISIONS = ("per_km_collisions_pedestrian", "per_km_collisions_vehicle", "per_km_collisions_layout")
+
+
+def ends(results: Path) -> Counter:
+    """How the routes of one set ended (``meta.end``), and the controller's binding rule when they stood."""
+    out: Counter = Counter()
+    for rec in json.loads(results.read_text())["_checkpoint"]["records"]:
+        end = rec.get("meta", {}).get("end") or "completed"
+        rule = ((rec.get("meta", {}).get("end_cause") or {}).get("agent_last") or {}).get("reason")
+        out[f"{end} ({rule})" if rule and end != "completed" else end] += 1
+    return out
+
+
+def table(manifest: dict, root: Path) -> str:
+    """The Markdown table of the manifest's rows."""
+    head = ["| step | what changed | set | DS | RC | collisions / km | off-lane / km | route dev / km | routes ended |",
+            "|---|---|---|---:|---:|---:|---:|---:|---|"]
+    lines = []
+    for row in manifest["rows"]:
+        board = json.loads((root / row["leaderboard"]).read_text())
+        by_set = {r["route_set"]: r for r in board["rows"] if r["agent"] == "learner"}
+        for kind in SETS:
+            r = by_set.get(kind)
+            if r is None:
+                continue
+            results = row.get("results", {}).get(kind)
+            how = ", ".join(f"{n} {e}" for e, n in ends(root / results).most_common()) if results else "-"
+            lines.append(f"| {row['step']} | {row['changed']} | {kind} ({int(r['routes'])}) | {r['DS']:.2f} | {r['RC']:.2f} | "
+                         f"{sum(r[c] for c in COLLISIONS):.2f} | {r['per_km_outside_route_lanes']:.2f} | "
+                         f"{r['per_km_route_dev']:.2f} | {how} |")
+    return "\n".join(head + lines) + "\n"
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--manifest", default=str(MANIFEST))
+    ap.add_argument("--out", default=str(MANIFEST.with_suffix(".md")))
+    args = ap.parse_args(argv)
+    manifest = json.loads(Path(args.manifest).read_text())
+    text = (f"# {manifest['title']}\n\n{manifest['note']}\n\n" + table(manifest, REPO) +
+            "\n`routes ended`: each route's end, with the controller's binding rule at the end when it stood "
+            "(`meta.end_cause.agent_last.reason`). Written by `python scripts/learner_ablation.py` from the files the "
+            "manifest names.\n")
+    Path(args.out).write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
