@@ -16,7 +16,9 @@ distance ahead), objects per frame and phantom objects per frame in the ego's la
 side), ``ahead`` only centres ahead of the ego (x >= 0), the objects the controller checks.
 ``floor`` says whether the controller's rule meets issue 19's floor (precision and recall >= 0.6,
 lane phantoms <= 0.1 per frame, scope ``ahead``). Also the pooled IoU of occupied cells. Prints a
-table and writes the JSON (with ``before``: the headline of the JSON it replaces, if it was of
+table and writes the JSON (with ``conflicts``: how often the controller's conflict check on the predicted
+objects, along the frame's expert path, stops the car where the true objects would not, or misses one they
+raise, per ``parallel_snap_deg``; and ``before``: the headline of the JSON it replaces, if it was of
 another checkpoint).
 """
 
@@ -30,6 +32,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 THRESHOLDS = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
+SNAPS_DEG = (0.0, 20.0, 30.0, 45.0)  # the controller's parallel_snap_deg values whose conflict check is scored
 FLOOR = {"precision": 0.6, "recall": 0.6, "lane_phantoms_per_frame": 0.1}
 
 
@@ -61,7 +64,7 @@ def main() -> None:
     from pipelines.learner.controller import find_objects, physical_map
     from pipelines.learner.frames import load_frames
     from pipelines.learner.losses import IOU_PROB, OCCUPIED_PROB
-    from pipelines.learner.map_eval import MATCH_M, MapScore, true_objects
+    from pipelines.learner.map_eval import MATCH_M, ConflictScore, MapScore, true_objects
     from pipelines.learner.spec import model_inputs
     from pipelines.params import load_params
     from pipelines.sensors.params import SensorsParams
@@ -75,12 +78,13 @@ def main() -> None:
     shards = [p for p in sorted((Path(args.data) / "sensors" / "step1").rglob("*.arrow")) if p.stem in held_out]
     frames = load_frames(shards, ck.spec, progress=False)
     rows = np.sort(np.random.default_rng(0).permutation(len(frames))[:args.frames])
-    maps = []
+    maps, paths = [], []
     inter = union = 0
     with torch.inference_mode():
         for start in range(0, len(rows), 64):
             batch = frames.batch(rows[start:start + 64])
             predicted = ck.model(model_inputs(batch, ck.spec))["density_map"].numpy()
+            paths += list(np.asarray(batch["waypoints"], np.float64))
             for raw, true in zip(predicted, np.asarray(batch["density_map"], np.float64)):
                 physical = physical_map(raw)
                 maps.append((physical, true_objects(true, grid)))
@@ -101,6 +105,16 @@ def main() -> None:
             print(f"{scope:5s} {name:10s} {str(th):10s}: precision {r['precision']:.3f} recall {r['recall']:.3f} "
                   f"objects/frame {r['objects_per_frame']:.2f} (true {r['true_objects_per_frame']:.2f}) "
                   f"lane phantoms/frame {r['lane_phantoms_per_frame']:.3f}")
+    conflicts = []
+    for snap in SNAPS_DEG:
+        cs, p = ConflictScore(), cp.model_copy(update={"parallel_snap_deg": snap})
+        for (physical, true), path in zip(maps, paths):
+            cs.add(find_objects(physical, cp.object_threshold, grid, cp.merge_radius_m, peak_threshold=cp.peak_threshold),
+                   true, path, p)
+        conflicts.append({"parallel_snap_deg": snap, **cs.summary()})
+        c = conflicts[-1]
+        print(f"conflicts, parallel_snap_deg {snap:4.0f}: false {c['false_conflicts_per_frame']:.3f}/frame, missed "
+              f"{c['missed_conflicts']} of {c['true_conflicts']} true")
     rule = next(r for r in results if r["scope"] == "ahead" and r["decoding"] == "interfuser")
     floor = {"precision": rule["precision"] >= FLOOR["precision"], "recall": rule["recall"] >= FLOOR["recall"],
              "lane_phantoms_per_frame": rule["lane_phantoms_per_frame"] <= FLOOR["lane_phantoms_per_frame"]}
@@ -114,7 +128,7 @@ def main() -> None:
            "frames_from": "step-1 frames of the checkpoint's validation routes (training towns, routes held out)",
            "routes": sorted(held_out), "match_m": MATCH_M, "merge_radius_m": cp.merge_radius_m,
            "occupied_cell_iou": inter / union if union else 0.0, "floor": FLOOR,
-           "controller_rule_meets_floor": floor, "results": results, "before": before}
+           "controller_rule_meets_floor": floor, "results": results, "conflicts": conflicts, "before": before}
     print(f"occupied-cell IoU {doc['occupied_cell_iou']:.3f}; controller rule (ahead) meets the floor: {floor}")
     from bench.host import save
 

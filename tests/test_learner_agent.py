@@ -378,3 +378,40 @@ def test_map_score_measures_the_box_orientation_of_matched_objects():
     score.add(pred, true_objects(truth, GRID))
     s = score.summary()
     assert s["box_yaw_error_deg_median"] == pytest.approx(45.0, abs=0.5) and s["box_yaw_error_over_30deg"] == 0.5
+
+
+def test_near_parallel_boxes_are_read_parallel_and_crossing_ones_as_predicted():
+    from pipelines.learner.controller import snap_parallel
+
+    yaws = np.radians([10.0, -15.0, 170.0, -175.0, 45.0, 90.0, -120.0])
+    assert np.degrees(snap_parallel(yaws, np.zeros(1), 20.0)) == pytest.approx([0.0, 0.0, 180.0, 180.0, 45.0, 90.0, -120.0])
+    assert snap_parallel(yaws, np.zeros(1), 0.0) == pytest.approx(yaws)  # 0: every yaw as predicted
+    # a car parked at the kerb 2.7 m right of the ego's line, its box predicted 9 degrees off: no conflict when
+    # snapped (0.9 m clear of the ego's side), a conflict when read as predicted; a car across the lane stays one
+    from pipelines.learner.controller import conflict_distance
+
+    kerb = objects((7.0, -2.7, np.radians(9.0), 0.0))
+    snapped = P.model_copy(update={"parallel_snap_deg": 20.0})
+    assert conflict_distance(kerb, straight(4.0), snapped) is None
+    assert conflict_distance(kerb, straight(4.0), P.model_copy(update={"parallel_snap_deg": 0.0})) is not None
+    # the next lane's car 3.2 m left, 12 degrees off at 8 m/s: rolled forward along its yaw it would cut in
+    next_lane = objects((2.0, 3.2, np.radians(-12.0), 8.0))
+    assert conflict_distance(next_lane, straight(8.0), snapped) is None
+    assert conflict_distance(next_lane, straight(8.0), P.model_copy(update={"parallel_snap_deg": 0.0})) is not None
+    across = objects((7.0, -2.7, np.radians(60.0), 0.0))
+    assert conflict_distance(across, straight(4.0), snapped) is not None
+
+
+def test_conflict_score_counts_false_and_missed_stops_against_the_true_map():
+    from pipelines.learner.map_eval import ConflictScore
+
+    true_kerb, true_ahead = objects((7.0, -2.7, 0.0, 0.0)), objects((9.0, 0.0, 0.0, 0.0))
+    predicted_kerb = objects((7.0, -2.7, np.radians(9.0), 0.0))  # the kerb car, its box 9 degrees off
+    for snap, false in ((0.0, 1), (20.0, 0)):
+        score = ConflictScore()
+        score.add(predicted_kerb, true_kerb, straight(4.0), P.model_copy(update={"parallel_snap_deg": snap}))
+        score.add(objects(), true_ahead, straight(4.0), P)  # a car ahead the map missed
+        score.add(true_ahead, true_ahead, straight(4.0), P)  # and one it found
+        s = score.summary()
+        assert (score.frames, score.false, score.missed, score.both) == (3, false, 1, 1)
+        assert s["missed_share"] == 0.5 and s["false_conflicts_per_frame"] == pytest.approx(false / 3)

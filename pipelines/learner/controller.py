@@ -13,9 +13,11 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   ``merge_radius_m`` merge into the most probable one. Objects whose centre is behind the ego (x < 0)
   are dropped;
 * conflicts: at t = 0, ``rollout_dt``, ... ``horizon_s`` each object moves at its speed along its
-  yaw, and the ego is at its predicted path at the same time (its centre now at t = 0, waypoint
+  yaw (a yaw within ``parallel_snap_deg`` of the ego's heading, or its reverse, taken as exactly that: the
+  map's yaw error would roll the next lane's traffic into the ego's path), and the ego is at its predicted path at the same time (its centre now at t = 0, waypoint
   k at ``(k + 1) * waypoint_dt``, linear in between, heading along the path). In the frame of the
-  ego's path at that time, an object is in conflict when its box (projected on the path axes)
+  ego's path at that time, an object is in conflict when its box (projected on the path axes, its yaw
+  snapped to the path's heading the same way)
   comes within ``ego_half_width + safety_margin_m`` laterally and ``ego_half_length``
   longitudinally. The conflict distance ``d`` is the arc length along the path to where the
   ego's front meets that box (the smallest over all conflicts); the speed cap is
@@ -214,6 +216,21 @@ def ego_path(waypoints: np.ndarray, times: np.ndarray, waypoint_dt: float, min_h
                    np.interp(times, pt_times, s))
 
 
+def snap_parallel(yaw, reference, snap_deg: float) -> np.ndarray:
+    """``yaw`` turned onto ``reference`` (or its reverse) where it is within ``snap_deg`` of it, else kept.
+
+    The map's yaw of a car heading as the ego does is off by ~14 degrees (median, bench/map_decoding.py); read as
+    it is, a car parked at the kerb 2.7 m beside the ego's centre line reaches into its path box, and a car in the
+    next lane rolled forward 3 s drifts into it.
+    """
+    yaw, reference = np.broadcast_arrays(np.asarray(yaw, np.float64), np.asarray(reference, np.float64))
+    off = wrap_angle(yaw - reference)
+    reverse = np.abs(off) > np.pi / 2
+    folded = np.where(reverse, wrap_angle(off - np.pi), off)
+    target = np.where(reverse, wrap_angle(reference + np.pi), reference)
+    return np.where(np.abs(folded) < np.radians(snap_deg), target, yaw)
+
+
 def conflict_distance(objects: MapObjects, waypoints: np.ndarray, p: ControllerParams) -> float | None:
     """Arc length along the ego's path to its first contact with a rolled-forward object (None without conflict).
 
@@ -224,12 +241,13 @@ def conflict_distance(objects: MapObjects, waypoints: np.ndarray, p: ControllerP
         return None
     times = np.arange(0.0, p.horizon_s + p.rollout_dt / 2, p.rollout_dt)
     path = ego_path(waypoints, times, p.waypoint_dt, p.min_heading_step_m)
-    ox = ahead.x[:, None] + ahead.speed[:, None] * np.cos(ahead.yaw)[:, None] * times
-    oy = ahead.y[:, None] + ahead.speed[:, None] * np.sin(ahead.yaw)[:, None] * times
+    heading = snap_parallel(ahead.yaw, np.zeros(1), p.parallel_snap_deg)  # near-parallel traffic keeps its lane
+    ox = ahead.x[:, None] + ahead.speed[:, None] * np.cos(heading)[:, None] * times
+    oy = ahead.y[:, None] + ahead.speed[:, None] * np.sin(heading)[:, None] * times
     c, s = np.cos(path.heading), np.sin(path.heading)
     lon = c * (ox - path.x) + s * (oy - path.y)  # (objects, times), in the frame of the ego's path
     lat = -s * (ox - path.x) + c * (oy - path.y)
-    rel = ahead.yaw[:, None] - path.heading
+    rel = snap_parallel(ahead.yaw[:, None], path.heading, p.parallel_snap_deg) - path.heading
     half_l, half_w = ahead.length[:, None] / 2, ahead.width[:, None] / 2
     extent_lon = np.abs(half_l * np.cos(rel)) + np.abs(half_w * np.sin(rel))
     extent_lat = np.abs(half_l * np.sin(rel)) + np.abs(half_w * np.cos(rel))

@@ -22,6 +22,7 @@ MATCH_M = 2.0
 LANE_HALF_WIDTH_M = 1.6
 TRUE_MERGE_M = 1.5
 RANGE_BINS_M = (0.0, 6.0, 12.0, 18.0)  # recall by distance ahead of the true object's centre
+ELONGATED = 1.5  # a true box this many times longer than wide has an orientation that matters (not a pedestrian's)
 
 
 def true_objects(physical: np.ndarray, grid: TargetsParams) -> MapObjects:
@@ -71,7 +72,7 @@ class MapScore:
     lane_fp: int = 0
     bins_true: list = field(default_factory=lambda: [0] * (len(RANGE_BINS_M) - 1))
     bins_found: list = field(default_factory=lambda: [0] * (len(RANGE_BINS_M) - 1))
-    box_yaw_errors: list = field(default_factory=list)  # rad, of each matched object
+    box_yaw_errors: list = field(default_factory=list)  # rad, of each matched object whose true box is elongated
 
     def add(self, pred: MapObjects, true: MapObjects) -> None:
         """Score one frame."""
@@ -81,7 +82,9 @@ class MapScore:
         hit = partner >= 0
         found = np.zeros(len(true), bool)
         found[partner[hit]] = True
-        self.box_yaw_errors += box_yaw_error(pred.yaw[hit], true.yaw[partner[hit]]).tolist()
+        j = partner[hit]
+        elongated = true.length[j] >= ELONGATED * true.width[j]
+        self.box_yaw_errors += box_yaw_error(pred.yaw[hit][elongated], true.yaw[j][elongated]).tolist()
         self.frames += 1
         self.tp += int(hit.sum())
         self.fp += int((~hit).sum())
@@ -104,3 +107,32 @@ class MapScore:
             lo, hi = RANGE_BINS_M[k], RANGE_BINS_M[k + 1]
             out[f"recall_x{lo:g}_{hi:g}m"] = self.bins_found[k] / self.bins_true[k] if self.bins_true[k] else None
         return out
+
+
+@dataclass
+class ConflictScore:
+    """How often the controller's conflict check (:func:`pipelines.learner.controller.conflict_distance`) on the
+    predicted objects agrees with the same check on the true ones, along each frame's target waypoints (the
+    expert's path). ``false``: the prediction stops the car where the truth does not; ``missed``: the reverse."""
+
+    frames: int = 0
+    both: int = 0
+    false: int = 0
+    missed: int = 0
+
+    def add(self, pred: MapObjects, true: MapObjects, waypoints: np.ndarray, params) -> None:
+        """Score one frame; the true objects are checked with their yaws as they are (no snapping)."""
+        from pipelines.learner.controller import conflict_distance
+
+        predicted = conflict_distance(pred, waypoints, params) is not None
+        real = conflict_distance(true, waypoints, params.model_copy(update={"parallel_snap_deg": 0.0})) is not None
+        self.frames += 1
+        self.both += predicted and real
+        self.false += predicted and not real
+        self.missed += real and not predicted
+
+    def summary(self) -> dict:
+        n, real = max(self.frames, 1), self.both + self.missed
+        return {"frames": self.frames, "true_conflicts_per_frame": real / n, "false_conflicts_per_frame": self.false / n,
+                "missed_conflicts": self.missed, "true_conflicts": real,
+                "missed_share": self.missed / real if real else None}
