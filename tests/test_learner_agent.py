@@ -279,6 +279,26 @@ def test_the_agent_drives_from_a_sensor_observation_with_a_real_tiny_model():
         assert len(rec["objects"]) == rec["n_objects"]
 
 
+def test_the_agents_traced_model_predicts_bit_for_bit_what_the_module_does():
+    """The agent runs its model traced on the first observation: every output equals the eager module's exactly,
+    past the JIT's profiling runs (it re-optimises the graph after the first calls)."""
+    from pipelines.learner.spec import model_inputs
+
+    agent = tiny_agent()
+    for k in range(6):
+        obs = runner_observation(0.1 * k, seed=k)
+        batch = {key: obs.sensors[key][None] for key in agent.required_sensors()}
+        batch.update(speed=np.array([obs.speed], np.float32), command=np.array([int(obs.command)]),
+                     target_point=np.asarray(obs.target_point, np.float32)[None])
+        with torch.inference_mode():
+            eager = {key: v[0].numpy() for key, v in agent.model(model_inputs(batch, SPEC)).items()}
+        traced = agent.predict(obs)
+        assert set(traced) == set(eager)
+        for key in eager:
+            assert np.array_equal(traced[key], eager[key]), key
+    assert agent._forward is not None
+
+
 def test_the_agent_refuses_privileged_observations_and_missing_sensors():
     agent = tiny_agent()
     agent.setup(route_info(straight_plan()))

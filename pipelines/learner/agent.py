@@ -17,6 +17,7 @@ import torch
 from pipelines.leaderboard.agents import Agent, RouteInfo, SensorObservation
 from pipelines.learner.checkpoint import Checkpoint, load_checkpoint
 from pipelines.learner.controller import SafetyController
+from pipelines.learner.model import traced_for_inference
 from pipelines.learner.params import ControllerParams
 from pipelines.learner.spec import SpecError, model_inputs
 from pipelines.sensors.params import SensorsParams
@@ -40,6 +41,7 @@ class LearnerAgent(Agent):
             raise SpecError(f"checkpoint {checkpoint.path}: its sensors' density map is {self.grid.grid_cells} cells "
                             f"wide, its model's {self.spec.grid_cells}")
         self.controller: SafetyController | None = None
+        self._forward = None  # the model traced on the first observation (same outputs, less Python per step)
         self.last_debug: dict = {}
         self._last_time: float | None = None
         self.timings = {"model": 0.0, "controller": 0.0}  # wall seconds over the route, for the closed-loop bench
@@ -71,7 +73,10 @@ class LearnerAgent(Agent):
         batch.update(speed=np.array([obs.speed], np.float32), command=np.array([int(obs.command)]),
                      target_point=np.asarray(obs.target_point, np.float32)[None])
         with torch.inference_mode():
-            outputs = self.model(model_inputs(batch, self.spec))
+            inputs = model_inputs(batch, self.spec)
+            if self._forward is None:
+                self._forward = traced_for_inference(self.model, inputs)
+            outputs = self._forward(inputs)
         return {k: v[0].numpy() for k, v in outputs.items()}
 
     def run_step(self, obs: SensorObservation) -> Control:

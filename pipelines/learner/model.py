@@ -26,6 +26,7 @@ Outputs are exactly :data:`~pipelines.learner.spec.OUTPUT_KEYS`; see :mod:`pipel
 from __future__ import annotations
 
 import math
+import warnings
 
 import torch
 from torch import Tensor, nn
@@ -232,6 +233,22 @@ class LearnerModel(nn.Module):
             "stop_sign": self.stop_sign_head(traffic).squeeze(1),
             "junction": self.junction_head(traffic).squeeze(1),
         }
+
+
+def traced_for_inference(model: LearnerModel, example: dict[str, Tensor]) -> torch.jit.ScriptModule:
+    """``model`` (in eval mode) traced on ``example`` for inference at its batch size and image shapes.
+
+    The trace runs the same aten ops in the same order, so its outputs are bit-identical to the module's; it only
+    drops Python's per-module dispatch (about a third of a batch-1 forward on one CPU thread). The checks of
+    ``_check_inputs`` run once, on ``example``: callers keep passing inputs of that shape (model_inputs checks them).
+    Call it, and the trace, under ``torch.inference_mode()``.
+    """
+    if model.training:
+        raise ValueError("traced_for_inference needs the model in eval mode (dropout and the attention fast path)")
+    with warnings.catch_warnings():  # the deprecation notice of torch.jit, and the shape checks frozen as constants
+        warnings.simplefilter("ignore", DeprecationWarning)
+        warnings.simplefilter("ignore", torch.jit.TracerWarning)
+        return torch.jit.trace(model, (example,), strict=False, check_trace=False)
 
 
 def count_parameters(model: nn.Module) -> int:
