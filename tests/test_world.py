@@ -11,7 +11,7 @@ import pytest
 from pipelines.world.network import NetworkError, plan_route, read_net
 from pipelines.world.route import Route, RouteError, read_routes
 from pipelines.world.session import EGO_ID, World
-from pipelines.world.state import ActorKind, Control, ControlKind
+from pipelines.world.state import ActorKind, Actors, Control, ControlKind
 
 
 @pytest.fixture()
@@ -67,6 +67,27 @@ def test_state_holds_every_kind_and_live_controls(world_and_plan):
     for c in state.controls:
         if c.kind == ControlKind.SIGNAL:
             assert c.state == state.tls_states[c.tls_id][c.link_index]
+
+
+def test_selected_and_joined_actors_equal_checked_ones_column_for_column(world_and_plan):
+    """select and concat skip the constructor's checks (their columns come from checked Actors): what they return
+    is what the checked constructor builds from the same columns, on a real state's live and parked actors."""
+    import dataclasses
+
+    world, plan = world_and_plan
+    state = world.start(plan)
+    for _ in range(50):
+        state = world.step(Control())
+    a = state.actors
+    parts = [a.select(a.parked), a.select(~a.parked), a.select(np.arange(len(a))[::-2]), a.select(np.zeros(len(a), bool))]
+    parts.append(parts[0].concat(parts[1]))
+    for got in parts:
+        want = Actors(**{f.name: getattr(got, f.name) for f in dataclasses.fields(Actors)})
+        for f in dataclasses.fields(Actors):
+            assert np.array_equal(getattr(got, f.name), getattr(want, f.name)), f.name
+            assert np.asarray(getattr(got, f.name)).dtype == np.asarray(getattr(want, f.name)).dtype, f.name
+    joined = parts[-1]
+    assert sorted(joined.ids) == sorted(a.ids) and len(parts[0]) > 0 and len(parts[1]) > 0
 
 
 def test_checkpoint_then_restore_replays_bit_exactly(world_and_plan, tmp_path):

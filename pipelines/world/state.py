@@ -139,23 +139,34 @@ class Actors:
             **cols,
         )
 
+    @classmethod
+    def _of_checked(cls, **columns) -> Actors:
+        """Actors from the columns of checked Actors (a selection or a concatenation of them), not checked again:
+        the renderers and criteria select and join actors several times a step."""
+        actors = object.__new__(cls)
+        for name, value in columns.items():
+            object.__setattr__(actors, name, value)
+        return actors
+
     def select(self, mask_or_index) -> Actors:
         idx = np.flatnonzero(mask_or_index) if np.asarray(mask_or_index).dtype == bool else np.asarray(mask_or_index, dtype=np.int64)
-        return Actors(
-            ids=tuple(self.ids[i] for i in idx),
+        rows = idx.tolist()
+        return Actors._of_checked(
+            ids=tuple([self.ids[i] for i in rows]),
             kind=self.kind[idx],
-            lane=tuple(self.lane[i] for i in idx),
+            x=self.x[idx], y=self.y[idx], yaw=self.yaw[idx], speed=self.speed[idx], length=self.length[idx],
+            width=self.width[idx], height=self.height[idx],
+            lane=tuple([self.lane[i] for i in rows]),
             parked=self.parked[idx],
-            **{c: getattr(self, c)[idx] for c in _ACTOR_FLOAT_COLUMNS},
         )
 
     def concat(self, other: Actors) -> Actors:
-        return Actors(
+        return Actors._of_checked(
             ids=self.ids + other.ids,
             kind=np.concatenate([self.kind, other.kind]),
+            **{c: np.concatenate([getattr(self, c), getattr(other, c)]) for c in _ACTOR_FLOAT_COLUMNS},
             lane=self.lane + other.lane,
             parked=np.concatenate([self.parked, other.parked]),
-            **{c: np.concatenate([getattr(self, c), getattr(other, c)]) for c in _ACTOR_FLOAT_COLUMNS},
         )
 
     def index(self, actor_id: str) -> int:
