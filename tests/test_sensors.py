@@ -100,6 +100,31 @@ def test_bev_from_ranges_equals_the_histogram_of_the_points():
     np.testing.assert_array_equal(li.render(st, straight_town())["lidar_bev"], bev_histogram(li.points(st, straight_town()), lp))
 
 
+def test_the_bev_cast_no_farther_than_it_reads_equals_the_full_scans_on_a_real_town(mini_town, smoke_params):
+    """render casts the rays only to bev_range (the BEV's farthest corner along the steepest ray): on a real town's
+    traffic, buildings and parked cars every cell equals the histogram of the full-range scan's points."""
+    from pipelines.world.network import plan_route
+    from pipelines.world.route import read_routes
+    from pipelines.world.session import World
+    from pipelines.world.state import Control
+
+    files, static_map, net = mini_town
+    lp = LidarParams()
+    li = Lidar(lp)
+    assert li.bev_range < lp.range_m / 2
+    plan = plan_route(net, next(r for r in read_routes(files.routes) if r.kind == "short"))
+    compared = 0
+    with World(files, smoke_params.world, seed=3, static_map=static_map) as world:
+        state = world.start(plan)
+        for step in range(120):
+            if step % 20 == 0:
+                full = bev_histogram(li.points(state, static_map), lp)
+                np.testing.assert_array_equal(li.render(state, static_map)["lidar_bev"], full)
+                compared += int(full.sum() > 100)
+            state = world.step(Control(throttle=0.4))
+    assert compared == 6 and len(state.actors) > 0
+
+
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_box_behind_another_is_hidden(backend):
     sm = straight_town()

@@ -281,6 +281,10 @@ class Lidar(Sensor):
         # unit ray directions (C, A, 3), computed once: points are range * direction + mount
         self.dirs = np.ascontiguousarray(np.stack(np.broadcast_arrays(ce * np.cos(self.az)[None], ce * np.sin(self.az)[None], se), -1))
         self.mount = np.array([p.x, p.y, p.z])
+        # the BEV reads only hits inside its rectangle: its farthest corner from the sensor (plus a metre, far beyond
+        # float32 rounding), as a range along the steepest ray; casting no farther leaves every BEV cell as it was
+        corners = np.array([(x, y) for x in (p.bev_x_min, p.bev_x_max) for y in (p.bev_y_min, p.bev_y_max)]) - self.mount[:2]
+        self.bev_range = min(p.range_m, (float(np.hypot(corners[:, 0], corners[:, 1]).max()) + 1.0) / float(np.cos(self.elev).min()))
 
     def spec(self) -> dict[str, TensorSpec]:
         rows, cols = self.params.bev_shape
@@ -289,17 +293,19 @@ class Lidar(Sensor):
             out["lidar_points"] = TensorSpec((-1, 4), "float32")  # variable number of points
         return out
 
-    def scan(self, state: WorldState, static_map: StaticMap) -> tuple[np.ndarray, np.ndarray]:
-        """Ranges (C, A) float64 (inf = no hit) and semantic labels (C, A) uint8."""
+    def scan(self, state: WorldState, static_map: StaticMap, max_range: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Ranges (C, A) float64 (inf = no hit) and semantic labels (C, A) uint8, of hits up to ``max_range``
+        (default ``range_m``; a shorter one may also miss, or report, hits beyond it)."""
         static_map = require_map(state, static_map)
         p = self.params
+        max_range = p.range_m if max_range is None else min(max_range, p.range_m)
         geom = town_geometry(static_map)
         e = state.ego
         c, s = math.cos(e.yaw), math.sin(e.yaw)
         sx, sy = e.x + c * p.x - s * p.y, e.y + s * p.x + c * p.y
         if not (math.isfinite(sx) and math.isfinite(sy)):
             raise SensorError(f"frame {frame_label(state)}: ego pose is not finite")
-        reach = p.range_m + 15.0
+        reach = max_range + 15.0
 
         def to_sensor(x, y):
             dx, dy = np.asarray(x) - sx, np.asarray(y) - sy
@@ -322,7 +328,7 @@ class Lidar(Sensor):
         if len(w):
             mid = 0.5 * (w[:, 0:2] + w[:, 2:4])
             half = 0.5 * np.hypot(w[:, 2] - w[:, 0], w[:, 3] - w[:, 1])
-            w = w[np.hypot(mid[:, 0] - sx, mid[:, 1] - sy) - half <= p.range_m]
+            w = w[np.hypot(mid[:, 0] - sx, mid[:, 1] - sy) - half <= max_range]
             x0, y0 = to_sensor(w[:, 0], w[:, 1])
             x1, y1 = to_sensor(w[:, 2], w[:, 3])
             walls = np.ascontiguousarray(np.stack([x0, y0, x1, y1, w[:, 4]], 1))
@@ -332,7 +338,7 @@ class Lidar(Sensor):
         roof_xy = np.zeros((0, 2))
         if len(geom.roof_heights):
             low = (geom.roof_heights < p.z) & (np.hypot(geom.roof_centre[:, 0] - sx, geom.roof_centre[:, 1] - sy)
-                                               - geom.roof_radius <= p.range_m)
+                                               - geom.roof_radius <= max_range)
             roof_idx = np.flatnonzero(low).astype(np.int64)
             if len(roof_idx):
                 rx, ry = to_sensor(geom.roof_xy[:, 0], geom.roof_xy[:, 1])
@@ -342,7 +348,7 @@ class Lidar(Sensor):
         C, A = len(self.elev), len(self.az)
         ranges = np.empty((C, A))
         labels = np.empty((C, A), np.uint8)
-        cast_rays(self.elev, self.az, p.z, p.range_m, boxes, walls, roof_xy, geom.roof_offsets, geom.roof_heights,
+        cast_rays(self.elev, self.az, p.z, max_range, boxes, walls, roof_xy, geom.roof_offsets, geom.roof_heights,
                   roof_idx, ranges, labels)
         return ranges, labels
 
@@ -359,6 +365,6 @@ class Lidar(Sensor):
         if self.params.keep_points:
             pts = self.points(state, static_map)
             return {"lidar_bev": bev_histogram(pts, self.params), "lidar_points": pts}
-        ranges, _ = self.scan(state, static_map)
+        ranges, _ = self.scan(state, static_map, max_range=self.bev_range)  # the BEV alone: no farther than it reads
         return {"lidar_bev": bev_from_ranges(ranges, self.dirs, self.mount, self.params)}
 
