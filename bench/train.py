@@ -123,10 +123,10 @@ def measure_closed_loop(params, checkpoint: Path, town: str, kind: str, n_routes
         plan = plan_route(net, r)
         agent, suite, targets = build_agent("learner", ep, params)
         with World(files, params.world, seed=7) as world:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             outcome, _ = run_route(world, plan, agent, ep, params.world.step_length,
                                    sensor_suite=lambda s: suite.render(s, world.static_map), targets=targets)
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         sim = outcome.meta["steps"] * params.world.step_length
         t = outcome.meta["timing_s"]
         loop = t["world"] + t["sensors"] + t["agent"] + t["criteria"]
@@ -135,6 +135,9 @@ def measure_closed_loop(params, checkpoint: Path, town: str, kind: str, n_routes
         parts["other"] = max(wall - sum(parts.values()), 0.0)
         per_route.append({"route": r.id, "sim_s": sim, "wall_s": wall, "loop_wall_s": loop,
                           "x_real_time": sim / loop if loop else 0.0, "x_real_time_with_start": sim / wall if wall else 0.0,
+                          # this process's CPU seconds (SUMO and the GL threads included): steadier than wall time when
+                          # other jobs share the cores
+                          "cpu_s": cpu, "x_real_time_cpu_with_start": sim / cpu if cpu else 0.0,
                           "rc": outcome.completion_pct if hasattr(outcome, "completion_pct") else None,
                           "share": {k: v / wall for k, v in parts.items()}, "end": outcome.to_json().get("end")})
     share = {k: statistics.median(p["share"][k] for p in per_route) for k in per_route[0]["share"]}

@@ -1,0 +1,109 @@
+"""Benchmark of the learner's closed loop alone: x real time per route process, and each part's share.
+
+    python bench/closed_loop.py [--data data] [--checkpoint PATH] [--town Town05] [--kind short] [--routes 2]
+                                [--baseline OTHER_CHECKOUT] [--repeats 2]
+
+The measurement is ``bench/train.py``'s ``measure_closed_loop`` (the learner driving with its sensors rendered every
+control step), without the training figures. Each measurement runs in its own process, as the evaluate flow runs a
+route. With ``--baseline`` the same measurement runs on the code of another checkout of the project (e.g. the main
+branch), alternating with this one ``--repeats`` times, so a comparison holds while the shared machine's speed
+drifts: each figure is the median over repeats and routes, and ``ratio`` the median of the paired ratios
+(this / baseline, same route and repeat). Wall-clock figures (``x_real_time``: simulated seconds per second of
+the loop) swing with the other jobs on the cores; ``x_real_time_cpu_with_start`` (per CPU second of the process,
+the world's start included) swings less.
+
+Prints and writes bench/results/closed_loop.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+TARGET_X_REAL_TIME = 20.0  # issue 20: at least x20 real time per route process
+FIGURES = ("x_real_time", "x_real_time_with_start", "x_real_time_cpu_with_start")
+
+
+def child(repo: Path, data: str, checkpoint: str, town: str, kind: str, routes: int) -> dict:
+    """One measurement with the pipelines and flows of ``repo`` and this checkout's measure_closed_loop."""
+    os.environ["CFD_DATA"] = data
+    sys.path.insert(0, str(repo))
+    spec = importlib.util.spec_from_file_location("closed_loop_measure", REPO / "bench" / "train.py")
+    measure = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(measure)
+    from flows.common import load
+
+    return measure.measure_closed_loop(load(), Path(checkpoint), town, kind, routes)
+
+
+def run_child(repo: Path, args) -> dict:
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--child", str(repo), "--data", args.data,
+           "--checkpoint", args.checkpoint, "--town", args.town, "--kind", args.kind, "--routes", str(args.routes)]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def summary(runs: list[dict]) -> dict:
+    """Medians over every route of every repeat: the figures and each part's share of the route's wall time."""
+    routes = [r for run in runs for r in run["routes"]]
+    doc = {k: statistics.median(r[k] for r in routes) for k in FIGURES}
+    doc["share"] = {k: statistics.median(r["share"][k] for r in routes) for k in routes[0]["share"]}
+    return doc
+
+
+def describe(name: str, s: dict) -> str:
+    return (f"{name}: x{s['x_real_time']:.1f} real time (x{s['x_real_time_with_start']:.1f} with the start, "
+            f"x{s['x_real_time_cpu_with_start']:.1f} per CPU second); shares "
+            + ", ".join(f"{k} {v:.0%}" for k, v in s["share"].items()))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", default=os.environ.get("CFD_DATA", str(REPO / "data")))
+    ap.add_argument("--checkpoint", default=None, help="default: <data>/learner/pretrained/model.pt")
+    ap.add_argument("--town", default="Town05")
+    ap.add_argument("--kind", default="short")
+    ap.add_argument("--routes", type=int, default=2)
+    ap.add_argument("--baseline", type=Path, default=None, help="another checkout of the project to compare with")
+    ap.add_argument("--repeats", type=int, default=2, help="measurements of each checkout, alternating")
+    ap.add_argument("--child", type=Path, default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    args.checkpoint = args.checkpoint or str(Path(args.data) / "learner" / "pretrained" / "model.pt")
+    if args.child is not None:
+        print(json.dumps(child(args.child, args.data, args.checkpoint, args.town, args.kind, args.routes), default=float))
+        return
+    if not Path(args.checkpoint).exists():
+        raise SystemExit(f"no checkpoint at {args.checkpoint}: train one (dvc repro pretrain) or pass --checkpoint")
+    trees = {"this": REPO} | ({"baseline": args.baseline.resolve()} if args.baseline else {})
+    runs: dict[str, list[dict]] = {name: [] for name in trees}
+    for k in range(args.repeats):
+        for name, repo in (reversed(trees.items()) if k % 2 else trees.items()):  # alternate which goes first
+            runs[name].append(run_child(repo, args))
+            print(f"repeat {k + 1}/{args.repeats} {name}: " + ", ".join(
+                f"{r['route']} x{r['x_real_time']:.1f}" for r in runs[name][-1]["routes"]), flush=True)
+    result = {"town": args.town, "kind": args.kind, "routes_per_run": args.routes, "repeats": args.repeats,
+              "checkpoint": args.checkpoint, "target_x_real_time": TARGET_X_REAL_TIME,
+              "this": {**summary(runs["this"]), "runs": runs["this"]}}
+    print(describe("this checkout", result["this"]))
+    if args.baseline:
+        result["baseline"] = {"repo": str(trees["baseline"]), **summary(runs["baseline"]), "runs": runs["baseline"]}
+        pairs = [(a, b) for ra, rb in zip(runs["this"], runs["baseline"]) for a, b in zip(ra["routes"], rb["routes"])]
+        result["ratio"] = {k: statistics.median(a[k] / b[k] for a, b in pairs) for k in FIGURES}
+        print(describe("baseline", result["baseline"]))
+        print("this / baseline (median of paired ratios): " + ", ".join(f"{k} {v:.2f}" for k, v in result["ratio"].items()))
+    result["meets_target"] = result["this"]["x_real_time"] >= TARGET_X_REAL_TIME
+    sys.path.insert(0, str(REPO))
+    from bench.host import save
+
+    save(REPO / "bench" / "results" / "closed_loop.json", result)
+
+
+if __name__ == "__main__":
+    main()
