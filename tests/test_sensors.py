@@ -126,6 +126,35 @@ def test_the_bev_cast_no_farther_than_it_reads_equals_the_full_scans_on_a_real_t
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
+def test_a_camera_drawing_the_boxes_built_for_a_wider_one_draws_what_it_would_alone(backend, mini_town, smoke_params):
+    """The front camera (150 m) builds the frame's actor and lamp boxes; the focus camera (80 m, same point) takes
+    those within its reach: its image equals the one drawn from boxes built for it alone, on a real town's traffic."""
+    from pipelines.sensors import scene
+    from pipelines.world.network import plan_route
+    from pipelines.world.route import read_routes
+    from pipelines.world.session import World
+    from pipelines.world.state import Control
+
+    files, static_map, net = mini_town
+    front, focus = (Camera(c, backend) for c in smoke_params.sensors.all_cameras()[:2])
+    assert front.params.max_distance > focus.params.max_distance and (front.params.x, front.params.y) == (focus.params.x, focus.params.y)
+    plan = plan_route(net, next(r for r in read_routes(files.routes) if r.kind == "short"))
+    with World(files, smoke_params.world, seed=3, static_map=static_map) as world:
+        state = world.start(plan)
+        for step in range(80):
+            if step % 20 == 0:
+                front.render(state, static_map)
+                assert scene._last_dynamic[1].radius == front.params.max_distance
+                shared = focus.render(state, static_map)["focus_rgb"]
+                assert scene._last_dynamic[1].radius == front.params.max_distance  # focus took the front's boxes
+                scene._last_dynamic = (((), None), None)
+                np.testing.assert_array_equal(shared, focus.render(state, static_map)["focus_rgb"])
+                assert scene._last_dynamic[1].radius == focus.params.max_distance
+            state = world.step(Control(throttle=0.4))
+    assert len(scene.scene_actors(state, static_map)) > 0
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_box_behind_another_is_hidden(backend):
     sm = straight_town()
     truck = actor(0, ActorKind.VEHICLE, 10.0, 0.0, length=6.0, width=2.5, height=3.2)

@@ -270,14 +270,21 @@ def actor_sem(kind: np.ndarray) -> np.ndarray:
 
 def lamp_boxes(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarray, near_xy, radius: float) -> np.ndarray:
     """Lit lamps of the signal heads within ``radius``: (L, 10) cx, cy, yaw, l, w, z0, z1, r, g, b."""
+    return _lamps_near(state, static_map, heads_xyzyaw, near_xy, radius)[0]
+
+
+def _lamps_near(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarray, near_xy,
+                radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`lamp_boxes` and the distance of each lamp's head from ``near_xy``."""
     if len(heads_xyzyaw) == 0:
-        return np.zeros((0, 10))
-    near = np.flatnonzero(np.hypot(heads_xyzyaw[:, 0] - near_xy[0], heads_xyzyaw[:, 1] - near_xy[1]) <= radius)
+        return np.zeros((0, 10)), np.zeros(0)
+    dist = np.hypot(heads_xyzyaw[:, 0] - near_xy[0], heads_xyzyaw[:, 1] - near_xy[1])
+    near = np.flatnonzero(dist <= radius)
     heads, tls = static_map.signal_heads, state.tls_states
     lamps = [lamp_of_state(_link_state(tls.get(heads[i].tls_id, ""), heads[i].link_index)) for i in near]
     lit = [k for k, lamp in enumerate(lamps) if lamp is not None]
     if not lit:
-        return np.zeros((0, 10))
+        return np.zeros((0, 10)), np.zeros(0)
     h = heads_xyzyaw[near[lit]]
     names = [lamps[k] for k in lit]
     zc = h[:, 2] + np.array([LAMP_OFFSETS[n] for n in names])
@@ -289,30 +296,74 @@ def lamp_boxes(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarra
     out[:, 3], out[:, 4] = LAMP_DEPTH, LAMP_SIZE
     out[:, 5], out[:, 6] = zc - LAMP_SIZE / 2, zc + LAMP_SIZE / 2
     out[:, 7:10] = [LAMP_RGB[n] for n in names]
-    return out
+    return out, dist[near[lit]]
 
 
 def _link_state(states: str, index: int) -> str:
     return states[index] if 0 <= index < len(states) else "o"
 
 
-def dynamic_mesh(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarray, near_xy, radius: float) -> Mesh:
-    """Actors (3-D boxes of their real size, coloured by kind) and lit signal lamps near ``near_xy``."""
+@dataclass
+class _DynamicParts:
+    """A frame's actor boxes (12 triangles each) and lit lamps near a point, with each one's distance from it."""
+
+    radius: float
+    actor_dist: np.ndarray
+    actors: Mesh
+    lamp_dist: np.ndarray
+    lamps: Mesh
+
+    def within(self, radius: float) -> Mesh:
+        """What :func:`dynamic_mesh` builds for ``radius`` (at most the parts' own) at the same point, box for box."""
+        keep_actors, keep_lamps = self.actor_dist <= radius + 10.0, self.lamp_dist <= radius
+        return Mesh.concat([_boxes(self.actors, keep_actors), _boxes(self.lamps, keep_lamps)])
+
+
+def _boxes(mesh: Mesh, keep: np.ndarray) -> Mesh:
+    """The boxes of a mesh of 12-triangle boxes where ``keep`` holds."""
+    if keep.all():
+        return mesh
+    tri = np.repeat(keep, 12)
+    return Mesh(mesh.tris[tri], mesh.rgb[tri], mesh.sem[tri])
+
+
+def _dynamic_parts(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarray, near_xy, radius: float) -> _DynamicParts:
     act = scene_actors(state, static_map)
-    parts = []
+    actors, actor_dist = Mesh.empty(), np.zeros(0)
     if len(act):
-        keep = np.hypot(act.x - near_xy[0], act.y - near_xy[1]) <= radius + 10.0
+        dist = np.hypot(act.x - near_xy[0], act.y - near_xy[1])
+        keep = dist <= radius + 10.0
         if keep.any():
             a = act.select(keep)
-            parts.append(box_mesh(a.x, a.y, a.yaw, a.length, a.width, np.zeros(len(a)), a.height,
-                                  actor_rgb(a.kind), actor_sem(a.kind)))
-    lamps = lamp_boxes(state, static_map, heads_xyzyaw, near_xy, radius)
+            actors, actor_dist = box_mesh(a.x, a.y, a.yaw, a.length, a.width, np.zeros(len(a)), a.height,
+                                          actor_rgb(a.kind), actor_sem(a.kind)), dist[keep]
+    lamps, lamp_dist = _lamps_near(state, static_map, heads_xyzyaw, near_xy, radius)
+    lamp_mesh = Mesh.empty()
     if len(lamps):
         tris = box_triangles(lamps[:, 0], lamps[:, 1], lamps[:, 2], lamps[:, 3], lamps[:, 4], lamps[:, 5], lamps[:, 6])
         # lamps are emissive: no shading, so a lit head shows its pure colour
         rgb = np.repeat(lamps[:, 7:10], 12, axis=0).astype(np.uint8)
-        parts.append(Mesh(tris, rgb, np.full(len(tris), Sem.TRAFFIC_LIGHT, np.uint8)))
-    return Mesh.concat(parts)
+        lamp_mesh = Mesh(tris, rgb, np.full(len(tris), Sem.TRAFFIC_LIGHT, np.uint8))
+    return _DynamicParts(radius, actor_dist, actors, lamp_dist, lamp_mesh)
+
+
+# the last frame's parts, with the objects they were built from (held: identity cannot be reused) and the point
+_last_dynamic: tuple = (((), None), None)
+
+
+def dynamic_mesh(state: WorldState, static_map: StaticMap, heads_xyzyaw: np.ndarray, near_xy, radius: float) -> Mesh:
+    """Actors (3-D boxes of their real size, coloured by kind) and lit signal lamps near ``near_xy``.
+
+    A frame's cameras share one build: a camera at the same point with a radius no longer than the first one's takes
+    the first one's boxes within its radius (the default front and focus cameras sit at one point)."""
+    global _last_dynamic
+    objects, point = (state.actors, state.tls_states, static_map, heads_xyzyaw), (float(near_xy[0]), float(near_xy[1]))
+    (held, held_point), parts = _last_dynamic
+    if not (len(held) == len(objects) and all(a is b for a, b in zip(held, objects)) and held_point == point
+            and radius <= parts.radius):
+        parts = _dynamic_parts(state, static_map, heads_xyzyaw, near_xy, radius)
+        _last_dynamic = ((objects, point), parts)
+    return parts.within(radius)
 
 
 # ---------------------------------------------------------------------- per-town cache
