@@ -326,9 +326,8 @@ class Lidar(Sensor):
         boxes = np.ascontiguousarray(np.concatenate(parts)) if parts else np.zeros((0, 8))
         w = geom.walls
         if len(w):
-            mid = 0.5 * (w[:, 0:2] + w[:, 2:4])
-            half = 0.5 * np.hypot(w[:, 2] - w[:, 0], w[:, 3] - w[:, 1])
-            w = w[np.hypot(mid[:, 0] - sx, mid[:, 1] - sy) - half <= max_range]
+            mid = geom.wall_mid
+            w = w[np.hypot(mid[:, 0] - sx, mid[:, 1] - sy) - geom.wall_half <= max_range]
             x0, y0 = to_sensor(w[:, 0], w[:, 1])
             x1, y1 = to_sensor(w[:, 2], w[:, 3])
             walls = np.ascontiguousarray(np.stack([x0, y0, x1, y1, w[:, 4]], 1))

@@ -389,6 +389,9 @@ class TownGeometry:
             offs.append(offs[-1] + len(ring))
             heights.append(float(h))
         self.walls = np.array(walls, np.float64).reshape(-1, 6)  # x0, y0, x1, y1, height, building index
+        w = self.walls  # each wall's midpoint and half length: the LiDAR's per-frame range test reads them
+        self.wall_mid = 0.5 * (w[:, 0:2] + w[:, 2:4])
+        self.wall_half = 0.5 * np.hypot(w[:, 2] - w[:, 0], w[:, 3] - w[:, 1])
         self.roof_xy = np.concatenate(polys) if polys else np.zeros((0, 2))
         self.roof_offsets = np.array(offs, np.int64)
         self.roof_heights = np.array(heights, np.float64)
