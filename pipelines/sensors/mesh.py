@@ -94,12 +94,20 @@ def box_mesh(cx, cy, yaw, length, width, z0, z1, rgb, sem) -> Mesh:
     return Mesh(tris, col, sem.copy())
 
 
+def _row_norms(v: np.ndarray, keepdims: bool = False) -> np.ndarray:
+    """np.linalg.norm(v, axis=1) by its own expression (same values), without its dispatch: towns build thousands of
+    small polylines."""
+    return np.sqrt(np.add.reduce(v * v, axis=1, keepdims=keepdims))
+
+
 def _vertex_normals(shape: np.ndarray) -> np.ndarray:
-    d = np.diff(shape, axis=0)
-    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    d = shape[1:] - shape[:-1]
+    d /= np.maximum(_row_norms(d, keepdims=True), 1e-12)
     t = np.concatenate([d[:1], d[:-1] + d[1:], d[-1:]])
-    t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
-    return np.stack([-t[:, 1], t[:, 0]], 1)  # left normal
+    t /= np.maximum(_row_norms(t, keepdims=True), 1e-12)
+    normal = np.empty_like(t)  # the left normal
+    normal[:, 0], normal[:, 1] = -t[:, 1], t[:, 0]
+    return normal
 
 
 def strip_triangles(shape: np.ndarray, left: float, right: float, z: float) -> np.ndarray:
@@ -109,11 +117,12 @@ def strip_triangles(shape: np.ndarray, left: float, right: float, z: float) -> n
         return np.zeros((0, 3, 3))
     nrm = _vertex_normals(shape)
     a, b = shape + nrm * left, shape + nrm * right
-    za = np.full((len(shape), 1), z)
-    a3, b3 = np.hstack([a, za]), np.hstack([b, za])
-    t1 = np.stack([a3[:-1], b3[:-1], b3[1:]], 1)
-    t2 = np.stack([a3[:-1], b3[1:], a3[1:]], 1)
-    return np.concatenate([t1, t2])
+    m = len(shape) - 1
+    out = np.empty((2 * m, 3, 3))  # (a_i, b_i, b_i+1) for every segment, then (a_i, b_i+1, a_i+1)
+    out[:, :, 2] = z
+    out[:m, 0, :2], out[:m, 1, :2], out[:m, 2, :2] = a[:-1], b[:-1], b[1:]
+    out[m:, 0, :2], out[m:, 1, :2], out[m:, 2, :2] = a[:-1], b[1:], a[1:]
+    return out
 
 
 def wall_triangles(line: np.ndarray, z0: float, z1: float) -> np.ndarray:
@@ -123,9 +132,12 @@ def wall_triangles(line: np.ndarray, z0: float, z1: float) -> np.ndarray:
         return np.zeros((0, 3, 3))
     p, q = line[:-1], line[1:]
     n = len(p)
-    lo_p, hi_p = np.hstack([p, np.full((n, 1), z0)]), np.hstack([p, np.full((n, 1), z1)])
-    lo_q, hi_q = np.hstack([q, np.full((n, 1), z0)]), np.hstack([q, np.full((n, 1), z1)])
-    return np.concatenate([np.stack([lo_p, lo_q, hi_q], 1), np.stack([lo_p, hi_q, hi_p], 1)])
+    out = np.empty((2 * n, 3, 3))  # (p low, q low, q high) for every segment, then (p low, q high, p high)
+    out[:n, 0, :2], out[:n, 1, :2], out[:n, 2, :2] = p, q, q
+    out[n:, 0, :2], out[n:, 1, :2], out[n:, 2, :2] = p, q, p
+    out[:n, 0, 2], out[:n, 1, 2], out[:n, 2, 2] = z0, z0, z1
+    out[n:, 0, 2], out[n:, 1, 2], out[n:, 2, 2] = z0, z1, z1
+    return out
 
 
 def dedupe(shape: np.ndarray) -> np.ndarray:
@@ -133,7 +145,7 @@ def dedupe(shape: np.ndarray) -> np.ndarray:
     shape = np.asarray(shape, np.float64)
     if len(shape) < 2:
         return shape
-    keep = np.concatenate([[True], np.linalg.norm(np.diff(shape, axis=0), axis=1) > 1e-6])
+    keep = np.concatenate([[True], _row_norms(shape[1:] - shape[:-1]) > 1e-6])
     return shape[keep]
 
 
