@@ -380,3 +380,36 @@ def test_every_signalled_approach_has_a_far_side_head_off_the_carriageway():
         assert ahead > 5.0, (h, twin)
         assert abs(np.sin(h.yaw - twin.yaw)) < 1e-9 and np.cos(h.yaw - twin.yaw) > 0  # both face the approach
         assert not _on_car_lane(lanes, h.x, h.y)
+
+
+def test_mesh_primitives_build_the_triangles_of_their_stacked_formulation():
+    """strip_triangles and wall_triangles fill their arrays in place: bit for bit the triangles stacked from the band's
+    edges (np.linalg.norm's normals, hstack/stack), on polylines with repeated points and integer heights."""
+    from pipelines.sensors.mesh import _vertex_normals, dedupe, strip_triangles, wall_triangles
+
+    def stacked_strip(shape, left, right, z):
+        shape = dedupe(shape)
+        d = np.diff(shape, axis=0)
+        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+        t = np.concatenate([d[:1], d[:-1] + d[1:], d[-1:]])
+        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
+        nrm = np.stack([-t[:, 1], t[:, 0]], 1)
+        np.testing.assert_array_equal(_vertex_normals(shape), nrm)
+        za = np.full((len(shape), 1), z)
+        a3, b3 = np.hstack([shape + nrm * left, za]), np.hstack([shape + nrm * right, za])
+        return np.concatenate([np.stack([a3[:-1], b3[:-1], b3[1:]], 1), np.stack([a3[:-1], b3[1:], a3[1:]], 1)])
+
+    def stacked_wall(p, q, z0, z1):
+        n = len(p)
+        lo_p, hi_p = np.hstack([p, np.full((n, 1), z0)]), np.hstack([p, np.full((n, 1), z1)])
+        lo_q, hi_q = np.hstack([q, np.full((n, 1), z0)]), np.hstack([q, np.full((n, 1), z1)])
+        return np.concatenate([np.stack([lo_p, lo_q, hi_q], 1), np.stack([lo_p, hi_q, hi_p], 1)])
+
+    rng = np.random.default_rng(0)
+    for n in (3, 4, 7, 40):
+        line = np.cumsum(rng.normal(0.0, 5.0, (n, 2)), 0) + 1000.0
+        line[n // 2] = line[n // 2 - 1]  # a repeated point
+        for left, right, z in ((1.6, -1.6, 0), (0.075, -0.075, 0.02), (3.0, 0.5, 0.15)):
+            np.testing.assert_array_equal(strip_triangles(line, left, right, z), stacked_strip(line, left, right, z))
+        for z0, z1 in ((0, 12), (0.0, 0.15)):
+            np.testing.assert_array_equal(wall_triangles(line, z0, z1), stacked_wall(line[:-1], line[1:], z0, z1))
