@@ -100,6 +100,60 @@ def test_bev_from_ranges_equals_the_histogram_of_the_points():
     np.testing.assert_array_equal(li.render(st, straight_town())["lidar_bev"], bev_histogram(li.points(st, straight_town()), lp))
 
 
+def test_the_bev_cast_no_farther_than_it_reads_equals_the_full_scans_on_a_real_town(mini_town, smoke_params):
+    """render casts the rays only to bev_range (the BEV's farthest corner along the steepest ray): on a real town's
+    traffic, buildings and parked cars every cell equals the histogram of the full-range scan's points."""
+    from pipelines.world.network import plan_route
+    from pipelines.world.route import read_routes
+    from pipelines.world.session import World
+    from pipelines.world.state import Control
+
+    files, static_map, net = mini_town
+    lp = LidarParams()
+    li = Lidar(lp)
+    assert li.bev_range < lp.range_m / 2
+    plan = plan_route(net, next(r for r in read_routes(files.routes) if r.kind == "short"))
+    compared = 0
+    with World(files, smoke_params.world, seed=3, static_map=static_map) as world:
+        state = world.start(plan)
+        for step in range(120):
+            if step % 20 == 0:
+                full = bev_histogram(li.points(state, static_map), lp)
+                np.testing.assert_array_equal(li.render(state, static_map)["lidar_bev"], full)
+                compared += int(full.sum() > 100)
+            state = world.step(Control(throttle=0.4))
+    assert compared == 6 and len(state.actors) > 0
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_camera_drawing_the_boxes_built_for_a_wider_one_draws_what_it_would_alone(backend, mini_town, smoke_params):
+    """The front camera (150 m) builds the frame's actor and lamp boxes; the focus camera (80 m, same point) takes
+    those within its reach: its image equals the one drawn from boxes built for it alone, on a real town's traffic."""
+    from pipelines.sensors import scene
+    from pipelines.world.network import plan_route
+    from pipelines.world.route import read_routes
+    from pipelines.world.session import World
+    from pipelines.world.state import Control
+
+    files, static_map, net = mini_town
+    front, focus = (Camera(c, backend) for c in smoke_params.sensors.all_cameras()[:2])
+    assert front.params.max_distance > focus.params.max_distance and (front.params.x, front.params.y) == (focus.params.x, focus.params.y)
+    plan = plan_route(net, next(r for r in read_routes(files.routes) if r.kind == "short"))
+    with World(files, smoke_params.world, seed=3, static_map=static_map) as world:
+        state = world.start(plan)
+        for step in range(80):
+            if step % 20 == 0:
+                front.render(state, static_map)
+                assert scene._last_dynamic[1].radius == front.params.max_distance
+                shared = focus.render(state, static_map)["focus_rgb"]
+                assert scene._last_dynamic[1].radius == front.params.max_distance  # focus took the front's boxes
+                scene._last_dynamic = (((), None), None)
+                np.testing.assert_array_equal(shared, focus.render(state, static_map)["focus_rgb"])
+                assert scene._last_dynamic[1].radius == focus.params.max_distance
+            state = world.step(Control(throttle=0.4))
+    assert len(scene.scene_actors(state, static_map)) > 0
+
+
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_box_behind_another_is_hidden(backend):
     sm = straight_town()
@@ -326,3 +380,36 @@ def test_every_signalled_approach_has_a_far_side_head_off_the_carriageway():
         assert ahead > 5.0, (h, twin)
         assert abs(np.sin(h.yaw - twin.yaw)) < 1e-9 and np.cos(h.yaw - twin.yaw) > 0  # both face the approach
         assert not _on_car_lane(lanes, h.x, h.y)
+
+
+def test_mesh_primitives_build_the_triangles_of_their_stacked_formulation():
+    """strip_triangles and wall_triangles fill their arrays in place: bit for bit the triangles stacked from the band's
+    edges (np.linalg.norm's normals, hstack/stack), on polylines with repeated points and integer heights."""
+    from pipelines.sensors.mesh import _vertex_normals, dedupe, strip_triangles, wall_triangles
+
+    def stacked_strip(shape, left, right, z):
+        shape = dedupe(shape)
+        d = np.diff(shape, axis=0)
+        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+        t = np.concatenate([d[:1], d[:-1] + d[1:], d[-1:]])
+        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
+        nrm = np.stack([-t[:, 1], t[:, 0]], 1)
+        np.testing.assert_array_equal(_vertex_normals(shape), nrm)
+        za = np.full((len(shape), 1), z)
+        a3, b3 = np.hstack([shape + nrm * left, za]), np.hstack([shape + nrm * right, za])
+        return np.concatenate([np.stack([a3[:-1], b3[:-1], b3[1:]], 1), np.stack([a3[:-1], b3[1:], a3[1:]], 1)])
+
+    def stacked_wall(p, q, z0, z1):
+        n = len(p)
+        lo_p, hi_p = np.hstack([p, np.full((n, 1), z0)]), np.hstack([p, np.full((n, 1), z1)])
+        lo_q, hi_q = np.hstack([q, np.full((n, 1), z0)]), np.hstack([q, np.full((n, 1), z1)])
+        return np.concatenate([np.stack([lo_p, lo_q, hi_q], 1), np.stack([lo_p, hi_q, hi_p], 1)])
+
+    rng = np.random.default_rng(0)
+    for n in (3, 4, 7, 40):
+        line = np.cumsum(rng.normal(0.0, 5.0, (n, 2)), 0) + 1000.0
+        line[n // 2] = line[n // 2 - 1]  # a repeated point
+        for left, right, z in ((1.6, -1.6, 0), (0.075, -0.075, 0.02), (3.0, 0.5, 0.15)):
+            np.testing.assert_array_equal(strip_triangles(line, left, right, z), stacked_strip(line, left, right, z))
+        for z0, z1 in ((0, 12), (0.0, 0.15)):
+            np.testing.assert_array_equal(wall_triangles(line, z0, z1), stacked_wall(line[:-1], line[1:], z0, z1))
