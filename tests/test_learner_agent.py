@@ -415,7 +415,7 @@ def test_near_parallel_boxes_are_read_parallel_and_crossing_ones_as_predicted():
     assert conflict_distance(kerb, straight(4.0), snapped) is None
     assert conflict_distance(kerb, straight(4.0), P.model_copy(update={"parallel_snap_deg": 0.0})) is not None
     # the next lane's car 3.2 m left, 12 degrees off at 8 m/s: rolled forward along its yaw it would cut in
-    next_lane = objects((2.0, 3.2, np.radians(-12.0), 8.0))
+    next_lane = objects((4.0, 3.2, np.radians(-12.0), 8.0))
     assert conflict_distance(next_lane, straight(8.0), snapped) is None
     assert conflict_distance(next_lane, straight(8.0), P.model_copy(update={"parallel_snap_deg": 0.0})) is not None
     across = objects((7.0, -2.7, np.radians(60.0), 0.0))
@@ -435,3 +435,15 @@ def test_conflict_score_counts_false_and_missed_stops_against_the_true_map():
         s = score.summary()
         assert (score.frames, score.false, score.missed, score.both) == (3, false, 1, 1)
         assert s["missed_share"] == 0.5 and s["false_conflicts_per_frame"] == pytest.approx(false / 3)
+
+
+def test_a_box_beside_the_ego_does_not_hold_it_and_one_just_ahead_does():
+    from pipelines.learner.controller import conflict_distance
+
+    close = P.model_copy(update={"safety_margin_m": 1.0})  # a kerb car 2.7 m right is inside this margin
+    beside = objects((0.5, -2.7, 0.0, 0.0))  # its rear behind the ego's centre
+    assert conflict_distance(beside, straight(4.0), close) is None
+    ahead = objects((6.0, -2.7, 0.0, 0.0))  # the same car parked 6 m on: the ego brakes for it
+    assert conflict_distance(ahead, straight(4.0), close) is not None
+    faster_behind = objects((-3.0, 0.0, 0.0, 12.0))
+    assert conflict_distance(faster_behind, straight(2.0), P) is None

@@ -19,7 +19,8 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   ego's path at that time, an object is in conflict when its box (projected on the path axes, its yaw
   snapped to the path's heading the same way)
   comes within ``ego_half_width + safety_margin_m`` laterally and ``ego_half_length``
-  longitudinally. The conflict distance ``d`` is the arc length along the path to where the
+  longitudinally, its near end still ahead of the ego's centre (a box beside or behind the ego cannot be
+  kept away by braking). The conflict distance ``d`` is the arc length along the path to where the
   ego's front meets that box (the smallest over all conflicts); the speed cap is
   ``sqrt(2 * comfort_decel * max(d - stop_margin_m, 0))``;
 * red light: softmax prob of class 1 (red) > ``light_threshold`` -> desired speed 0;
@@ -253,6 +254,9 @@ def conflict_distance(objects: MapObjects, waypoints: np.ndarray, p: ControllerP
     extent_lat = np.abs(half_l * np.sin(rel)) + np.abs(half_w * np.cos(rel))
     reach_lon = extent_lon + p.ego_half_length
     conflict = (np.abs(lat) < extent_lat + p.ego_half_width + p.safety_margin_m) & (np.abs(lon) < reach_lon)
+    # a box reaching back past the ego's centre is beside or behind it: braking cannot keep it away (standing, the
+    # ego would wait for a parked car beside it for ever)
+    conflict &= lon - extent_lon > 0.0
     if not conflict.any():
         return None
     contact = np.maximum(path.s + lon - reach_lon, 0.0)  # where the ego's front meets the object's box
