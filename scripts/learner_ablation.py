@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -52,6 +53,19 @@ def table(manifest: dict, root: Path) -> str:
     return "\n".join(head + lines) + "\n"
 
 
+def what_it_hits(manifest: dict, root: Path) -> str:
+    """Each step's collisions by partner and geometry (long and short together), the report's own table."""
+    import sys
+
+    sys.path.insert(0, str(REPO))
+    from pipelines.report.tables import collision_rows, collisions_markdown
+
+    records = {f"step {row['step']}": [rec for kind in SETS if kind in row.get("results", {})
+                                       for rec in json.loads((root / row["results"][kind]).read_text())["_checkpoint"]["records"]]
+               for row in manifest["rows"] if row.get("results")}
+    return re.sub(r"^## ", "### ", collisions_markdown(collision_rows(records)), flags=re.M)  # under this page's heading
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--manifest", default=str(MANIFEST))
@@ -61,7 +75,9 @@ def main(argv=None) -> None:
     text = (f"# {manifest['title']}\n\n{manifest['note']}\n\n" + table(manifest, REPO) +
             "\n`routes ended`: each route's end, with the controller's binding rule at the end when it stood "
             "(`meta.end_cause.agent_last.reason`). Written by `python scripts/learner_ablation.py` from the files the "
-            "manifest names.\n")
+            "manifest names.\n\n## What each step hits\n\nLong and short routes together, from each collision's cause "
+            "(`meta.collisions`); 'Map had it': the object map had the partner within 2.5 m of its place in the 2 s "
+            "before.\n\n" + what_it_hits(manifest, REPO))
     Path(args.out).write_text(text)
     print(text)
 

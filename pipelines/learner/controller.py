@@ -220,9 +220,9 @@ def ego_path(waypoints: np.ndarray, times: np.ndarray, waypoint_dt: float, min_h
 def snap_parallel(yaw, reference, snap_deg: float) -> np.ndarray:
     """``yaw`` turned onto ``reference`` (or its reverse) where it is within ``snap_deg`` of it, else kept.
 
-    The map's yaw of a car heading as the ego does is off by ~14 degrees (median, bench/map_decoding.py); read as
-    it is, a car parked at the kerb 2.7 m beside the ego's centre line reaches into its path box, and a car in the
-    next lane rolled forward 3 s drifts into it.
+    The map's box orientation of a car is off by 17 degrees (median, bench/map_decoding.py); read as it is, a car
+    parked at the kerb 2.7 m beside the ego's centre line reaches into its path box, and a car in the next lane
+    rolled forward 3 s drifts into it.
     """
     yaw, reference = np.broadcast_arrays(np.asarray(yaw, np.float64), np.asarray(reference, np.float64))
     off = wrap_angle(yaw - reference)

@@ -130,10 +130,10 @@ class ControllerParams(Strict):
     ego_half_length: float = Field(2.3, gt=0, description="m; the ego's half length in the conflict check")
     parallel_snap_deg: float = Field(45.0, ge=0, le=90, description=(
         "an object's yaw within this of the ego's heading (or its reverse) is taken as parallel (traffic moves along "
-        "lanes): the map's yaw is off by 12 degrees (median) for cars heading as the ego does, 30 at the 90th "
-        "percentile, and oncoming cars come out ~35 degrees off, rolled into the ego's path. On 1,500 held-out "
-        "frames the conflicts the predicted map raises where the true map raises none: 0.125 per frame at 0, "
-        "0.088 at 20, 0.053 at 45 degrees, missing 21, 25 and 25 of the 44 true conflicts"))
+        "lanes): the map's box orientation is off by 17 degrees (median) for matched cars, by over 30 for 31 % of "
+        "them. On 600 held-out frames the conflict check on the predicted map stops the car where the true map "
+        "would not in 10.3 % of frames read as predicted, 4.7 % at 45 degrees, and misses 10 and 9 of the 14 "
+        "true conflicts (bench/results/map_decoding_circular_yaw.json, conflicts)"))
     merge_radius_m: float = Field(1.0, ge=0, description="map cells whose object centres are this close are one object")
     min_heading_step_m: float = Field(0.2, ge=0, description="a path step shorter than this keeps the previous heading")
 
