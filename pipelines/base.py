@@ -33,3 +33,7 @@ def _device_name(value: str) -> str:
 # where torch computes: auto (CUDA when torch sees a GPU, else the CPU), cpu, cuda or cuda:N; checked against the
 # machine only when used (pipelines/learner/device.py: resolve_device), so params validate on any machine
 Device = Annotated[str, AfterValidator(_device_name)]
+
+
+class ParamsError(ValueError):
+    """Params that do not validate or cannot be used here: the message names the key (and the file)."""

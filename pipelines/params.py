@@ -16,7 +16,7 @@ from pathlib import Path
 import yaml
 from pydantic import ValidationError, field_validator
 
-from pipelines.base import Strict
+from pipelines.base import ParamsError, Strict  # noqa: F401 - ParamsError is this module's error too
 from pipelines.collect.params import CollectParams
 from pipelines.counterfactual.params import CFParams
 from pipelines.expert.params import ExpertParams
@@ -29,10 +29,6 @@ from pipelines.student.params import StudentParams
 from pipelines.world.params import TownsParams, WorldParams
 
 DEFAULT_PARAMS = Path("params.yaml")
-
-
-class ParamsError(ValueError):
-    """A params file that does not validate: the message names the key and the file."""
 
 
 class Params(Strict):

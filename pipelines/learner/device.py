@@ -17,7 +17,7 @@ import numpy as np
 import torch
 import torch.distributed as dist
 
-from pipelines.params import ParamsError
+from pipelines.base import ParamsError
 
 
 class DeviceError(ParamsError):
