@@ -213,4 +213,5 @@ def test_the_yaw_error_is_measured_on_the_circle():
         attributes = torch.zeros(2, 6).index_put((torch.arange(2), torch.full((2,), YAW_ATTRIBUTE)), yaw.expand(2))
         attribute_loss(attributes, targets, torch.ones(2), occupied).backward()
         opt.step()
-    assert min(float(yaw) % 1.0, 1.0 - float(yaw) % 1.0) < 0.03
+    fitted = float(yaw.detach()) % 1.0
+    assert min(fitted, 1.0 - fitted) < 0.03

@@ -42,10 +42,13 @@ def fresh_clone(tmp_path_factory):
     _run([*git, "add", "-A"], dst, env)
     _run([*git, "commit", "-qm", "clone"], dst, env)
     _run([sys.executable, "-m", "flows.inputs"], dst, env)
-    # DVC expands the fine-tunes from the top-level seeds list, not a profile's (dvc.yaml): set it too, as `make smoke`
-    # and, as `make smoke`, every stage's flow on one Prefect server (flows.server)
+    # DVC expands the fine-tunes from the top-level seeds and arms lists, not a profile's (dvc.yaml): set them here
+    # (`make smoke` sets the seeds and keeps all four arms), and, as `make smoke`, run every stage's flow on one Prefect
+    # server (flows.server). The class-matched arm is left out: it runs the cfdriver arm's code with another drop rule
+    # (tests/test_arms.py), and its two stages cost a minute of the suite's ten
     out = _run([sys.executable, "-m", "flows.server", "--", sys.executable, "-m", "dvc", "exp", "run", "-S", "profile=smoke",
-                "-S", "finetune.seeds=[0]"], dst, env)
+                "-S", "finetune.seeds=[0]", "-S", "finetune.arms=[finetuned,cfdriver,random]",
+                "-S", "finetune.cf_arms=[cfdriver,random]"], dst, env)
     assert "prefect: server for this run at" in out and "Starting temporary server" not in out
     return dst, env, out
 
