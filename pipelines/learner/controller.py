@@ -14,8 +14,8 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   are dropped;
 * conflicts: at t = 0, ``rollout_dt``, ... ``horizon_s`` each object moves at its speed along its
   yaw (a yaw within ``parallel_snap_deg`` of the ego's heading, or its reverse, taken as exactly that: the
-  map's yaw error would roll the next lane's traffic into the ego's path), and the ego is at its predicted path at the same time (its centre now at t = 0, waypoint
-  k at ``(k + 1) * waypoint_dt``, linear in between, heading along the path). In the frame of the
+  map's yaw error would roll the next lane's traffic into the ego's path), and the ego is at its predicted
+  path at the same time (its centre now at t = 0, waypoint k at ``(k + 1) * waypoint_dt``, linear in between, heading along the path). In the frame of the
   ego's path at that time, an object is in conflict when its box (projected on the path axes, its yaw
   snapped to the path's heading the same way)
   comes within ``ego_half_width + safety_margin_m`` laterally and ``ego_half_length``

@@ -30,14 +30,6 @@ def true_objects(physical: np.ndarray, grid: TargetsParams) -> MapObjects:
     return find_objects(np.asarray(physical, np.float64), 0.0, grid, TRUE_MERGE_M)
 
 
-def match(pred: MapObjects, true: MapObjects) -> tuple[np.ndarray, np.ndarray]:
-    """Which predicted objects match a true one, and which true objects are found (greedy, most probable first)."""
-    partner = match_partners(pred, true)
-    found = np.zeros(len(true), bool)
-    found[partner[partner >= 0]] = True
-    return partner >= 0, found
-
-
 def match_partners(pred: MapObjects, true: MapObjects) -> np.ndarray:
     """For each predicted object, the index of the true object it matches, or -1 (greedy, most probable first)."""
     partner = np.full(len(pred), -1)
@@ -79,10 +71,9 @@ class MapScore:
         if self.ahead_only:
             pred, true = pred.select(pred.x >= 0.0), true.select(true.x >= 0.0)
         partner = match_partners(pred, true)
-        hit = partner >= 0
+        hit, j = partner >= 0, partner[partner >= 0]
         found = np.zeros(len(true), bool)
-        found[partner[hit]] = True
-        j = partner[hit]
+        found[j] = True
         elongated = true.length[j] >= ELONGATED * true.width[j]
         self.box_yaw_errors += box_yaw_error(pred.yaw[hit][elongated], true.yaw[j][elongated]).tolist()
         self.frames += 1
