@@ -177,6 +177,21 @@ def test_waypoints_curving_left_steer_left_and_right_steer_right():
     assert 0.0 < steer_left <= 1.0 and steer_right == pytest.approx(-steer_left) and steer_straight == 0.0
 
 
+def test_waypoints_bunched_round_a_standing_ego_steer_straight_and_leave_no_turn_for_the_start():
+    """A standing learner's waypoints (Town05_short_004 at a stop sign): read as an aim, 3 cm behind the ego and to its
+    right, they turned the wheel to full lock, and it set off turning. Under steer_min_aim_m the PID is fed 0, so the
+    first step that moves steers as a fresh controller would."""
+    bunched = np.array([[-0.1, -0.2], [-0.1, 0.1]] + [[-0.3, -0.1]] * 8)
+    read_as_aim = SafetyController(P.model_copy(update={"steer_min_aim_m": 0.0}), DT)
+    assert read_as_aim.step(prediction(bunched), 0.0, DT)[0].steer == -1.0  # the behaviour this rule removes
+    controller, fresh = SafetyController(P, DT), SafetyController(P, DT)
+    for _ in range(20):
+        assert controller.step(prediction(bunched), 0.0, DT)[0].steer == 0.0
+    x = np.arange(1, 11) * 2.0
+    left = np.stack([x, 0.08 * x ** 2], 1)
+    assert controller.step(prediction(left), 1.0, DT)[0].steer == fresh.step(prediction(left), 1.0, DT)[0].steer > 0.0
+
+
 def test_the_controller_is_deterministic_and_reset_forgets_the_route():
     rng = np.random.default_rng(1)
     preds = [prediction(straight(6.0) + rng.normal(0, 0.3, (10, 2)), rng.normal(-2, 2, (20, 20, 7)),

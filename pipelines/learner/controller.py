@@ -4,7 +4,8 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
 
 * lateral: aim at the mean of waypoints 0 and 1 (ego frame, x forward, y left); the aim angle
   ``atan2(y, x)`` divided by 90 degrees (InterFuser's normalisation) goes through the turn PID;
-  the steer is its output clipped to [-1, 1] (positive = left);
+  the steer is its output clipped to [-1, 1] (positive = left). An aim closer than
+  ``steer_min_aim_m`` (a standing learner's waypoints bunch round its centre) feeds the PID 0;
 * waypoint speed: ``|waypoint 1 - waypoint 0| / waypoint_dt`` (TransFuser's and InterFuser's rule),
   capped at ``max_speed``;
 * objects: the density map (sigmoid on the occupancy logit, attributes de-normalised) is read
@@ -305,7 +306,7 @@ class SafetyController:
         waypoints = np.asarray(pred["waypoints"], np.float64)
 
         aim = (waypoints[0] + waypoints[1]) / 2.0
-        aim_angle = math.atan2(aim[1], aim[0])
+        aim_angle = math.atan2(aim[1], aim[0]) if math.hypot(aim[0], aim[1]) >= p.steer_min_aim_m else 0.0
         steer = float(np.clip(self.turn_pid.step(aim_angle / _AIM_ANGLE_SCALE), -1.0, 1.0))
 
         waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt

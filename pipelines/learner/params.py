@@ -89,6 +89,10 @@ class ControllerParams(Strict):
     turn_ki: float = 0.75
     turn_kd: float = 0.3
     turn_window: int = Field(20, ge=1)
+    steer_min_aim_m: float = Field(1.0, ge=0, description=(
+        "m; an aim point closer than this steers straight (the turn PID is fed 0; InterFuser: below 0.01 m/s). A "
+        "standing learner's waypoints bunch round its centre, some behind it, and their aim angle turned the wheel "
+        "to full lock while it waited at a stop sign: it set off turning and left the road (Town05_short_004)"))
     speed_kp: float = 5.0
     speed_ki: float = 0.5
     speed_kd: float = 1.0
