@@ -177,6 +177,37 @@ def test_waypoints_curving_left_steer_left_and_right_steer_right():
     assert 0.0 < steer_left <= 1.0 and steer_right == pytest.approx(-steer_left) and steer_straight == 0.0
 
 
+def _radius_driven(lateral: str, radius: float, speed: float) -> float:
+    """The radius the ego's rear axle holds when the controller is fed, for 12 s, waypoints of a circle of ``radius``
+    drawn from wherever the ego is (a model predicting the turn's shape, with nothing from the road to correct it)."""
+    from pipelines.world.kinematics import VehicleModel
+
+    vm = VehicleModel()
+    hw = 0.5 * vm.wheelbase
+    phase = speed * P.waypoint_dt * np.arange(1, 11) / radius  # the rear axle's circle, from the origin heading +x
+    waypoints = np.stack([radius * np.sin(phase) + hw * np.cos(phase) - hw,
+                          radius * (1 - np.cos(phase)) + hw * np.sin(phase)], 1)  # of the ego's centre, in its frame
+    controller = SafetyController(P.model_copy(update={"lateral": lateral}), 0.1)
+    ego, rears = EgoState(x=hw, y=0.0, yaw=0.0, speed=speed), []
+    for _ in range(120):
+        ego = dataclasses.replace(vm.step(ego, controller.step(prediction(waypoints), speed, 0.1)[0], 0.1), speed=speed)
+        rears.append([ego.x - hw * np.cos(ego.yaw), ego.y - hw * np.sin(ego.yaw)])
+    pts = np.array(rears[60:])  # the steady turn: fit its circle (centre and radius by least squares)
+    a = np.c_[2 * pts, np.ones(len(pts))]
+    cx, cy, c = np.linalg.lstsq(a, (pts ** 2).sum(1), rcond=None)[0]
+    return float(np.sqrt(c + cx ** 2 + cy ** 2))
+
+
+@pytest.mark.parametrize("radius,speed", [(8.0, 4.0), (30.0, 8.0)])
+def test_pure_pursuit_drives_the_turn_its_waypoints_draw_where_interfusers_pid_does_not(radius, speed):
+    """InterFuser's PID gains were tuned on CARLA's steering range: on our car the radius it drives depends on its
+    integral's history, wide of an 8 m turn at 4 m/s and far inside a 30 m one at 8 m/s. Pure pursuit drives the
+    curvature of the waypoints it is given."""
+    pursuit, pid = _radius_driven("pure_pursuit", radius, speed), _radius_driven("pid", radius, speed)
+    assert abs(pursuit / radius - 1.0) < 0.07, pursuit
+    assert abs(pid / radius - 1.0) > 0.10, pid
+
+
 def test_waypoints_bunched_round_a_standing_ego_steer_straight_and_leave_no_turn_for_the_start():
     """A standing learner's waypoints (Town05_short_004 at a stop sign): read as an aim, 3 cm behind the ego and to its
     right, they turned the wheel to full lock, and it set off turning. Under steer_min_aim_m the PID is fed 0, so the

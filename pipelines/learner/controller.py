@@ -5,7 +5,9 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
 * lateral: aim at the mean of waypoints 0 and 1 (ego frame, x forward, y left); the aim angle
   ``atan2(y, x)`` divided by 90 degrees (InterFuser's normalisation) goes through the turn PID;
   the steer is its output clipped to [-1, 1] (positive = left). An aim closer than
-  ``steer_min_aim_m`` (a standing learner's waypoints bunch round its centre) feeds the PID 0;
+  ``steer_min_aim_m`` (a standing learner's waypoints bunch round its centre) feeds the PID 0.
+  With ``lateral: pure_pursuit`` the steer is instead the wheel angle that puts the rear axle on a
+  circle through the aim point, over the ego's steering range (the PID still steps, unused);
 * waypoint speed: ``|waypoint 1 - waypoint 0| / waypoint_dt`` (TransFuser's and InterFuser's rule),
   capped at ``max_speed``;
 * objects: the density map (sigmoid on the occupancy logit, attributes de-normalised) is read
@@ -55,6 +57,7 @@ from pipelines.learner.params import ControllerParams
 from pipelines.sensors.params import TargetsParams
 from pipelines.sensors.targets import (ENC_HALF_LENGTH_SCALE, ENC_HALF_WIDTH_SCALE, ENC_OFFSET_SCALE, ENC_SPEED_SCALE,
                                        LIGHT_RED, grid_centres)
+from pipelines.world.kinematics import VehicleModel
 from pipelines.world.state import Control, wrap_angle
 
 _AIM_ANGLE_SCALE = math.pi / 2  # InterFuser feeds the aim angle in degrees / 90 to the turn PID
@@ -270,6 +273,7 @@ class SafetyController:
     def __init__(self, params: ControllerParams, step_dt: float, grid: TargetsParams | None = None):
         """``step_dt``: the control period, used as the interval of a step whose caller measured none."""
         self.params, self.step_dt, self.grid = params, float(step_dt), grid or TargetsParams()
+        self.vehicle = VehicleModel()  # the ego's own car: the world drives it (pipelines/world/session.py)
         p = params
         self.turn_pid = PID(p.turn_kp, p.turn_ki, p.turn_kd, p.turn_window)
         self.speed_pid = PID(p.speed_kp, p.speed_ki, p.speed_kd, p.speed_window)
@@ -299,6 +303,12 @@ class SafetyController:
             return False
         return True
 
+    def _pursuit_steer(self, aim: np.ndarray) -> float:
+        """Pure pursuit: the steer whose wheel angle puts the rear axle on a circle through ``aim``."""
+        vm = self.vehicle
+        lx, ly = aim[0] + 0.5 * vm.wheelbase, aim[1]  # the aim from the rear axle (the ego frame is its centre)
+        return math.atan(2.0 * vm.wheelbase * ly / (lx * lx + ly * ly)) / vm.max_steer
+
     def step(self, pred: dict, speed: float, dt_since_last: float | None = None) -> tuple[Control, dict]:
         """One decision from one sample's predictions (numpy; see the module docstring) and the ego's speed (m/s)."""
         p = self.params
@@ -306,8 +316,14 @@ class SafetyController:
         waypoints = np.asarray(pred["waypoints"], np.float64)
 
         aim = (waypoints[0] + waypoints[1]) / 2.0
-        aim_angle = math.atan2(aim[1], aim[0]) if math.hypot(aim[0], aim[1]) >= p.steer_min_aim_m else 0.0
-        steer = float(np.clip(self.turn_pid.step(aim_angle / _AIM_ANGLE_SCALE), -1.0, 1.0))
+        readable = math.hypot(aim[0], aim[1]) >= p.steer_min_aim_m
+        aim_angle = math.atan2(aim[1], aim[0]) if readable else 0.0
+        pid_steer = self.turn_pid.step(aim_angle / _AIM_ANGLE_SCALE)  # stepped either way: its history stays true
+        if p.lateral == "pure_pursuit":
+            steer = self._pursuit_steer(aim) if readable else 0.0
+        else:
+            steer = pid_steer
+        steer = float(np.clip(steer, -1.0, 1.0))
 
         waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt
         desired, reason = (waypoint_speed, "waypoints") if waypoint_speed < p.max_speed else (p.max_speed, "cruise")

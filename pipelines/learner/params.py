@@ -85,6 +85,11 @@ class TrainParams(Strict):
 class ControllerParams(Strict):
     """InterFuser's safety controller: every constant of pipelines/learner/controller.py."""
 
+    lateral: Literal["pid", "pure_pursuit"] = Field("pid", description=(
+        "pid: InterFuser's turn PID on the aim angle / 90 degrees, its gains tuned on CARLA's cars (a wheel's default "
+        "max_steer_angle there is 70 degrees; ours turns 0.6 rad at full steer, pipelines/world/kinematics.py), so on "
+        "ours it understeers in a turn; pure_pursuit: the wheel angle that puts the rear axle on a circle through the "
+        "aim point, for the ego's own wheelbase and steering range (the expert's steering law)"))
     turn_kp: float = 1.25
     turn_ki: float = 0.75
     turn_kd: float = 0.3
