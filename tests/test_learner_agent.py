@@ -213,14 +213,16 @@ def test_waypoints_bunched_round_a_standing_ego_steer_straight_and_leave_no_turn
     right, they turned the wheel to full lock, and it set off turning. Under steer_min_aim_m the PID is fed 0, so the
     first step that moves steers as a fresh controller would."""
     bunched = np.array([[-0.1, -0.2], [-0.1, 0.1]] + [[-0.3, -0.1]] * 8)
-    read_as_aim = SafetyController(P.model_copy(update={"steer_min_aim_m": 0.0}), DT)
+    read_as_aim = SafetyController(P.model_copy(update={"steer_min_aim_m": 0.0, "lateral": "pid"}), DT)
     assert read_as_aim.step(prediction(bunched), 0.0, DT)[0].steer == -1.0  # the behaviour this rule removes
-    controller, fresh = SafetyController(P, DT), SafetyController(P, DT)
-    for _ in range(20):
-        assert controller.step(prediction(bunched), 0.0, DT)[0].steer == 0.0
     x = np.arange(1, 11) * 2.0
     left = np.stack([x, 0.08 * x ** 2], 1)
-    assert controller.step(prediction(left), 1.0, DT)[0].steer == fresh.step(prediction(left), 1.0, DT)[0].steer > 0.0
+    for lateral in ("pid", "pure_pursuit"):
+        p = P.model_copy(update={"lateral": lateral})
+        controller, fresh = SafetyController(p, DT), SafetyController(p, DT)
+        for _ in range(20):
+            assert controller.step(prediction(bunched), 0.0, DT)[0].steer == 0.0
+        assert controller.step(prediction(left), 1.0, DT)[0].steer == fresh.step(prediction(left), 1.0, DT)[0].steer > 0
 
 
 def test_the_controller_is_deterministic_and_reset_forgets_the_route():
