@@ -203,6 +203,7 @@ profiles:
     expert: {}
     collect:
       max_routes_per_town: 3
+      log_hz: 1.0           # half the default's frames: the renders were a quarter of the smoke run's time
     observe: {}
     student:
       n_estimators: 100

@@ -76,7 +76,7 @@ def test_changing_a_collect_param_dirties_only_collect_and_after(fresh_clone):
     dst, env, _ = fresh_clone
     original = (dst / "params.yaml").read_text()
     params = yaml.safe_load(original)
-    params["profiles"]["smoke"]["collect"]["log_hz"] = 1.0
+    params["profiles"]["smoke"]["collect"]["log_hz"] = 0.5
     (dst / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     try:
         status = json.loads(_run([sys.executable, "-m", "dvc", "status", "--json"], dst, env).strip().splitlines()[-1])
