@@ -171,6 +171,7 @@ stages:
     deps:
       - data/towns
       - flows/evaluate.py
+      - flows/evaluate_route.py
       - flows/common.py
       - pipelines/leaderboard
       - pipelines/expert
@@ -222,6 +223,7 @@ stages:
         - data/towns
         - data/learner/${item}/model.pt
         - flows/evaluate.py
+        - flows/evaluate_route.py
         - flows/common.py
         - pipelines/leaderboard
         - pipelines/learner
@@ -331,6 +333,7 @@ stages:
       - data/towns
       - data/learner/${item.arm}_s${item.seed}/model.pt
       - flows/evaluate.py
+      - flows/evaluate_route.py
       - flows/common.py
       - pipelines/leaderboard
       - pipelines/learner

@@ -106,7 +106,7 @@ def measure_closed_loop(params, checkpoint: Path, town: str, kind: str, n_routes
     """The learner on ``n_routes`` routes of ``town`` with rendering, one process; shares of each part."""
     import torch
 
-    from flows.evaluate import build_agent
+    from flows.evaluate_route import build_agent
     from pipelines.leaderboard.runner import run_route
     from pipelines.world.network import plan_route, read_net
     from pipelines.world.route import read_routes
