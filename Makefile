@@ -21,7 +21,7 @@ smoke: setup
 	$(VENV)/python -m flows.server -- $(VENV)/dvc exp run -S profile=smoke -S 'finetune.seeds=[0]'
 
 test: setup
-	$(VENV)/python -m pytest -q
+	$(VENV)/python -m pytest -q --durations=15
 
 bench: setup
 	$(VENV)/python bench/collect.py
