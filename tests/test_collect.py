@@ -116,14 +116,15 @@ def test_noisy_labels_are_the_experts_decision_in_the_logged_state(mini_town, tw
     assert checked > 0
 
 
-def test_log_schema_and_content(two_runs):
+def test_log_schema_and_content(two_runs, smoke_params):
     tables = read_log(two_runs[0])
     frames = tables["frames"]
-    assert frames.height > 50
+    assert frames.height > 25
     assert frames["frame"].to_list() == list(range(frames.height))
-    # 2 Hz logging at 10 Hz simulation: 5 steps and 0.5 s between frames
-    assert set(frames["step"].diff().drop_nulls().to_list()) == {5}
-    assert frames["time"].diff().drop_nulls().round(6).unique().to_list() == [0.5]
+    # the smoke profile logs at 1 Hz of a 10 Hz simulation: 10 steps and 1 s between frames
+    assert (smoke_params.collect.log_hz, smoke_params.world.step_length) == (1.0, 0.1)
+    assert set(frames["step"].diff().drop_nulls().to_list()) == {10}
+    assert frames["time"].diff().drop_nulls().round(6).unique().to_list() == [1.0]
     assert frames["ego_speed"].max() > 4.0
     assert set(frames["action_class"].unique().to_list()) >= {0, 2}, "a route through junctions has go and stop"
     assert tables["actors"].height > frames.height  # several actors per frame
