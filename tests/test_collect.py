@@ -231,7 +231,7 @@ def test_noise_gates_share_and_fingerprints(mini_town, smoke_params, monkeypatch
     assert WORLD_HAZARDS < {h.name for h in Hazard}, "the gate names a hazard the expert does not have"
     from pipelines.collect.params import NoiseParams
     from pipelines.world.route import read_routes
-    from pipelines.world.network import plan_route, read_net
+    from pipelines.world.network import plan_route
 
     half = NoiseParams(route_share=0.5)
     draws = [route_is_noisy(half, s) for s in range(400)]
