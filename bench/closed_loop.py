@@ -26,6 +26,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from bench.host import save, shown_path  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 TARGET_X_REAL_TIME = 20.0  # issue 20: at least x20 real time per route process
 FIGURES = ("x_real_time", "x_real_time_with_start", "x_real_time_cpu_with_start")
@@ -47,7 +50,8 @@ def run_child(repo: Path, args) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", str(repo), "--data", args.data,
            "--checkpoint", args.checkpoint, "--town", args.town, "--kind", args.kind, "--routes", str(args.routes)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    doc = json.loads(out.strip().splitlines()[-1])
+    return {**doc, "checkpoint": shown_path(doc["checkpoint"])}
 
 
 def summary(runs: list[dict]) -> dict:
@@ -56,6 +60,12 @@ def summary(runs: list[dict]) -> dict:
     doc = {k: statistics.median(r[k] for r in routes) for k in FIGURES}
     doc["share"] = {k: statistics.median(r["share"][k] for r in routes) for k in routes[0]["share"]}
     return doc
+
+
+def commit_of(repo: Path) -> str:
+    """The checked-out commit of ``repo`` (``unknown`` outside a git checkout)."""
+    out = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    return out.stdout.strip() if out.returncode == 0 else "unknown"
 
 
 def describe(name: str, s: dict) -> str:
@@ -89,19 +99,16 @@ def main() -> None:
             print(f"repeat {k + 1}/{args.repeats} {name}: " + ", ".join(
                 f"{r['route']} x{r['x_real_time']:.1f}" for r in runs[name][-1]["routes"]), flush=True)
     result = {"town": args.town, "kind": args.kind, "routes_per_run": args.routes, "repeats": args.repeats,
-              "checkpoint": args.checkpoint, "target_x_real_time": TARGET_X_REAL_TIME,
+              "checkpoint": shown_path(args.checkpoint), "target_x_real_time": TARGET_X_REAL_TIME,
               "this": {**summary(runs["this"]), "runs": runs["this"]}}
     print(describe("this checkout", result["this"]))
     if args.baseline:
-        result["baseline"] = {"repo": str(trees["baseline"]), **summary(runs["baseline"]), "runs": runs["baseline"]}
+        result["baseline"] = {"commit": commit_of(trees["baseline"]), **summary(runs["baseline"]), "runs": runs["baseline"]}
         pairs = [(a, b) for ra, rb in zip(runs["this"], runs["baseline"]) for a, b in zip(ra["routes"], rb["routes"])]
         result["ratio"] = {k: statistics.median(a[k] / b[k] for a, b in pairs) for k in FIGURES}
         print(describe("baseline", result["baseline"]))
         print("this / baseline (median of paired ratios): " + ", ".join(f"{k} {v:.2f}" for k, v in result["ratio"].items()))
     result["meets_target"] = result["this"]["x_real_time"] >= TARGET_X_REAL_TIME
-    sys.path.insert(0, str(REPO))
-    from bench.host import save
-
     save(REPO / "bench" / "results" / "closed_loop.json", result)
 
 

@@ -57,6 +57,19 @@ def host() -> dict:
     return doc
 
 
+def shown_path(path: str | Path) -> str:
+    """A path as a committed result names it: under the data root (``CFD_DATA``, else the repository's ``data``) as
+    ``data/...``, under the repository relative to it, else as given; never the scratch directory a run used."""
+    path = Path(path).resolve()
+    repo = Path(__file__).resolve().parents[1]
+    for root, prefix in ((Path(os.environ.get("CFD_DATA", repo / "data")).resolve(), Path("data")), (repo, Path())):
+        try:
+            return str(prefix / path.relative_to(root))
+        except ValueError:
+            continue
+    return str(path)
+
+
 def save(path: str | Path, doc: dict) -> Path:
     """``doc`` with its ``host`` block, written atomically to ``path`` (a killed benchmark leaves the old file)."""
     from pipelines.files import atomic_path

@@ -123,7 +123,9 @@ def main() -> None:
     if out.exists():
         old = json.loads(out.read_text())
         before = old.get("before") if old.get("checkpoint_sha256") == ck.sha256 else headline(old)
-    doc = {"checkpoint": str(ckpt_path), "checkpoint_sha256": ck.sha256, "checkpoint_note": args.note,
+    from bench.host import shown_path
+
+    doc = {"checkpoint": shown_path(ckpt_path), "checkpoint_sha256": ck.sha256, "checkpoint_note": args.note,
            "checkpoint_epoch": ck.meta.get("epoch"), "checkpoint_step": ck.meta.get("step"), "frames": len(maps),
            "frames_from": "step-1 frames of the checkpoint's validation routes (training towns, routes held out)",
            "routes": sorted(held_out), "match_m": MATCH_M, "merge_radius_m": cp.merge_radius_m,

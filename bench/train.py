@@ -196,6 +196,9 @@ def main() -> None:
         ckpt = save_checkpoint(Path(tmp.name) / "untrained.pt", LearnerModel(lp.model_size, spec), lp.size,
                                params.sensors.model_dump(mode="json"), {"untrained": True})
     closed = measure_closed_loop(params, ckpt, args.town, args.kind, args.routes)
+    from bench.host import shown_path
+
+    closed["checkpoint"] = shown_path(ckpt) if tmp is None else "untrained (a seeded LearnerModel, not kept)"
     print(f"closed loop ({closed['town']} {closed['kind']}, {len(closed['routes'])} routes, {ckpt.name}): "
           f"x{closed['x_real_time']:.1f} real time; shares " + ", ".join(f"{k} {v:.0%}" for k, v in closed["share"].items()))
     result = {"decode": decode, "train": train, "end_to_end_samples_per_s": end_to_end, "inference": inference,

@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata as md
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -79,8 +80,13 @@ def fit(out: str) -> None:
 
     import pipelines
 
-    arrays, doc = {}, {"python": sys.executable, "distributions": _dists(), "xgboost_module": xgboost.__version__,
-                       "xgboost_file": xgboost.__file__, "pipelines_file": pipelines.__file__}
+    from bench.host import shown_path
+
+    def in_venv(path: str) -> str:  # where in the environment, not where the environment happened to be
+        return "<venv>/" + os.path.relpath(path, sys.prefix)
+
+    arrays, doc = {}, {"python": in_venv(sys.executable), "distributions": _dists(), "xgboost_module": xgboost.__version__,
+                       "xgboost_file": in_venv(xgboost.__file__), "pipelines_file": shown_path(pipelines.__file__)}
     for name, table, y, sp, queries, n_slots in _cases():
         model = train_student(table, y, sp, n_slots=n_slots)
         q = pd.DataFrame(queries, columns=list(feature_names(n_slots)))
