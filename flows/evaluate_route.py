@@ -95,5 +95,3 @@ def record_crash(errors: list[str], town_dir: str, route_json: dict, agent_name:
     meta = {"fingerprint": fp, "outcome": outcome.to_json(), "agent": agent_name, "seed": seed}
     write_shard(Path(shard), {}, meta)
     return meta
-
-

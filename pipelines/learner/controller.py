@@ -7,7 +7,7 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   the steer is its output clipped to [-1, 1] (positive = left). An aim closer than
   ``steer_min_aim_m`` (a standing learner's waypoints bunch round its centre) feeds the PID 0.
   With ``lateral: pure_pursuit`` the steer is instead the wheel angle that puts the rear axle on a
-  circle through the aim point, over the ego's steering range (the PID still steps, unused);
+  circle through the aim point, over the ego's steering range;
 * waypoint speed: ``|waypoint 1 - waypoint 0| / waypoint_dt`` (TransFuser's and InterFuser's rule),
   capped at ``max_speed``;
 * objects: the density map (sigmoid on the occupancy logit, attributes de-normalised) is read
@@ -18,8 +18,8 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
 * conflicts: at t = 0, ``rollout_dt``, ... ``horizon_s`` each object moves at its speed along its
   yaw (a yaw within ``parallel_snap_deg`` of the ego's heading, or its reverse, taken as exactly that: the
   map's yaw error would roll the next lane's traffic into the ego's path), and the ego is at its predicted
-  path at the same time (its centre now at t = 0, waypoint k at ``(k + 1) * waypoint_dt``, linear in between, heading along the path). In the frame of the
-  ego's path at that time, an object is in conflict when its box (projected on the path axes, its yaw
+  path at the same time (its centre now at t = 0, waypoint k at ``(k + 1) * waypoint_dt``, linear in
+  between, heading along the path). In the frame of the ego's path at that time, an object is in conflict when its box (projected on the path axes, its yaw
   snapped to the path's heading the same way)
   comes within ``ego_half_width + safety_margin_m`` laterally and ``ego_half_length``
   longitudinally, its near end still ahead of the ego's centre (a box beside or behind the ego cannot be
@@ -318,11 +318,10 @@ class SafetyController:
         aim = (waypoints[0] + waypoints[1]) / 2.0
         readable = math.hypot(aim[0], aim[1]) >= p.steer_min_aim_m
         aim_angle = math.atan2(aim[1], aim[0]) if readable else 0.0
-        pid_steer = self.turn_pid.step(aim_angle / _AIM_ANGLE_SCALE)  # stepped either way: its history stays true
         if p.lateral == "pure_pursuit":
             steer = self._pursuit_steer(aim) if readable else 0.0
         else:
-            steer = pid_steer
+            steer = self.turn_pid.step(aim_angle / _AIM_ANGLE_SCALE)
         steer = float(np.clip(steer, -1.0, 1.0))
 
         waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt

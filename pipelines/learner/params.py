@@ -86,10 +86,12 @@ class ControllerParams(Strict):
     """InterFuser's safety controller: every constant of pipelines/learner/controller.py."""
 
     lateral: Literal["pid", "pure_pursuit"] = Field("pure_pursuit", description=(
-        "pid: InterFuser's turn PID on the aim angle / 90 degrees, its gains tuned on CARLA's cars (a wheel's default "
-        "max_steer_angle there is 70 degrees; ours turns 0.6 rad at full steer, pipelines/world/kinematics.py), so on "
-        "ours it understeers in a turn; pure_pursuit: the wheel angle that puts the rear axle on a circle through the "
-        "aim point, for the ego's own wheelbase and steering range (the expert's steering law). On Town05, same "
+        "pid: InterFuser's turn PID on the aim angle / 90 degrees, its gains tuned on CARLA's cars (a wheel's "
+        "default max_steer_angle there is 70 degrees; ours turns 0.6 rad at full steer, "
+        "pipelines/world/kinematics.py): on ours the radius it drives follows its integral, wide of a tight turn, "
+        "inside a wide one (tests/test_learner_agent.py); pure_pursuit: the wheel angle that puts the rear axle on a "
+        "circle through the aim point, for the ego's own wheelbase and steering range (the expert's steering law). "
+        "On Town05, same "
         "checkpoint and routes (docs/results/learner_ablation.md, rows 6 and 7): short DS 57.48 -> 57.05, RC 75.85 -> "
         "81.11, off-lane 1.60 -> 0.42 per km; long DS 11.70 -> 10.94, off-lane 1.41 -> 0"))
     turn_kp: float = 1.25

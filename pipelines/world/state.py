@@ -154,8 +154,7 @@ class Actors:
         return Actors._of_checked(
             ids=tuple([self.ids[i] for i in rows]),
             kind=self.kind[idx],
-            x=self.x[idx], y=self.y[idx], yaw=self.yaw[idx], speed=self.speed[idx], length=self.length[idx],
-            width=self.width[idx], height=self.height[idx],
+            **{c: getattr(self, c)[idx] for c in _ACTOR_FLOAT_COLUMNS},
             lane=tuple([self.lane[i] for i in rows]),
             parked=self.parked[idx],
         )
