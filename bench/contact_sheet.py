@@ -1,6 +1,6 @@
 """Contact sheet of the sensors for one step-2 anchor frame and one realised CF of it -> docs/sensors_contact_sheet.png.
 
-    CFD_DATA=/tmp/cfd_data .venv/bin/python bench/contact_sheet.py [--cf-shard DIR] [--cf-id ROUTE:FRAME:K]
+    CFD_DATA=data .venv/bin/python bench/contact_sheet.py [--cf-shard DIR] [--cf-id ROUTE:FRAME:K]
 
 Both frames come from the pipeline's own outputs, read exactly as the render stage reads them
 (``flows.render.read_source``): the CF is a real one of the counterfactual stage (its edited

@@ -1,6 +1,6 @@
 """Arrow IPC buffer compression of a REAL rendered shard: size on disk, write time, loader speed and memory.
 
-    .venv/bin/python bench/shard_compression.py --shard /tmp/rend_real/sensors/step2/Town01/Town01_short_000.arrow
+    .venv/bin/python bench/shard_compression.py --shard data/sensors/step2/Town01/Town01_short_000.arrow
 
 The shard is rewritten batch by batch (same record batches) with ``none`` / ``lz4`` / ``zstd``;
 each copy is then read by :class:`pipelines.learner.dataset.SensorDataset` in a fresh process

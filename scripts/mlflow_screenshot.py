@@ -4,8 +4,8 @@ Starts ``mlflow ui`` on the local store, opens the ``cf-driver`` experiment, exp
 run of the report (the policies nested under it, the seeds under each arm) and saves a PNG.
 Needs Debian's Chromium and the Playwright driver (not project dependencies):
 
-    apt-get install -y chromium && python -m venv /tmp/pw && /tmp/pw/bin/pip install playwright mlflow-skinny
-    /tmp/pw/bin/python scripts/mlflow_screenshot.py --store mlflow.db --out docs/mlflow_experiment_runs.png
+    apt-get install -y chromium && python -m venv .venv-pw && .venv-pw/bin/pip install playwright mlflow-skinny
+    .venv-pw/bin/python scripts/mlflow_screenshot.py --store mlflow.db --out docs/mlflow_experiment_runs.png
 """
 
 from __future__ import annotations
