@@ -76,8 +76,9 @@ def main() -> None:
     cp = load_params().learner.controller
     held_out = set(ck.meta["val_routes"])
     shards = [p for p in sorted((Path(args.data) / "sensors" / "step1").rglob("*.arrow")) if p.stem in held_out]
-    frames = load_frames(shards, ck.spec, progress=False)
-    rows = np.sort(np.random.default_rng(0).permutation(len(frames))[:args.frames])
+    frames = load_frames(shards, ck.spec, progress=False, extra_meta=("pose_shift_m",))
+    logged = np.flatnonzero(np.asarray(frames.meta["pose_shift_m"]) == 0.0)  # recovery views left out: the logged drive's frames
+    rows = np.sort(logged[np.random.default_rng(0).permutation(len(logged))[:args.frames]])
     maps, paths = [], []
     inter = union = 0
     with torch.inference_mode():
@@ -127,7 +128,8 @@ def main() -> None:
 
     doc = {"checkpoint": shown_path(ckpt_path), "checkpoint_sha256": ck.sha256, "checkpoint_note": args.note,
            "checkpoint_epoch": ck.meta.get("epoch"), "checkpoint_step": ck.meta.get("step"), "frames": len(maps),
-           "frames_from": "step-1 frames of the checkpoint's validation routes (training towns, routes held out)",
+           "frames_from": "step-1 frames of the checkpoint's validation routes (training towns, routes held out), "
+                          "logged views only (no recovery view)",
            "routes": sorted(held_out), "match_m": MATCH_M, "merge_radius_m": cp.merge_radius_m,
            "occupied_cell_iou": inter / union if union else 0.0, "floor": FLOOR,
            "controller_rule_meets_floor": floor, "results": results, "conflicts": conflicts, "before": before}

@@ -25,7 +25,9 @@ where it stopped; each shard renders in its own process (one GL context per proc
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import math
 import time
 from pathlib import Path
 
@@ -89,6 +91,7 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
     from pipelines.collect.schema import world_states
     from pipelines.sensors.dataset import file_sha256, shard_schema, write_shard
     from pipelines.sensors.params import SensorsParams
+    from pipelines.sensors.pose_shift import PoseShift, PoseShifter, apply_shift
     from pipelines.sensors.suite import FrameMeta, SensorSuite
     from pipelines.world.network import plan_route, read_net
     from pipelines.world.route import read_routes
@@ -115,8 +118,12 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
     suite = SensorSuite(params)
     origin = ORIGIN_OF_SOURCE[source]
     is_cf = origin != "original"  # an edited world (cf or random), linked to its anchor
+    shift_p = params.pose_shift
+    shifter = PoseShifter(shift_p, static_map) if shift_p.share > 0 and source in shift_p.sources else None
+    shifted = 0
 
     def rows():
+        nonlocal shifted
         for row, state in tqdm(world_states(tables), total=frames.height, desc=f"{source}/{route_id}", unit="frame",
                                leave=False, mininterval=1.0):
             # a CF row's targets are the expert's relabel of the edited world (its frame row in cf_frames)
@@ -127,12 +134,17 @@ def render_worker(source: str, shard_dir: str, out: str, sensors_json: dict, fp:
                              expert_brake=float(row["brake"]),
                              expert_target_speed=float(row["target_speed"]), action_class=int(row["action_class"]))
             wp = np.stack([np.asarray(row["wp_x"]), np.asarray(row["wp_y"])], 1)
+            shift = shifter.draw(state, route_id, meta.frame) if shifter is not None else PoseShift()
+            if not shift.is_none:  # a recovery view: the expert's waypoints seen from the shifted ego
+                state, wp = apply_shift(state, wp, shift)
+                shifted += 1
+                meta = dataclasses.replace(meta, pose_shift_m=shift.lateral_m, pose_shift_deg=math.degrees(shift.yaw_rad))
             yield suite.row(state, static_map, plan, wp, meta, waypoint_frame="ego")
 
     n = write_shard(out, rows(), shard_schema(suite.spec()), params.shard_batch_rows, params.compression)
     wall = time.perf_counter() - t0
     meta = {"fingerprint": fp, "rows": n, "bytes": out.stat().st_size, "sha256": file_sha256(out), "source": source,
-            "origins": {origin: n},
+            "origins": {origin: n}, "pose_shifted": shifted,
             "town": town, "route_id": route_id, "wall_s": wall, "fps": n / wall if n else 0.0}
     write_json(out.with_suffix(".json"), meta)
     return meta
@@ -180,7 +192,7 @@ def write_manifest(jobs, source: str) -> dict:
     from pipelines.sensors.dataset import SHARD_FORMAT
 
     root = RENDER_ROOT / source
-    shards, frames, size, by_origin = {}, 0, 0, {}
+    shards, frames, size, by_origin, shifted = {}, 0, 0, {}, 0
     for j in jobs:
         if j.source != source or not j.done:
             continue
@@ -190,7 +202,9 @@ def write_manifest(jobs, source: str) -> dict:
         size += m["bytes"]
         for origin, n in m.get("origins", {}).items():
             by_origin[origin] = by_origin.get(origin, 0) + n
+        shifted += m.get("pose_shifted", 0)
     doc = {"format": SHARD_FORMAT, "source": source, "shards": shards, "frames": frames, "frames_by_origin": by_origin,
+           "pose_shifted_frames": shifted,
            "bytes": size, "mb_per_1000_frames": (size / 1e6) / frames * 1000 if frames else 0.0}
     root.mkdir(parents=True, exist_ok=True)
     write_json(root / "manifest.json", doc)

@@ -9,7 +9,9 @@ format tag and every tensor's shape and dtype, so a reader reshapes without gues
 Columns: see :func:`shard_schema`; ``origin`` is ``original``, ``cf`` or ``random`` (the
 random-edit control of a CF), an edited row carries its ``anchor_frame`` (the original frame
 it was made from), ``cf_id`` (a random row: the CF it controls for) and ``anchor_sample_id``
-(the ``sample_id`` of the step-2 row of its anchor frame; empty for original rows).
+(the ``sample_id`` of the step-2 row of its anchor frame; empty for original rows). ``pose_shift_m`` and
+``pose_shift_deg``: a recovery view's shift off the logged pose (left and CCW positive; 0 for a logged view,
+``pipelines.sensors.pose_shift``).
 """
 
 from __future__ import annotations
@@ -25,14 +27,14 @@ import pyarrow as pa
 from pipelines.files import atomic_path
 from pipelines.sensors.base import TensorSpec
 
-SHARD_FORMAT = "cfd-sensors/2"  # 2: anchor_sample_id
+SHARD_FORMAT = "cfd-sensors/3"  # 2: anchor_sample_id; 3: pose_shift_m, pose_shift_deg
 
 META_COLUMNS: dict[str, pa.DataType] = {
     "sample_id": pa.string(), "source": pa.string(), "route_id": pa.string(), "town": pa.string(),
     "frame": pa.int64(), "step": pa.int64(), "time": pa.float64(), "origin": pa.string(), "anchor_frame": pa.int64(),
     "cf_id": pa.string(), "anchor_sample_id": pa.string(), "expert_brake": pa.float32(), "expert_target_speed": pa.float32(), "action_class": pa.int16(),
     "light_state": pa.int8(), "is_red_light": pa.bool_(), "stop_sign": pa.bool_(), "at_junction": pa.bool_(),
-    "command": pa.int8(),
+    "command": pa.int8(), "pose_shift_m": pa.float32(), "pose_shift_deg": pa.float32(),
 }
 
 

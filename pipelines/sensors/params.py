@@ -100,6 +100,29 @@ class TargetsParams(Strict):
     turn_threshold_deg: float = Field(30.0, gt=0)
 
 
+class PoseShiftParams(Strict):
+    """Recovery views (``pipelines/sensors/pose_shift.py``): a share of a source's frames rendered from the ego
+    shifted sideways and turned, labelled by the expert's waypoints re-expressed from there."""
+
+    share: float = Field(0.0, ge=0, le=1, description="share of the frames rendered shifted (they replace the logged "
+                                                      "view: the frame count stays); 0 = off")
+    sources: list[Literal["step1", "step2"]] = Field(["step1"], description="the logs whose frames may be shifted "
+                                                                            "(step1: the pre-training data)")
+    min_lateral_m: float = Field(0.3, ge=0, description="a shift is at least this far to either side ...")
+    max_lateral_m: float = Field(1.5, gt=0, description="... and at most this far")
+    max_yaw_deg: float = Field(12.0, ge=0, le=45, description="and turned uniformly within +- this")
+    clearance_m: float = Field(0.3, ge=0, description="the shifted footprint stays this clear of actors, buildings and poles")
+    max_outside_share: float = Field(0.5, ge=0, le=1, description="share of the shifted footprint allowed off the drivable area")
+    tries: int = Field(4, ge=1, description="draws per frame before it keeps its logged pose")
+    seed: int = 0
+
+    @model_validator(mode="after")
+    def _range(self):
+        if self.min_lateral_m > self.max_lateral_m:
+            raise ValueError(f"min_lateral_m {self.min_lateral_m} exceeds max_lateral_m {self.max_lateral_m}")
+        return self
+
+
 class SensorsParams(Strict):
     """Section ``sensors``: the cameras, the LiDAR, the ego sensors, the targets and the render fan-out."""
 
@@ -121,6 +144,7 @@ class SensorsParams(Strict):
     cf_valid_only: bool = Field(True, description="render only valid CFs (the expert's decision changed as proposed, "
                                                  "and not on the null edit); "
                                                  "false renders every CF with an edited world state")
+    pose_shift: PoseShiftParams = PoseShiftParams()
     task_runner: TaskRunnerParams = TaskRunnerParams()
 
     @model_validator(mode="after")

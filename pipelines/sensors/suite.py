@@ -42,6 +42,8 @@ class FrameMeta:
     expert_brake: float = 0.0
     expert_target_speed: float = 0.0
     action_class: int = -1
+    pose_shift_m: float = 0.0  # a recovery view's shift off the logged pose (pipelines.sensors.pose_shift)
+    pose_shift_deg: float = 0.0
 
 
 class SensorSuite:
@@ -96,5 +98,6 @@ class SensorSuite:
                    time=float(state.time), origin=meta.origin, anchor_frame=int(meta.anchor_frame), cf_id=meta.cf_id,
                    anchor_sample_id=(f"{meta.anchor_source}/{meta.route_id}/{meta.anchor_frame}" if edited else ""),
                    expert_brake=float(meta.expert_brake), expert_target_speed=float(meta.expert_target_speed),
-                   action_class=int(meta.action_class))
+                   action_class=int(meta.action_class), pose_shift_m=float(meta.pose_shift_m),
+                   pose_shift_deg=float(meta.pose_shift_deg))
         return row
