@@ -26,6 +26,7 @@ stages:
     deps:
       - data/towns
       - flows/collect.py
+      - flows/collect_route.py
       - flows/common.py
       - pipelines/collect
       - pipelines/expert
@@ -93,6 +94,7 @@ stages:
       - data/student/student.json
       - data/observations/step1
       - flows/counterfactuals.py
+      - flows/counterfactual_route.py
       - flows/collect.py       # the route plan and seeds
       - flows/observe.py
       - flows/student.py
@@ -131,6 +133,7 @@ stages:
       - data/logs/step1
       - data/towns
       - flows/render.py
+      - flows/render_shard.py
       - flows/common.py
       - pipelines/sensors
       - pipelines/collect/schema.py
@@ -150,6 +153,7 @@ stages:
       - data/counterfactuals
       - data/towns
       - flows/render.py
+      - flows/render_shard.py
       - flows/common.py
       - pipelines/sensors
       - pipelines/collect/schema.py

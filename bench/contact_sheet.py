@@ -3,7 +3,7 @@
     CFD_DATA=data .venv/bin/python bench/contact_sheet.py [--cf-shard DIR] [--cf-id ROUTE:FRAME:K]
 
 Both frames come from the pipeline's own outputs, read exactly as the render stage reads them
-(``flows.render.read_source``): the CF is a real one of the counterfactual stage (its edited
+(``flows.render_shard.read_source``): the CF is a real one of the counterfactual stage (its edited
 WorldState in ``data/counterfactuals/<town>/<route>/cf_*.parquet``, its targets the expert's
 relabel of that world), the anchor its step-2 frame in ``data/logs/step2``. Default CF: the first
 valid one that turns a signal red (else any valid one). Columns:
@@ -36,7 +36,7 @@ def main(argv=None):
     import polars as pl
 
     from flows.common import DATA
-    from flows.render import ANCHOR_SOURCE, SOURCE_ROOTS, read_source
+    from flows.render_shard import ANCHOR_SOURCE, SOURCE_ROOTS, read_source
     from pipelines.collect.schema import world_states
     from pipelines.sensors.params import SensorsParams
     from pipelines.sensors.suite import FrameMeta, SensorSuite

@@ -28,7 +28,7 @@ def _sha(path: Path) -> str:
 
 def _collect_twice(mini_town, params_json: dict, out: Path) -> list[Path]:
     """The same short route collected twice with ``params_json``, each in its own fresh process."""
-    from flows.collect import collect_route_worker
+    from flows.collect_route import collect_route_worker
     from flows.common import run_isolated
     from pipelines.world.route import read_routes
 

@@ -382,8 +382,6 @@ def test_route_lane_change_waits_for_a_car_merging_into_the_target_lane(expert):
     """A10KW_long_001: ``rampWest.9`` came up the ramp from behind at 11 m/s and hit the ego's rear as it changed into the
     lane the ramp feeds, just past the merge. A car on a lane that merges into the target lane is a follower there: the
     ego must wait before the change until it has passed (the car does not react: SUMO sees the ego on its old lane)."""
-    from pipelines.world.geometry import Box, boxes_overlap
-
     plan, (mx, my), a = _ramp_merge_plan()
     v_car, d0 = 11.0, 40.0  # 40 m up the ramp at the start: at the merge point at 3.6 s
 

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from pipelines.leaderboard.explain import collision_cause, crash_message, decisions_before, geometry
+from pipelines.leaderboard.explain import crash_message, decisions_before, geometry
 from pipelines.leaderboard.outcome import (
     END_AGENT_ERROR, END_BLOCKED, END_SIMULATION_ERROR, Infraction, RouteOutcome,
 )

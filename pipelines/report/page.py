@@ -180,8 +180,8 @@ def results_markdown(run: dict, fams: pl.DataFrame, seeded: pl.DataFrame, comps:
         f"power {power:.0%} at this spread and n; every route set its own test ('all' pools them).\n",
         comparisons_markdown(comps, "by_route"),
         "## Power\n", power_section(comps, level, power, target),
-        f"## The comparisons over (route, seed) pairs (secondary)\n\nEvery seed of a route as a pair of its own: the "
-        f"seeds share the route's traffic, so these intervals are too narrow by the design effect above.\n",
+        "## The comparisons over (route, seed) pairs (secondary)\n\nEvery seed of a route as a pair of its own: the "
+        "seeds share the route's traffic, so these intervals are too narrow by the design effect above.\n",
         comparisons_markdown(comps, "by_pair"),
         f"## Table 1: driving score, route completion, infraction score\n\nmean ± half-width of the {lv} t interval "
         f"over routes (a route's seeds averaged), every route set its own rows\n", table1_markdown(fams),
