@@ -168,6 +168,31 @@ def test_a_stop_sign_stops_it_for_the_hold_time_then_is_ignored_for_the_release_
     assert why["reason"] == "stop_sign"
 
 
+def test_after_a_served_stop_sign_it_departs_at_the_depart_speed_unless_an_object_binds():
+    p = P.model_copy(update={"stop_sign_depart_speed": 2.0})
+    standing = np.zeros((10, 2))  # the learner's waypoints at the stop line: stay
+    for blocked in (False, True):
+        controller = SafetyController(p, DT)
+        dmap = model_map(car(6.0, 0.0)) if blocked else None
+        for _ in range(round(p.stop_sign_hold_s / DT) + 1):  # serve the stop sign
+            controller.step(prediction(standing, dmap, stop_sign=YES_LOGIT), 0.0, DT)
+        control, why = controller.step(prediction(standing, dmap, stop_sign=YES_LOGIT), 0.0, DT)
+        if blocked:
+            assert why["reason"] == "object" and control.brake == 1.0
+            continue
+        assert why["reason"] == "depart" and why["desired_speed"] == 2.0 and control.throttle > 0.0
+        for _ in range(round(p.stop_sign_release_m / (2.0 * DT)) - 2):  # driving off, inside the release window
+            _, why = controller.step(prediction(standing, stop_sign=NO_LOGIT), 2.0, DT)
+            assert why["reason"] == "depart"
+        for _ in range(3):  # the window is driven: the waypoints bind again
+            _, why = controller.step(prediction(standing, stop_sign=NO_LOGIT), 2.0, DT)
+        assert why["reason"] == "waypoints"
+    off, why = SafetyController(P, DT), None
+    for _ in range(round(P.stop_sign_hold_s / DT) + 2):
+        _, why = off.step(prediction(standing, stop_sign=YES_LOGIT), 0.0, DT)
+    assert P.stop_sign_depart_speed == 0.0 and why["reason"] == "waypoints"
+
+
 def test_waypoints_curving_left_steer_left_and_right_steer_right():
     x = np.arange(1, 11) * 2.0
     left = np.stack([x, 0.08 * x ** 2], 1)
@@ -403,6 +428,11 @@ def test_a_learner_standing_with_nothing_to_stop_for_creeps_forward_but_not_at_a
             assert reasons.index("unblock") == steps - 1 and reasons[0] == "waypoints"
             control, why = controller.step(standing, 0.0, DT)
             assert why["reason"] == "unblock" and why["desired_speed"] == P.creep_speed and control.throttle > 0
+    # standing waypoints are a path of one point: the creep checks a straight path, and a car 6 m ahead holds it
+    controller = SafetyController(P, DT, GRID)
+    blocked = prediction(straight(0.0), model_map(car(6.0, 0.0)))
+    reasons = [controller.step(blocked, 0.0, DT)[1]["reason"] for _ in range(int(round(P.unblock_after_s / DT)) + 4)]
+    assert "unblock" not in reasons and reasons[-1] == "object"
 
 
 def test_interfusers_rule_reads_a_weak_peak_and_every_sure_cell():

@@ -32,6 +32,10 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   signs are ignored until the ego has driven ``stop_sign_release_m`` (a time window re-latched the
   same sign every few seconds while the learner's waypoints stood still after its stop, and the
   deadlock breaker never fired: Town05 long routes, docs/results/learner_map_head);
+* depart: while driving off a served stop sign (the ``stop_sign_release_m`` window), the desired speed is at
+  least ``stop_sign_depart_speed`` unless an object or a red light binds: at the stop line the learner's
+  waypoints average the expert's standing and departing frames (one view, no memory of having stopped) and
+  ask for nearly nothing (0 = off);
 * longitudinal: the speed PID of ``clip(desired - speed, 0, clip_delta)`` clipped to
   [0, ``max_throttle``]; full brake (and no throttle) when desired < ``brake_speed`` or
   speed > desired * ``brake_ratio``.
@@ -39,6 +43,8 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
 * unblock (InterFuser's deadlock breaker): after ``unblock_after_s`` standing still with no red light,
   stop sign or object predicted, the desired speed is at least ``creep_speed`` for ``unblock_for_s``
   (a learner fed its own speed of 0 tends to predict standing waypoints after a light turns green).
+  Standing waypoints make a path of one point, which no object meets: a forced speed (unblock, depart) checks
+  the objects along a straight path at that speed instead, and a conflict there caps it.
 
 The reason of a decision is the binding rule: ``red_light``, then ``stop_sign``, then ``object``
 (the conflict cap is below the waypoint speed), then ``waypoints`` (the waypoints ask for less
@@ -62,7 +68,7 @@ from pipelines.world.state import Control, wrap_angle
 
 _AIM_ANGLE_SCALE = math.pi / 2  # InterFuser feeds the aim angle in degrees / 90 to the turn PID
 
-REASONS = ("cruise", "waypoints", "unblock", "object", "stop_sign", "red_light")  # of SafetyController.step, least binding first
+REASONS = ("cruise", "waypoints", "unblock", "depart", "object", "stop_sign", "red_light")  # of SafetyController.step, least binding first
 
 
 def sigmoid(x):
@@ -309,6 +315,15 @@ class SafetyController:
         lx, ly = aim[0] + 0.5 * vm.wheelbase, aim[1]  # the aim from the rear axle (the ego frame is its centre)
         return math.atan(2.0 * vm.wheelbase * ly / (lx * lx + ly * ly)) / vm.max_steer
 
+    def _forced(self, desired: float, reason: str, floor: float, why: str, objects, n: int) -> tuple[float, str]:
+        """A forced speed ``floor`` over standing waypoints: their path is a point, so the objects are checked along
+        a straight path at that speed; a conflict on it caps the speed as the object rule does."""
+        p = self.params
+        path = np.stack([floor * p.waypoint_dt * np.arange(1, n + 1), np.zeros(n)], 1)
+        distance = conflict_distance(objects, path, p)
+        cap = math.inf if distance is None else math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
+        return (floor, why) if cap >= floor else (max(desired, cap), "object")
+
     def step(self, pred: dict, speed: float, dt_since_last: float | None = None) -> tuple[Control, dict]:
         """One decision from one sample's predictions (numpy; see the module docstring) and the ego's speed (m/s)."""
         p = self.params
@@ -347,7 +362,9 @@ class SafetyController:
         if self.still_s >= p.unblock_after_s:
             self.forced_s, self.still_s = p.unblock_for_s, 0.0
         if self.forced_s > 0.0 and not waiting and desired < p.creep_speed:
-            desired, reason = p.creep_speed, "unblock"
+            desired, reason = self._forced(desired, reason, p.creep_speed, "unblock", objects, len(waypoints))
+        if self.stop_sign_ignore_m > 0.0 and not waiting and desired < p.stop_sign_depart_speed:
+            desired, reason = self._forced(desired, reason, p.stop_sign_depart_speed, "depart", objects, len(waypoints))
 
         delta = float(np.clip(desired - speed, 0.0, p.clip_delta))
         throttle = float(np.clip(self.speed_pid.step(delta), 0.0, p.max_throttle))

@@ -138,6 +138,11 @@ class ControllerParams(Strict):
     creep_speed: float = Field(2.0, gt=0, description="m/s desired during the forced creep")
     stop_sign_release_m: float = Field(8.0, ge=0, description=(
         "m; after serving a stop sign, ignore stop signs until the ego has driven this far (past the junction)"))
+    stop_sign_depart_speed: float = Field(0.0, ge=0, description=(
+        "m/s; while driving off a served stop sign (stop_sign_release_m), the desired speed is at least this unless an "
+        "object or a red light binds (0 = off): at the stop line the learner's waypoints average the expert's standing "
+        "and departing frames and ask for ~0.03 m/s (Town05_long_002 stood 165 s so, docs/results/learner_ablation.md "
+        "row 7)"))
     standstill_speed: float = Field(0.1, gt=0, description="m/s below which the ego stands still (a full stop)")
     ego_half_width: float = Field(0.95, gt=0, description="m; the ego's half width in the conflict check")
     ego_half_length: float = Field(2.3, gt=0, description="m; the ego's half length in the conflict check")
