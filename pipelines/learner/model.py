@@ -16,8 +16,9 @@ the map's own cells (``map_cell_m``, with ``map_margin`` cells of context around
 sub-cells stacked as channels (space-to-depth, so no return is averaged away), then a small conv net at
 1 cell (with one stride-2 branch for the ~5 m context of a car) gives the 7 channels of every cell.
 Cell ``(i, j)`` is row ``i``, column ``j`` as in :mod:`pipelines.sensors.targets` (row 0 farthest ahead,
-column 0 leftmost). The mean of the encoder's tokens (cameras, LiDAR, measurements) enters the head as
-a per-channel bias, so it can use what the cameras see. Without a LiDAR the map is a linear read of
+column 0 leftmost). The mean of the views' global tokens (cameras, LiDAR; before the encoder, so without the
+measurements: ``ModelSize.map_context`` "views") enters the head as a per-channel bias, so it can use what
+the cameras see but not the ego's speed ("encoder", the encoder's mean token, for checkpoints made so). Without a LiDAR the map is a linear read of
 that mean (no spatial evidence; the default learner has the LiDAR).
 
 Outputs are exactly :data:`~pipelines.learner.spec.OUTPUT_KEYS`; see :mod:`pipelines.learner.spec`.
@@ -219,7 +220,8 @@ class LearnerModel(nn.Module):
                              self.waypoint_queries.unsqueeze(0).expand(batch, -1, -1)], 1)
         decoded = self.decoder(queries, memory)
         traffic, waypoint_features = decoded[:, 0], decoded[:, 1:]
-        context = memory.mean(1)
+        # the map's context: the encoder's tokens (speed mixed in) or the views' own global tokens (ModelSize.map_context)
+        context = memory.mean(1) if self.size.map_context == "encoder" else torch.cat(global_tokens, 1).mean(1)
         if self.spec.lidar_shape:
             density = self.map_head(inputs[LIDAR_KEY], context)
         else:

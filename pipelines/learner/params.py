@@ -30,6 +30,11 @@ class ModelSize(Strict):
     map_margin: int = Field(2, ge=0, description="cells of BEV context read around the map on each side")
     gru_hidden: int = Field(64, ge=8)
     dropout: float = Field(0.0, ge=0, lt=1)
+    map_context: Literal["encoder", "views"] = Field("encoder", description=(
+        "what the density-map head reads besides the LiDAR BEV: 'encoder', the mean of the encoder's tokens, which "
+        "mix in the measurements (the ego's speed: standing at a crossing, that map saw a pedestrian who was not "
+        "there, and the same frame fed 6 m/s lost it); 'views', the mean of the views' global tokens before the "
+        "encoder, so the map is what the sensors show. A checkpoint without this field was trained with 'encoder'"))
 
     @model_validator(mode="after")
     def _check(self):
@@ -39,9 +44,9 @@ class ModelSize(Strict):
 
 
 SIZES: dict[str, ModelSize] = {
-    "cpu": ModelSize(),
+    "cpu": ModelSize(map_context="views"),
     "paper": ModelSize(width=256, heads=8, ffn=2048, encoder_layers=6, decoder_layers=6, stem_channels=(32, 64, 128, 256),
-                       map_channels=64, gru_hidden=64, dropout=0.1),
+                       map_channels=64, gru_hidden=64, dropout=0.1, map_context="views"),
 }
 
 
@@ -153,6 +158,14 @@ class ControllerParams(Strict):
         "would not in 10.3 % of frames read as predicted, 4.7 % at 45 degrees, and misses 10 and 9 of the 14 "
         "true conflicts (bench/results/map_decoding_circular_yaw.json, conflicts)"))
     merge_radius_m: float = Field(1.0, ge=0, description="map cells whose object centres are this close are one object")
+    track_objects: bool = Field(False, description=(
+        "track the decoded objects from frame to frame in the world (GNSS + compass) and roll a tracked one forward "
+        "at its track's speed, not the map's (InterFuser tracks its detections; pipelines/learner/tracking.py)"))
+    track_match_m: float = Field(1.5, gt=0, description="an object within this of where a track would be now extends it")
+    track_window_s: float = Field(1.0, gt=0, description="a track's speed is its motion over this long")
+    track_min_age_s: float = Field(0.5, ge=0, description="a track younger than this keeps the map's speed")
+    track_still_mps: float = Field(0.5, ge=0, description="a tracked speed below this is taken as standing (map jitter)")
+    track_forget_s: float = Field(0.5, gt=0, description="a track unseen this long is dropped")
     min_heading_step_m: float = Field(0.2, ge=0, description="a path step shorter than this keeps the previous heading")
 
 
