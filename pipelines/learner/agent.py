@@ -95,7 +95,8 @@ class LearnerAgent(Agent):
         t1 = time.perf_counter()
         dt = None if self._last_time is None else obs.time - self._last_time
         self._last_time = obs.time
-        control, debug = self.controller.step(pred, float(obs.speed), dt)
+        control, debug = self.controller.step(pred, float(obs.speed), dt,
+                                              pose=(float(obs.gnss[0]), float(obs.gnss[1]), float(obs.compass)))
         self.timings["model"] += t1 - t0
         self.timings["controller"] += time.perf_counter() - t1
         self.last_debug = {**debug, "waypoints": pred["waypoints"].copy()}

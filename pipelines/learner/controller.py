@@ -27,6 +27,8 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   ego's front meets that box (the smallest over all conflicts); the speed cap is
   ``sqrt(2 * comfort_decel * max(d - stop_margin_m, 0))``;
 * red light: softmax prob of class 1 (red) > ``light_threshold`` -> desired speed 0;
+* with ``track_objects``, each object a track has followed for ``track_min_age_s`` is rolled forward at the
+  speed its track moved, not the map's (``pipelines.learner.tracking``);
 * stop sign: sigmoid > ``stop_sign_threshold`` latches a stop (desired speed 0) until the ego has
   stood still (speed < ``standstill_speed``) for ``stop_sign_hold_s`` without moving; then stop
   signs are ignored until the ego has driven ``stop_sign_release_m`` (a time window re-latched the
@@ -60,6 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipelines.learner.params import ControllerParams
+from pipelines.learner.tracking import ObjectTracker
 from pipelines.sensors.params import TargetsParams
 from pipelines.sensors.targets import (ENC_HALF_LENGTH_SCALE, ENC_HALF_WIDTH_SCALE, ENC_OFFSET_SCALE, ENC_SPEED_SCALE,
                                        LIGHT_RED, grid_centres)
@@ -283,6 +286,7 @@ class SafetyController:
         p = params
         self.turn_pid = PID(p.turn_kp, p.turn_ki, p.turn_kd, p.turn_window)
         self.speed_pid = PID(p.speed_kp, p.speed_ki, p.speed_kd, p.speed_window)
+        self.tracker = ObjectTracker(p)
         self.reset()
 
     def reset(self) -> None:
@@ -294,6 +298,8 @@ class SafetyController:
         self.stop_sign_ignore_m = 0.0  # distance left to drive during which stop signs are ignored
         self.still_s = 0.0  # time stood still with no red light or stop sign predicted
         self.forced_s = 0.0  # time left of a forced creep forward
+        self.clock = 0.0  # time since the route started, by the steps' intervals
+        self.tracker.reset()
 
     def _stop_sign(self, prob: float, speed: float, dt: float) -> bool:
         """Advance the stop-sign state; True while the ego must stay stopped for a stop sign."""
@@ -324,10 +330,13 @@ class SafetyController:
         cap = math.inf if distance is None else math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
         return (floor, why) if cap >= floor else (max(desired, cap), "object")
 
-    def step(self, pred: dict, speed: float, dt_since_last: float | None = None) -> tuple[Control, dict]:
-        """One decision from one sample's predictions (numpy; see the module docstring) and the ego's speed (m/s)."""
+    def step(self, pred: dict, speed: float, dt_since_last: float | None = None,
+             pose: tuple[float, float, float] | None = None) -> tuple[Control, dict]:
+        """One decision from one sample's predictions (numpy; see the module docstring), the ego's speed (m/s) and,
+        for ``track_objects``, its pose (GNSS x, y and compass yaw)."""
         p = self.params
         dt = self.step_dt if dt_since_last is None else float(dt_since_last)
+        self.clock += dt
         waypoints = np.asarray(pred["waypoints"], np.float64)
 
         aim = (waypoints[0] + waypoints[1]) / 2.0
@@ -342,6 +351,8 @@ class SafetyController:
         waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt
         desired, reason = (waypoint_speed, "waypoints") if waypoint_speed < p.max_speed else (p.max_speed, "cruise")
         objects = controller_objects(pred["density_map"], p, self.grid)
+        if p.track_objects and pose is not None:
+            objects = self.tracker.update(objects, pose, self.clock)
         distance = conflict_distance(objects, waypoints, p)
         if distance is not None:
             cap = math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
