@@ -120,7 +120,7 @@ sensors:                  # pipelines/sensors/params.py documents every field
   compression: lz4        # 12 MB per 1,000 frames on real shards (none: 275 MB, zero-copy memory-mapped)
   sources: [step1, step2, cf]
   cf_valid_only: true     # render only CFs whose expert relabel matches their target class and not the null edit's
-  pose_shift: {share: 0.0, sources: [step1], min_lateral_m: 0.3, max_lateral_m: 1.5, max_yaw_deg: 12.0, clearance_m: 0.3, max_outside_share: 0.5, tries: 4, seed: 0}  # recovery views (pipelines/sensors/pose_shift.py); 0 = off
+  pose_shift: {share: 0.3, sources: [step1], min_lateral_m: 0.3, max_lateral_m: 1.5, max_yaw_deg: 12.0, clearance_m: 0.3, max_outside_share: 0.5, tries: 4, seed: 0}  # recovery views (pipelines/sensors/pose_shift.py), 0 = off; Town05 short DS 59.81 -> 76.78 (docs/results/learner_ablation.md row 9)
   task_runner: {kind: process, max_workers: 2, retries: 1}
 
 learner:                  # the InterFuser-style learner (pipelines/learner/params.py documents every field)

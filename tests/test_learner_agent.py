@@ -489,13 +489,13 @@ def test_near_parallel_boxes_are_read_parallel_and_crossing_ones_as_predicted():
     from pipelines.learner.controller import conflict_distance
 
     kerb = objects((7.0, -2.7, np.radians(9.0), 0.0))
-    snapped = P.model_copy(update={"parallel_snap_deg": 20.0})
+    snapped = P.model_copy(update={"parallel_snap_deg": 20.0, "safety_margin_m": 0.6})  # InterFuser's margin
     assert conflict_distance(kerb, straight(4.0), snapped) is None
-    assert conflict_distance(kerb, straight(4.0), P.model_copy(update={"parallel_snap_deg": 0.0})) is not None
+    assert conflict_distance(kerb, straight(4.0), snapped.model_copy(update={"parallel_snap_deg": 0.0})) is not None
     # the next lane's car 3.2 m left, 12 degrees off at 8 m/s: rolled forward along its yaw it would cut in
     next_lane = objects((4.0, 3.2, np.radians(-12.0), 8.0))
     assert conflict_distance(next_lane, straight(8.0), snapped) is None
-    assert conflict_distance(next_lane, straight(8.0), P.model_copy(update={"parallel_snap_deg": 0.0})) is not None
+    assert conflict_distance(next_lane, straight(8.0), snapped.model_copy(update={"parallel_snap_deg": 0.0})) is not None
     across = objects((7.0, -2.7, np.radians(60.0), 0.0))
     assert conflict_distance(across, straight(4.0), snapped) is not None
 
@@ -507,7 +507,8 @@ def test_conflict_score_counts_false_and_missed_stops_against_the_true_map():
     predicted_kerb = objects((7.0, -2.7, np.radians(9.0), 0.0))  # the kerb car, its box 9 degrees off
     for snap, false in ((0.0, 1), (20.0, 0)):
         score = ConflictScore()
-        score.add(predicted_kerb, true_kerb, straight(4.0), P.model_copy(update={"parallel_snap_deg": snap}))
+        score.add(predicted_kerb, true_kerb, straight(4.0),
+                  P.model_copy(update={"parallel_snap_deg": snap, "safety_margin_m": 0.6}))  # InterFuser's margin
         score.add(objects(), true_ahead, straight(4.0), P)  # a car ahead the map missed
         score.add(true_ahead, true_ahead, straight(4.0), P)  # and one it found
         s = score.summary()

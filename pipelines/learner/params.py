@@ -129,9 +129,12 @@ class ControllerParams(Strict):
         "lane; the query-decoder map it replaced, at 1546 steps, 0.07 / 0.26 / 0.72 (map_decoding_queries_before.json)"))
     horizon_s: float = Field(3.0, gt=0, description="objects and the ego's path rolled forward this far")
     rollout_dt: float = Field(0.25, gt=0, description="s between rollout samples (0.5 missed fast crossing objects)")
-    safety_margin_m: float = Field(0.6, ge=0, description=(
-        "lateral clearance between the ego's path and an object (a car parallel in the next 3.2 m lane must not count); "
-        "2 x 0.6 = InterFuser's 1.2 m lateral enlargement of the ego's box (its 2.5 m ahead: stop_margin_m)"))
+    safety_margin_m: float = Field(0.3, ge=0, description=(
+        "lateral clearance between the ego's path and an object (a car parallel in the next 3.2 m lane must not count). "
+        "InterFuser enlarges the ego's box by 1.2 m (0.6 a side; its 2.5 m ahead: stop_margin_m), but our parked cars "
+        "stand 0.8 m clear of a centred ego and the map's position noise put them in its path: at 0.3, same "
+        "checkpoint and routes, Town05 short DS 57.05 -> 59.81, 7 of 12 routes completed instead of 5 "
+        "(docs/results/learner_ablation.md row 8)"))
     stop_margin_m: float = Field(3.0, ge=0, description="stop this far short of a conflict (at least InterFuser's 2.5 m)")
     comfort_decel: float = Field(3.0, gt=0, description="m/s^2 used to turn a conflict distance into a speed")
     light_threshold: float = Field(0.5, ge=0, le=1, description="red-light probability above which it stops")
