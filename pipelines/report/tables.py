@@ -9,6 +9,7 @@ do not pass for independent routes.
 
 from __future__ import annotations
 
+import re
 from collections import defaultdict
 
 import numpy as np
@@ -266,13 +267,18 @@ def collision_rows(records_by_policy: dict[str, list[dict]]) -> pl.DataFrame:
                                       "collisions": pl.Int64, "in_junction": pl.Int64, "map_predicted": pl.Int64})
 
 
+def _natural(name: str) -> list:
+    """Sort key that orders the numbers inside names by value ("step 9" before "step 10")."""
+    return [(0, int(t), "") if t.isdigit() else (1, 0, t) for t in re.split(r"(\d+)", name) if t]
+
+
 def collisions_markdown(rows: pl.DataFrame) -> str:
     """One table per policy: partners down, geometries across, collision counts; the last columns the ones in a
     junction and (learners) the ones whose partner the map had."""
     if not rows.height:
         return "No collisions.\n"
     out = []
-    for policy in sorted(set(rows["policy"])):
+    for policy in sorted(set(rows["policy"]), key=_natural):
         sub = rows.filter(pl.col("policy") == policy)
         geoms = [g for g in HIT_GEOMETRIES if g in set(sub["geometry"])] + sorted(set(sub["geometry"]) - set(HIT_GEOMETRIES))
         partners = [p for p in HIT_PARTNERS if p in set(sub["partner"])] + sorted(set(sub["partner"]) - set(HIT_PARTNERS))
