@@ -150,7 +150,8 @@ class ControllerParams(Strict):
         "m/s; while driving off a served stop sign (stop_sign_release_m), the desired speed is at least this unless an "
         "object or a red light binds (0 = off): at the stop line the learner's waypoints average the expert's standing "
         "and departing frames and ask for ~0.03 m/s (Town05_long_002 stood 165 s so, docs/results/learner_ablation.md "
-        "row 7)"))
+        "row 7). At 2 m/s on row 10's checkpoint it drove worse (row 12: short DS 68.86 -> 66.69, long 23.69 -> "
+        "17.82), so it is off"))
     standstill_speed: float = Field(0.1, gt=0, description="m/s below which the ego stands still (a full stop)")
     ego_half_width: float = Field(0.95, gt=0, description="m; the ego's half width in the conflict check")
     ego_half_length: float = Field(2.3, gt=0, description="m; the ego's half length in the conflict check")
