@@ -22,30 +22,27 @@ from pipelines.learner.params import ControllerParams
 
 @dataclass
 class Track:
-    """One object's world positions over time, newest last."""
+    """One object's world positions over time, (t, x, y) newest last."""
 
-    times: deque = field(default_factory=deque)
-    xs: deque = field(default_factory=deque)
-    ys: deque = field(default_factory=deque)
+    samples: deque = field(default_factory=deque)
 
     def add(self, t: float, x: float, y: float, window_s: float) -> None:
-        self.times.append(t)
-        self.xs.append(x)
-        self.ys.append(y)
-        while len(self.times) > 2 and self.times[-1] - self.times[1] >= window_s:  # keep one sample beyond the window
-            self.times.popleft()
-            self.xs.popleft()
-            self.ys.popleft()
+        self.samples.append((t, x, y))
+        while len(self.samples) > 2 and t - self.samples[1][0] >= window_s:  # keep one sample beyond the window
+            self.samples.popleft()
 
     def velocity(self) -> tuple[float, float]:
         """World velocity over the kept samples (0, 0 for a single sample)."""
-        span = self.times[-1] - self.times[0]
-        if span <= 0:
-            return 0.0, 0.0
-        return (self.xs[-1] - self.xs[0]) / span, (self.ys[-1] - self.ys[0]) / span
+        (t0, x0, y0), (t1, x1, y1) = self.samples[0], self.samples[-1]
+        return (0.0, 0.0) if t1 <= t0 else ((x1 - x0) / (t1 - t0), (y1 - y0) / (t1 - t0))
 
     def age(self) -> float:
-        return self.times[-1] - self.times[0]
+        return self.samples[-1][0] - self.samples[0][0]
+
+    def predicted(self, dt: float) -> tuple[float, float]:
+        """Where the object would be ``dt`` after its last sample at its velocity."""
+        (vx, vy), (_, x, y) = self.velocity(), self.samples[-1]
+        return x + vx * dt, y + vy * dt
 
 
 class ObjectTracker:
@@ -68,8 +65,8 @@ class ObjectTracker:
         wy = ey + s * objects.x + c * objects.y
         dt = 0.0 if self.last_t is None else t - self.last_t
         self.last_t = t
-        alive = [k for k in self.tracks if t - k.times[-1] <= p.track_forget_s]
-        predicted = [(k.xs[-1] + k.velocity()[0] * dt, k.ys[-1] + k.velocity()[1] * dt) for k in alive]
+        alive = [k for k in self.tracks if t - k.samples[-1][0] <= p.track_forget_s]
+        predicted = [k.predicted(dt) for k in alive]
         pairs = sorted((math.hypot(wx[i] - px, wy[i] - py), i, j) for i in range(len(objects))
                        for j, (px, py) in enumerate(predicted))
         track_of: dict[int, Track] = {}
