@@ -164,7 +164,7 @@ def main() -> None:
 
     params = load()
     lp = params.learner
-    spec = input_spec(params.sensors, lp.inputs.cameras, lp.inputs.lidar, lp.inputs.n_commands, lp.inputs.speed_scale)
+    spec = input_spec(params.sensors, lp.inputs)
     shards = sorted((Path(args.data) / "sensors" / "step1").rglob("*.arrow"))
     if not shards:
         raise SystemExit(f"no rendered step-1 shards under {args.data}/sensors/step1: run `dvc repro render_pretrain` first")

@@ -166,7 +166,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
     sources = sources or (["step1"] if mode == "pretrain" else ["step2", "cf"])
     name = name or ("pretrained" if mode == "pretrain" else "finetuned")
     out = LEARNER_ROOT / name
-    spec = input_spec(params.sensors, lp.inputs.cameras, lp.inputs.lidar, lp.inputs.n_commands, lp.inputs.speed_scale)
+    spec = input_spec(params.sensors, lp.inputs)
     sensors_json = params.sensors.model_dump(mode="json")
 
     # the frames: held-out routes for validation; an arm's at the equal budget, with the arm's schedule

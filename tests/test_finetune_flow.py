@@ -55,8 +55,7 @@ def data(tmp_path, monkeypatch):
         "learner": base.learner.model_copy(update={"train": base.learner.train.model_copy(update={"batch_size": 8,
                                                                                                     "threads": 1})}),
         "finetune": base.finetune.model_copy(update={"steps": 3, "seeds": [0]})})
-    spec = input_spec(params.sensors, params.learner.inputs.cameras, params.learner.inputs.lidar,
-                      params.learner.inputs.n_commands, params.learner.inputs.speed_scale)
+    spec = input_spec(params.sensors, params.learner.inputs)
     sensors, learner = tmp_path / "sensors", tmp_path / "learner"
     rng = np.random.default_rng(0)
     for town in ("TownA", "TownB"):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -11,7 +12,7 @@ from pipelines.learner.losses import (YAW_ATTRIBUTE, NonFiniteLoss, attribute_lo
                                       validation_metrics)
 from pipelines.learner.model import LearnerModel, count_parameters
 from pipelines.learner.params import SIZES, LossParams, ModelSize
-from pipelines.learner.spec import OUTPUT_KEYS, InputSpec, SpecError
+from pipelines.learner.spec import OUTPUT_KEYS, InputSpec, SpecError, model_inputs
 
 torch.set_num_threads(1)
 
@@ -28,7 +29,8 @@ def random_inputs(spec: InputSpec, batch: int) -> dict[str, torch.Tensor]:
     inputs = {name: torch.rand(batch, 3, h, w) for name, h, w in spec.cameras}
     if spec.lidar_shape:
         inputs["lidar"] = torch.rand(batch, *spec.lidar_shape)
-    inputs["measurements"] = torch.cat([torch.rand(batch, 1), torch.eye(spec.n_commands)[torch.arange(batch) % spec.n_commands]], 1)
+    commands = torch.eye(spec.n_commands)[torch.arange(batch) % spec.n_commands]
+    inputs["measurements"] = torch.cat([torch.rand(batch, 1), commands], 1) if spec.speed_input else commands
     inputs["target_point"] = torch.randn(batch, 2) * 10
     return inputs
 
@@ -58,6 +60,29 @@ def test_tiny_model_output_keys_and_shapes():
     assert tuple(outputs) == OUTPUT_KEYS
     assert {k: tuple(v.shape) for k, v in outputs.items()} == expected_shapes(TINY_SPEC, 3)
     assert all(torch.isfinite(v).all() for v in outputs.values())
+
+
+def test_a_speed_blind_learner_predicts_the_same_at_every_speed():
+    """Without the speed input the measurements are the command alone: the ego's own speed cannot reach a head."""
+    spec = dataclasses.replace(TINY_SPEC, speed_input=False)
+    assert spec.measurement_dim == spec.n_commands and "no speed input" in spec.describe()
+    assert InputSpec.from_json({k: v for k, v in TINY_SPEC.to_json().items() if k != "speed_input"}).speed_input
+    torch.manual_seed(0)
+    model = LearnerModel(TINY_SIZE, spec).eval()
+    g = torch.Generator().manual_seed(1)
+    row = {"front_rgb": torch.randint(0, 255, (1, 32, 48, 3), generator=g, dtype=torch.uint8),
+           "lidar_bev": torch.randint(0, 5, (1, 2, 32, 32), generator=g, dtype=torch.uint8),
+           "command": torch.tensor([4]), "target_point": torch.tensor([[20.0, 1.0]])}
+    with torch.no_grad():
+        standing, driving = (model(model_inputs({**row, "speed": torch.tensor([v])}, spec)) for v in (0.0, 8.0))
+        blind = model_inputs({**row, "speed": torch.tensor([8.0])}, spec)["measurements"]
+    assert blind.tolist() == [[0.0, 0.0, 0.0, 1.0, 0.0, 0.0]]
+    for key in OUTPUT_KEYS:
+        assert torch.equal(standing[key], driving[key]), key
+    seeing = LearnerModel(TINY_SIZE, TINY_SPEC).eval()  # the default spec reads the speed: the outputs move with it
+    with torch.no_grad():
+        a, b = (seeing(model_inputs({**row, "speed": torch.tensor([v])}, TINY_SPEC))["waypoints"] for v in (0.0, 8.0))
+    assert not torch.equal(a, b)
 
 
 @pytest.mark.parametrize("name, batch", [("cpu", 2), ("paper", 1)])

@@ -57,6 +57,10 @@ class InputsParams(Strict):
     lidar: bool = True
     n_commands: int = Field(6, ge=1, description="one-hot width of the high-level command (RoadOption 1..6)")
     speed_scale: float = Field(10.0, gt=0, description="the speed input is speed / speed_scale")
+    speed: bool = Field(True, description=(
+        "the ego's speed among the measurements (InterFuser's). Fed its own standstill, a learner learns that a car "
+        "standing stays standing (the inertia problem of behaviour cloning, Codevilla et al. 2019): without it, the "
+        "waypoints and the light come from what the views show"))
 
 
 class LossParams(Strict):

@@ -8,7 +8,8 @@ Model inputs (float32, batch first):
 
 * ``<camera>``: (B, 3, H, W) in [0, 1] for every camera of the spec (rendered ``<camera>_rgb``, HWC uint8);
 * ``lidar``: (B, 2, R, C), the LiDAR bird's-eye histogram ``lidar_bev`` / ``lidar_hist_max``;
-* ``measurements``: (B, 1 + n_commands): speed / speed_scale, then the command one-hot (RoadOption 1..n);
+* ``measurements``: (B, 1 + n_commands): speed / speed_scale, then the command one-hot (RoadOption 1..n); without
+  the speed input (``speed_input`` False) the one-hot alone, (B, n_commands);
 * ``target_point``: (B, 2), the next route target in the ego frame (x forward, y left), metres.
 
 Model outputs (:data:`OUTPUT_KEYS`): ``waypoints`` (B, n_waypoints, 2) ego-frame metres; ``density_map``
@@ -24,6 +25,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import torch
 
+from pipelines.learner.params import InputsParams
 from pipelines.sensors.dataset import SHARD_FORMAT
 from pipelines.sensors.params import SensorsParams
 
@@ -52,6 +54,7 @@ class InputSpec:
     lidar_extent: tuple[float, float, float, float] = (-4.0, 28.0, -16.0, 16.0)  # BEV x_min, x_max, y_min, y_max
     map_cell_m: float = 1.0
     map_behind_m: float = 2.0
+    speed_input: bool = True  # the ego's speed among the measurements (a spec saved without it had it)
 
     @property
     def map_extent(self) -> tuple[float, float, float, float]:
@@ -61,7 +64,7 @@ class InputSpec:
 
     @property
     def measurement_dim(self) -> int:
-        return 1 + self.n_commands
+        return int(self.speed_input) + self.n_commands
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -78,26 +81,30 @@ class InputSpec:
     def describe(self) -> str:
         cams = ", ".join(f"{n} {h}x{w}" for n, h, w in self.cameras)
         lidar = f"LiDAR BEV {self.lidar_shape[1]}x{self.lidar_shape[2]}" if self.lidar_shape else "no LiDAR"
-        return f"{cams}; {lidar}; {self.n_waypoints} waypoints; map {self.grid_cells}x{self.grid_cells}; {self.shard_format}"
+        speed = "" if self.speed_input else "; no speed input"
+        return (f"{cams}; {lidar}{speed}; {self.n_waypoints} waypoints; map {self.grid_cells}x{self.grid_cells}; "
+                f"{self.shard_format}")
 
     def sensor_keys(self) -> tuple[str, ...]:
         """The rendered arrays the model needs."""
         return tuple(f"{n}_rgb" for n, _, _ in self.cameras) + (("lidar_bev",) if self.lidar_shape else ())
 
 
-def input_spec(sensors: SensorsParams, cameras: list[str], lidar: bool, n_commands: int, speed_scale: float) -> InputSpec:
-    """The spec of a learner reading ``cameras`` (and the LiDAR) as the ``sensors`` params render them."""
+def input_spec(sensors: SensorsParams, inputs: InputsParams) -> InputSpec:
+    """The spec of a learner reading the ``inputs`` (cameras, LiDAR, speed) as the ``sensors`` params render them."""
+    cameras = inputs.cameras
     by_name = {c.name: c for c in sensors.all_cameras()}
     missing = [c for c in cameras if c not in by_name]
     if missing:
         raise SpecError(f"learner cameras {missing} are not rendered (sensors cameras: {', '.join(by_name)})")
     lp = sensors.lidar
     return InputSpec(cameras=tuple((c, by_name[c].height, by_name[c].width) for c in cameras),
-                     lidar_shape=(2, *lp.bev_shape) if lidar else None, lidar_hist_max=lp.bev_hist_max,
-                     n_commands=n_commands, speed_scale=speed_scale, n_waypoints=sensors.targets.n_waypoints,
+                     lidar_shape=(2, *lp.bev_shape) if inputs.lidar else None, lidar_hist_max=lp.bev_hist_max,
+                     n_commands=inputs.n_commands, speed_scale=inputs.speed_scale, n_waypoints=sensors.targets.n_waypoints,
                      grid_cells=sensors.targets.grid_cells,
                      lidar_extent=(lp.bev_x_min, lp.bev_x_max, lp.bev_y_min, lp.bev_y_max),
-                     map_cell_m=sensors.targets.cell_m, map_behind_m=sensors.targets.grid_behind_m)
+                     map_cell_m=sensors.targets.cell_m, map_behind_m=sensors.targets.grid_behind_m,
+                     speed_input=inputs.speed)
 
 
 def check_data_spec(spec: InputSpec, tensor_specs: dict, where: str) -> None:
@@ -142,7 +149,7 @@ def model_inputs(batch: dict, spec: InputSpec) -> dict[str, torch.Tensor]:
     onehot = torch.zeros(len(cmd), spec.n_commands)
     valid = (cmd >= 1) & (cmd <= spec.n_commands)
     onehot[valid.nonzero().squeeze(1), cmd[valid] - 1] = 1.0
-    out["measurements"] = torch.cat([speed / spec.speed_scale, onehot], 1)
+    out["measurements"] = torch.cat([speed / spec.speed_scale, onehot], 1) if spec.speed_input else onehot
     out["target_point"] = torch.as_tensor(batch["target_point"], dtype=torch.float32).reshape(-1, 2)
     return out
 
