@@ -220,3 +220,31 @@ def test_plan_finds_a_merge_into_its_own_lane_only_where_the_other_approach_does
     (m,) = from_ramp.merges
     assert m.lane == "JK_0" and not m.lane_change and "AJ_0" in {f.lane for f in m.feeders}
     assert not _plan(net, "AJ", "JK", "KM").merges
+
+
+BIKE_NODES = """<nodes>
+    <node id="S" x="0" y="-60"/> <node id="J" x="0" y="0" type="priority"/> <node id="E" x="80" y="0"/>
+</nodes>"""
+BIKE_EDGES = """<edges>
+    <edge id="SJ" from="S" to="J" numLanes="1" allow="passenger bicycle"/>
+    <edge id="JE" from="J" to="E" numLanes="2">
+        <lane index="0" allow="bicycle" width="1.5"/> <lane index="1" allow="passenger" width="3.2"/>
+    </edge>
+</edges>"""
+
+
+def test_a_right_turn_onto_a_road_with_a_bicycle_lane_is_planned_along_the_car_lane(tmp_path):
+    """SJ's one lane (cars and bicycles) connects to JE's bicycle lane first and its car lane second (fkk_in's
+    right turns): the planned path turns into the car lane and keeps to it, never along the bicycle lane."""
+    from tests.conftest import build_net
+
+    net = read_net(build_net(tmp_path, "bike", BIKE_NODES, BIKE_EDGES))
+    first = net.getLane("SJ_0").getOutgoing()[0]
+    assert first.getTo().getID() == "JE" and first.getToLane().getID() == "JE_0", "the bicycle connection comes first"
+    plan = _plan(net, "SJ", "JE")
+    assert not plan.lane_changes
+    assert [sp.lane for sp in plan.spans if sp.edge == "JE"] == ["JE_1"]
+    car, bike = (np.array(net.getLane(lane).getShape()) for lane in ("JE_1", "JE_0"))
+    tail = plan.points[plan.s > plan.s[-1] - 40.0]  # the path's last 40 m, on JE
+    assert np.abs(tail[:, 1] - car[:, 1].mean()).max() < 0.05
+    assert np.abs(tail[:, 1] - bike[:, 1].mean()).min() > 2.0

@@ -168,6 +168,16 @@ def choose_lanes(net, edges: tuple[str, ...]) -> list:
     return chosen
 
 
+def route_connection(from_lane, next_edge, next_lane):
+    """The connection a car takes from ``from_lane`` into ``next_edge``: the one to ``next_lane`` (the lane chosen
+    there) if it exists, else the first into a car lane; None if none. A car lane may also connect to a bicycle lane
+    of the next edge (fkk_in: the first connection of a right turn led onto the bicycle lane, and the planned path
+    ran along it, into the parked cars at its side)."""
+    conns = [c for c in from_lane.getOutgoing() if c.getTo() is next_edge and c.getToLane().allows(CAR_CLASS)]
+    exact = [c for c in conns if c.getToLane() is next_lane]
+    return (exact or conns or [None])[0]
+
+
 def _length(shape: np.ndarray) -> float:
     return float(np.sqrt((np.diff(shape, axis=0) ** 2).sum(1)).sum()) if len(shape) > 1 else 0.0
 
@@ -267,9 +277,8 @@ def plan_route(net, route: Route) -> RoutePlan:
         shape = np.array(lane.getShape(), dtype=np.float64)
         prev_to = None
         if i > 0:
-            conns = [c for c in net.getEdge(route.edges[i - 1]).getOutgoing().get(net.getEdge(eid), [])
-                     if c.getFromLane() is lanes[i - 1]]
-            prev_to = conns[0].getToLane() if conns else None
+            arrival = route_connection(lanes[i - 1], net.getEdge(eid), lane)
+            prev_to = arrival.getToLane() if arrival is not None else None
         if prev_to is not None and prev_to is not lane:
             # lane change along this edge: blend from the arrival lane to the chosen one
             a = _resample(np.array(prev_to.getShape(), dtype=np.float64))
@@ -300,7 +309,7 @@ def plan_route(net, route: Route) -> RoutePlan:
         add_piece(shape, lane)
         if i + 1 < len(route.edges):
             nxt = net.getEdge(route.edges[i + 1])
-            conn = next(c for c in lane.getOutgoing() if c.getTo() is nxt)
+            conn = route_connection(lane, nxt, lanes[i + 1])
             ctrl = _control_for(conn)
             if ctrl is not None:
                 end = np.array(lane.getShape()[-1])
