@@ -14,7 +14,7 @@ from pipelines.leaderboard.outcome import (
 )
 from pipelines.leaderboard.params import CriteriaParams, EvaluateParams
 from pipelines.leaderboard.scoring import crashed_outcome, route_record, routes_table
-from pipelines.world.state import ActorKind, Actors, WorldState
+from pipelines.world.state import ActorKind, Actors, Control, WorldState
 from tests.test_leaderboard import DT, at, car, road_map, straight_plan, ws
 
 
@@ -291,3 +291,59 @@ def test_an_agent_standing_for_nothing_is_told_apart_from_a_queue(mini_town, smo
     e = outcome.explanation
     assert outcome.end == END_BLOCKED and e["queue"]["vehicles_ahead"] == 0 and "agent_last" not in e
     assert e["queue"]["head_waits_for"]["what"] == "nothing_found" and "the agent stood of its own accord" in e["summary"]
+
+
+def test_the_vehicle_the_expert_stood_for_is_described_where_the_leader_chain_misses_it(mini_town, smoke_params):
+    """A vehicle on another road (SUMO's leader chain from the ego never reaches it) is described with its own queue
+    and what that queue's head waits for; one behind the ego is said to wait for the ego; a parked car of the layout,
+    no SUMO vehicle, adds nothing."""
+    from pipelines.leaderboard.explain import queue_words, sumo_queue
+    from pipelines.report.scenarios import scenario_block
+    from pipelines.world.network import car_lanes, plan_route
+    from pipelines.world.route import read_routes
+    from pipelines.world.session import EGO_ID, World
+    from pipelines.world.sumo_import import libsumo
+
+    files, static_map, net = mini_town
+    route = next(r for r in read_routes(files.routes) if r.kind in ("tiny", "short")
+                 and net.getEdge(r.edges[0]).getLength() > 80.0)
+    other = next(e for e in sorted(net.getEdges(), key=lambda e: e.getID()) if e.getID() not in route.edges
+                 and e.getFunction() == "" and car_lanes(e) and e.getLength() > 60.0)
+    ls = libsumo()
+
+    def stand(vid: str, edge: str, pos: float) -> None:
+        ls.route.add(f"{vid}_route", [edge])
+        ls.vehicle.add(vid, f"{vid}_route", depart="now", departPos=str(pos), departLane=str(car_lanes(net.getEdge(edge))[0].getIndex()),
+                       departSpeed="0")
+        ls.vehicle.setSpeedMode(vid, 0)
+        ls.vehicle.setSpeed(vid, 0.0)
+
+    with World(files, smoke_params.world, seed=3, static_map=static_map) as world:
+        world.start(plan_route(net, route))
+        for _ in range(40):  # the ego drives off its start, leaving room behind it
+            state = world.step(Control(throttle=0.6))
+        for _ in range(20):
+            state = world.step(Control(brake=1.0))
+        stand("lead", other.getID(), 40.0)
+        stand("blocker", other.getID(), 28.0)
+        stand("follower", route.edges[0], 1.0)
+        for _ in range(3):
+            state = world.step(Control(brake=1.0))
+        assert state.ego.speed < 0.1 and {"lead", "blocker", "follower"} <= set(ls.vehicle.getIDList())
+        q = sumo_queue(EGO_ID, "blocker")
+        behind_ego = sumo_queue(EGO_ID, "follower")["hazard_vehicle"]
+        assert "hazard_vehicle" not in sumo_queue(EGO_ID, "parked_3") and "hazard_vehicle" not in sumo_queue(EGO_ID)
+    h = q["hazard_vehicle"]
+    assert (h["id"], h["lane"], h["speed"], h["head"], h["waits_on_ego"]) == \
+        ("blocker", car_lanes(other)[0].getID(), 0.0, "lead", False), h
+    assert [c["id"] for c in h["chain"]] == ["lead"] and h["distance_m"] > 5.0 and h["jammed"] is False
+    words = queue_words(q)
+    assert "the vehicle it stood for, blocker (" in words and "stands 1 vehicle(s) behind lead, which waits for" in words
+    assert behind_ego["waits_on_ego"] is True and "waits in turn for the ego" in queue_words({**q, "hazard_vehicle": behind_ego})
+    rec = {"route_id": "r", "meta": {"end_cause": {"end": "vehicle_blocked", "queue": q}}}
+    assert scenario_block(rec) is None  # a queue standing for nothing SUMO shows: not the scenario's by any rule
+    jammed = {**q, "hazard_vehicle": {**h, "jammed": True}}
+    assert "(blocker) stands in a queue SUMO deems jammed" in scenario_block({"route_id": "r", "meta": {"end_cause": {
+        "end": "vehicle_blocked", "queue": jammed}}})
+    mutual = {**q, "hazard_vehicle": {**behind_ego, "jammed": True}}
+    assert scenario_block({"route_id": "r", "meta": {"end_cause": {"end": "vehicle_blocked", "queue": mutual}}}) is None

@@ -299,20 +299,16 @@ def _waits_for(ls, head: str) -> dict:
     return {"what": "nothing_found"}
 
 
-def sumo_queue(ego_id: str = "ego") -> dict:
-    """The queue ahead of the ego: the chain of leaders (``vehicle.getLeader`` from the ego, then from each leader, each
-    within ``QUEUE_GAP_M`` of the one behind, up to ``QUEUE_LOOKAHEAD_M``), what its head (the ego when none)
-    waits for and whether SUMO deems it jammed: the head's waiting time reaches ``--time-to-teleport`` (SUMO's
-    grid-lock rule) or vehicles were teleported so far. Needs the running libsumo session."""
-    from pipelines.world.sumo_import import libsumo
-
-    ls = libsumo()
-    chain, vid, ahead = [], ego_id, 0.0
-    seen = {ego_id}
+def _chain(ls, start: str, seen: set[str]) -> tuple[list[dict], str | None]:
+    """The leaders from ``start`` on, each within ``QUEUE_GAP_M`` of the one behind, up to ``QUEUE_LOOKAHEAD_M``; and
+    the vehicle of ``seen`` the chain ran into, if any (``seen`` grows by the chain)."""
+    chain, vid, ahead = [], start, 0.0
     while len(chain) < QUEUE_MAX_VEHICLES and ahead <= QUEUE_LOOKAHEAD_M:
         lead = _leader(ls, vid, QUEUE_GAP_M)
-        if lead is None or lead[0] in seen or lead[1] > QUEUE_GAP_M:
+        if lead is None or lead[1] > QUEUE_GAP_M:
             break
+        if lead[0] in seen:
+            return chain, lead[0]
         lid, gap = lead
         seen.add(lid)
         ahead += max(gap, 0.0) + ls.vehicle.getLength(lid)
@@ -320,6 +316,40 @@ def sumo_queue(ego_id: str = "ego") -> dict:
                       "waiting_s": _r(ls.vehicle.getWaitingTime(lid), 1), "lane": ls.vehicle.getLaneID(lid),
                       "vclass": ls.vehicle.getVehicleClass(lid)})
         vid = lid
+    return chain, None
+
+
+def _short(chain: list[dict]) -> list[dict]:
+    return chain[:5] + chain[-1:] if len(chain) > 6 else chain
+
+
+def _hazard_vehicle(ls, vid: str, ego_id: str, ttt: float | None) -> dict:
+    """The vehicle the agent stood for, where SUMO's leader chain from the ego does not have it (another lane, a
+    junction): its state, the chain ahead of it and what that chain's head waits for; ``waits_on_ego`` when its
+    chain runs back into the ego (the two wait for each other)."""
+    ex, ey = ls.vehicle.getPosition(ego_id)
+    hx, hy = ls.vehicle.getPosition(vid)
+    chain, met = _chain(ls, vid, {vid, ego_id})
+    head = chain[-1]["id"] if chain else vid
+    head_wait = max(float(ls.vehicle.getWaitingTime(head)), float(ls.vehicle.getWaitingTime(vid)))
+    return {"id": vid, "lane": ls.vehicle.getLaneID(vid), "vclass": ls.vehicle.getVehicleClass(vid),
+            "speed": _r(ls.vehicle.getSpeed(vid)), "waiting_s": _r(ls.vehicle.getWaitingTime(vid), 1),
+            "distance_m": _r(math.hypot(hx - ex, hy - ey), 1), "vehicles_ahead": len(chain), "chain": _short(chain),
+            "head": head, "head_waits_for": _waits_for(ls, head), "waits_on_ego": met == ego_id,
+            "jammed": ttt is not None and ttt > 0 and head_wait >= ttt}
+
+
+def sumo_queue(ego_id: str = "ego", hazard_id: str = "") -> dict:
+    """The queue ahead of the ego: the chain of leaders (``vehicle.getLeader`` from the ego, then from each leader, each
+    within ``QUEUE_GAP_M`` of the one behind, up to ``QUEUE_LOOKAHEAD_M``), what its head (the ego when none)
+    waits for and whether SUMO deems it jammed: the head's waiting time reaches ``--time-to-teleport`` (SUMO's
+    grid-lock rule) or vehicles were teleported so far. ``hazard_id``, the vehicle the agent last stood for (the
+    expert's binding hazard), when it is a SUMO vehicle outside that chain: its own state and queue
+    (``hazard_vehicle``). Needs the running libsumo session."""
+    from pipelines.world.sumo_import import libsumo
+
+    ls = libsumo()
+    chain, _ = _chain(ls, ego_id, {ego_id})
     head = chain[-1]["id"] if chain else ego_id
     try:
         ttt = float(ls.simulation.getOption("time-to-teleport"))
@@ -332,28 +362,51 @@ def sumo_queue(ego_id: str = "ego") -> dict:
         pass
     head_wait = float(ls.vehicle.getWaitingTime(head)) if chain else None
     jammed = bool(chain) and ttt is not None and ttt > 0 and head_wait is not None and head_wait >= ttt
-    return {"vehicles_ahead": len(chain), "chain": chain[:5] + chain[-1:] if len(chain) > 6 else chain,
-            "head": head if chain else "", "head_waits_for": _waits_for(ls, head),
-            **({"ego_waits_for": _waits_for(ls, ego_id)} if chain else {}),  # its own light or junction, behind the queue
-            "jam": {"head_waiting_s": _r(head_wait, 1), "time_to_teleport_s": ttt, "teleports_so_far": teleports,
-                    "jammed": jammed or bool(teleports)}}
+    out = {"vehicles_ahead": len(chain), "chain": _short(chain),
+           "head": head if chain else "", "head_waits_for": _waits_for(ls, head),
+           **({"ego_waits_for": _waits_for(ls, ego_id)} if chain else {}),  # its own light or junction, behind the queue
+           "jam": {"head_waiting_s": _r(head_wait, 1), "time_to_teleport_s": ttt, "teleports_so_far": teleports,
+                   "jammed": jammed or bool(teleports)}}
+    if hazard_id and hazard_id != ego_id and all(c["id"] != hazard_id for c in chain) \
+            and hazard_id in ls.vehicle.getIDList():
+        out["hazard_vehicle"] = _hazard_vehicle(ls, hazard_id, ego_id, ttt)
+    return out
+
+
+def _waits_words(w: dict) -> str:
+    """What a queue's head waits for (:func:`_waits_for`), in words."""
+    if w["what"] == "red_light":
+        return f"red light {w['tls']} (link {w['link']}, program {w['program']!r}, phase {w['phase']})"
+    if w["what"] == "junction_exit_full":
+        return f"a junction whose exit {w['exit_edge']} is full ({w['exit_halting']} halting)"
+    if w["what"] == "pedestrian":
+        return f"pedestrian {w['person']}"
+    if w["what"] == "nothing_found":
+        return "nothing SUMO shows (no light, stop, pedestrian or full exit)"
+    return w["what"].replace("_", " ")
+
+
+def hazard_vehicle_words(h: dict) -> str:
+    """The vehicle the agent stood for (``sumo_queue``'s ``hazard_vehicle``), in words."""
+    line = f"the vehicle it stood for, {h['id']} ({h['lane']}, {h['speed']} m/s, waiting {h['waiting_s']} s, " \
+           f"{h['distance_m']} m away)"
+    if h["waits_on_ego"]:
+        return line + ", waits in turn for the ego"
+    if h["vehicles_ahead"]:
+        line += f", stands {h['vehicles_ahead']} vehicle(s) behind {h['head']}, which waits for"
+    else:
+        line += ", waits for"
+    return line + f" {_waits_words(h['head_waits_for'])}" + ("; SUMO deems that queue jammed" if h["jammed"] else "")
 
 
 def queue_words(q: dict) -> str:
-    """One line of a queue: its length, its head and what it waits for."""
+    """One line of a queue: its length, its head and what it waits for (and the vehicle the agent stood for)."""
     w = q["head_waits_for"]
-    what = w["what"].replace("_", " ")
-    if w["what"] == "red_light":
-        what = f"red light {w['tls']} (link {w['link']}, program {w['program']!r}, phase {w['phase']})"
-    elif w["what"] == "junction_exit_full":
-        what = f"a junction whose exit {w['exit_edge']} is full ({w['exit_halting']} halting)"
-    elif w["what"] == "pedestrian":
-        what = f"pedestrian {w['person']}"
-    elif w["what"] == "nothing_found":
-        what = "nothing SUMO shows (no light, stop, pedestrian or full exit)"
-        if not q["vehicles_ahead"]:
-            return "nothing in the ego's way that SUMO shows (no queue, light, stop, pedestrian or full exit): " \
-                   "the agent stood of its own accord"
+    what = _waits_words(w)
+    hazard = f"; {hazard_vehicle_words(q['hazard_vehicle'])}" if q.get("hazard_vehicle") else ""
+    if w["what"] == "nothing_found" and not q["vehicles_ahead"]:
+        return "nothing in the ego's way that SUMO shows (no queue, light, stop, pedestrian or full exit)" + \
+            (hazard or ": the agent stood of its own accord")
     own = q.get("ego_waits_for", {})
     if own.get("what") == "red_light":
         own_words = f"the ego waits at red light {own['tls']} (link {own['link']}, program {own['program']!r}); beyond it "
@@ -365,7 +418,7 @@ def queue_words(q: dict) -> str:
     state = f" ({head['speed']} m/s, waiting {head['waiting_s']} s)" if head else ""
     who = f"{own_words}{q['vehicles_ahead']} vehicle(s) ahead in a queue, its head {q['head']}{state} waiting for {what}" \
         if q["vehicles_ahead"] else f"no queue ahead; the ego faces {what}"
-    return who + ("; SUMO deems it jammed" if q["jam"]["jammed"] else "")
+    return who + ("; SUMO deems it jammed" if q["jam"]["jammed"] else "") + hazard
 
 
 # --------------------------------------------------------------------------- early ends

@@ -312,12 +312,13 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     if trace.ego["step"][-1] != state.step:
         trace.record(state, control, [], plan, force=True)
     queue = None
-    if criteria.end in (END_BLOCKED, END_TIMEOUT) and not failure:
-        queue = world_queue(world)
     last = next((d for _, d in reversed(recent) if d is not None), None)
+    summary = decision_summary(last)
+    if criteria.end in (END_BLOCKED, END_TIMEOUT) and not failure:
+        queue = world_queue(world, (summary or {}).get("hazard_actor") or "")
     outcome = criteria.finish(end=END_AGENT_ERROR if failure else None, failure_reason=failure,
                               duration_system=time.perf_counter() - t_wall, queue=queue,
-                              last_decision=decision_summary(last), held=held)
+                              last_decision=summary, held=held)
     outcome.meta["agent"] = agent.name
     outcome.meta["steps"] = state.step
     if pop:
@@ -329,15 +330,16 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     return outcome, trace
 
 
-def world_queue(world) -> dict | None:
-    """The SUMO queue ahead of the ego (:func:`pipelines.leaderboard.explain.sumo_queue`) when ``world`` is a running
-    libsumo session; None for any other world, or with the SUMO error's text when SUMO cannot say."""
+def world_queue(world, hazard_id: str = "") -> dict | None:
+    """The SUMO queue ahead of the ego (:func:`pipelines.leaderboard.explain.sumo_queue`, with the vehicle the agent
+    stood for, ``hazard_id``) when ``world`` is a running libsumo session; None for any other world, or with the SUMO
+    error's text when SUMO cannot say."""
     from pipelines.world.session import EGO_ID, World
 
     if not isinstance(world, World) or not getattr(world, "_running", False):
         return None
     try:
-        return sumo_queue(EGO_ID)
+        return sumo_queue(EGO_ID, hazard_id)
     except Exception as e:  # noqa: BLE001 - an explanation never fails a route
         return {"error": f"{type(e).__name__}: {e}"}
 

@@ -23,7 +23,8 @@ def scenario_block(rec: dict) -> str | None:
     policy's own (or the route did not end so). Read from the runner's ``meta.end_cause.queue``
     (:func:`pipelines.leaderboard.explain.sumo_queue`): a queue whose head waits at a red held longer than
     ``HELD_RED_S``, a queue SUMO deems jammed, a junction whose exit the queue's own traffic fills, a
-    vehicle of the scenario stopped on schedule in the ego's lane."""
+    vehicle of the scenario stopped on schedule in the ego's lane; and the same of the vehicle the agent stood for
+    where SUMO's chain from the ego misses it (``hazard_vehicle``), unless that vehicle waits for the ego."""
     cause = rec.get("meta", {}).get("end_cause") or {}
     q = cause.get("queue")
     if cause.get("end") not in ("vehicle_blocked", "route_timeout") or not q:
@@ -44,6 +45,19 @@ def scenario_block(rec: dict) -> str | None:
             return "a vehicle of the scenario stands on its schedule ahead of the ego"
     if ahead and q.get("jam", {}).get("jammed"):
         return f"a queue of {ahead} vehicle(s) ahead that SUMO deems jammed (the scenario's own grid-lock)"
+    h = q.get("hazard_vehicle")
+    if h and not h.get("waits_on_ego"):
+        waits, who = h.get("head_waits_for", {}), f"the vehicle it stood for ({h.get('id')})"
+        head_wait = float(h.get("waiting_s") or 0.0) if h.get("head") == h.get("id") else \
+            float((h.get("chain") or [{}])[-1].get("waiting_s") or 0.0)
+        if waits.get("what") == "red_light" and max(float(waits.get("next_switch_s") or 0.0), head_wait) > HELD_RED_S:
+            return f"{who} waits at red light {waits.get('tls')} held by the scenario"
+        if waits.get("what") == "junction_exit_full":
+            return f"{who} waits at a junction whose exit {waits.get('exit_edge')} the scenario's traffic fills"
+        if waits.get("what") == "scheduled_stop":
+            return f"{who} stands on its schedule"
+        if h.get("jammed"):
+            return f"{who} stands in a queue SUMO deems jammed (the scenario's own grid-lock)"
     return None
 
 
