@@ -55,6 +55,4 @@ def pure_pursuit_steer(ego: EgoOnRoute, plan: RoutePlan, p: ExpertParams, vm: Ve
         tx, ty = ex + (s_t - plan.length) * math.cos(eh), ey + (s_t - plan.length) * math.sin(eh)
     lx = cy * (tx - rx) + sy * (ty - ry)
     ly = -sy * (tx - rx) + cy * (ty - ry)
-    dist2 = max(lx * lx + ly * ly, 1e-6)
-    delta = math.atan(vm.wheelbase * 2.0 * ly / dist2)
-    return float(np.clip(delta / vm.max_steer, -1.0, 1.0))
+    return vm.pursuit_steer(lx, ly)

@@ -14,7 +14,6 @@ control rate with an observation; it returns a :class:`~pipelines.world.state.Co
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from enum import IntEnum
@@ -137,9 +136,7 @@ def pure_pursuit_steer(state: WorldState, plan: RoutePlan, model: VehicleModel, 
     look = max(4.0, 3.0 + 0.8 * ego.speed)
     tx, ty, _ = plan.point_at(s + look)
     ex, ey = ego.to_ego(tx, ty)
-    d2 = max(float(ex * ex + ey * ey), 1e-6)
-    wheel = math.atan(model.wheelbase * 2.0 * float(ey) / d2)
-    return float(np.clip(wheel / model.max_steer, -1.0, 1.0)), s
+    return model.pursuit_steer(float(ex), float(ey)), s
 
 
 class ConstantSpeedAgent(Agent):

@@ -318,8 +318,7 @@ class SafetyController:
     def _pursuit_steer(self, aim: np.ndarray) -> float:
         """Pure pursuit: the steer whose wheel angle puts the rear axle on a circle through ``aim``."""
         vm = self.vehicle
-        lx, ly = aim[0] + 0.5 * vm.wheelbase, aim[1]  # the aim from the rear axle (the ego frame is its centre)
-        return math.atan(2.0 * vm.wheelbase * ly / (lx * lx + ly * ly)) / vm.max_steer
+        return vm.pursuit_steer(float(aim[0]) + 0.5 * vm.wheelbase, float(aim[1]))  # from the rear axle (frame: centre)
 
     def _forced(self, desired: float, reason: str, floor: float, why: str, objects, n: int) -> tuple[float, str]:
         """A forced speed ``floor`` over standing waypoints: their path is a point, so the objects are checked along

@@ -24,6 +24,13 @@ class VehicleModel:
     max_speed: float = 20.0  # m/s
     steer_rate: float = 4.0  # rad/s the wheels can turn
 
+    def pursuit_steer(self, lx: float, ly: float) -> float:
+        """Pure pursuit: the steer in [-1, 1] whose wheel angle puts the rear axle on a circle through the aim point
+        ``(lx, ly)``, metres ahead of and left of the point the circle starts from (the rear axle for the expert and
+        the learner; the expert's and the learner's steering law)."""
+        wheel = math.atan(2.0 * self.wheelbase * ly / max(lx * lx + ly * ly, 1e-6))
+        return max(-1.0, min(1.0, wheel / self.max_steer))
+
     def step(self, ego: EgoState, control: Control, dt: float) -> EgoState:
         """Advance the ego by ``dt`` seconds under ``control`` (rear-axle bicycle, centre reported)."""
         target = max(-1.0, min(1.0, control.steer)) * self.max_steer
