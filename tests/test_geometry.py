@@ -7,6 +7,7 @@ from pipelines.world.geometry import (
     Box,
     PolygonSet,
     box_circles_overlap,
+    box_contacts,
     box_corners,
     box_polygon_overlap,
     boxes_overlap,
@@ -99,6 +100,29 @@ def test_box_vs_circle():
     box = Box(0, 0, math.pi / 2, 4, 2)  # heading north: spans x in [-1, 1], y in [-2, 2]
     hits = box_circles_overlap(box, [1.2, 1.3, 0.0, 1.1], [0.0, 0.0, 2.15, 2.1], [0.2, 0.2, 0.2, 0.1])
     assert hits.tolist() == [True, False, True, False]  # last one: corner distance sqrt(0.02) > 0.1
+
+
+class Columns:
+    """Actor columns as :class:`pipelines.world.state.Actors` has them, for the geometry alone."""
+
+    def __init__(self, x, y, length, width):
+        self.x, self.y = np.asarray(x, float), np.asarray(y, float)
+        self.yaw, self.length, self.width = np.zeros(len(self.x)), np.asarray(length, float), np.asarray(width, float)
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+
+def test_box_contacts_names_every_actor_building_and_pole_touched():
+    actors = Columns([3.9, 5.0, 0.0], [0.0, 0.0, 1.7], [4.0, 4.0, 1.0], [2.0, 2.0, 1.0])
+    buildings = PolygonSet([np.array([[-5, -6], [5, -6], [5, -1.05], [-5, -1.05]], float),
+                            np.array([[-5, 1.2], [5, 1.2], [5, 4], [-5, 4]], float)])
+    poles = np.array([[0.0, -1.1, 0.2, 5.0], [2.1, 1.1, 0.2, 5.0], [30.0, 0.0, 0.5, 5.0]])
+    hit = box_contacts(Box(0, 0, 0, 4, 2), actors, buildings, poles)  # x in [-2, 2], y in [-1, 1]
+    assert hit.actors.tolist() == [0] and hit.buildings.tolist() == [] and hit.poles.tolist() == [0, 1] and hit
+    wider = box_contacts(Box(0, 0, 0, 4 + 0.6, 2 + 0.6), actors, buildings, poles)  # 0.3 m clearance each side
+    assert wider.actors.tolist() == [0, 2] and wider.buildings.tolist() == [0, 1] and wider.poles.tolist() == [0, 1]
+    assert not box_contacts(Box(100, 100, 0, 4, 2), Columns([], [], [], []), PolygonSet([]), np.zeros((0, 4)))
 
 
 def test_points_in_polygon_and_segments():

@@ -29,7 +29,7 @@ from pipelines.leaderboard.params import CriteriaParams
 from pipelines.leaderboard.stop_lines import StopLine, signal_lines, stop_zones
 from pipelines.world import route_end
 from pipelines.world.geometry import (
-    Box, PolygonSet, box_circles_overlap, boxes_overlap, points_in_polygon, segments_intersect, stop_line_segment,
+    Box, PolygonSet, box_contacts, points_in_polygon, segments_intersect, stop_line_segment,
 )
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import ActorKind, WorldState
@@ -103,23 +103,12 @@ class CollisionCriterion(Criterion):
 
     def contacts(self, state: WorldState) -> list[tuple[str, str]]:
         """(actor id, CARLA type id) of everything touching the ego this step, actors first."""
-        ego = state.ego
-        box = Box.of(ego)
-        out = []
         a = state.actors
-        if len(a):
-            for i in np.flatnonzero(boxes_overlap(box, a.x, a.y, a.yaw, a.length, a.width)):
-                kind = int(a.kind[i])
-                type_id = "vehicle.parked" if a.parked[i] else _TYPE_OF_KIND.get(kind, "vehicle.car")
-                out.append((a.ids[i], type_id))
-        for i in self.buildings.overlapping(box):
-            out.append((f"building_{i}", "static.building"))
-        if len(self.poles):
-            near = np.flatnonzero((self.poles[:, 0] - ego.x) ** 2 + (self.poles[:, 1] - ego.y) ** 2 <= (box.radius + 1.0) ** 2)
-            if near.size:
-                hit = box_circles_overlap(box, self.poles[near, 0], self.poles[near, 1], self.poles[near, 2])
-                out += [(f"pole_{i}", "static.pole") for i in near[hit]]
-        return out
+        hit = box_contacts(Box.of(state.ego), a, self.buildings, self.poles)
+        out = [(a.ids[i], "vehicle.parked" if a.parked[i] else _TYPE_OF_KIND.get(int(a.kind[i]), "vehicle.car"))
+               for i in hit.actors]
+        out += [(f"building_{i}", "static.building") for i in hit.buildings]
+        return out + [(f"pole_{i}", "static.pole") for i in hit.poles]
 
     def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
         x, y, t = state.ego.x, state.ego.y, state.time

@@ -20,7 +20,7 @@ import numpy as np
 
 from pipelines.sensors.params import PoseShiftParams
 from pipelines.sensors.scene import scene_actors
-from pipelines.world.geometry import Box, PolygonSet, box_circles_overlap, boxes_overlap, footprint_outside_fraction
+from pipelines.world.geometry import Box, PolygonSet, box_contacts, footprint_outside_fraction
 from pipelines.world.state import EgoState, WorldState, wrap_angle
 from pipelines.world.static_map import StaticMap
 
@@ -61,13 +61,8 @@ class PoseShifter:
         """Is the shifted ego clear of every actor, building and pole by ``clearance_m``, and on the road enough?"""
         p = self.params
         box = Box(ego.x, ego.y, ego.yaw, ego.length + 2 * p.clearance_m, ego.width + 2 * p.clearance_m)
-        actors = scene_actors(state, self.static_map)
-        if len(actors) and boxes_overlap(box, actors.x, actors.y, actors.yaw, actors.length, actors.width).any():
-            return False
-        if len(self.buildings.overlapping(box)):
-            return False
-        poles = self.static_map.poles
-        if len(poles) and box_circles_overlap(box, poles[:, 0], poles[:, 1], poles[:, 2]).any():
+        poles = np.asarray(self.static_map.poles, dtype=np.float64).reshape(-1, 4)
+        if box_contacts(box, scene_actors(state, self.static_map), self.buildings, poles):
             return False
         return footprint_outside_fraction(Box.of(ego), self.static_map.drivable) <= p.max_outside_share
 

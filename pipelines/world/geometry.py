@@ -188,6 +188,32 @@ class PolygonSet:
         return np.array([i for i in cand if box_polygon_overlap(box, self.polygons[i])], dtype=np.int64)
 
 
+@dataclass(frozen=True)
+class Contacts:
+    """What a box touches: indices of the actors, buildings (a :class:`PolygonSet`) and poles it overlaps."""
+
+    actors: np.ndarray
+    buildings: np.ndarray
+    poles: np.ndarray
+
+    def __bool__(self) -> bool:
+        return bool(len(self.actors) or len(self.buildings) or len(self.poles))
+
+
+def box_contacts(box: Box, actors, buildings: PolygonSet, poles: np.ndarray) -> Contacts:
+    """Everything ``box`` overlaps: ``actors`` (columns ``x, y, yaw, length, width``, e.g. :class:`Actors`),
+    ``buildings`` and ``poles`` (rows x, y, radius, ...). The scorer's contact test, and the recovery views' check
+    that a shifted ego stands clear (with the clearance added to the box)."""
+    hit_actors = np.flatnonzero(boxes_overlap(box, actors.x, actors.y, actors.yaw, actors.length, actors.width)) \
+        if len(actors) else np.zeros(0, dtype=np.int64)
+    hit_poles = np.zeros(0, dtype=np.int64)
+    if len(poles):
+        near = np.flatnonzero(_near(box, poles[:, 0], poles[:, 1], poles[:, 2]))
+        if near.size:
+            hit_poles = near[box_circles_overlap(box, poles[near, 0], poles[near, 1], poles[near, 2])]
+    return Contacts(hit_actors, buildings.overlapping(box), hit_poles)
+
+
 def footprint_outside_fraction(box: Box, drivable) -> float:
     """Share of the box's area outside a shapely area (``StaticMap.drivable``): 0 on the road, 1 fully off it."""
     from shapely.geometry import Polygon
