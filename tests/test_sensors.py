@@ -382,6 +382,39 @@ def test_every_signalled_approach_has_a_far_side_head_off_the_carriageway():
         assert not _on_car_lane(lanes, h.x, h.y)
 
 
+TWO_LANE_NODES = """<nodes>
+    <node id="W" x="-80" y="0"/> <node id="J" x="0" y="0" type="traffic_light"/> <node id="E" x="80" y="0"/>
+    <node id="N" x="0" y="80"/> <node id="S" x="0" y="-80"/>
+</nodes>"""
+TWO_LANE_EDGES = """<edges>
+    <edge id="WJ" from="W" to="J" numLanes="2" sidewalkWidth="2.0"/> <edge id="JE" from="J" to="E" numLanes="2"/>
+    <edge id="NJ" from="N" to="J" numLanes="1"/> <edge id="JS" from="J" to="S" numLanes="1"/>
+</edges>"""
+
+
+def test_the_near_heads_of_every_lane_stand_beyond_the_right_kerb(tmp_path):
+    """A two-lane approach: the left lane's near head used to stand on the lane divider (a pole in the road); every
+    near head now stands right of the carriageway, beside the sidewalk, and heads sharing that spot are spread."""
+    from types import SimpleNamespace
+
+    from tests.conftest import build_net
+    from pipelines.sensors.scene import spread_signal_heads
+    from pipelines.world.network import read_net
+    from pipelines.world.static_map import NEAR_HEAD_KERB_M, signal_heads_of
+
+    net = read_net(build_net(tmp_path, "two", TWO_LANE_NODES, TWO_LANE_EDGES))
+    lanes = net.getEdge("WJ").getLanes()
+    assert [ln.allows("passenger") for ln in lanes] == [False, True, True]  # sidewalk, two car lanes
+    kerb_y = lanes[1].getShape()[-1][1] - lanes[1].getWidth() / 2  # WJ runs east: right is -y
+    links = {i: ln.getIndex() for ln, _o, i in net.getTLS("J").getConnections() if ln.getEdge().getID() == "WJ"}
+    heads = [h for h in signal_heads_of(net) if not h.far_side and h.link_index in links]
+    assert sorted(set(links.values())) == [1, 2] and len(heads) == len(links)  # both lanes' links, one near head each
+    assert all(h.y == pytest.approx(kerb_y - NEAR_HEAD_KERB_M, abs=1e-6) for h in heads)
+    xy = spread_signal_heads(SimpleNamespace(signal_heads=heads))[:, :2]
+    gaps = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1))[np.triu_indices(len(xy), 1)]
+    assert gaps.min() >= 0.49 and (xy[:, 1] <= kerb_y - NEAR_HEAD_KERB_M + 1e-6).all()  # side by side, outwards
+
+
 def test_mesh_primitives_build_the_triangles_of_their_stacked_formulation():
     """strip_triangles and wall_triangles fill their arrays in place: bit for bit the triangles stacked from the band's
     edges (np.linalg.norm's normals, hstack/stack), on polylines with repeated points and integer heights."""

@@ -143,14 +143,18 @@ def _read_layout(path: Path):
     return buildings, np.array(heights), np.array(poles).reshape(-1, 4), np.array(parked).reshape(-1, 6)
 
 
+NEAR_HEAD_KERB_M = 0.3  # a near head stands this far right of the carriageway's right edge
 FAR_HEAD_BEYOND_M = 1.5  # a far-side head stands this far past the junction's far edge
 FAR_HEAD_MAX_SHIFT_M = 6.0  # at most this far right of the approach lane's kerb to clear the carriageway
 
 
 def signal_heads_of(net) -> list[SignalHead]:
-    """Two heads per controlled car link, both facing the approaching traffic: one on the right of the stop
-    line and one on the far side of the junction, which a driver waiting at the line still sees (the near
-    head is then beside or above the car, outside a 100-degree front view)."""
+    """Two heads per controlled car link, both facing the approaching traffic: one at the stop line, on the right
+    kerb of the carriageway, and one on the far side of the junction, which a driver waiting at the line still sees
+    (the near head is then beside or above the car, outside a 100-degree front view). A lane with another lane on
+    its right has its near head at that kerb too, beside the others (``spread_signal_heads``): at its own right
+    edge it stood on the lane divider, a pole in the road that the learner's map took for a pedestrian (Town05:
+    39 of 137 links)."""
     heads = []
     car_lanes = _car_lane_segments(net)
     for tls in net.getTrafficLights():
@@ -160,13 +164,19 @@ def signal_heads_of(net) -> list[SignalHead]:
             shape = in_lane.getShape()
             (x0, y0), (x1, y1) = shape[-2], shape[-1]
             yaw = math.atan2(y1 - y0, x1 - x0)
-            off = in_lane.getWidth() / 2.0 + 0.3
+            right = [ln for ln in in_lane.getEdge().getLanes()[: in_lane.getIndex()] if not _is_sidewalk(ln)]
+            off = in_lane.getWidth() / 2.0 + sum(ln.getWidth() for ln in right) + NEAR_HEAD_KERB_M
             heads.append(SignalHead(tls.getID(), int(index), x1 + off * math.sin(yaw), y1 - off * math.cos(yaw),
                                     SIGNAL_HEAD_HEIGHT, yaw + math.pi))
             far = far_side_spot(car_lanes, in_lane, (x1, y1), yaw)
             if far is not None:
                 heads.append(SignalHead(tls.getID(), int(index), far[0], far[1], SIGNAL_HEAD_HEIGHT, yaw + math.pi, True))
     return heads
+
+
+def _is_sidewalk(lane) -> bool:
+    """A lane only pedestrians may use (a sidewalk; a bicycle lane is part of the carriageway)."""
+    return lane.allows("pedestrian") and not lane.allows(CAR_CLASS) and not lane.allows("bicycle")
 
 
 def far_side_spot(car_lanes: np.ndarray, in_lane, stop_xy, yaw: float) -> tuple[float, float] | None:
