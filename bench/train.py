@@ -15,8 +15,8 @@ Prints and writes bench/results/train.json:
   simulated seconds per wall second and each part's share (world, sensors, model, controller,
   criteria and the rest).
 
-Floors at the ``cpu`` size: training >= 100 samples/s, closed loop >= 8x real time. Figures are
-medians of repeated measurements in one run: the machine is shared and noisy.
+Floors at the ``cpu`` size: training >= 100 samples/s, closed loop >= 10x real time (so the default run's evaluation
+stays within its time). Figures are medians of repeated measurements in one run: the machine is shared and noisy.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-FLOORS = {"train_samples_per_s": 100.0, "closed_loop_x_real_time": 8.0}
+FLOORS = {"train_samples_per_s": 100.0, "closed_loop_x_real_time": 10.0}
 
 
 def measure_decode(shards, spec, max_frames: int) -> tuple[dict, object]:
