@@ -89,6 +89,13 @@ def test_what_the_scenario_itself_blocked_is_counted_apart_and_nothing_else():
     assert scenario_block(_blocked(_queue({"what": "pedestrian", "person": "p0"}))) is None
     assert scenario_block(_blocked(_queue(held), end="crashed")) is None
     assert scenario_block({"route_id": "r", "meta": {"end_cause": {"end": "vehicle_blocked"}}}) is None
+    # a route World.start refused because the scenario's queue stood on its start; any other crash is not counted apart
+    refused = "simulation failed 2 time(s): SimulationError: route r: its start stayed covered for 120 s by passenger " \
+              "'offramp.19' (0.0 m/s on lane gneE4_0); the ego cannot be inserted there"
+    crash = {"route_id": "r", "meta": {"end_cause": {"end": "simulation_error", "message": refused}}}
+    assert scenario_block(crash) == "the scenario's traffic covered the route's start for 120 s (offramp.19)"
+    other = {"route_id": "r", "meta": {"end_cause": {"end": "simulation_error", "message": "TraCIException: boom"}}}
+    assert scenario_block(other) is None
 
 
 def test_the_table_gives_the_ds_of_the_routes_the_scenario_did_not_block(tmp_path):

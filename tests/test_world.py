@@ -248,3 +248,33 @@ def test_a_right_turn_onto_a_road_with_a_bicycle_lane_is_planned_along_the_car_l
     tail = plan.points[plan.s > plan.s[-1] - 40.0]  # the path's last 40 m, on JE
     assert np.abs(tail[:, 1] - car[:, 1].mean()).max() < 0.05
     assert np.abs(tail[:, 1] - bike[:, 1].mean()).min() > 2.0
+
+
+def test_a_start_a_standing_truck_covers_is_refused_in_one_line(world_and_plan):
+    """A 12 m truck standing with its front 9 m ahead of a point covers it (the ramp scenario inserted the ego on
+    top of one in its off-ramp queue): the start waits, and one still covered is refused naming the truck."""
+    from pipelines.world.geometry import Box
+    from pipelines.world.session import START_CLEAR_RADIUS_M, SimulationError
+
+    world, plan = world_and_plan
+    import libsumo
+
+    world.start(plan)
+    edge = plan.route.edges[-1]
+    lane = f"{edge}_{plan.span_at(plan.length - 1.0).lane_index}"
+    libsumo.vehicletype.copy("DEFAULT_VEHTYPE", "truck12")
+    libsumo.vehicletype.setLength("truck12", 12.0)
+    libsumo.route.add("truck_route", [edge])
+    libsumo.vehicle.add("truck", "truck_route", typeID="truck12", depart="now", departPos="30", departSpeed="0",
+                        departLane=lane.rsplit("_", 1)[1])
+    libsumo.vehicle.setSpeedMode("truck", 0)
+    libsumo.vehicle.setSpeed("truck", 0.0)
+    world.advance(Control(brake=1.0))
+    fx, fy = libsumo.vehicle.getPosition("truck")
+    yaw = math.radians(90.0 - libsumo.vehicle.getAngle("truck"))
+    behind = Box(fx - 9.0 * math.cos(yaw), fy - 9.0 * math.sin(yaw), yaw, 4.9, 2.0)  # under the truck's rear half
+    clear = Box(fx - 20.0 * math.cos(yaw), fy - 20.0 * math.sin(yaw), yaw, 4.9, 2.0)  # 8 m behind its rear
+    assert math.hypot(behind.x - fx, behind.y - fy) > START_CLEAR_RADIUS_M  # the old radius rule saw nothing
+    assert not world._clear_of("truck", behind) and world._clear_of("truck", clear)
+    with pytest.raises(SimulationError, match=r"its start stayed covered for 2 s by .* 'truck' \(0\.0 m/s on lane"):
+        world._wait_for_clear_start(behind, max_wait_s=1.0)

@@ -9,6 +9,7 @@ Reads what ``flows.evaluate --scenario`` wrote (``<eval root>/<town>/leaderboard
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 COLS = ("DS", "RC", "IS", "km_driven", "routes", "vehicles_mean", "vehicles_max", "persons_mean", "persons_max",
@@ -24,8 +25,12 @@ def scenario_block(rec: dict) -> str | None:
     (:func:`pipelines.leaderboard.explain.sumo_queue`): a queue whose head waits at a red held longer than
     ``HELD_RED_S``, a queue SUMO deems jammed, a junction whose exit the queue's own traffic fills, a
     vehicle of the scenario stopped on schedule in the ego's lane; and the same of the vehicle the agent stood for
-    where SUMO's chain from the ego misses it (``hazard_vehicle``), unless that vehicle waits for the ego."""
+    where SUMO's chain from the ego misses it (``hazard_vehicle``), unless that vehicle waits for the ego; and a
+    route the session could not start because the scenario's vehicles covered its start (``World.start``)."""
     cause = rec.get("meta", {}).get("end_cause") or {}
+    covered = re.search(r"its start stayed covered for (\d+) s by (\w+) '([^']+)'", cause.get("message", ""))
+    if cause.get("end") == "simulation_error" and covered:  # World.start refused it: the scenario's traffic stood there
+        return f"the scenario's traffic covered the route's start for {covered.group(1)} s ({covered.group(3)})"
     q = cause.get("queue")
     if cause.get("end") not in ("vehicle_blocked", "route_timeout") or not q:
         return None

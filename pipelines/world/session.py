@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipelines.world.geometry import Box, boxes_overlap
 from pipelines.world.kinematics import VehicleModel
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import (
@@ -35,7 +36,9 @@ CONTROLS_AHEAD_M = 120.0
 TIME_TO_TELEPORT_S = 300.0
 # spawn: a vehicle this close to the ego's start, or heading for it and unable to stop before it, delays the start
 START_CLEAR_RADIUS_M = 7.0
+START_CLEAR_GAP_M = 1.0  # and no vehicle's box (a truck's reaches far behind its front) within this of the ego's
 START_BRAKE_DECEL = 4.5  # m/s^2 (the towns' car decel) for a vehicle's stopping distance, plus 1 s of reaction
+START_MAX_WAIT_S = 60.0  # traffic stepped at most this long for the start to clear; a start still covered is refused
 
 _KIND_OF_VCLASS = {"motorcycle": ActorKind.MOTORCYCLE, "moped": ActorKind.MOTORCYCLE, "bicycle": ActorKind.BICYCLE}
 
@@ -145,7 +148,7 @@ class World:
         start_s = 0.5
         x, y, yaw = plan.point_at(start_s)
         sp = plan.span_at(start_s)
-        self._wait_for_clear_start(x, y)
+        self._wait_for_clear_start(Box(x, y, yaw, self.params.ego_length, self.params.ego_width))
         self._resync_live()
         ls.route.add("ego_route", list(plan.route.edges))
         if EGO_TYPE not in ls.vehicletype.getIDList():  # a scenario town defines it (its DEFAULT_VEHTYPE may be a distribution)
@@ -164,31 +167,55 @@ class World:
         self.step_index = 0
         return self.state()
 
-    def _wait_for_clear_start(self, x: float, y: float, radius: float = START_CLEAR_RADIUS_M,
-                              max_wait_s: float = 60.0) -> None:
-        """Step the traffic until the ego's start is clear: no vehicle within ``radius`` of it, and none heading
-        for it that could not stop before reaching it (Town05_short_002: a car crossing the junction at 13 m/s,
-        7.4 m away, rear-ended the ego 0.4 s after it appeared in front of it)."""
+    def _wait_for_clear_start(self, ego: Box, max_wait_s: float = START_MAX_WAIT_S) -> None:
+        """Step the traffic until the ego's start is clear: no vehicle within ``START_CLEAR_RADIUS_M`` of it or with
+        its box within ``START_CLEAR_GAP_M`` of the ego's, and none heading for it that could not stop before
+        reaching it (Town05_short_002: a car crossing the junction at 13 m/s, 7.4 m away, rear-ended the ego 0.4 s
+        after it appeared in front of it). In traffic that never clears so (a highway's stream), it waits as long
+        again for a moment no vehicle's box is within ``START_CLEAR_GAP_M``; a start still covered then is refused:
+        the ego was inserted on top of the ramp scenario's off-ramp queue, a collision at 0 m/s."""
         ls = _libsumo()
-        for _ in range(int(max_wait_s / self.params.step_length)):
-            if all(self._clear_of(vid, x, y, radius) for vid in ls.vehicle.getIDList()):
+        steps = int(max_wait_s / self.params.step_length)
+        for _ in range(steps):
+            if all(self._clear_of(vid, ego) for vid in ls.vehicle.getIDList()):
                 return
             ls.simulationStep()
+        for _ in range(steps):  # a start in steady traffic never clears so: then the first moment none covers it
+            covering = [vid for vid in ls.vehicle.getIDList() if self._box_gap_below(vid, ego, START_CLEAR_GAP_M)]
+            if not covering:
+                return
+            ls.simulationStep()
+        if covering:
+            vid = covering[0]
+            raise SimulationError(f"route {self.plan.route.id}: its start stayed covered for {2 * max_wait_s:.0f} s by "
+                                  f"{ls.vehicle.getVehicleClass(vid)} {vid!r} ({ls.vehicle.getSpeed(vid):.1f} m/s on "
+                                  f"lane {ls.vehicle.getLaneID(vid)}); the ego cannot be inserted there")
 
     @staticmethod
-    def _clear_of(vid: str, x: float, y: float, radius: float) -> bool:
+    def _box_gap_below(vid: str, ego: Box, gap: float) -> bool:
+        """Whether vehicle ``vid``'s box (SUMO gives its front bumper) comes within ``gap`` of the ego's box."""
+        ls = _libsumo()
+        fx, fy = ls.vehicle.getPosition(vid)
+        yaw = math.radians(90.0 - ls.vehicle.getAngle(vid))
+        length, width = ls.vehicle.getLength(vid), ls.vehicle.getWidth(vid)
+        cx, cy = fx - 0.5 * length * math.cos(yaw), fy - 0.5 * length * math.sin(yaw)
+        grown = Box(ego.x, ego.y, ego.yaw, ego.length + 2.0 * gap, ego.width + 2.0 * gap)
+        return bool(boxes_overlap(grown, cx, cy, yaw, length, width)[0])
+
+    @classmethod
+    def _clear_of(cls, vid: str, ego: Box) -> bool:
         ls = _libsumo()
         px, py = ls.vehicle.getPosition(vid)
-        d = math.hypot(px - x, py - y)
-        if d <= radius:
+        d = math.hypot(px - ego.x, py - ego.y)
+        if d <= START_CLEAR_RADIUS_M or cls._box_gap_below(vid, ego, START_CLEAR_GAP_M):
             return False
         v = ls.vehicle.getSpeed(vid)
         if v < 0.1:
             return True
         yaw = math.radians(90.0 - ls.vehicle.getAngle(vid))
-        if math.cos(yaw) * (x - px) + math.sin(yaw) * (y - py) <= 0.0:  # moving away from the start
+        if math.cos(yaw) * (ego.x - px) + math.sin(yaw) * (ego.y - py) <= 0.0:  # moving away from the start
             return True
-        return d > radius + v * 1.0 + v * v / (2.0 * START_BRAKE_DECEL)
+        return d > START_CLEAR_RADIUS_M + v * 1.0 + v * v / (2.0 * START_BRAKE_DECEL)
 
     def _sumo_step(self) -> None:
         ls = _libsumo()
