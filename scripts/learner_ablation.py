@@ -5,8 +5,9 @@
 Each row of the manifest (``docs/results/learner_ablation.json``) names a committed evaluation: its leaderboard
 (the rows ``flows.evaluate`` wrote, long and short) and, where committed, each set's ``results.json`` (for how
 its routes ended). The table gives per route set DS, RC, collisions per km (pedestrian + vehicle + layout),
-off-lane and route deviations per km, and how many routes ended blocked or timed out; every figure is read from
-those files.
+off-lane and route deviations per km, and how many routes ended blocked or timed out; rows that share a
+``recipe`` (one recipe trained with other seeds) are also summarised as one, mean and range over their trainings;
+every figure is read from those files.
 """
 
 from __future__ import annotations
@@ -53,6 +54,33 @@ def table(manifest: dict, root: Path) -> str:
     return "\n".join(head + lines) + "\n"
 
 
+def recipes(manifest: dict, root: Path) -> str:
+    """Recipes trained more than once (rows sharing a ``recipe``): per route set the mean DS and RC over their
+    trainings, with the range; empty when no recipe has two trainings."""
+    groups: dict[str, list[dict]] = {}
+    for row in manifest["rows"]:
+        if row.get("recipe"):
+            groups.setdefault(row["recipe"], []).append(row)
+    groups = {k: v for k, v in groups.items() if len(v) > 1}
+    if not groups:
+        return ""
+    lines = ["| recipe | trainings (steps) | set | DS mean [min, max] | RC mean [min, max] | collisions / km mean |",
+             "|---|---|---|---|---|---:|"]
+    for name, rows in groups.items():
+        boards = [{r["route_set"]: r for r in json.loads((root / row["leaderboard"]).read_text())["rows"]
+                   if r["agent"] == "learner"} for row in rows]
+        for kind in SETS:
+            got = [b[kind] for b in boards if kind in b]
+            if len(got) < 2:
+                continue
+            ds, rc = [r["DS"] for r in got], [r["RC"] for r in got]
+            col = sum(sum(r[c] for c in COLLISIONS) for r in got) / len(got)
+            lines.append(f"| {name} | {len(got)} ({', '.join(row['step'] for row in rows)}) | {kind} | "
+                         f"{sum(ds) / len(ds):.2f} [{min(ds):.2f}, {max(ds):.2f}] | "
+                         f"{sum(rc) / len(rc):.2f} [{min(rc):.2f}, {max(rc):.2f}] | {col:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
 def what_it_hits(manifest: dict, root: Path) -> str:
     """Each step's collisions by partner and geometry (long and short together), the report's own table."""
     import sys
@@ -72,10 +100,13 @@ def main(argv=None) -> None:
     ap.add_argument("--out", default=str(MANIFEST.with_suffix(".md")))
     args = ap.parse_args(argv)
     manifest = json.loads(Path(args.manifest).read_text())
+    over = recipes(manifest, REPO)
     text = (f"# {manifest['title']}\n\n{manifest['note']}\n\n" + table(manifest, REPO) +
             "\n`routes ended`: each route's end, with the controller's binding rule at the end when it stood "
             "(`meta.end_cause.agent_last.reason`). Written by `python scripts/learner_ablation.py` from the files the "
-            "manifest names.\n\n## What each step hits\n\nLong and short routes together, from each collision's cause "
+            "manifest names.\n\n" + (f"## Recipes over their trainings\n\nRows of one recipe trained with other seeds "
+                                     f"(the manifest's `recipe`), as one:\n\n{over}\n" if over else "") +
+            "## What each step hits\n\nLong and short routes together, from each collision's cause "
             "(`meta.collisions`); 'Map had it': the object map had the partner within 2.5 m of its place in the 2 s "
             "before.\n\n" + what_it_hits(manifest, REPO))
     Path(args.out).write_text(text)
