@@ -125,7 +125,7 @@ sensors:                  # pipelines/sensors/params.py documents every field
 
 learner:                  # the InterFuser-style learner (pipelines/learner/params.py documents every field)
   size: cpu               # cpu (default, sized by bench/train.py) | paper (InterFuser's sizes, for a GPU)
-  inputs: {cameras: [front, focus], lidar: true}
+  inputs: {cameras: [front, focus], lidar: true, speed: false}   # speed: false, the measurements without the ego's speed (docs/results/learner_ablation.md rows 13, 13b)
   loss: {waypoints: 0.4, density_map: 0.4, traffic: 1.0}   # the paper's L = 0.4 L_pt + 0.4 L_map + 1.0 L_tf
   train:
     batch_size: 32

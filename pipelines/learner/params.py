@@ -57,10 +57,12 @@ class InputsParams(Strict):
     lidar: bool = True
     n_commands: int = Field(6, ge=1, description="one-hot width of the high-level command (RoadOption 1..6)")
     speed_scale: float = Field(10.0, gt=0, description="the speed input is speed / speed_scale")
-    speed: bool = Field(True, description=(
+    speed: bool = Field(False, description=(
         "the ego's speed among the measurements (InterFuser's). Fed its own standstill, a learner learns that a car "
         "standing stays standing (the inertia problem of behaviour cloning, Codevilla et al. 2019): without it, the "
-        "waypoints and the light come from what the views show"))
+        "waypoints and the light come from what the views show. Two trainings each on Town05 "
+        "(docs/results/learner_ablation.md rows 10, 10b, 13, 13b): RC higher without it in all four (set, seed) pairs, "
+        "short DS 52.62 -> 72.24 and long 15.05 -> 24.62 in the mean; a checkpoint saved without the field read it"))
 
 
 class LossParams(Strict):
