@@ -64,7 +64,7 @@ def recipes(manifest: dict, root: Path) -> str:
     groups = {k: v for k, v in groups.items() if len(v) > 1}
     if not groups:
         return ""
-    lines = ["| recipe | trainings (steps) | set | DS mean [min, max] | RC mean [min, max] | collisions / km mean |",
+    lines = ["| recipe | trainings (steps) | set | DS mean [min, max] over trainings | RC mean [min, max] | collisions / km, mean over trainings |",
              "|---|---|---|---|---|---:|"]
     for name, rows in groups.items():
         boards = [{r["route_set"]: r for r in json.loads((root / row["leaderboard"]).read_text())["rows"]

@@ -276,5 +276,10 @@ def test_a_start_a_standing_truck_covers_is_refused_in_one_line(world_and_plan):
     clear = Box(fx - 20.0 * math.cos(yaw), fy - 20.0 * math.sin(yaw), yaw, 4.9, 2.0)  # 8 m behind its rear
     assert math.hypot(behind.x - fx, behind.y - fy) > START_CLEAR_RADIUS_M  # the old radius rule saw nothing
     assert not world._clear_of("truck", behind) and world._clear_of("truck", clear)
-    with pytest.raises(SimulationError, match=r"its start stayed covered for 2 s by .* 'truck' \(0\.0 m/s on lane"):
+    with pytest.raises(SimulationError, match=r"its start stayed covered for 2 s by .* 'truck' \(0\.0 m/s on lane") as refused:
         world._wait_for_clear_start(behind, max_wait_s=1.0)
+    # the scenario suite reads this message to count the route apart (pipelines/report/scenarios.py)
+    from pipelines.report.scenarios import scenario_block
+
+    crashed = {"route_id": "r", "meta": {"end_cause": {"end": "simulation_error", "message": str(refused.value)}}}
+    assert scenario_block(crashed) == "the scenario's traffic covered the route's start for 2 s (truck)"

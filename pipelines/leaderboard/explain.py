@@ -325,8 +325,9 @@ def _short(chain: list[dict]) -> list[dict]:
 
 def _hazard_vehicle(ls, vid: str, ego_id: str, ttt: float | None) -> dict:
     """The vehicle the agent stood for, where SUMO's leader chain from the ego does not have it (another lane, a
-    junction): its state, the chain ahead of it and what that chain's head waits for; ``waits_on_ego`` when its
-    chain runs back into the ego (the two wait for each other)."""
+    junction): its state, the chain ahead of it and what that chain's head waits for (``head_waiting_s``: the longer
+    of its and the head's waiting); ``waits_on_ego`` when its chain runs back into the ego (the two wait for each
+    other)."""
     ex, ey = ls.vehicle.getPosition(ego_id)
     hx, hy = ls.vehicle.getPosition(vid)
     chain, met = _chain(ls, vid, {vid, ego_id})
@@ -335,8 +336,8 @@ def _hazard_vehicle(ls, vid: str, ego_id: str, ttt: float | None) -> dict:
     return {"id": vid, "lane": ls.vehicle.getLaneID(vid), "vclass": ls.vehicle.getVehicleClass(vid),
             "speed": _r(ls.vehicle.getSpeed(vid)), "waiting_s": _r(ls.vehicle.getWaitingTime(vid), 1),
             "distance_m": _r(math.hypot(hx - ex, hy - ey), 1), "vehicles_ahead": len(chain), "chain": _short(chain),
-            "head": head, "head_waits_for": _waits_for(ls, head), "waits_on_ego": met == ego_id,
-            "jammed": ttt is not None and ttt > 0 and head_wait >= ttt}
+            "head": head, "head_waits_for": _waits_for(ls, head), "head_waiting_s": _r(head_wait, 1),
+            "waits_on_ego": met == ego_id, "jammed": ttt is not None and ttt > 0 and head_wait >= ttt}
 
 
 def sumo_queue(ego_id: str = "ego", hazard_id: str = "") -> dict:

@@ -36,33 +36,46 @@ def scenario_block(rec: dict) -> str | None:
         return None
     ahead = q.get("vehicles_ahead", 0)
     head = q["chain"][-1] if q.get("chain") and q["chain"][-1].get("id") == q.get("head") else {}
-    for who, waits in (("the queue's head", q.get("head_waits_for", {}) if ahead else {}),
-                       ("the ego", q.get("ego_waits_for", {}) if ahead else q.get("head_waits_for", {}))):
-        what = waits.get("what")
-        if what == "red_light":
-            held = max(float(waits.get("next_switch_s") or 0.0),
-                       float(head.get("waiting_s") or 0.0) if who != "the ego" else 0.0)
-            if held > HELD_RED_S:
-                return f"{who} waits at red light {waits.get('tls')} held {held:.0f} s by the scenario"
-        elif what == "junction_exit_full" and ahead:
-            return f"{who} waits at a junction whose exit {waits.get('exit_edge')} the scenario's traffic fills"
-        elif what == "scheduled_stop" and ahead:
-            return "a vehicle of the scenario stands on its schedule ahead of the ego"
+    queued = "a vehicle of the scenario stands on its schedule ahead of the ego"
+    if ahead:
+        why = (_held_by_scenario("the queue's head", q.get("head_waits_for", {}), float(head.get("waiting_s") or 0.0),
+                                 queued)
+               or _held_by_scenario("the ego", q.get("ego_waits_for", {}), 0.0, queued))
+    else:  # the ego heads the queue: only a held red is the scenario's
+        why = _held_by_scenario("the ego", q.get("head_waits_for", {}), 0.0, red_only=True)
+    if why:
+        return why
     if ahead and q.get("jam", {}).get("jammed"):
         return f"a queue of {ahead} vehicle(s) ahead that SUMO deems jammed (the scenario's own grid-lock)"
     h = q.get("hazard_vehicle")
     if h and not h.get("waits_on_ego"):
-        waits, who = h.get("head_waits_for", {}), f"the vehicle it stood for ({h.get('id')})"
-        head_wait = float(h.get("waiting_s") or 0.0) if h.get("head") == h.get("id") else \
-            float((h.get("chain") or [{}])[-1].get("waiting_s") or 0.0)
-        if waits.get("what") == "red_light" and max(float(waits.get("next_switch_s") or 0.0), head_wait) > HELD_RED_S:
-            return f"{who} waits at red light {waits.get('tls')} held by the scenario"
-        if waits.get("what") == "junction_exit_full":
-            return f"{who} waits at a junction whose exit {waits.get('exit_edge')} the scenario's traffic fills"
-        if waits.get("what") == "scheduled_stop":
-            return f"{who} stands on its schedule"
+        who = f"the vehicle it stood for ({h.get('id')})"
+        why = _held_by_scenario(who, h.get("head_waits_for", {}), float(h.get("head_waiting_s") or 0.0),
+                                f"{who} stands on its schedule")
+        if why:
+            return why
         if h.get("jammed"):
             return f"{who} stands in a queue SUMO deems jammed (the scenario's own grid-lock)"
+    return None
+
+
+def _held_by_scenario(who: str, waits: dict, head_waiting_s: float, on_schedule: str = "",
+                      red_only: bool = False) -> str | None:
+    """Why ``who`` waits for the scenario itself, from what it waits for (``explain._waits_for``): a red held longer
+    than ``HELD_RED_S`` (by its next switch, or by how long the queue's head has waited at it), a junction whose exit
+    the scenario's traffic fills, a scheduled stop (said as ``on_schedule``); None otherwise (``red_only``: the red
+    rule alone)."""
+    what = waits.get("what")
+    if what == "red_light":
+        held = max(float(waits.get("next_switch_s") or 0.0), head_waiting_s)
+        if held > HELD_RED_S:
+            return f"{who} waits at red light {waits.get('tls')} held {held:.0f} s by the scenario"
+    elif red_only:
+        return None
+    elif what == "junction_exit_full":
+        return f"{who} waits at a junction whose exit {waits.get('exit_edge')} the scenario's traffic fills"
+    elif what == "scheduled_stop":
+        return on_schedule
     return None
 
 
