@@ -131,6 +131,28 @@ def test_an_object_crossing_the_path_later_is_a_conflict_one_moving_away_is_not(
     assert why["reason"] == "object" and control.brake == 1.0
 
 
+def test_a_parked_car_inside_the_margin_but_clear_of_the_box_is_passed_slowly_one_it_would_touch_stops_it():
+    # side 0.22 m clear of the ego's box (Town05_short_007): inside the 0.3 m margin, not a touch
+    clear = car(4.0, -(P.ego_half_width + 0.22 + 0.925), width=1.85)
+    control, why = decide(prediction(straight(8.0), model_map(clear)), speed=0.0)
+    assert why["reason"] == "object" and why["desired_speed"] == pytest.approx(P.squeeze_speed)
+    assert control.throttle > 0.0 and control.brake == 0.0
+    old_rule = ControllerParams(squeeze_speed=0.0)
+    _, why = SafetyController(old_rule, DT).step(prediction(straight(8.0), model_map(clear)), 0.0, DT)
+    assert why["desired_speed"] < old_rule.brake_speed  # it used to wait for the parked car to leave
+    touching = car(4.0, -(P.ego_half_width + 0.8), width=1.85)  # its side 0.125 m into the ego's box
+    control, why = decide(prediction(straight(8.0), model_map(touching)), speed=0.0)
+    assert why["reason"] == "object" and control.brake == 1.0
+
+
+def test_waypoints_behind_the_ego_ask_for_no_motion_and_no_steer():
+    # stopped short in a left turn, its target point beside it, the learner drew its path backwards
+    backwards = np.stack([-1.2 * np.arange(1, 11), 0.3 * np.arange(1, 11)], 1)
+    control, why = decide(prediction(backwards), speed=0.0)
+    assert why["waypoint_speed"] == 0.0 and why["reason"] == "waypoints" and why["aim_angle"] == 0.0
+    assert control.brake == 1.0 and control.throttle == 0.0 and control.steer == 0.0
+
+
 def test_objects_behind_are_ignored():
     faster_behind = car(-1.5, 0.0, speed=12.0)  # rolled forward it would run into the ego's path
     control, why = decide(prediction(straight(8.0), model_map(faster_behind)), speed=2.0)
@@ -234,10 +256,10 @@ def test_pure_pursuit_drives_the_turn_its_waypoints_draw_where_interfusers_pid_d
 
 
 def test_waypoints_bunched_round_a_standing_ego_steer_straight_and_leave_no_turn_for_the_start():
-    """A standing learner's waypoints (Town05_short_004 at a stop sign): read as an aim, 3 cm behind the ego and to its
-    right, they turned the wheel to full lock, and it set off turning. Under steer_min_aim_m the PID is fed 0, so the
-    first step that moves steers as a fresh controller would."""
-    bunched = np.array([[-0.1, -0.2], [-0.1, 0.1]] + [[-0.3, -0.1]] * 8)
+    """A standing learner's waypoints (Town05_short_004 at a stop sign): read as an aim, 2 cm ahead of the ego and 5 cm
+    to its right, they turn the wheel to full lock, and it set off turning. Under steer_min_aim_m the PID is fed 0, so
+    the first step that moves steers as a fresh controller would."""
+    bunched = np.array([[0.03, -0.2], [0.01, 0.1]] + [[-0.3, -0.1]] * 8)
     read_as_aim = SafetyController(P.model_copy(update={"steer_min_aim_m": 0.0, "lateral": "pid"}), DT)
     assert read_as_aim.step(prediction(bunched), 0.0, DT)[0].steer == -1.0  # the behaviour this rule removes
     x = np.arange(1, 11) * 2.0

@@ -5,11 +5,13 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
 * lateral: aim at the mean of waypoints 0 and 1 (ego frame, x forward, y left); the aim angle
   ``atan2(y, x)`` divided by 90 degrees (InterFuser's normalisation) goes through the turn PID;
   the steer is its output clipped to [-1, 1] (positive = left). An aim closer than
-  ``steer_min_aim_m`` (a standing learner's waypoints bunch round its centre) feeds the PID 0.
+  ``steer_min_aim_m`` (a standing learner's waypoints bunch round its centre), or behind the ego (x <= 0),
+  feeds the PID 0.
   With ``lateral: pure_pursuit`` the steer is instead the wheel angle that puts the rear axle on a
   circle through the aim point, over the ego's steering range;
 * waypoint speed: ``|waypoint 1 - waypoint 0| / waypoint_dt`` (TransFuser's and InterFuser's rule),
-  capped at ``max_speed``;
+  capped at ``max_speed``; 0 when the aim is behind the ego (a car that stopped short in a turn, its target
+  point beside it, drew waypoints backwards and the norm drove it off at cruise speed: Town05_long_002);
 * objects: the density map (sigmoid on the occupancy logit, attributes de-normalised) is read
   as InterFuser reads it: every cell with prob > ``object_threshold``, and the 3x3 local maxima with
   prob > ``peak_threshold``, each an object at cell centre + (dx, dy); cells whose centres are within
@@ -25,7 +27,8 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   longitudinally, its near end still ahead of the ego's centre (a box beside or behind the ego cannot be
   kept away by braking). The conflict distance ``d`` is the arc length along the path to where the
   ego's front meets that box (the smallest over all conflicts); the speed cap is
-  ``sqrt(2 * comfort_decel * max(d - stop_margin_m, 0))``;
+  ``sqrt(2 * comfort_decel * max(d - stop_margin_m, 0))``. A conflict only within the margin (the boxes would not
+  touch) caps the speed no lower than ``squeeze_speed``: the ego passes a parked car close by slowly;
 * red light: softmax prob of class 1 (red) > ``light_threshold`` -> desired speed 0;
 * with ``track_objects``, each object a track has followed for ``track_min_age_s`` is rolled forward at the
   speed its track moved, not the map's (``pipelines.learner.tracking``);
@@ -245,11 +248,14 @@ def snap_parallel(yaw, reference, snap_deg: float) -> np.ndarray:
     return np.where(np.abs(folded) < np.radians(snap_deg), target, yaw)
 
 
-def conflict_distance(objects: MapObjects, waypoints: np.ndarray, p: ControllerParams) -> float | None:
+def conflict_distance(objects: MapObjects, waypoints: np.ndarray, p: ControllerParams,
+                      margin_m: float | None = None) -> float | None:
     """Arc length along the ego's path to its first contact with a rolled-forward object (None without conflict).
 
-    Only objects whose centre is ahead of the ego (x >= 0) count. See the module docstring for the rule.
+    Only objects whose centre is ahead of the ego (x >= 0) count. ``margin_m`` is the lateral clearance kept
+    (default ``safety_margin_m``; 0: the boxes themselves would touch). See the module docstring for the rule.
     """
+    margin = p.safety_margin_m if margin_m is None else float(margin_m)
     ahead = objects.select(objects.x >= 0.0)
     if len(ahead) == 0:
         return None
@@ -266,7 +272,7 @@ def conflict_distance(objects: MapObjects, waypoints: np.ndarray, p: ControllerP
     extent_lon = np.abs(half_l * np.cos(rel)) + np.abs(half_w * np.sin(rel))
     extent_lat = np.abs(half_l * np.sin(rel)) + np.abs(half_w * np.cos(rel))
     reach_lon = extent_lon + p.ego_half_length
-    conflict = (np.abs(lat) < extent_lat + p.ego_half_width + p.safety_margin_m) & (np.abs(lon) < reach_lon)
+    conflict = (np.abs(lat) < extent_lat + p.ego_half_width + margin) & (np.abs(lon) < reach_lon)
     # a box reaching back past the ego's centre is beside or behind it: braking cannot keep it away (standing, the
     # ego would wait for a parked car beside it for ever)
     conflict &= lon - extent_lon > 0.0
@@ -274,6 +280,26 @@ def conflict_distance(objects: MapObjects, waypoints: np.ndarray, p: ControllerP
         return None
     contact = np.maximum(path.s + lon - reach_lon, 0.0)  # where the ego's front meets the object's box
     return float(contact[conflict].min())
+
+
+def object_speed_cap(objects: MapObjects, waypoints: np.ndarray, p: ControllerParams) -> tuple[float, float | None]:
+    """The speed the objects allow along ``waypoints`` and the conflict distance that binds it (inf, None: no conflict).
+
+    A box the ego's own box would touch caps the speed at ``sqrt(2 * comfort_decel * max(d - stop_margin_m, 0))``;
+    one that only enters the ``safety_margin_m`` band (a parked car the ego passes close by) caps it the same way but
+    never below ``squeeze_speed``: the ego passes it slowly instead of waiting for it to leave.
+    """
+    def cap(distance):
+        return math.inf if distance is None else math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
+
+    margin_distance = conflict_distance(objects, waypoints, p)
+    if margin_distance is None or p.squeeze_speed <= 0.0:
+        return cap(margin_distance), margin_distance
+    touch_distance = conflict_distance(objects, waypoints, p, margin_m=0.0)
+    squeeze = max(cap(margin_distance), p.squeeze_speed)
+    if touch_distance is not None and cap(touch_distance) < squeeze:
+        return cap(touch_distance), touch_distance
+    return squeeze, margin_distance
 
 
 class SafetyController:
@@ -325,8 +351,7 @@ class SafetyController:
         a straight path at that speed; a conflict on it caps the speed as the object rule does."""
         p = self.params
         path = np.stack([floor * p.waypoint_dt * np.arange(1, n + 1), np.zeros(n)], 1)
-        distance = conflict_distance(objects, path, p)
-        cap = math.inf if distance is None else math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
+        cap, _ = object_speed_cap(objects, path, p)
         return (floor, why) if cap >= floor else (max(desired, cap), "object")
 
     def step(self, pred: dict, speed: float, dt_since_last: float | None = None,
@@ -339,7 +364,9 @@ class SafetyController:
         waypoints = np.asarray(pred["waypoints"], np.float64)
 
         aim = (waypoints[0] + waypoints[1]) / 2.0
-        readable = math.hypot(aim[0], aim[1]) >= p.steer_min_aim_m
+        # an aim behind the ego asks for a motion a forward-driving car cannot make: read it as standing
+        ahead = aim[0] > 0.0
+        readable = ahead and math.hypot(aim[0], aim[1]) >= p.steer_min_aim_m
         aim_angle = math.atan2(aim[1], aim[0]) if readable else 0.0
         if p.lateral == "pure_pursuit":
             steer = self._pursuit_steer(aim) if readable else 0.0
@@ -347,16 +374,14 @@ class SafetyController:
             steer = self.turn_pid.step(aim_angle / _AIM_ANGLE_SCALE)
         steer = float(np.clip(steer, -1.0, 1.0))
 
-        waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt
+        waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt if ahead else 0.0
         desired, reason = (waypoint_speed, "waypoints") if waypoint_speed < p.max_speed else (p.max_speed, "cruise")
         objects = controller_objects(pred["density_map"], p, self.grid)
         if p.track_objects and pose is not None:
             objects = self.tracker.update(objects, pose, self.clock)
-        distance = conflict_distance(objects, waypoints, p)
-        if distance is not None:
-            cap = math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
-            if cap < desired:
-                desired, reason = cap, "object"
+        cap, distance = object_speed_cap(objects, waypoints, p)
+        if cap < desired:
+            desired, reason = cap, "object"
         red_prob = float(softmax(pred["light"])[LIGHT_RED])
         stop_prob = float(sigmoid(pred["stop_sign"]))
         # the stop-sign state advances every step, even under a red light, so its timers stay true

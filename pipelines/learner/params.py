@@ -141,6 +141,10 @@ class ControllerParams(Strict):
         "stand 0.8 m clear of a centred ego and the map's position noise put them in its path: at 0.3, same "
         "checkpoint and routes, Town05 short DS 57.05 -> 59.81, 7 of 12 routes completed instead of 5 "
         "(docs/results/learner_ablation.md row 8)"))
+    squeeze_speed: float = Field(2.0, ge=0, description=(
+        "m/s; an object inside the safety_margin_m band but clear of the ego's own box caps the speed no lower than "
+        "this (0: it stops as for a touch). Town05_short_007 stood 180 s on every training beside a parked car whose "
+        "side was 0.22 m clear of its box, the map placing it within 0.1 m (docs/results/learner_ablation.md row 14)"))
     stop_margin_m: float = Field(3.0, ge=0, description="stop this far short of a conflict (at least InterFuser's 2.5 m)")
     comfort_decel: float = Field(3.0, gt=0, description="m/s^2 used to turn a conflict distance into a speed")
     light_threshold: float = Field(0.5, ge=0, le=1, description="red-light probability above which it stops")
