@@ -275,7 +275,11 @@ def test_a_start_a_standing_truck_covers_is_refused_in_one_line(world_and_plan):
     behind = Box(fx - 9.0 * math.cos(yaw), fy - 9.0 * math.sin(yaw), yaw, 4.9, 2.0)  # under the truck's rear half
     clear = Box(fx - 20.0 * math.cos(yaw), fy - 20.0 * math.sin(yaw), yaw, 4.9, 2.0)  # 8 m behind its rear
     assert math.hypot(behind.x - fx, behind.y - fy) > START_CLEAR_RADIUS_M  # the old radius rule saw nothing
-    assert not world._clear_of("truck", behind) and world._clear_of("truck", clear)
+    from pipelines.world.session import _vehicle_box
+
+    truck = _vehicle_box("truck")
+    assert truck[0].length == 12.0 and truck[1] == 0.0
+    assert not world._clear_of(truck, behind) and world._clear_of(truck, clear)
     with pytest.raises(SimulationError, match=r"its start stayed covered for 2 s by .* 'truck' \(0\.0 m/s on lane") as refused:
         world._wait_for_clear_start(behind, max_wait_s=1.0)
     # the scenario suite reads this message to count the route apart (pipelines/report/scenarios.py)

@@ -50,19 +50,19 @@ def frame_rng(seed: int, route_id: str, frame: int) -> np.random.Generator:
 
 
 class PoseShifter:
-    """Draws the recovery shifts of one town's frames (the buildings' index is built once per map)."""
+    """Draws the recovery shifts of one town's frames (the buildings' index and the poles' array built once per map)."""
 
     def __init__(self, params: PoseShiftParams, static_map: StaticMap):
         self.params = params
         self.static_map = static_map
         self.buildings = PolygonSet(static_map.buildings)
+        self.poles = np.asarray(static_map.poles, dtype=np.float64).reshape(-1, 4)
 
     def fits(self, ego: EgoState, state: WorldState) -> bool:
         """Is the shifted ego clear of every actor, building and pole by ``clearance_m``, and on the road enough?"""
         p = self.params
         box = Box(ego.x, ego.y, ego.yaw, ego.length + 2 * p.clearance_m, ego.width + 2 * p.clearance_m)
-        poles = np.asarray(self.static_map.poles, dtype=np.float64).reshape(-1, 4)
-        if box_contacts(box, scene_actors(state, self.static_map), self.buildings, poles):
+        if box_contacts(box, scene_actors(state, self.static_map), self.buildings, self.poles):
             return False
         return footprint_outside_fraction(Box.of(ego), self.static_map.drivable) <= p.max_outside_share
 

@@ -21,6 +21,7 @@ from pipelines.world.kinematics import VehicleModel
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import (
     ActorKind, Actors, Control, ControlKind, EgoState, TrafficControl, WorldState, sumo_angle_from_yaw,
+    yaw_from_sumo_angle,
 )
 from pipelines.world.static_map import StaticMap, load_static_map
 
@@ -61,6 +62,23 @@ def _libsumo():
     from pipelines.world.sumo_import import libsumo
 
     return libsumo()
+
+
+def _vehicle_box(vid: str) -> tuple[Box, float]:
+    """SUMO vehicle ``vid``'s box (SUMO gives its front bumper: moved to its centre) and speed, read once."""
+    ls = _libsumo()
+    fx, fy = ls.vehicle.getPosition(vid)
+    yaw = yaw_from_sumo_angle(ls.vehicle.getAngle(vid))
+    length, width = ls.vehicle.getLength(vid), ls.vehicle.getWidth(vid)
+    centre_x, centre_y = fx - 0.5 * length * math.cos(yaw), fy - 0.5 * length * math.sin(yaw)
+    return Box(centre_x, centre_y, yaw, length, width), ls.vehicle.getSpeed(vid)
+
+
+def _gap_below(vehicle: tuple[Box, float], ego: Box, gap: float) -> bool:
+    """Whether a vehicle's box comes within ``gap`` of the ego's box."""
+    box = vehicle[0]
+    grown = Box(ego.x, ego.y, ego.yaw, ego.length + 2.0 * gap, ego.width + 2.0 * gap)
+    return bool(boxes_overlap(grown, box.x, box.y, box.yaw, box.length, box.width)[0])
 
 
 class World:
@@ -175,45 +193,32 @@ class World:
         again for a moment no vehicle's box is within ``START_CLEAR_GAP_M``; a start still covered then is refused:
         the ego was inserted on top of the ramp scenario's off-ramp queue, a collision at 0 m/s."""
         ls = _libsumo()
-        steps = int(max_wait_s / self.params.step_length)
+        steps = max(1, int(max_wait_s / self.params.step_length))
         for _ in range(steps):
-            if all(self._clear_of(vid, ego) for vid in ls.vehicle.getIDList()):
+            if all(self._clear_of(_vehicle_box(vid), ego) for vid in ls.vehicle.getIDList()):
                 return
             ls.simulationStep()
+        covering: list[str] = []
         for _ in range(steps):  # a start in steady traffic never clears so: then the first moment none covers it
-            covering = [vid for vid in ls.vehicle.getIDList() if self._box_gap_below(vid, ego, START_CLEAR_GAP_M)]
+            covering = [vid for vid in ls.vehicle.getIDList() if _gap_below(_vehicle_box(vid), ego, START_CLEAR_GAP_M)]
             if not covering:
                 return
             ls.simulationStep()
-        if covering:
-            vid = covering[0]
-            raise SimulationError(f"route {self.plan.route.id}: its start stayed covered for {2 * max_wait_s:.0f} s by "
-                                  f"{ls.vehicle.getVehicleClass(vid)} {vid!r} ({ls.vehicle.getSpeed(vid):.1f} m/s on "
-                                  f"lane {ls.vehicle.getLaneID(vid)}); the ego cannot be inserted there")
+        vid = covering[0]
+        raise SimulationError(f"route {self.plan.route.id}: its start stayed covered for {2 * max_wait_s:.0f} s by "
+                              f"{ls.vehicle.getVehicleClass(vid)} {vid!r} ({ls.vehicle.getSpeed(vid):.1f} m/s on "
+                              f"lane {ls.vehicle.getLaneID(vid)}); the ego cannot be inserted there")
 
     @staticmethod
-    def _box_gap_below(vid: str, ego: Box, gap: float) -> bool:
-        """Whether vehicle ``vid``'s box (SUMO gives its front bumper) comes within ``gap`` of the ego's box."""
-        ls = _libsumo()
-        fx, fy = ls.vehicle.getPosition(vid)
-        yaw = math.radians(90.0 - ls.vehicle.getAngle(vid))
-        length, width = ls.vehicle.getLength(vid), ls.vehicle.getWidth(vid)
-        cx, cy = fx - 0.5 * length * math.cos(yaw), fy - 0.5 * length * math.sin(yaw)
-        grown = Box(ego.x, ego.y, ego.yaw, ego.length + 2.0 * gap, ego.width + 2.0 * gap)
-        return bool(boxes_overlap(grown, cx, cy, yaw, length, width)[0])
-
-    @classmethod
-    def _clear_of(cls, vid: str, ego: Box) -> bool:
-        ls = _libsumo()
-        px, py = ls.vehicle.getPosition(vid)
-        d = math.hypot(px - ego.x, py - ego.y)
-        if d <= START_CLEAR_RADIUS_M or cls._box_gap_below(vid, ego, START_CLEAR_GAP_M):
+    def _clear_of(vehicle: tuple[Box, float], ego: Box) -> bool:
+        """Whether a vehicle (its box and speed) leaves the ego's start clear now and in the next seconds."""
+        box, v = vehicle
+        d = math.hypot(box.x - ego.x, box.y - ego.y)
+        if d <= START_CLEAR_RADIUS_M or _gap_below(vehicle, ego, START_CLEAR_GAP_M):
             return False
-        v = ls.vehicle.getSpeed(vid)
         if v < 0.1:
             return True
-        yaw = math.radians(90.0 - ls.vehicle.getAngle(vid))
-        if math.cos(yaw) * (ego.x - px) + math.sin(yaw) * (ego.y - py) <= 0.0:  # moving away from the start
+        if math.cos(box.yaw) * (ego.x - box.x) + math.sin(box.yaw) * (ego.y - box.y) <= 0.0:  # moving away from it
             return True
         return d > START_CLEAR_RADIUS_M + v * 1.0 + v * v / (2.0 * START_BRAKE_DECEL)
 
