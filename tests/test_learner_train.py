@@ -117,11 +117,11 @@ def test_schedule_warms_up_then_decays_to_the_floor():
     assert total_steps(100, TrainParams(batch_size=32, epochs=3, max_steps=5)) == 5
 
 
-def make_trainer(frames: FrameSet, train_idx, epochs=2, seed=0) -> Trainer:
+def make_trainer(frames: FrameSet, train_idx, epochs=2, seed=0, ema_decay=0.0) -> Trainer:
     torch.manual_seed(seed)
     model = LearnerModel(SIZE, SPEC)
-    return Trainer(model, SPEC, TrainParams(batch_size=8, epochs=epochs, lr=2e-3, warmup_steps=2, threads=1, seed=seed),
-                   LossParams(), len(train_idx))
+    return Trainer(model, SPEC, TrainParams(batch_size=8, epochs=epochs, lr=2e-3, warmup_steps=2, threads=1, seed=seed,
+                                            ema_decay=ema_decay), LossParams(), len(train_idx))
 
 
 def test_training_lowers_the_validation_loss(shards):
@@ -159,6 +159,43 @@ def test_a_resumed_run_takes_the_same_next_steps(shards, tmp_path):
         resumed.run_epoch(frames, train)
     for (name, a), b in zip(straight.model.state_dict().items(), resumed.model.state_dict().values()):
         assert torch.equal(a, b), name
+
+
+def test_the_weight_average_follows_its_rule_is_what_validation_scores_and_resumes_exactly(shards, tmp_path):
+    frames = load_frames(shards, SPEC, progress=False)
+    train, val = split_by_route(frames, 0.34, seed=0)
+    plain, averaged = make_trainer(frames, train, epochs=2), make_trainer(frames, train, epochs=2, ema_decay=0.9)
+    name = next(k for k, v in averaged.model.state_dict().items() if v.is_floating_point())
+    expected = averaged.model.state_dict()[name].clone()
+    rows = np.sort(train[:8])
+    for step in range(3):
+        plain.train_step(frames, rows)
+        averaged.train_step(frames, rows)
+        decay = min(0.9, (1.0 + step + 1) / (10.0 + step + 1))
+        expected = decay * expected + (1 - decay) * averaged.model.state_dict()[name]
+    torch.testing.assert_close(averaged.average[name], expected)
+    # the steps themselves are the plain run's; validation scores the average and leaves the model's own weights
+    assert all(torch.equal(a, b) for a, b in zip(plain.model.state_dict().values(), averaged.model.state_dict().values()))
+    own = averaged.model.state_dict()[name].clone()
+    assert averaged.validate(frames, val)["loss"] != plain.validate(frames, val)["loss"]
+    assert torch.equal(averaged.model.state_dict()[name], own)
+    averaged.use_average()
+    assert torch.equal(averaged.model.state_dict()[name], averaged.average[name])
+
+    straight = make_trainer(frames, train, epochs=2, ema_decay=0.9)
+    for _ in range(2):
+        straight.run_epoch(frames, train)
+    first = make_trainer(frames, train, epochs=2, ema_decay=0.9)
+    first.run_epoch(frames, train)
+    path = save_checkpoint(tmp_path / "last.pt", first.model, "tiny", {}, {"epoch": 1}, first.state())
+    resumed = make_trainer(frames, train, epochs=2, ema_decay=0.9)
+    doc = read_checkpoint(path)
+    resumed.model.load_state_dict(doc["state_dict"])
+    resumed.load_state(doc["train_state"])
+    resumed.run_epoch(frames, train)
+    assert all(torch.equal(straight.average[k], v) for k, v in resumed.average.items())
+    with pytest.raises(ValueError, match="no weight average"):
+        make_trainer(frames, train, ema_decay=0.9).load_state({**doc["train_state"], "average": None})
 
 
 def test_a_nan_loss_stops_before_any_update(shards):

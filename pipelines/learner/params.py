@@ -91,6 +91,11 @@ class TrainParams(Strict):
         "LOCAL_RANK (auto or cuda). Bit-exact on the CPU only"))
     seed: int = 0
     max_steps: int | None = Field(None, ge=1, description="cap on optimiser steps (the fine-tunes' equal budget)")
+    ema_decay: float = Field(0.0, ge=0, lt=1, description=(
+        "validate, keep and save an exponential moving average of the weights, updated after every step with decay "
+        "min(ema_decay, (1 + step) / (10 + step)) (0 = off: the weights of the last step). The validation waypoint "
+        "error of one run swung 1.00 -> 1.20 -> 1.00 m from epoch to epoch, and two seeds of one recipe drove 32 "
+        "short DS apart (docs/results/learner_ablation.md rows 10, 10b)"))
 
 
 class ControllerParams(Strict):

@@ -11,6 +11,7 @@ order those of one process (:mod:`pipelines.learner.device`). Nothing here reads
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import time
@@ -114,13 +115,45 @@ class Trainer:
         self.step = 0
         self.epoch = 0  # epochs completed
         self.best: dict | None = None  # the best epoch by driving_score: score, epoch, weights
+        # the weights' moving average (ema_decay > 0), one tensor per state-dict entry
+        self.average = {k: v.detach().clone() for k, v in model.state_dict().items()} if params.ema_decay > 0 else None
+
+    def _update_average(self) -> None:
+        """Fold this step's weights into their moving average (integer buffers: copied)."""
+        decay = min(self.params.ema_decay, (1.0 + self.step) / (10.0 + self.step))
+        with torch.no_grad():
+            for k, v in self.model.state_dict().items():
+                avg = self.average[k]
+                if avg.is_floating_point():
+                    avg.mul_(decay).add_(v.detach(), alpha=1.0 - decay)
+                else:
+                    avg.copy_(v)
+
+    @contextlib.contextmanager
+    def averaged(self):
+        """The model with its averaged weights inside the block (without ema_decay: as it is), its own after."""
+        if self.average is None:
+            yield self.model
+            return
+        own = copy.deepcopy(self.model.state_dict())
+        self.model.load_state_dict(self.average)
+        try:
+            yield self.model
+        finally:
+            self.model.load_state_dict(own)
+
+    def use_average(self) -> None:
+        """Leave the averaged weights in the model (the end of a run that keeps its last weights)."""
+        if self.average is not None:
+            self.model.load_state_dict(self.average)
 
     def keep_best(self, val: dict[str, float]) -> bool:
         """Remember the model's weights if ``val`` (this epoch's validation) has the best driving score yet."""
         score = driving_score(val)
         if self.best is not None and score <= self.best["score"]:
             return False
-        self.best = {"score": score, "epoch": self.epoch, "state_dict": copy.deepcopy(self.model.state_dict())}
+        with self.averaged() as model:  # the weights validate scored
+            self.best = {"score": score, "epoch": self.epoch, "state_dict": copy.deepcopy(model.state_dict())}
         return True
 
     def restore_best(self) -> int | None:
@@ -154,6 +187,8 @@ class Trainer:
         self.optimizer.step()
         self.scheduler.step()
         self.step += 1
+        if self.average is not None:
+            self._update_average()
         terms["lr"] = self.scheduler.get_last_lr()[0]
         return terms
 
@@ -180,14 +215,19 @@ class Trainer:
         self.epoch = epoch
         return EpochStats(epoch, steps, samples, time.perf_counter() - t0, {k: v / max(steps, 1) for k, v in sums.items()})
 
-    @torch.inference_mode()
     def validate(self, frames: FrameSet, index: np.ndarray, batch_size: int = 128) -> dict[str, float]:
         """Validation metrics and loss terms over ``index``, weighted by batch size.
 
         ``map_iou`` is pooled over every frame's occupied cells; ``map_precision``, ``map_recall`` and
         ``map_lane_phantoms`` (per frame) score the objects the controller decodes against the true ones,
-        ahead of the ego (:class:`~pipelines.learner.map_eval.MapScore`).
+        ahead of the ego (:class:`~pipelines.learner.map_eval.MapScore`). With ``ema_decay`` the averaged weights are
+        scored.
         """
+        with self.averaged():
+            return self._validate(frames, index, batch_size)
+
+    @torch.inference_mode()
+    def _validate(self, frames: FrameSet, index: np.ndarray, batch_size: int) -> dict[str, float]:
         self.model.eval()
         sums: dict[str, float] = {}
         score = MapScore(ahead_only=True)
@@ -214,7 +254,8 @@ class Trainer:
     def state(self) -> dict:
         """What a checkpoint needs to resume: optimiser, schedule, counters and the torch RNG (on a GPU: its too)."""
         state = {"optimizer": self.optimizer.state_dict(), "scheduler": self.scheduler.state_dict(),
-                 "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state(), "best": self.best}
+                 "step": self.step, "epoch": self.epoch, "torch_rng": torch.get_rng_state(), "best": self.best,
+                 "average": self.average}
         if self.device.type == "cuda":
             state["cuda_rng"] = torch.cuda.get_rng_state(self.device)
         return state
@@ -227,3 +268,7 @@ class Trainer:
         if self.device.type == "cuda" and "cuda_rng" in state:  # a run resumed on another kind of device: the CPU's
             torch.cuda.set_rng_state(state["cuda_rng"], self.device)
         self.best = state.get("best")
+        if self.average is not None:
+            if state.get("average") is None:
+                raise ValueError("the checkpoint to resume has no weight average, and this run keeps one (ema_decay)")
+            self.average = {k: v.to(self.device) for k, v in state["average"].items()}
