@@ -457,6 +457,29 @@ def test_a_learner_standing_with_nothing_to_stop_for_creeps_forward_but_not_at_a
     assert "unblock" not in reasons and reasons[-1] == "object"
 
 
+def test_a_red_held_longer_than_any_real_one_is_taken_as_misread_for_the_release_distance_but_objects_still_hold():
+    """Standing red_light_max_wait_s under a predicted red (a phantom red held Town05_short_011 180 s), the controller
+    creeps on and ignores the light until it has driven red_light_release_m; off (0), the red holds for ever."""
+    p = P.model_copy(update={"red_light_max_wait_s": 10.0, "red_light_release_m": 2.0})
+    red = prediction(straight(0.0), light=RED_LIGHT)
+    controller = SafetyController(p, DT, GRID)
+    steps = int(round(p.red_light_max_wait_s / DT))
+    reasons = [controller.step(red, 0.0, DT)[1]["reason"] for _ in range(steps - 1)]
+    assert set(reasons) == {"red_light"}
+    control, why = controller.step(red, 0.0, DT)  # its step that completes the wait
+    assert why["reason"] == "unblock" and why["desired_speed"] == p.creep_speed and control.throttle > 0
+    for _ in range(int(round(p.red_light_release_m / (p.creep_speed * DT))) - 1):  # driving the release distance
+        assert controller.step(red, p.creep_speed, DT)[1]["reason"] == "unblock"
+    assert controller.step(red, p.creep_speed, DT)[1]["reason"] == "red_light"  # past it, the light binds again
+    off = SafetyController(P, DT, GRID)
+    assert {off.step(red, 0.0, DT)[1]["reason"] for _ in range(steps * 3)} == {"red_light"}
+    # the creep past a misread red still stops for a car ahead
+    held = SafetyController(p, DT, GRID)
+    blocked = prediction(straight(0.0), model_map(car(6.0, 0.0)), light=RED_LIGHT)
+    reasons = [held.step(blocked, 0.0, DT)[1]["reason"] for _ in range(steps + 4)]
+    assert "unblock" not in reasons and reasons[-1] == "object"
+
+
 def test_interfusers_rule_reads_a_weak_peak_and_every_sure_cell():
     """Cells above object_threshold (0.9) all count; below it only 3x3 local maxima above peak_threshold (0.4)."""
     from pipelines.learner.controller import find_objects

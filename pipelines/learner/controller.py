@@ -45,6 +45,9 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   [0, ``max_throttle``]; full brake (and no throttle) when desired < ``brake_speed`` or
   speed > desired * ``brake_ratio``.
 
+* misread red (``red_light_max_wait_s``, off at 0): stood that long under a predicted red, the controller ignores the
+  light until the ego has driven ``red_light_release_m``, and drives at least ``creep_speed`` meanwhile (as a forced
+  speed: objects along a straight path cap it); a real red ends long before (Town05's longest: 85 s);
 * unblock (InterFuser's deadlock breaker): after ``unblock_after_s`` standing still with no red light,
   stop sign or object predicted, the desired speed is at least ``creep_speed`` for ``unblock_for_s``
   (a learner fed its own speed of 0 tends to predict standing waypoints after a light turns green).
@@ -324,6 +327,8 @@ class SafetyController:
         self.stop_sign_ignore_m = 0.0  # distance left to drive during which stop signs are ignored
         self.still_s = 0.0  # time stood still with no red light or stop sign predicted
         self.forced_s = 0.0  # time left of a forced creep forward
+        self.red_standing_s = 0.0  # time stood still for a predicted red light
+        self.red_ignore_m = 0.0  # distance left to drive during which the predicted light is taken as misread
         self.clock = 0.0  # time since the route started, by the steps' intervals
         self.tracker.reset()
 
@@ -387,8 +392,15 @@ class SafetyController:
         # the stop-sign state advances every step, even under a red light, so its timers stay true
         if self._stop_sign(stop_prob, speed, dt):
             desired, reason = 0.0, "stop_sign"
-        if red_prob > p.light_threshold:
-            desired, reason = 0.0, "red_light"
+        self.red_ignore_m = max(0.0, self.red_ignore_m - speed * dt)
+        if speed >= p.standstill_speed:
+            self.red_standing_s = 0.0
+        if red_prob > p.light_threshold and self.red_ignore_m <= 0.0:
+            self.red_standing_s += dt if speed < p.standstill_speed else 0.0
+            if 0.0 < p.red_light_max_wait_s <= self.red_standing_s:  # longer than any red: taken as misread
+                self.red_ignore_m, self.red_standing_s = p.red_light_release_m, 0.0
+            else:
+                desired, reason = 0.0, "red_light"
         # InterFuser's deadlock breaker: a learner that stood still with nothing predicted to stop for (its
         # waypoints copy its own standstill) creeps forward; a red light, stop sign or object still wins
         self.forced_s = max(0.0, self.forced_s - dt)
@@ -397,6 +409,8 @@ class SafetyController:
         if self.still_s >= p.unblock_after_s:
             self.forced_s, self.still_s = p.unblock_for_s, 0.0
         if self.forced_s > 0.0 and not waiting and desired < p.creep_speed:
+            desired, reason = self._forced(desired, reason, p.creep_speed, "unblock", objects, len(waypoints))
+        if self.red_ignore_m > 0.0 and not waiting and desired < p.creep_speed:
             desired, reason = self._forced(desired, reason, p.creep_speed, "unblock", objects, len(waypoints))
         if self.stop_sign_ignore_m > 0.0 and not waiting and desired < p.stop_sign_depart_speed:
             desired, reason = self._forced(desired, reason, p.stop_sign_depart_speed, "depart", objects, len(waypoints))
