@@ -96,7 +96,7 @@ class TrainParams(Strict):
         "min(ema_decay, (1 + step) / (10 + step)) (0 = off: the weights of the last step). The validation waypoint "
         "error of one run swung 1.00 -> 1.20 -> 1.00 m from epoch to epoch, and two seeds of one recipe drove 32 "
         "short DS apart (docs/results/learner_ablation.md rows 10, 10b). At 0.999 it smoothed the validation curve but drove "
-        "worse over two trainings (rows 15, 15b against 14, 14b: short DS 76.52 -> 66.58, long 29.56 -> 17.86)"))
+        "worse over two trainings (rows 15, 15b against 14, 14b: short DS 76.52 -> 66.57, long 29.56 -> 17.86)"))
 
 
 class ControllerParams(Strict):
