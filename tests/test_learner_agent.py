@@ -471,7 +471,7 @@ def test_a_red_held_longer_than_any_real_one_is_taken_as_misread_for_the_release
     for _ in range(int(round(p.red_light_release_m / (p.creep_speed * DT))) - 1):  # driving the release distance
         assert controller.step(red, p.creep_speed, DT)[1]["reason"] == "unblock"
     assert controller.step(red, p.creep_speed, DT)[1]["reason"] == "red_light"  # past it, the light binds again
-    off = SafetyController(P, DT, GRID)
+    off = SafetyController(P.model_copy(update={"red_light_max_wait_s": 0.0}), DT, GRID)
     assert {off.step(red, 0.0, DT)[1]["reason"] for _ in range(steps * 3)} == {"red_light"}
     # the creep past a misread red still stops for a car ahead
     held = SafetyController(p, DT, GRID)

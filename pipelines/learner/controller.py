@@ -45,7 +45,7 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   [0, ``max_throttle``]; full brake (and no throttle) when desired < ``brake_speed`` or
   speed > desired * ``brake_ratio``.
 
-* misread red (``red_light_max_wait_s``, off at 0): stood that long under a predicted red, the controller ignores the
+* misread red (``red_light_max_wait_s``, 100 s; off at 0): stood that long under a predicted red, the controller ignores the
   light until the ego has driven ``red_light_release_m``, and drives at least ``creep_speed`` meanwhile (as a forced
   speed: objects along a straight path cap it); a real red ends long before (Town05's longest: 85 s);
 * unblock (InterFuser's deadlock breaker): after ``unblock_after_s`` standing still with no red light,

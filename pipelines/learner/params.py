@@ -168,11 +168,13 @@ class ControllerParams(Strict):
         "and departing frames and ask for ~0.03 m/s (Town05_long_002 stood 165 s so, docs/results/learner_ablation.md "
         "row 7). At 2 m/s on row 10's checkpoint it drove worse (row 12: short DS 68.86 -> 66.69, long 23.69 -> "
         "17.82), so it is off"))
-    red_light_max_wait_s: float = Field(0.0, ge=0, description=(
+    red_light_max_wait_s: float = Field(100.0, ge=0, description=(
         "s; stood this long for a predicted red light, the controller takes the red as misread: it ignores the light "
         "until the ego has driven red_light_release_m, at creep_speed at least while nothing else binds (0 = off). "
-        "The longest red of a signal in Town05's programs lasts 85 s; standing 180 s ends a route blocked, and rows "
-        "14b and 15b stood so under a predicted red where SUMO showed none on 3-4 of 16 routes"))
+        "The longest red of a signal in Town05's programs lasts 85 s; standing 180 s ends a route blocked. On rows 14 "
+        "and 14b's checkpoints (docs/results/learner_ablation.md rows 17, 17b) three routes that had stood 125-180 s "
+        "under a predicted red complete; over the two, short DS 76.52 -> 80.51, long RC 54.99 -> 63.39, long DS "
+        "29.56 -> 29.23"))
     red_light_release_m: float = Field(20.0, ge=0, description="m driven, after a red taken as misread, before the "
                                        "light binds again (across the junction)")
     standstill_speed: float = Field(0.1, gt=0, description="m/s below which the ego stands still (a full stop)")
