@@ -236,7 +236,7 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
                                     {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step},
                                     trainer.state())
         # pre-training keeps its best epoch by driving_score; a fine-tuned arm keeps its last (equal steps per arm)
-        trainer.use_average()  # a fine-tuned arm keeps its averaged last weights (with ema_decay); the best replaces them
+        trainer.use_average()  # with ema_decay the averaged weights are the last ones; pre-training's best replaces them
         kept_epoch = trainer.restore_best() if mode == "pretrain" else None  # epochs completed when it was kept
         metrics = final_metrics(history, trainer, meta, time.perf_counter() - t0, load_s, kept_epoch)
         leave_ranks()

@@ -22,7 +22,7 @@ from pipelines.world.static_map import LaneGeom, StaticMap
 
 
 def overlap(a: Box, b: Box) -> bool:
-    return bool(boxes_overlap(a, [b.x], [b.y], [b.yaw], [b.length], [b.width])[0])
+    return a.overlaps(b)
 
 
 def test_corners_of_rotated_box():
@@ -39,6 +39,13 @@ def test_touching_boxes_overlap_and_separated_do_not():
     assert not overlap(a, Box(4.01, 0, 0, 4, 2))
     assert overlap(a, Box(0, 2.0, 0, 4, 2))
     assert not overlap(a, Box(0, 2.01, 0, 4, 2))
+
+
+def test_a_grown_box_reaches_a_box_its_margin_covers_and_no_farther():
+    a = Box(0, 0, 0.3, 4, 2)
+    b = Box(-2.6 * math.sin(0.3), 2.6 * math.cos(0.3), 0.3, 4, 2)  # beside a, turned alike: its side 0.6 m from a's
+    assert not overlap(a, b) and overlap(a.grown(0.61), b) and not overlap(a.grown(0.59), b)
+    assert a.grown(0.5) == Box(0, 0, 0.3, 5.0, 3.0)
 
 
 def test_rotated_boxes_need_all_four_axes():

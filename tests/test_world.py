@@ -254,7 +254,7 @@ def test_a_start_a_standing_truck_covers_is_refused_in_one_line(world_and_plan):
     """A 12 m truck standing with its front 9 m ahead of a point covers it (the ramp scenario inserted the ego on
     top of one in its off-ramp queue): the start waits, and one still covered is refused naming the truck."""
     from pipelines.world.geometry import Box
-    from pipelines.world.session import START_CLEAR_RADIUS_M, SimulationError
+    from pipelines.world.session import START_CLEAR_GAP_M, START_CLEAR_RADIUS_M, SimulationError
 
     world, plan = world_and_plan
     import libsumo
@@ -279,7 +279,8 @@ def test_a_start_a_standing_truck_covers_is_refused_in_one_line(world_and_plan):
 
     truck = _vehicle_box("truck")
     assert truck[0].length == 12.0 and truck[1] == 0.0
-    assert not world._clear_of(truck, behind) and world._clear_of(truck, clear)
+    assert not world._clear_of(truck, behind, behind.grown(START_CLEAR_GAP_M))
+    assert world._clear_of(truck, clear, clear.grown(START_CLEAR_GAP_M))
     with pytest.raises(SimulationError, match=r"its start stayed covered for 2 s by .* 'truck' \(0\.0 m/s on lane") as refused:
         world._wait_for_clear_start(behind, max_wait_s=1.0)
     # the scenario suite reads this message to count the route apart (pipelines/report/scenarios.py)

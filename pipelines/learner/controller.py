@@ -393,10 +393,11 @@ class SafetyController:
         if self._stop_sign(stop_prob, speed, dt):
             desired, reason = 0.0, "stop_sign"
         self.red_ignore_m = max(0.0, self.red_ignore_m - speed * dt)
-        if speed >= p.standstill_speed:
+        standing = speed < p.standstill_speed
+        if not standing:
             self.red_standing_s = 0.0
         if red_prob > p.light_threshold and self.red_ignore_m <= 0.0:
-            self.red_standing_s += dt if speed < p.standstill_speed else 0.0
+            self.red_standing_s += dt if standing else 0.0
             if 0.0 < p.red_light_max_wait_s <= self.red_standing_s:  # longer than any red: taken as misread
                 self.red_ignore_m, self.red_standing_s = p.red_light_release_m, 0.0
             else:
@@ -405,12 +406,11 @@ class SafetyController:
         # waypoints copy its own standstill) creeps forward; a red light, stop sign or object still wins
         self.forced_s = max(0.0, self.forced_s - dt)
         waiting = reason in ("red_light", "stop_sign", "object")
-        self.still_s = self.still_s + dt if speed < p.standstill_speed and not waiting else 0.0
+        self.still_s = self.still_s + dt if standing and not waiting else 0.0
         if self.still_s >= p.unblock_after_s:
             self.forced_s, self.still_s = p.unblock_for_s, 0.0
-        if self.forced_s > 0.0 and not waiting and desired < p.creep_speed:
-            desired, reason = self._forced(desired, reason, p.creep_speed, "unblock", objects, len(waypoints))
-        if self.red_ignore_m > 0.0 and not waiting and desired < p.creep_speed:
+        creeping = self.forced_s > 0.0 or self.red_ignore_m > 0.0  # the deadlock breaker, or past a misread red
+        if creeping and not waiting and desired < p.creep_speed:
             desired, reason = self._forced(desired, reason, p.creep_speed, "unblock", objects, len(waypoints))
         if self.stop_sign_ignore_m > 0.0 and not waiting and desired < p.stop_sign_depart_speed:
             desired, reason = self._forced(desired, reason, p.stop_sign_depart_speed, "depart", objects, len(waypoints))

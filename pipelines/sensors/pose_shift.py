@@ -61,8 +61,7 @@ class PoseShifter:
     def fits(self, ego: EgoState, state: WorldState) -> bool:
         """Is the shifted ego clear of every actor, building and pole by ``clearance_m``, and on the road enough?"""
         p = self.params
-        box = Box(ego.x, ego.y, ego.yaw, ego.length + 2 * p.clearance_m, ego.width + 2 * p.clearance_m)
-        if box_contacts(box, scene_actors(state, self.static_map), self.buildings, self.poles):
+        if box_contacts(Box.of(ego).grown(p.clearance_m), scene_actors(state, self.static_map), self.buildings, self.poles):
             return False
         return footprint_outside_fraction(Box.of(ego), self.static_map.drivable) <= p.max_outside_share
 

@@ -38,6 +38,14 @@ class Box:
     def corners(self) -> np.ndarray:
         return box_corners(self.x, self.y, self.yaw, self.length, self.width)
 
+    def grown(self, margin: float) -> Box:
+        """The box enlarged by ``margin`` on every side."""
+        return Box(self.x, self.y, self.yaw, self.length + 2.0 * margin, self.width + 2.0 * margin)
+
+    def overlaps(self, other: Box) -> bool:
+        """Whether the two boxes overlap (touching counts)."""
+        return bool(boxes_overlap(self, other.x, other.y, other.yaw, other.length, other.width)[0])
+
     @classmethod
     def of(cls, obj) -> Box:
         """Box of anything with x, y, yaw, length, width attributes (EgoState, a parked car row...)."""

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipelines.world.geometry import Box, boxes_overlap
+from pipelines.world.geometry import Box
 from pipelines.world.kinematics import VehicleModel
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import (
@@ -73,12 +73,6 @@ def _vehicle_box(vid: str) -> tuple[Box, float]:
     centre_x, centre_y = fx - 0.5 * length * math.cos(yaw), fy - 0.5 * length * math.sin(yaw)
     return Box(centre_x, centre_y, yaw, length, width), ls.vehicle.getSpeed(vid)
 
-
-def _gap_below(vehicle: tuple[Box, float], ego: Box, gap: float) -> bool:
-    """Whether a vehicle's box comes within ``gap`` of the ego's box."""
-    box = vehicle[0]
-    grown = Box(ego.x, ego.y, ego.yaw, ego.length + 2.0 * gap, ego.width + 2.0 * gap)
-    return bool(boxes_overlap(grown, box.x, box.y, box.yaw, box.length, box.width)[0])
 
 
 class World:
@@ -194,13 +188,14 @@ class World:
         the ego was inserted on top of the ramp scenario's off-ramp queue, a collision at 0 m/s."""
         ls = _libsumo()
         steps = max(1, int(max_wait_s / self.params.step_length))
+        near = ego.grown(START_CLEAR_GAP_M)
         for _ in range(steps):
-            if all(self._clear_of(_vehicle_box(vid), ego) for vid in ls.vehicle.getIDList()):
+            if all(self._clear_of(_vehicle_box(vid), ego, near) for vid in ls.vehicle.getIDList()):
                 return
             ls.simulationStep()
         covering: list[str] = []
         for _ in range(steps):  # a start in steady traffic never clears so: then the first moment none covers it
-            covering = [vid for vid in ls.vehicle.getIDList() if _gap_below(_vehicle_box(vid), ego, START_CLEAR_GAP_M)]
+            covering = [vid for vid in ls.vehicle.getIDList() if near.overlaps(_vehicle_box(vid)[0])]
             if not covering:
                 return
             ls.simulationStep()
@@ -210,11 +205,12 @@ class World:
                               f"lane {ls.vehicle.getLaneID(vid)}); the ego cannot be inserted there")
 
     @staticmethod
-    def _clear_of(vehicle: tuple[Box, float], ego: Box) -> bool:
-        """Whether a vehicle (its box and speed) leaves the ego's start clear now and in the next seconds."""
+    def _clear_of(vehicle: tuple[Box, float], ego: Box, near: Box) -> bool:
+        """Whether a vehicle (its box and speed) leaves the ego's start clear now and in the next seconds (``near``:
+        the ego's box grown by ``START_CLEAR_GAP_M``)."""
         box, v = vehicle
         d = math.hypot(box.x - ego.x, box.y - ego.y)
-        if d <= START_CLEAR_RADIUS_M or _gap_below(vehicle, ego, START_CLEAR_GAP_M):
+        if d <= START_CLEAR_RADIUS_M or near.overlaps(box):
             return False
         if v < 0.1:
             return True
