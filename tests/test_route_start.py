@@ -289,3 +289,23 @@ def test_cli_refuses_a_users_route_that_cannot_start_in_one_line(ring, tmp_path,
     assert exit_.value.code == 2 and len(lines) == 1, lines
     assert "1 of 2 routes cannot start: route ring_mine_stub cannot start: its first edge 'BC'" in lines[0], lines[0]
     assert not (tmp_path / "eval").exists()
+
+
+def test_an_edge_where_traffic_stands_on_the_start_is_found_by_running_the_town(ring, tmp_path):
+    """A car standing on the first metres of CD (the ramp scenario's off-ramp queue stood on 8 of its 24 generated
+    starts) makes CD a start hazard; one standing at the far end of DE, clear of the spawn, does not."""
+    from pipelines.world.maps import sumo_binary
+    from pipelines.world.route_start import standing_traffic_edges
+
+    d, _net = ring
+    (tmp_path / "standing.rou.xml").write_text("""<routes>
+    <vType id="car" vClass="passenger"/>
+    <trip id="at_start" type="car" depart="0" from="CD" to="EF"><stop lane="CD_0" endPos="9" duration="1000"/></trip>
+    <trip id="at_end" type="car" depart="0" from="DE" to="EF"><stop lane="DE_0" endPos="95" duration="1000"/></trip>
+</routes>""")
+    cmd = [sumo_binary("sumo"), "-n", str(d / "ring.net.xml"), "-r", str(tmp_path / "standing.rou.xml"),
+           "--step-length", "0.1", "--no-step-log", "true", "--no-warnings", "true"]
+    found = standing_traffic_edges(cmd, warmup_s=10.0, window_s=20.0, span_m=14.6)
+    assert set(found) == {"CD"}
+    assert found["CD"].startswith("an edge where the town's traffic stands on the ego's start (first at_start; in 100 %")
+    assert standing_traffic_edges(cmd, warmup_s=10.0, window_s=20.0, span_m=3.0) == {}  # its rear is 4 m in

@@ -94,6 +94,10 @@ def test_what_the_scenario_itself_blocked_is_counted_apart_and_nothing_else():
               "'offramp.19' (0.0 m/s on lane gneE4_0); the ego cannot be inserted there"
     crash = {"route_id": "r", "meta": {"end_cause": {"end": "simulation_error", "message": refused}}}
     assert scenario_block(crash) == "the scenario's traffic covered the route's start for 120 s (offramp.19)"
+    stream = "route r: its start stayed in the way for 120 s of passenger 'highway1.75' (27.0 m/s on lane gneE3_0, too " \
+             "fast to stop for a car standing there); the ego cannot be inserted there"
+    crash = {"route_id": "r", "meta": {"end_cause": {"end": "simulation_error", "message": stream}}}
+    assert scenario_block(crash) == "the scenario's traffic ran through the route's start for 120 s (highway1.75)"
     other = {"route_id": "r", "meta": {"end_cause": {"end": "simulation_error", "message": "TraCIException: boom"}}}
     assert scenario_block(other) is None
 

@@ -250,6 +250,27 @@ def test_a_right_turn_onto_a_road_with_a_bicycle_lane_is_planned_along_the_car_l
     assert np.abs(tail[:, 1] - bike[:, 1].mean()).min() > 2.0
 
 
+def test_a_start_in_a_motorway_stream_waits_for_a_gap_the_traffic_behind_can_stop_in():
+    """The ramp scenario's motorway cars rear-ended an ego inserted at rest in front of them: a vehicle heading into
+    the start must be able to stop short of it (reaction, then START_EMERGENCY_DECEL); one standing, moving away or
+    passing in the next lane does not hold the start."""
+    from pipelines.world.geometry import Box
+    from pipelines.world.session import START_EMERGENCY_DECEL, START_REACTION_S, World
+
+    ego = Box(0.0, 0.0, 0.0, 4.6, 1.9)
+    v = 27.0  # a motorway's 97 km/h
+    need = v * START_REACTION_S + v * v / (2.0 * START_EMERGENCY_DECEL)  # 62 m
+    def behind(gap, lateral=0.0, speed=v, yaw=0.0):
+        return Box(-(gap + 0.5 * (4.6 + 4.5)), lateral, yaw, 4.5, 1.8), speed
+    assert not World._stops_short_of(behind(need - 1.0), ego)
+    assert World._stops_short_of(behind(need + 1.0), ego)
+    assert World._stops_short_of(behind(5.0, speed=0.0), ego)  # standing: the covered test's business
+    assert World._stops_short_of(behind(5.0, lateral=3.5), ego)  # in the next lane
+    assert World._stops_short_of(behind(5.0, yaw=math.pi), ego)  # driving away from the start
+    slow = 8.0
+    assert World._stops_short_of(behind(slow * START_REACTION_S + slow * slow / (2 * START_EMERGENCY_DECEL) + 0.5, speed=slow), ego)
+
+
 def test_a_start_a_standing_truck_covers_is_refused_in_one_line(world_and_plan):
     """A 12 m truck standing with its front 9 m ahead of a point covers it (the ramp scenario inserted the ego on
     top of one in its off-ramp queue): the start waits, and one still covered is refused naming the truck."""

@@ -28,9 +28,11 @@ def scenario_block(rec: dict) -> str | None:
     where SUMO's chain from the ego misses it (``hazard_vehicle``), unless that vehicle waits for the ego; and a
     route the session could not start because the scenario's vehicles covered its start (``World.start``)."""
     cause = rec.get("meta", {}).get("end_cause") or {}
-    covered = re.search(r"its start stayed covered for (\d+) s by (\w+) '([^']+)'", cause.get("message", ""))
-    if cause.get("end") == "simulation_error" and covered:  # World.start refused it: the scenario's traffic stood there
-        return f"the scenario's traffic covered the route's start for {covered.group(1)} s ({covered.group(3)})"
+    refused = re.search(r"its start stayed (covered|in the way) for (\d+) s (?:by|of) (\w+) '([^']+)'",
+                        cause.get("message", ""))
+    if cause.get("end") == "simulation_error" and refused:  # World.start refused it: the scenario's traffic was there
+        how = "covered" if refused.group(1) == "covered" else "ran through"
+        return f"the scenario's traffic {how} the route's start for {refused.group(2)} s ({refused.group(4)})"
     q = cause.get("queue")
     if cause.get("end") not in ("vehicle_blocked", "route_timeout") or not q:
         return None

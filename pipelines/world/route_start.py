@@ -103,6 +103,62 @@ def refusals(net, routes, params: RouteGenParams = RouteGenParams(),
     return out
 
 
+def traci_connect(sumo_cmd: list[str]):
+    """SUMO started on ``sumo_cmd`` in its own process and a TraCI connection to it (so it runs beside a libsumo
+    ``World`` in this process); close the connection to end it."""
+    import contextlib
+    import io
+    import subprocess
+
+    import traci
+    from sumolib.miscutils import getFreeSocketPort
+
+    port = getFreeSocketPort()
+    proc = subprocess.Popen([*sumo_cmd, "--remote-port", str(port)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    # traci.start waits 1 s between connection attempts; SUMO reads a network in a fraction of that
+    with contextlib.redirect_stdout(io.StringIO()):  # its "Retrying in ..." lines
+        return traci.connect(port, numRetries=1200, proc=proc, waitBetweenRetries=0.05)
+
+
+def standing_traffic_edges(sumo_cmd: list[str], warmup_s: float, window_s: float, span_m: float,
+                           sample_s: float = 1.0, standing_mps: float = 0.5, min_share: float = 0.05) -> dict[str, str]:
+    """Edges where the traffic of a town stands on the ego's start, each with the reason in words: SUMO run on
+    ``sumo_cmd`` (the town's own command line, as ``World.start`` runs it) through the warm-up, then sampled every
+    ``sample_s`` for ``window_s`` (as long as ``World.start`` waits for a clear start); an edge is one where in at
+    least ``min_share`` of the samples a vehicle stood (below ``standing_mps``) with its rear within the first
+    ``span_m`` of a lane (where the ego spawns). The ramp scenario's off-ramp queue stood on the starts of 8 of its 24
+    generated routes (in 16-71 % of the samples), and ``World.start`` refused them; its motorway had one car standing
+    there for one sample, which the start's own wait rides out."""
+    conn = traci_connect(sumo_cmd)
+    try:
+        step = float(conn.simulation.getDeltaT())
+        for _ in range(int(round(warmup_s / step))):
+            conn.simulationStep()
+        every = max(1, int(round(sample_s / step)))
+        samples = max(1, int(round(window_s / sample_s)))
+        held: dict[str, int] = {}
+        example: dict[str, str] = {}
+        for _ in range(samples):
+            here = set()
+            for vid in conn.vehicle.getIDList():
+                edge = conn.vehicle.getRoadID(vid)
+                if (not edge or edge.startswith(":") or conn.vehicle.getSpeed(vid) >= standing_mps
+                        or conn.vehicle.getLanePosition(vid) - conn.vehicle.getLength(vid) > span_m):
+                    continue
+                here.add(edge)
+                example.setdefault(edge, vid)
+            for edge in here:
+                held[edge] = held.get(edge, 0) + 1
+            for _ in range(every):
+                conn.simulationStep()
+        return {e: (f"an edge where the town's traffic stands on the ego's start (first {example[e]}; in "
+                    f"{100 * k / samples:.0f} % of the {window_s:.0f} s after the warm-up)")
+                for e, k in sorted(held.items()) if k >= min_share * samples}
+    finally:
+        conn.close()
+
+
 class DepartureCheck:
     """SUMO's own verdict on where a route departs: one SUMO process per network (no traffic), a test vehicle
     added on each route as ``World.start`` adds the ego, one step, and the vehicle must be on the route's first
@@ -121,24 +177,13 @@ class DepartureCheck:
         self.checked = 0
 
     def __enter__(self) -> DepartureCheck:
-        import contextlib
-        import io
-        import subprocess
-
-        import traci
-        from sumolib.miscutils import getFreeSocketPort
-
         from pipelines.world.maps import sumo_binary
         from pipelines.world.session import EGO_TYPE
 
-        port = getFreeSocketPort()
-        proc = subprocess.Popen([sumo_binary("sumo"), "-n", str(self.net_path), "--no-step-log", "true", "--no-warnings",
-                                 "true", "--duration-log.disable", "true", "--step-length", "0.1", "--collision.action",
-                                 "none", "--xml-validation", "never", "--xml-validation.net", "never",
-                                 "--remote-port", str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        # traci.start waits 1 s between connection attempts; SUMO reads a network in a fraction of that
-        with contextlib.redirect_stdout(io.StringIO()):  # its "Retrying in ..." lines
-            self._conn = traci.connect(port, numRetries=1200, proc=proc, waitBetweenRetries=0.05)
+        self._conn = traci_connect([sumo_binary("sumo"), "-n", str(self.net_path), "--no-step-log", "true",
+                                    "--no-warnings", "true", "--duration-log.disable", "true", "--step-length", "0.1",
+                                    "--collision.action", "none", "--xml-validation", "never",
+                                    "--xml-validation.net", "never"])
         self._conn.vehicletype.copy("DEFAULT_VEHTYPE", EGO_TYPE)
         self._conn.vehicletype.setVehicleClass(EGO_TYPE, CAR_CLASS)
         self._conn.vehicletype.setLength(EGO_TYPE, self.ego_length)

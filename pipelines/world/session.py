@@ -40,6 +40,10 @@ START_CLEAR_RADIUS_M = 7.0
 START_CLEAR_GAP_M = 1.0  # and no vehicle's box (a truck's reaches far behind its front) within this of the ego's
 START_BRAKE_DECEL = 4.5  # m/s^2 (the towns' car decel) for a vehicle's stopping distance, plus 1 s of reaction
 START_MAX_WAIT_S = 60.0  # traffic stepped at most this long for the start to clear; a start still covered is refused
+# in a stream that never clears (a motorway), the ego is inserted only when every vehicle heading into its box can
+# still stop short of it: SUMO's cars brake up to their emergency decel (passenger: 9 m/s^2) after a step
+START_EMERGENCY_DECEL = 7.5
+START_REACTION_S = 0.5
 
 _KIND_OF_VCLASS = {"motorcycle": ActorKind.MOTORCYCLE, "moped": ActorKind.MOTORCYCLE, "bicycle": ActorKind.BICYCLE}
 
@@ -62,6 +66,20 @@ def _libsumo():
     from pipelines.world.sumo_import import libsumo
 
     return libsumo()
+
+
+def scenario_sumo_args(cfg: Path, step_length: float, seed: int) -> list[str]:
+    """SUMO's command line for a scenario town: its own configuration (net, demand, additional files, begin, its
+    processing options) with the session's coupling options on top (the command line overrides the file)."""
+    from pipelines.world.maps import sumo_binary
+
+    return [
+        sumo_binary("sumo"), "-c", str(cfg),
+        "--step-length", f"{step_length}", "--seed", str(seed), "--route-steps", "0",
+        "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
+        "--collision.action", "none", "--pedestrian.striping.dawdling", "0",
+        "--save-state.transportables", "true", "--save-state.precision", "8",
+    ]
 
 
 def _vehicle_box(vid: str) -> tuple[Box, float]:
@@ -121,15 +139,7 @@ class World:
         from pipelines.world.maps import sumo_binary
 
         if self.town.is_scenario():
-            # a user's scenario: its own configuration (net, demand, additional files, begin, its processing
-            # options) with the session's coupling options on top (the command line overrides the file)
-            return [
-                sumo_binary("sumo"), "-c", str(self.town.scenario),
-                "--step-length", f"{self.params.step_length}", "--seed", str(self.seed), "--route-steps", "0",
-                "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
-                "--collision.action", "none", "--pedestrian.striping.dawdling", "0",
-                "--save-state.transportables", "true", "--save-state.precision", "8",
-            ]
+            return scenario_sumo_args(self.town.scenario, self.params.step_length, self.seed)
         return [
             sumo_binary("sumo"), "-n", str(self.town.net), "-r", f"{self.town.vehicles},{self.town.persons}",
             "--step-length", f"{self.params.step_length}", "--seed", str(self.seed), "--route-steps", "0",
@@ -184,8 +194,9 @@ class World:
         its box within ``START_CLEAR_GAP_M`` of the ego's, and none heading for it that could not stop before
         reaching it (Town05_short_002: a car crossing the junction at 13 m/s, 7.4 m away, rear-ended the ego 0.4 s
         after it appeared in front of it). In traffic that never clears so (a highway's stream), it waits as long
-        again for a moment no vehicle's box is within ``START_CLEAR_GAP_M``; a start still covered then is refused:
-        the ego was inserted on top of the ramp scenario's off-ramp queue, a collision at 0 m/s."""
+        again for a moment no vehicle's box is within ``START_CLEAR_GAP_M`` and every one heading into it can still
+        stop short of it (``_stops_short_of``); a start not clear so then is refused: the ego was inserted on top of
+        the ramp scenario's off-ramp queue (a collision at 0 m/s), and in front of its motorway stream."""
         ls = _libsumo()
         steps = max(1, int(max_wait_s / self.params.step_length))
         near = ego.grown(START_CLEAR_GAP_M)
@@ -195,14 +206,18 @@ class World:
             ls.simulationStep()
         covering: list[str] = []
         for _ in range(steps):  # a start in steady traffic never clears so: then the first moment none covers it
-            covering = [vid for vid in ls.vehicle.getIDList() if near.overlaps(_vehicle_box(vid)[0])]
-            if not covering:
+            boxes = {vid: _vehicle_box(vid) for vid in ls.vehicle.getIDList()}
+            covering = [vid for vid, (box, _) in boxes.items() if near.overlaps(box)]
+            rushing = [vid for vid, vehicle in boxes.items() if vid not in covering and not self._stops_short_of(vehicle, ego)]
+            if not covering and not rushing:
                 return
             ls.simulationStep()
-        vid = covering[0]
-        raise SimulationError(f"route {self.plan.route.id}: its start stayed covered for {2 * max_wait_s:.0f} s by "
+        vid = (covering or rushing)[0]
+        what, tail = ("covered", "by") if covering else ("in the way", "of")
+        why = "" if covering else ", too fast to stop for a car standing there"
+        raise SimulationError(f"route {self.plan.route.id}: its start stayed {what} for {2 * max_wait_s:.0f} s {tail} "
                               f"{ls.vehicle.getVehicleClass(vid)} {vid!r} ({ls.vehicle.getSpeed(vid):.1f} m/s on "
-                              f"lane {ls.vehicle.getLaneID(vid)}); the ego cannot be inserted there")
+                              f"lane {ls.vehicle.getLaneID(vid)}{why}); the ego cannot be inserted there")
 
     @staticmethod
     def _clear_of(vehicle: tuple[Box, float], ego: Box, near: Box) -> bool:
@@ -217,6 +232,23 @@ class World:
         if math.cos(box.yaw) * (ego.x - box.x) + math.sin(box.yaw) * (ego.y - box.y) <= 0.0:  # moving away from it
             return True
         return d > START_CLEAR_RADIUS_M + v * 1.0 + v * v / (2.0 * START_BRAKE_DECEL)
+
+    @staticmethod
+    def _stops_short_of(vehicle: tuple[Box, float], ego: Box) -> bool:
+        """Whether a vehicle (its box and speed) can stop short of a car standing in box ``ego`` at
+        ``START_EMERGENCY_DECEL`` after ``START_REACTION_S``; always true of one not heading into it (standing,
+        moving away, or passing beside it). The ramp scenario's motorway stream rear-ended an ego inserted at rest
+        in front of it, 0.1-2.8 s after its start."""
+        box, v = vehicle
+        if v < 0.1:
+            return True
+        c, s = math.cos(box.yaw), math.sin(box.yaw)
+        along = c * (ego.x - box.x) + s * (ego.y - box.y)
+        beside = -s * (ego.x - box.x) + c * (ego.y - box.y)
+        if along <= 0.0 or abs(beside) > 0.5 * (box.width + ego.width) + START_CLEAR_GAP_M:
+            return True
+        gap = along - 0.5 * (box.length + ego.length)
+        return gap > v * START_REACTION_S + v * v / (2.0 * START_EMERGENCY_DECEL)
 
     def _sumo_step(self) -> None:
         ls = _libsumo()

@@ -251,6 +251,18 @@ def _swap_into_place(tmp: Path, out_dir: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
+def standing_start_hazards(cfg: Path, world_params) -> dict[str, str]:
+    """The edges where a scenario town's traffic stands on the ego's start while ``World.start`` would wait for it
+    (``route_start.standing_traffic_edges``, run on the session's own command line and seed)."""
+    from pipelines.world.network import ROUTE_START_OFFSET_M
+    from pipelines.world.route_start import standing_traffic_edges
+    from pipelines.world.session import START_CLEAR_RADIUS_M, START_MAX_WAIT_S, scenario_sumo_args
+
+    return standing_traffic_edges(scenario_sumo_args(cfg, world_params.step_length, world_params.seed),
+                                  world_params.warmup_s, 2 * START_MAX_WAIT_S,
+                                  ROUTE_START_OFFSET_M + world_params.ego_length + START_CLEAR_RADIUS_M)
+
+
 def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Path, traffic: str = "scenario",
                         routes=None) -> dict:
     """A town directory for the SUMO scenario ``sc`` (:mod:`pipelines.world.scenario`), atomically.
@@ -317,9 +329,10 @@ def build_scenario_town(sc, towns_params: TownsParams, world_params, out_dir: Pa
             from pipelines.world.scenario import scenario_start_hazards
 
             counts = (towns_params.test_routes or towns_params.routes).model_dump()  # evaluated like the held-out town
-            # no route starts on a fringe edge or where the scenario inserts its vehicles
-            routes, _shortfall = generate_routes(net, sc.name, counts, seed, route_params,
-                                                 hazards=scenario_start_hazards(sc, net, traffic), net_path=files.net)
+            # no route starts on a fringe edge, where the scenario inserts its vehicles or where its traffic stands
+            hazards = {**standing_start_hazards(files.scenario, world_params), **scenario_start_hazards(sc, net, traffic)}
+            routes, _shortfall = generate_routes(net, sc.name, counts, seed, route_params, hazards=hazards,
+                                                 net_path=files.net)
         else:
             counts = {}
         write_routes(files.routes, sc.name, routes)
