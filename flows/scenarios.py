@@ -4,6 +4,7 @@
     python -m flows.scenarios                       # the expert on every shipped car scenario
     python -m flows.scenarios --only A10KW bs3Dosm  # some of them
     python -m flows.scenarios --out docs/results/scenario_suite   # the committed table
+    python -m flows.scenarios --agents learner --checkpoint data/learner/pretrained/model.pt --kinds short --max-routes 4
 
 Each scenario runs through ``flows.evaluate --scenario`` (results under ``data/eval/<scenario>/``, resumed
 shard by shard); the suite writes ``<out>.md``, ``<out>.csv`` and ``<out>.json`` (rows, events, what was
@@ -25,8 +26,11 @@ SUITE_OUT = DATA / "scenario_suite"
 
 @flow(name="scenarios")
 def scenarios_flow(profile: str | None = None, agents: list[str] | None = None, kinds: list[str] | None = None,
-                   only: list[str] | None = None, out: str | None = None, mlflow: bool = False) -> dict:
-    """Evaluate ``agents`` (the expert) on every shipped car scenario (or those named in ``only``) and tabulate."""
+                   only: list[str] | None = None, out: str | None = None, mlflow: bool = False,
+                   checkpoint: str | None = None, max_routes_per_kind: int | None = None) -> dict:
+    """Evaluate ``agents`` (the expert) on every shipped car scenario (or those named in ``only``) and tabulate;
+    a learner drives ``checkpoint`` (sensor-only, the scenario's buildings where it has them), on the first
+    ``max_routes_per_kind`` routes of each set when given."""
     import polars as pl
 
     from flows.evaluate import evaluate
@@ -48,7 +52,8 @@ def scenarios_flow(profile: str | None = None, agents: list[str] | None = None, 
             left_out[str(cfg.relative_to(game))] = why
             continue
         t0 = time.perf_counter()
-        board = evaluate(profile=profile, agents=agents, kinds=kinds, scenario_path=str(cfg), mlflow=mlflow)
+        board = evaluate(profile=profile, agents=agents, kinds=kinds, scenario_path=str(cfg), mlflow=mlflow,
+                         checkpoint=checkpoint, max_routes_per_kind=max_routes_per_kind)
         wall_s[board["town"]] = round(time.perf_counter() - t0, 1)
         for agent in agents:
             r, e = rows_of(DATA / "eval", board["town"], agent)
@@ -74,9 +79,11 @@ def main(argv=None) -> None:
     ap.add_argument("--only", nargs="*", help="scenario names (the .sumocfg stems) to run; default: all")
     ap.add_argument("--out", help=f"output path without suffix (default: {SUITE_OUT})")
     ap.add_argument("--mlflow", action="store_true", help="log each evaluation to MLflow")
+    ap.add_argument("--checkpoint", help="the learner's checkpoint (with --agents learner)")
+    ap.add_argument("--max-routes", type=int, help="the first N routes of each set (default: all)")
     args = ap.parse_args(argv)
     doc = scenarios_flow(profile=args.profile, agents=args.agents, kinds=args.kinds, only=args.only, out=args.out,
-                         mlflow=args.mlflow)
+                         mlflow=args.mlflow, checkpoint=args.checkpoint, max_routes_per_kind=args.max_routes)
     print(f"{len(doc['rows'])} rows, {len(doc['events'])} events, {len(doc['left_out'])} left out; "
           f"{doc['wall_s_total']:.0f} s")
 
