@@ -240,3 +240,23 @@ def test_the_yaw_error_is_measured_on_the_circle():
         opt.step()
     fitted = float(yaw.detach()) % 1.0
     assert min(fitted, 1.0 - fitted) < 0.03
+
+
+def test_the_target_point_as_a_token_reaches_the_waypoints_through_the_encoder_only():
+    """target_conditioning 'token': the GRU starts from zeros (no target encoder), the target point is one more
+    encoder token, so it still moves every output that reads the encoder; 'gru_init' (InterFuser's, and every
+    checkpoint saved before the field) keeps the GRU's target encoder and the state dict's keys."""
+    size = TINY_SIZE.model_copy(update={"target_conditioning": "token"})
+    torch.manual_seed(0)
+    model = LearnerModel(size, TINY_SPEC).eval()
+    assert model.waypoint_head.target_encoder is None and model.target_token is not None
+    inputs = random_inputs(TINY_SPEC, 2)
+    moved = dict(inputs, target_point=inputs["target_point"] + torch.tensor([5.0, -3.0]))
+    with torch.no_grad():
+        a, b = model(inputs), model(moved)
+    for key in ("waypoints", "light"):
+        assert not torch.allclose(a[key], b[key]), key
+    assert {k: tuple(v.shape) for k, v in a.items()} == expected_shapes(TINY_SPEC, 2)
+    old = LearnerModel(TINY_SIZE, TINY_SPEC)
+    assert old.target_token is None and "waypoint_head.target_encoder.weight" in old.state_dict()
+    assert ModelSize.model_validate(TINY_SIZE.model_dump(exclude={"target_conditioning"})).target_conditioning == "gru_init"

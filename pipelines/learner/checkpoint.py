@@ -101,7 +101,8 @@ def check_compatible(doc: dict, path: Path, size_name: str | None = None, size: 
 
 def _size_text(s: ModelSize) -> str:
     return (f"width {s.width}, {s.encoder_layers}+{s.decoder_layers} layers, "
-            f"map channels {s.map_channels}, stem {list(s.stem_channels)}")
+            f"map channels {s.map_channels}, stem {list(s.stem_channels)}, map context {s.map_context!r}, "
+            f"target point as {s.target_conditioning!r}")
 
 
 def load_checkpoint(path: Path, size_name: str | None = None, size: ModelSize | None = None,

@@ -9,7 +9,9 @@ tokens; a transformer decoder reads them with learned queries:
 
 * one traffic query: light (4 logits), stop sign and junction (one logit each);
 * ``n_waypoints`` waypoint queries, read in order by InterFuser's GRU waypoint predictor, whose initial
-  state comes from the target point and whose per-step offsets are summed into ego-frame waypoints (m).
+  state comes from the target point and whose per-step offsets are summed into ego-frame waypoints (m);
+  with ``ModelSize.target_conditioning`` "token" the target point is an encoder token instead and the GRU
+  starts from zeros.
 
 The density map comes from :class:`BEVMapHead`, not from decoder queries: the LiDAR BEV is resampled at
 the map's own cells (``map_cell_m``, with ``map_margin`` cells of context around the map), each map cell's
@@ -132,17 +134,21 @@ class BEVMapHead(nn.Module):
 
 
 class GRUWaypoints(nn.Module):
-    """InterFuser's GRU waypoint predictor: query features + target point -> cumulative ego-frame waypoints (m)."""
+    """InterFuser's GRU waypoint predictor: query features + target point -> cumulative ego-frame waypoints (m);
+    unconditioned (``conditioned=False``) it starts from a zero state and ignores the target point."""
 
-    def __init__(self, width: int, hidden: int):
+    def __init__(self, width: int, hidden: int, conditioned: bool = True):
         super().__init__()
         self.gru = nn.GRU(width, hidden, batch_first=True)
-        self.target_encoder = nn.Linear(2, hidden)
+        self.target_encoder = nn.Linear(2, hidden) if conditioned else None
         self.offset_decoder = nn.Linear(hidden, 2)
 
     def forward(self, query_features: Tensor, target_point: Tensor) -> Tensor:
         """(B, n, width) features and (B, 2) target point -> (B, n, 2) waypoints."""
-        initial = self.target_encoder(target_point).unsqueeze(0)
+        if self.target_encoder is None:
+            initial = query_features.new_zeros(1, query_features.shape[0], self.gru.hidden_size)
+        else:
+            initial = self.target_encoder(target_point).unsqueeze(0)
         states, _ = self.gru(query_features, initial)
         return torch.cumsum(self.offset_decoder(states), 1)
 
@@ -164,6 +170,7 @@ class LearnerModel(nn.Module):
             views.append(SensorTokens(spec.lidar_shape[0], spec.lidar_shape[1], spec.lidar_shape[2], size))
         self.views = nn.ModuleList(views)
         self.measurement_token = nn.Linear(spec.measurement_dim, size.width)
+        self.target_token = nn.Linear(2, size.width) if size.target_conditioning == "token" else None
 
         d = size.width
         self.encoder = nn.TransformerEncoder(
@@ -183,7 +190,7 @@ class LearnerModel(nn.Module):
         self.light_head = nn.Linear(d, N_LIGHT_CLASSES)
         self.stop_sign_head = nn.Linear(d, 1)
         self.junction_head = nn.Linear(d, 1)
-        self.waypoint_head = GRUWaypoints(d, size.gru_hidden)
+        self.waypoint_head = GRUWaypoints(d, size.gru_hidden, conditioned=size.target_conditioning == "gru_init")
 
     @property
     def input_keys(self) -> tuple[str, ...]:
@@ -212,8 +219,10 @@ class LearnerModel(nn.Module):
             view_tokens, view_global = view(inputs[key])
             tokens.append(view_tokens)
             global_tokens.append(view_global)
-        measurements = self.measurement_token(inputs[MEASUREMENTS_KEY]).unsqueeze(1)
-        memory = self.encoder(torch.cat(tokens + global_tokens + [measurements], 1))
+        route = [self.measurement_token(inputs[MEASUREMENTS_KEY]).unsqueeze(1)]
+        if self.target_token is not None:
+            route.append(self.target_token(inputs[TARGET_POINT_KEY]).unsqueeze(1))
+        memory = self.encoder(torch.cat(tokens + global_tokens + route, 1))
 
         batch = memory.shape[0]
         queries = torch.cat([self.traffic_query.unsqueeze(0).expand(batch, -1, -1),

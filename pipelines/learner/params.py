@@ -36,6 +36,14 @@ class ModelSize(Strict):
         "there, and the same frame fed 6 m/s lost it); 'views', the mean of the views' global tokens before the "
         "encoder, so the map is what the sensors show. A checkpoint without this field was trained with 'encoder'"))
 
+    target_conditioning: Literal["gru_init", "token"] = Field("gru_init", description=(
+        "where the route's target point enters: 'gru_init', InterFuser's, as the waypoint GRU's initial state (the "
+        "waypoints' shortest path from the route: both trainings of the recipe cut right turns toward the junction's "
+        "exit by 1.2-2.0 m, docs/results/turn_offsets.json); 'token', as one more encoder token beside the "
+        "measurements, the GRU starting from zeros, so the route reaches the waypoints only through attention over "
+        "what the sensors show (TransFuser++'s answer to the target-point shortcut). A checkpoint without this field "
+        "was trained with 'gru_init'"))
+
     @model_validator(mode="after")
     def _check(self):
         if self.width % self.heads:
@@ -202,6 +210,8 @@ class LearnerParams(Strict):
     """Section ``learner``: the model size, its inputs, loss weights, training and safety controller."""
 
     size: Literal["cpu", "paper"] = "cpu"
+    target_conditioning: Literal["gru_init", "token"] | None = Field(None, description=(
+        "overrides the size's ModelSize.target_conditioning (null: the size's own, 'gru_init')"))
     inputs: InputsParams = InputsParams()
     loss: LossParams = LossParams()
     train: TrainParams = TrainParams()
@@ -209,7 +219,10 @@ class LearnerParams(Strict):
 
     @property
     def model_size(self) -> ModelSize:
-        return SIZES[self.size]
+        size = SIZES[self.size]
+        if self.target_conditioning is not None:
+            size = size.model_copy(update={"target_conditioning": self.target_conditioning})
+        return size
 
 
 ARM_NAMES = ("finetuned", "cfdriver", "random", "cfdriver_matched")
