@@ -37,11 +37,11 @@ class ModelSize(Strict):
         "encoder, so the map is what the sensors show. A checkpoint without this field was trained with 'encoder'"))
 
     target_conditioning: Literal["gru_init", "token"] = Field("gru_init", description=(
-        "where the route's target point enters: 'gru_init', InterFuser's, as the waypoint GRU's initial state (the "
-        "waypoints' shortest path from the route: both trainings of the recipe cut right turns toward the junction's "
-        "exit by 1.2-2.0 m, docs/results/turn_offsets.json); 'token', as one more encoder token beside the "
-        "measurements, the GRU starting from zeros, so the route reaches the waypoints only through attention over "
-        "what the sensors show (TransFuser++'s answer to the target-point shortcut). A checkpoint without this field "
+        "where the route's target point enters: 'gru_init', InterFuser's, as the waypoint GRU's initial state; "
+        "'token', as one more encoder token beside the measurements, the GRU starting from zeros, so the route reaches "
+        "the waypoints only through attention over what the sensors show (against the target-point shortcut of CARLA "
+        "learners). Same data and seed (docs/results/learner_ablation.md rows 18, 19): Town05 short DS 60.87 -> 77.90, "
+        "long 10.38 -> 39.28, the turns cut as much (docs/results/turn_offsets.json). A checkpoint without this field "
         "was trained with 'gru_init'"))
 
     @model_validator(mode="after")
