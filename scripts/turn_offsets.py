@@ -2,6 +2,7 @@
 
     python scripts/turn_offsets.py data/eval/Town05/expert data/eval_learner/pretrained/Town05/learner
     python scripts/turn_offsets.py DIR ... --json docs/results/turn_offsets.json
+    python scripts/turn_offsets.py DIR --ends   # also where each route that ended standing stood
 
 Each DIR is an evaluation's ``<out>/<town>/<agent>`` (its route sets' ``routes/<id>/trace.parquet``). Every junction
 a route passes (the junction entry and exit points of the learner's own route targets,
@@ -70,6 +71,8 @@ def main(argv=None) -> None:
     ap.add_argument("--data", default=os.environ.get("CFD_DATA", str(REPO / "data")), help="holds towns/<town>/")
     ap.add_argument("--params", default=str(REPO / "params.yaml"))
     ap.add_argument("--json", help="also write the summaries here")
+    ap.add_argument("--ends", action="store_true", help="also print, for every route that ended blocked or timed out, "
+                    "its end position's offset from the plan's centre line and the controller's rule then")
     args = ap.parse_args(argv)
 
     import polars as pl
@@ -100,6 +103,17 @@ def main(argv=None) -> None:
             print(f"  {turn:8s} {r['junctions']:3d} junctions  inside: median {m(r['inside_median_m'])} m "
                   f"[p10 {m(r['inside_p10_m'])}, p90 {m(r['inside_p90_m'])}]  past the exit: median "
                   f"{m(r['after_exit_median_m'])} m, {over} over 1 m")
+        if args.ends:
+            for results in sorted(d.glob("*/results.json")):
+                for rec in json.loads(results.read_text())["_checkpoint"]["records"]:
+                    cause = rec["meta"].get("end_cause") or {}
+                    if cause.get("end") not in ("vehicle_blocked", "route_timeout"):
+                        continue
+                    plan = plan_route(net, routes[rec["route_id"]])
+                    s, lat = plan.project(cause["x"], cause["y"])
+                    span = plan.span_at(s)
+                    print(f"  {rec['route_id']}: {cause['end']} under {(cause.get('agent_last') or {}).get('reason')!r}, "
+                          f"{lat:+.2f} m from the centre line of {span.lane}" + (" (a junction)" if span.junction else ""))
     if args.json:
         Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
 
