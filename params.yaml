@@ -125,6 +125,7 @@ sensors:                  # pipelines/sensors/params.py documents every field
 
 learner:                  # the InterFuser-style learner (pipelines/learner/params.py documents every field)
   size: cpu               # cpu (default, sized by bench/train.py) | paper (InterFuser's sizes, for a GPU)
+  target_conditioning: token   # the target point as an encoder token, not the waypoint GRU's start (gru_init): two trainings, Town05 short DS 59.22 -> 84.28, long 14.08 -> 46.10 (docs/results/learner_ablation.md rows 18, 19)
   inputs: {cameras: [front, focus], lidar: true, speed: false}   # speed: false, the measurements without the ego's speed (docs/results/learner_ablation.md rows 13, 13b)
   loss: {waypoints: 0.4, density_map: 0.4, traffic: 1.0}   # the paper's L = 0.4 L_pt + 0.4 L_map + 1.0 L_tf
   train:

@@ -40,9 +40,9 @@ class ModelSize(Strict):
         "where the route's target point enters: 'gru_init', InterFuser's, as the waypoint GRU's initial state; "
         "'token', as one more encoder token beside the measurements, the GRU starting from zeros, so the route reaches "
         "the waypoints only through attention over what the sensors show (against the target-point shortcut of CARLA "
-        "learners). Same data and seed (docs/results/learner_ablation.md rows 18, 19): Town05 short DS 60.87 -> 77.90, "
-        "long 10.38 -> 39.28, the turns cut as much (docs/results/turn_offsets.json). A checkpoint without this field "
-        "was trained with 'gru_init'"))
+        "learners). Same data, two trainings each (docs/results/learner_ablation.md rows 18, 18b, 19, 19b): Town05 short "
+        "DS 59.22 -> 84.28, long 14.08 -> 46.10, the turns cut about as much (docs/results/turn_offsets.json); "
+        "params.yaml sets 'token'. A checkpoint without this field was trained with 'gru_init'"))
 
     @model_validator(mode="after")
     def _check(self):
