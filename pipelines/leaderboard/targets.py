@@ -18,7 +18,8 @@ from pipelines.files import fingerprint
 
 # the code that builds a user's town: part of its cache key, so a fix to the layout or routes rebuilds it
 TOWN_CODE = ("pipelines/world/layout.py", "pipelines/world/town.py", "pipelines/world/scenario.py",
-             "pipelines/world/routes_gen.py", "pipelines/world/route_start.py", "pipelines/world/demand.py")
+             "pipelines/world/routes_gen.py", "pipelines/world/route_start.py", "pipelines/world/demand.py",
+             "pipelines/world/session.py")  # the session: its start rules and command line pick a scenario's start edges
 
 
 class TownRoots(NamedTuple):
