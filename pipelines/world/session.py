@@ -68,18 +68,20 @@ def _libsumo():
     return libsumo()
 
 
+def _coupling_options(step_length: float, seed: int) -> list[str]:
+    """The session's own SUMO options, for our towns and scenarios alike."""
+    return ["--step-length", f"{step_length}", "--seed", str(seed), "--route-steps", "0",
+            "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
+            "--collision.action", "none", "--pedestrian.striping.dawdling", "0",
+            "--save-state.transportables", "true", "--save-state.precision", "8"]
+
+
 def scenario_sumo_args(cfg: Path, step_length: float, seed: int) -> list[str]:
     """SUMO's command line for a scenario town: its own configuration (net, demand, additional files, begin, its
     processing options) with the session's coupling options on top (the command line overrides the file)."""
     from pipelines.world.maps import sumo_binary
 
-    return [
-        sumo_binary("sumo"), "-c", str(cfg),
-        "--step-length", f"{step_length}", "--seed", str(seed), "--route-steps", "0",
-        "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
-        "--collision.action", "none", "--pedestrian.striping.dawdling", "0",
-        "--save-state.transportables", "true", "--save-state.precision", "8",
-    ]
+    return [sumo_binary("sumo"), "-c", str(cfg), *_coupling_options(step_length, seed)]
 
 
 def _vehicle_box(vid: str) -> tuple[Box, float]:
@@ -90,7 +92,6 @@ def _vehicle_box(vid: str) -> tuple[Box, float]:
     length, width = ls.vehicle.getLength(vid), ls.vehicle.getWidth(vid)
     centre_x, centre_y = fx - 0.5 * length * math.cos(yaw), fy - 0.5 * length * math.sin(yaw)
     return Box(centre_x, centre_y, yaw, length, width), ls.vehicle.getSpeed(vid)
-
 
 
 class World:
@@ -140,14 +141,9 @@ class World:
 
         if self.town.is_scenario():
             return scenario_sumo_args(self.town.scenario, self.params.step_length, self.seed)
-        return [
-            sumo_binary("sumo"), "-n", str(self.town.net), "-r", f"{self.town.vehicles},{self.town.persons}",
-            "--step-length", f"{self.params.step_length}", "--seed", str(self.seed), "--route-steps", "0",
-            "--no-step-log", "true", "--no-warnings", "true", "--duration-log.disable", "true",
-            "--collision.action", "none", "--time-to-teleport", f"{TIME_TO_TELEPORT_S:g}", "--pedestrian.striping.dawdling", "0",
-            "--save-state.transportables", "true", "--save-state.precision", "8",
-            "--default.carfollowmodel", "Krauss", "--ignore-route-errors", "true",
-        ]
+        return [sumo_binary("sumo"), "-n", str(self.town.net), "-r", f"{self.town.vehicles},{self.town.persons}",
+                *_coupling_options(self.params.step_length, self.seed), "--time-to-teleport", f"{TIME_TO_TELEPORT_S:g}",
+                "--default.carfollowmodel", "Krauss", "--ignore-route-errors", "true"]
 
     def start(self, plan: RoutePlan) -> WorldState:
         """Start SUMO, warm the traffic up, insert the ego at the route start; the first state."""
@@ -208,7 +204,7 @@ class World:
         for _ in range(steps):  # a start in steady traffic never clears so: then the first moment none covers it
             boxes = {vid: _vehicle_box(vid) for vid in ls.vehicle.getIDList()}
             covering = [vid for vid, (box, _) in boxes.items() if near.overlaps(box)]
-            rushing = [vid for vid, vehicle in boxes.items() if vid not in covering and not self._stops_short_of(vehicle, ego)]
+            rushing = [] if covering else [vid for vid, v in boxes.items() if not self._stops_short_of(v, ego)]
             if not covering and not rushing:
                 return
             ls.simulationStep()
