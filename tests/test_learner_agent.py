@@ -480,6 +480,22 @@ def test_a_red_held_longer_than_any_real_one_is_taken_as_misread_for_the_release
     assert "unblock" not in reasons and reasons[-1] == "object"
 
 
+def test_a_red_predicted_on_and_off_while_the_waypoints_stand_counts_whole_toward_the_misread_wait():
+    """Town05_long_000 stood 180 s: a red predicted for 47 s of it, standing waypoints the rest. Each rule restarted the
+    other's clock; together they reach red_light_max_wait_s and it creeps on, and a car predicted ahead still holds it."""
+    p = P.model_copy(update={"red_light_max_wait_s": 10.0, "unblock_after_s": 5.0})
+    red, dark = prediction(straight(0.0), light=RED_LIGHT), prediction(straight(0.0))
+    flicker = [red if (k // 20) % 2 == 0 else dark for k in range(int(round(p.red_light_max_wait_s / DT)))]
+    controller = SafetyController(p, DT, GRID)
+    reasons = [controller.step(pred, 0.0, DT)[1]["reason"] for pred in flicker]
+    assert set(reasons[:-1]) == {"red_light", "waypoints"} and reasons[-1] == "unblock"
+    # the same flicker behind a car predicted 6 m ahead: the creep checks a straight path and the car stops it
+    blocked = [{**pred, "density_map": model_map(car(6.0, 0.0))} for pred in flicker + flicker[:5]]
+    held = SafetyController(p, DT, GRID)
+    reasons = [held.step(pred, 0.0, DT)[1]["reason"] for pred in blocked]
+    assert "unblock" not in reasons and reasons[-1] == "object"
+
+
 def test_interfusers_rule_reads_a_weak_peak_and_every_sure_cell():
     """Cells above object_threshold (0.9) all count; below it only 3x3 local maxima above peak_threshold (0.4)."""
     from pipelines.learner.controller import find_objects

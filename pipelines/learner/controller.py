@@ -45,9 +45,10 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   [0, ``max_throttle``]; full brake (and no throttle) when desired < ``brake_speed`` or
   speed > desired * ``brake_ratio``.
 
-* misread red (``red_light_max_wait_s``, 100 s; off at 0): stood that long under a predicted red, the controller ignores the
-  light until the ego has driven ``red_light_release_m``, and drives at least ``creep_speed`` meanwhile (as a forced
-  speed: objects along a straight path cap it); a real red ends long before (Town05's longest: 85 s);
+* misread red (``red_light_max_wait_s``, 100 s; off at 0): stood that long under a predicted red or for nothing (no
+  object or stop sign holding it; a red predicted on and off counts whole), the controller ignores the light until
+  the ego has driven ``red_light_release_m``, and drives at least ``creep_speed`` meanwhile (as a forced speed:
+  objects along a straight path cap it); a real red ends long before (Town05's longest: 85 s);
 * unblock (InterFuser's deadlock breaker): after ``unblock_after_s`` standing still with no red light,
   stop sign or object predicted, the desired speed is at least ``creep_speed`` for ``unblock_for_s``
   (a learner fed its own speed of 0 tends to predict standing waypoints after a light turns green).
@@ -327,7 +328,7 @@ class SafetyController:
         self.stop_sign_ignore_m = 0.0  # distance left to drive during which stop signs are ignored
         self.still_s = 0.0  # time stood still with no red light or stop sign predicted
         self.forced_s = 0.0  # time left of a forced creep forward
-        self.red_standing_s = 0.0  # time stood still for a predicted red light
+        self.red_standing_s = 0.0  # time stood still for a predicted red light or for nothing
         self.red_ignore_m = 0.0  # distance left to drive during which the predicted light is taken as misread
         self.clock = 0.0  # time since the route started, by the steps' intervals
         self.tracker.reset()
@@ -394,14 +395,13 @@ class SafetyController:
             desired, reason = 0.0, "stop_sign"
         self.red_ignore_m = max(0.0, self.red_ignore_m - speed * dt)
         standing = speed < p.standstill_speed
-        if not standing:
-            self.red_standing_s = 0.0
+        # a red predicted on and off while the waypoints stand counts whole: each rule alone kept restarting
+        # the other's clock (Town05_long_000 stood 180 s: red 47 s, waypoints 130 s)
+        self.red_standing_s = self.red_standing_s + dt if standing and reason not in ("object", "stop_sign") else 0.0
+        if 0.0 < p.red_light_max_wait_s <= self.red_standing_s:  # longer than any red: taken as misread
+            self.red_ignore_m, self.red_standing_s = p.red_light_release_m, 0.0
         if red_prob > p.light_threshold and self.red_ignore_m <= 0.0:
-            self.red_standing_s += dt if standing else 0.0
-            if 0.0 < p.red_light_max_wait_s <= self.red_standing_s:  # longer than any red: taken as misread
-                self.red_ignore_m, self.red_standing_s = p.red_light_release_m, 0.0
-            else:
-                desired, reason = 0.0, "red_light"
+            desired, reason = 0.0, "red_light"
         # InterFuser's deadlock breaker: a learner that stood still with nothing predicted to stop for (its
         # waypoints copy its own standstill) creeps forward; a red light, stop sign or object still wins
         self.forced_s = max(0.0, self.forced_s - dt)
