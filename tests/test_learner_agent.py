@@ -489,6 +489,13 @@ def test_a_red_predicted_on_and_off_while_the_waypoints_stand_counts_whole_towar
     controller = SafetyController(p, DT, GRID)
     reasons = [controller.step(pred, 0.0, DT)[1]["reason"] for pred in flicker]
     assert set(reasons[:-1]) == {"red_light", "waypoints"} and reasons[-1] == "unblock"
+    # a red held with a car predicted ahead for a moment: those steps pause the wait, they do not restart it
+    # (restarting held Town05_long_002 173 s under a red it had passed before)
+    car_ahead = prediction(straight(5.0), model_map(car(4.0, 0.0)), light=RED_LIGHT)  # waypoints ask, the car holds
+    paused = SafetyController(p, DT, GRID)
+    half = int(round(p.red_light_max_wait_s / DT / 2))
+    reasons = [paused.step(pred, 0.0, DT)[1]["reason"] for pred in [red] * half + [car_ahead] * 3 + [red] * half]
+    assert reasons[half:half + 3] == ["red_light"] * 3 and reasons[-1] == "unblock" and set(reasons[:-1]) == {"red_light"}
     # the same flicker behind a car predicted 6 m ahead: the creep checks a straight path and the car stops it
     blocked = [{**pred, "density_map": model_map(car(6.0, 0.0))} for pred in flicker + flicker[:5]]
     held = SafetyController(p, DT, GRID)

@@ -395,9 +395,12 @@ class SafetyController:
             desired, reason = 0.0, "stop_sign"
         self.red_ignore_m = max(0.0, self.red_ignore_m - speed * dt)
         standing = speed < p.standstill_speed
-        # a red predicted on and off while the waypoints stand counts whole: each rule alone kept restarting
-        # the other's clock (Town05_long_000 stood 180 s: red 47 s, waypoints 130 s)
-        self.red_standing_s = self.red_standing_s + dt if standing and reason not in ("object", "stop_sign") else 0.0
+        # a red predicted on and off while the waypoints stand counts whole (Town05_long_000 stood 180 s: red 47 s,
+        # waypoints 130 s, each rule restarting the other's clock); a step an object or stop sign holds pauses it
+        if not standing:
+            self.red_standing_s = 0.0
+        elif reason not in ("object", "stop_sign"):
+            self.red_standing_s += dt
         if 0.0 < p.red_light_max_wait_s <= self.red_standing_s:  # longer than any red: taken as misread
             self.red_ignore_m, self.red_standing_s = p.red_light_release_m, 0.0
         if red_prob > p.light_threshold and self.red_ignore_m <= 0.0:
