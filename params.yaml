@@ -161,6 +161,7 @@ evaluate:                 # closed loop on the held-out town (pipelines/leaderbo
   max_routes_per_kind: null
   agents: [expert, constant_speed, standstill]
   control_hz: 10.0
+  learner_control_hz: null   # the learner's own rate (its sensors and model run only then; the control holds between); null = control_hz
   constant_speed_mps: 8.0
   seed: 5
   replay: true

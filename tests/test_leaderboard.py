@@ -544,6 +544,45 @@ def test_reference_agents_in_a_real_world(tiny_route, smoke_params):
     assert outcome.duration_game == pytest.approx(min(route_timeout_s(tiny_route[2].length, P), 180.1), abs=0.15)
 
 
+class CountingAgent(RaisingAgent):
+    """Drives on at half throttle and notes the world step of every call (the route times out after ~20 s)."""
+
+    def __init__(self, track):
+        super().__init__()
+        self.track, self.steps, self.route_hz = track, [], None
+
+    def setup(self, route):
+        self.route_hz = route.control_hz
+
+    def run_step(self, obs):
+        from pipelines.world.state import Control
+
+        self.steps.append(obs.step if self.track == "sensors" else obs.state.step)
+        return Control(0.0, 0.5, 0.0)
+
+
+def test_the_learners_own_control_rate_calls_it_and_renders_its_sensors_only_every_other_step(tiny_route, smoke_params):
+    """learner_control_hz 5 at a 10 Hz world: the sensors agent (and its sensor suite) every 2nd step, its route told
+    5 Hz; a privileged agent under the same params keeps control_hz."""
+    from pipelines.leaderboard.runner import run_route
+    from pipelines.world.session import World
+
+    files, static_map, plan = tiny_route
+    ep = EvaluateParams(control_hz=10.0, learner_control_hz=5.0)
+    assert ep.control_hz_of("sensors") == 5.0 and ep.control_hz_of("privileged") == 10.0
+    assert EvaluateParams().control_hz_of("sensors") == 10.0  # null: control_hz
+    rendered = []
+    for track in ("sensors", "privileged"):
+        agent = CountingAgent(track)
+        with World(files, smoke_params.world, seed=11, static_map=static_map) as world:
+            run_route(world, plan, agent, ep, smoke_params.world.step_length,
+                      sensor_suite=lambda state: rendered.append(state.step) or {})
+        gaps = set(np.diff(agent.steps))
+        assert len(agent.steps) > 20 and gaps == ({2} if track == "sensors" else {1}), (track, gaps)
+        assert agent.route_hz == ep.control_hz_of(track)
+    assert len(rendered) > 20 and set(np.diff(rendered)) == {2}  # only the sensors agent renders
+
+
 def test_control_rate_must_divide_the_step_rate():
     from pipelines.leaderboard.runner import control_period_steps
 

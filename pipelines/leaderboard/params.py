@@ -79,6 +79,9 @@ class EvaluateParams(Strict):
         "where the learner's model runs in closed loop: cpu (default: batch-1 inference, one route per process) | auto "
         "| cuda | cuda:N, as learner.train.device"))
     control_hz: float = Field(10.0, gt=0, description="agent calls per simulated second; must divide the world step rate")
+    learner_control_hz: float | None = Field(None, gt=0, description=(
+        "the learner's calls per simulated second (its sensors render and its model runs only then; the control holds "
+        "in between, as InterFuser's skip_frames); null = control_hz. Must divide the world step rate"))
     constant_speed_mps: float = Field(8.0, gt=0, description="speed of the constant-speed reference agent")
     seed: int = 5
     replay: bool = True
@@ -107,3 +110,7 @@ class EvaluateParams(Strict):
         if "learner" in self.agents and self.checkpoint is None:
             raise ValueError("agent 'learner' needs a checkpoint (evaluate.checkpoint or --checkpoint)")
         return self
+
+    def control_hz_of(self, track: str) -> float:
+        """Agent calls per simulated second for an agent of ``track`` (``sensors``: the learner)."""
+        return self.learner_control_hz if track == "sensors" and self.learner_control_hz else self.control_hz

@@ -1,11 +1,10 @@
 """Run one agent over one route in a World, closed loop, under the leaderboard criteria.
 
 The world steps at its own step length; the agent is asked for a control every
-``1 / control_hz`` seconds and the control is held in between. The criteria see
-every step. The route ends on completion, deviation, block or timeout; an agent
-that raises or returns a control that is not finite and in range ends it as
-"Agent crashed" with the reason, and the scores so far are kept (as the
-leaderboard does). Errors of the simulator itself are not caught here: the flow
+``1 / control_hz`` seconds (a sensors agent, the learner: ``learner_control_hz`` when set, its sensors rendered
+only then) and the control is held in between. The criteria see every step. The route ends on completion,
+deviation, block or timeout; an agent that raises or returns a control that is not finite and in range ends it as
+"Agent crashed" with the reason, and the scores so far are kept (as the leaderboard does). Errors of the simulator itself are not caught here: the flow
 retries the route in a fresh process.
 """
 
@@ -229,7 +228,8 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     ``track = "sensors"`` agent; ``targets`` sets its route points as in the learner's
     training data (default: the sensors defaults). ``world`` is left running: the caller closes it.
     """
-    every = control_period_steps(params.control_hz, step_length)
+    control_hz = params.control_hz_of(agent.track)
+    every = control_period_steps(control_hz, step_length)
     t_wall = time.perf_counter()
     state = world.start(plan)
     static_map = world.static_map
@@ -241,15 +241,15 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
         raise ValueError(f"agent {agent.name!r} has track {agent.track!r}: expected 'privileged' or 'sensors'")
     targets = targets or TargetsParams()
     keypoints = route_keypoints(plan, targets)
-    info = route_info(plan, keypoints, step_length, params.control_hz, privileged)
+    info = route_info(plan, keypoints, step_length, control_hz, privileged)
     control = Control(0.0, 0.0, 1.0)
     # the agent's last decisions (its optional debug record, with the state it saw): what it said before a collision
     debug_record = getattr(agent, "debug_record", None)
     if getattr(type(agent), "debug_record", None) is Agent.debug_record:  # the default keeps none: not even called
         debug_record = None
-    recent: deque = deque(maxlen=int(math.ceil(DEBUG_WINDOW_S * params.control_hz)) + 1)
+    recent: deque = deque(maxlen=int(math.ceil(DEBUG_WINDOW_S * control_hz)) + 1)
     held: dict[str, float] = {}  # seconds of the current standstill by the agent's binding hazard or rule
-    still_speed, period_s = params.criteria.blocked_speed, 1.0 / params.control_hz
+    still_speed, period_s = params.criteria.blocked_speed, 1.0 / control_hz
     new = criteria.update(state)
     trace.record(state, control, new, plan, force=True)
     failure = ""
