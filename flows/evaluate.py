@@ -104,10 +104,10 @@ def out_dir(root: Path, town: str, agent: str, route_set: str) -> Path:
 
 
 def route_fingerprint(route, agent: str, params, ep, ckpt_sha: str | None) -> str:
-    scored = ep.model_dump(mode="json", include={"control_hz", "learner_control_hz", "constant_speed_mps", "seed", "criteria", "trace_every_steps"})
+    scored = ep.model_dump(mode="json", include={"control_hz", "constant_speed_mps", "seed", "criteria", "trace_every_steps"})
     expert = params.expert.model_dump(mode="json") if agent == "expert" else None
     learner = (ckpt_sha, params.learner.controller.model_dump(mode="json"), code_fingerprint("pipelines/learner"),
-               ep.device) if agent == "learner" else None
+               ep.device, ep.learner_control_hz) if agent == "learner" else None
     return fingerprint(route.to_json(), agent, params.world.model_dump(mode="json"), scored, expert, learner,
                        code_fingerprint(*stage_code("evaluate")))
 
