@@ -39,6 +39,14 @@ def straight_plan(length=200.0, controls=()) -> RoutePlan:
     return RoutePlan(route, pts, np.linspace(0.0, length, n), spans, list(controls))
 
 
+def test_projection_with_a_hint_past_either_end_of_the_route_goes_on_straight():
+    """A hint far beyond the end (or before the start) searches the end segment, as a projection without one."""
+    plan = straight_plan(100.0)
+    for x, hint in ((130.0, 400.0), (-25.0, -300.0), (60.0, 60.0)):
+        assert plan.project(x, 1.0, s_hint=hint) == pytest.approx(plan.project(x, 1.0))
+        assert plan.project(x, 1.0) == pytest.approx((x, 1.0))
+
+
 def road_map(length=200.0, buildings=(), poles=None) -> StaticMap:
     lanes = [LaneGeom("e0_0", "e0", "road", np.array([[-20.0, 0.0], [length + 20.0, 0.0]]), 3.2),
              LaneGeom("-e0_0", "-e0", "road", np.array([[length + 20.0, 3.2], [-20.0, 3.2]]), 3.2)]

@@ -218,8 +218,9 @@ class RoutePlan:
         if s_hint is None:
             lo, hi = 0, len(self.s) - 1
         else:
-            lo = max(int(np.searchsorted(self.s, s_hint - window)) - 1, 0)
-            hi = min(int(np.searchsorted(self.s, s_hint + window)) + 1, len(self.s) - 1)
+            # a hint beyond either end still searches the end segment (the route goes on straight there)
+            lo = min(max(int(np.searchsorted(self.s, s_hint - window)) - 1, 0), len(self.s) - 2)
+            hi = max(min(int(np.searchsorted(self.s, s_hint + window)) + 1, len(self.s) - 1), lo + 1)
         a = self.points[lo:hi]
         b = self.points[lo + 1:hi + 1]
         ab = b - a
