@@ -1,14 +1,17 @@
 """Benchmark of the learner's closed loop alone: x real time per route process, and each part's share.
 
     python bench/closed_loop.py [--data data] [--checkpoint PATH] [--town Town05] [--kind short] [--routes 2]
-                                [--baseline OTHER_CHECKOUT] [--repeats 2]
+                                [--baseline OTHER_CHECKOUT] [--repeats 2] [--learner-control-hz HZ]
+                                [--baseline-learner-control-hz HZ]
 
 The measurement is ``bench/train.py``'s ``measure_closed_loop`` (the learner driving with its sensors rendered every
 control step), without the training figures. Each measurement runs in its own process, as the evaluate flow runs a
 route. With ``--baseline`` the same measurement runs on the code of another checkout of the project (e.g. the main
 branch), alternating with this one ``--repeats`` times, so a comparison holds while the shared machine's speed
 drifts: each figure is the median over repeats and routes, and ``ratio`` the median of the paired ratios
-(this / baseline, same route and repeat). Wall-clock figures (``x_real_time``: simulated seconds per second of
+(this / baseline, same route and repeat). ``--learner-control-hz`` sets ``evaluate.learner_control_hz`` of this
+checkout's runs; ``--baseline-learner-control-hz`` alone compares two rates on this checkout (the baseline is
+then this checkout at that rate). Wall-clock figures (``x_real_time``: simulated seconds per second of
 the loop) swing with the other jobs on the cores; ``x_real_time_cpu_with_start`` (per CPU second of the process,
 the world's start included) swings less.
 
@@ -34,7 +37,8 @@ TARGET_X_REAL_TIME = 20.0  # issue 20: at least x20 real time per route process
 FIGURES = ("x_real_time", "x_real_time_with_start", "x_real_time_cpu_with_start")
 
 
-def child(repo: Path, data: str, checkpoint: str, town: str, kind: str, routes: int) -> dict:
+def child(repo: Path, data: str, checkpoint: str, town: str, kind: str, routes: int,
+          learner_control_hz: float | None = None) -> dict:
     """One measurement with the pipelines and flows of ``repo`` and this checkout's measure_closed_loop."""
     os.environ["CFD_DATA"] = data
     sys.path.insert(0, str(repo))
@@ -43,12 +47,19 @@ def child(repo: Path, data: str, checkpoint: str, town: str, kind: str, routes: 
     spec.loader.exec_module(measure)
     from flows.common import load
 
-    return measure.measure_closed_loop(load(), Path(checkpoint), town, kind, routes)
+    params = load()
+    if learner_control_hz is not None:
+        params = params.model_copy(update={"evaluate": params.evaluate.model_copy(
+            update={"learner_control_hz": learner_control_hz})})
+    doc = measure.measure_closed_loop(params, Path(checkpoint), town, kind, routes)
+    return {**doc, "learner_control_hz": params.evaluate.control_hz_of("sensors")}
 
 
-def run_child(repo: Path, args) -> dict:
+def run_child(repo: Path, args, learner_control_hz: float | None) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", str(repo), "--data", args.data,
            "--checkpoint", args.checkpoint, "--town", args.town, "--kind", args.kind, "--routes", str(args.routes)]
+    if learner_control_hz is not None:
+        cmd += ["--learner-control-hz", str(learner_control_hz)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     doc = json.loads(out.strip().splitlines()[-1])
     return {**doc, "checkpoint": shown_path(doc["checkpoint"])}
@@ -83,30 +94,40 @@ def main() -> None:
     ap.add_argument("--routes", type=int, default=2)
     ap.add_argument("--baseline", type=Path, default=None, help="another checkout of the project to compare with")
     ap.add_argument("--repeats", type=int, default=2, help="measurements of each checkout, alternating")
+    ap.add_argument("--learner-control-hz", type=float, default=None,
+                    help="evaluate.learner_control_hz of this checkout's runs (default: the params')")
+    ap.add_argument("--baseline-learner-control-hz", type=float, default=None,
+                    help="the baseline's learner_control_hz; without --baseline, the baseline is this checkout at it")
     ap.add_argument("--child", type=Path, default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     args.checkpoint = args.checkpoint or str(Path(args.data) / "learner" / "pretrained" / "model.pt")
     if args.child is not None:
-        print(json.dumps(child(args.child, args.data, args.checkpoint, args.town, args.kind, args.routes), default=float))
+        print(json.dumps(child(args.child, args.data, args.checkpoint, args.town, args.kind, args.routes,
+                               args.learner_control_hz), default=float))
         return
     if not Path(args.checkpoint).exists():
         raise SystemExit(f"no checkpoint at {args.checkpoint}: train one (dvc repro pretrain) or pass --checkpoint")
-    trees = {"this": REPO} | ({"baseline": args.baseline.resolve()} if args.baseline else {})
+    baseline = args.baseline.resolve() if args.baseline else (REPO if args.baseline_learner_control_hz else None)
+    trees = {"this": REPO} | ({"baseline": baseline} if baseline else {})
+    rates = {"this": args.learner_control_hz, "baseline": args.baseline_learner_control_hz}
     runs: dict[str, list[dict]] = {name: [] for name in trees}
     for k in range(args.repeats):
         for name, repo in (reversed(trees.items()) if k % 2 else trees.items()):  # alternate which goes first
-            runs[name].append(run_child(repo, args))
+            runs[name].append(run_child(repo, args, rates[name]))
             print(f"repeat {k + 1}/{args.repeats} {name}: " + ", ".join(
                 f"{r['route']} x{r['x_real_time']:.1f}" for r in runs[name][-1]["routes"]), flush=True)
     result = {"town": args.town, "kind": args.kind, "routes_per_run": args.routes, "repeats": args.repeats,
               "checkpoint": shown_path(args.checkpoint), "target_x_real_time": TARGET_X_REAL_TIME,
-              "this": {**summary(runs["this"]), "runs": runs["this"]}}
-    print(describe("this checkout", result["this"]))
-    if args.baseline:
-        result["baseline"] = {"commit": commit_of(trees["baseline"]), **summary(runs["baseline"]), "runs": runs["baseline"]}
+              "this": {"learner_control_hz": runs["this"][0]["learner_control_hz"], **summary(runs["this"]),
+                       "runs": runs["this"]}}
+    print(describe(f"this checkout at {result['this']['learner_control_hz']:g} Hz", result["this"]))
+    if baseline:
+        result["baseline"] = {"commit": commit_of(trees["baseline"]),
+                              "learner_control_hz": runs["baseline"][0]["learner_control_hz"],
+                              **summary(runs["baseline"]), "runs": runs["baseline"]}
         pairs = [(a, b) for ra, rb in zip(runs["this"], runs["baseline"]) for a, b in zip(ra["routes"], rb["routes"])]
         result["ratio"] = {k: statistics.median(a[k] / b[k] for a, b in pairs) for k in FIGURES}
-        print(describe("baseline", result["baseline"]))
+        print(describe(f"baseline at {result['baseline']['learner_control_hz']:g} Hz", result["baseline"]))
         print("this / baseline (median of paired ratios): " + ", ".join(f"{k} {v:.2f}" for k, v in result["ratio"].items()))
     result["meets_target"] = result["this"]["x_real_time"] >= TARGET_X_REAL_TIME
     save(REPO / "bench" / "results" / "closed_loop.json", result)
