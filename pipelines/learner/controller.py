@@ -290,8 +290,10 @@ def object_speed_cap(objects: MapObjects, waypoints: np.ndarray, p: ControllerPa
     """The speed the objects allow along ``waypoints`` and the conflict distance that binds it (inf, None: no conflict).
 
     A box the ego's own box would touch caps the speed at ``sqrt(2 * comfort_decel * max(d - stop_margin_m, 0))``;
-    one that only enters the ``safety_margin_m`` band (a parked car the ego passes close by) caps it the same way but
-    never below ``squeeze_speed``: the ego passes it slowly instead of waiting for it to leave.
+    a standing car (slower than ``squeeze_max_object_speed``, at least ``squeeze_min_object_length`` long) that only
+    enters the ``safety_margin_m`` band (parked, the ego passing close by) caps it the same way but never below
+    ``squeeze_speed``: the ego passes it slowly instead of waiting for it to leave. Any other object in the band
+    caps it in full.
     """
     def cap(distance):
         return math.inf if distance is None else math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
@@ -299,11 +301,13 @@ def object_speed_cap(objects: MapObjects, waypoints: np.ndarray, p: ControllerPa
     margin_distance = conflict_distance(objects, waypoints, p)
     if margin_distance is None or p.squeeze_speed <= 0.0:
         return cap(margin_distance), margin_distance
-    touch_distance = conflict_distance(objects, waypoints, p, margin_m=0.0)
-    squeeze = max(cap(margin_distance), p.squeeze_speed)
-    if touch_distance is not None and cap(touch_distance) < squeeze:
-        return cap(touch_distance), touch_distance
-    return squeeze, margin_distance
+    standing_car = (objects.speed < p.squeeze_max_object_speed) & (objects.length >= p.squeeze_min_object_length)
+    binding = [(max(cap(margin_distance), p.squeeze_speed), margin_distance)]
+    for distance in (conflict_distance(objects, waypoints, p, margin_m=0.0),  # touch: no squeeze
+                     conflict_distance(objects.select(~standing_car), waypoints, p)):  # in the band, not a standing car
+        if distance is not None:
+            binding.append((cap(distance), distance))
+    return min(binding, key=lambda b: b[0])
 
 
 class SafetyController:
