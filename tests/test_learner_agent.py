@@ -143,12 +143,18 @@ def test_a_parked_car_inside_the_margin_but_clear_of_the_box_is_passed_slowly_on
     touching = car(4.0, -(P.ego_half_width + 0.8), width=1.85)  # its side 0.125 m into the ego's box
     control, why = decide(prediction(straight(8.0), model_map(touching)), speed=0.0)
     assert why["reason"] == "object" and control.brake == 1.0
-    # only a standing car is squeezed past: a walker or a moving car as clear of the box keeps the full margin
+    # squeeze_standing_cars_only: only a standing car is squeezed past; a walker or a moving car as clear of the box
+    # keeps the full margin (off by default: every object in the band is passed slowly)
     walker = car(4.0, -(P.ego_half_width + 0.22 + 0.35), length=0.7, width=0.7)
     moving = {**clear, "speed": 1.5}
+    only_cars = ControllerParams(squeeze_standing_cars_only=True)
     for other in (walker, moving):
-        control, why = decide(prediction(straight(8.0), model_map(other)), speed=0.0)
+        pred = prediction(straight(8.0), model_map(other))
+        control, why = SafetyController(only_cars, DT).step(pred, 0.0, DT)
         assert why["reason"] == "object" and why["desired_speed"] < P.brake_speed and control.brake == 1.0, other
+        assert decide(pred, speed=0.0)[1]["desired_speed"] == pytest.approx(P.squeeze_speed)
+    _, why = SafetyController(only_cars, DT).step(prediction(straight(8.0), model_map(clear)), 0.0, DT)
+    assert why["desired_speed"] == pytest.approx(P.squeeze_speed)  # the parked car still is
 
 
 def test_waypoints_behind_the_ego_ask_for_no_motion_and_no_steer():

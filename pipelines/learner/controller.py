@@ -290,10 +290,10 @@ def object_speed_cap(objects: MapObjects, waypoints: np.ndarray, p: ControllerPa
     """The speed the objects allow along ``waypoints`` and the conflict distance that binds it (inf, None: no conflict).
 
     A box the ego's own box would touch caps the speed at ``sqrt(2 * comfort_decel * max(d - stop_margin_m, 0))``;
-    a standing car (slower than ``squeeze_max_object_speed``, at least ``squeeze_min_object_length`` long) that only
-    enters the ``safety_margin_m`` band (parked, the ego passing close by) caps it the same way but never below
-    ``squeeze_speed``: the ego passes it slowly instead of waiting for it to leave. Any other object in the band
-    caps it in full.
+    one that only enters the ``safety_margin_m`` band (a parked car the ego passes close by) caps it the same way but
+    never below ``squeeze_speed``: the ego passes it slowly instead of waiting for it to leave. With
+    ``squeeze_standing_cars_only`` only a standing car (slower than ``squeeze_max_object_speed``, at least
+    ``squeeze_min_object_length`` long) is passed so; any other object in the band caps it in full.
     """
     def cap(distance):
         return math.inf if distance is None else math.sqrt(2.0 * p.comfort_decel * max(distance - p.stop_margin_m, 0.0))
@@ -301,12 +301,12 @@ def object_speed_cap(objects: MapObjects, waypoints: np.ndarray, p: ControllerPa
     margin_distance = conflict_distance(objects, waypoints, p)
     if margin_distance is None or p.squeeze_speed <= 0.0:
         return cap(margin_distance), margin_distance
-    standing_car = (objects.speed < p.squeeze_max_object_speed) & (objects.length >= p.squeeze_min_object_length)
     binding = [(max(cap(margin_distance), p.squeeze_speed), margin_distance)]
-    for distance in (conflict_distance(objects, waypoints, p, margin_m=0.0),  # touch: no squeeze
-                     conflict_distance(objects.select(~standing_car), waypoints, p)):  # in the band, not a standing car
-        if distance is not None:
-            binding.append((cap(distance), distance))
+    distances = [conflict_distance(objects, waypoints, p, margin_m=0.0)]  # a touch: no squeeze
+    if p.squeeze_standing_cars_only:  # in the band and not a standing car: no squeeze either
+        standing_car = (objects.speed < p.squeeze_max_object_speed) & (objects.length >= p.squeeze_min_object_length)
+        distances.append(conflict_distance(objects.select(~standing_car), waypoints, p))
+    binding += [(cap(d), d) for d in distances if d is not None]
     return min(binding, key=lambda b: b[0])
 
 

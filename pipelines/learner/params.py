@@ -159,12 +159,14 @@ class ControllerParams(Strict):
         "m/s; an object inside the safety_margin_m band but clear of the ego's own box caps the speed no lower than "
         "this (0: it stops as for a touch). Town05_short_007 stood 180 s on every training beside a parked car whose "
         "side was 0.22 m clear of its box, the map placing it within 0.1 m (docs/results/learner_ablation.md row 14)"))
-    squeeze_max_object_speed: float = Field(0.5, ge=0, description=(
-        "m/s; only an object predicted slower than this and at least squeeze_min_object_length long (a standing car) "
-        "is squeezed past: a walker, a two-wheeler or moving traffic inside the band keeps the full margin. Squeezing "
-        "every object hit a bike, a pedestrian and a car at the 2 m/s cap on row 19's checkpoint "
-        "(docs/results/learner_ablation.md row 20)"))
-    squeeze_min_object_length: float = Field(3.0, ge=0, description="m; see squeeze_max_object_speed")
+    squeeze_standing_cars_only: bool = Field(False, description=(
+        "squeeze past only an object predicted slower than squeeze_max_object_speed and at least "
+        "squeeze_min_object_length long (a standing car); a walker, two-wheeler or moving car inside the band keeps the "
+        "full margin. Row 20's checkpoints hit a bike, a pedestrian and a car at the 2 m/s cap; with it on (rows 21, "
+        "21b, docs/results/learner_ablation.md) those went, but two long routes ended blocked and pedestrians walked "
+        "into the standing car instead: long RC 84.91 -> 65.89, DS 43.29 -> 39.11, short 83.76 -> 83.36. Off"))
+    squeeze_max_object_speed: float = Field(0.5, ge=0, description="m/s; see squeeze_standing_cars_only")
+    squeeze_min_object_length: float = Field(3.0, ge=0, description="m; see squeeze_standing_cars_only")
     stop_margin_m: float = Field(3.0, ge=0, description="stop this far short of a conflict (at least InterFuser's 2.5 m)")
     comfort_decel: float = Field(3.0, gt=0, description="m/s^2 used to turn a conflict distance into a speed")
     light_threshold: float = Field(0.5, ge=0, le=1, description="red-light probability above which it stops")
