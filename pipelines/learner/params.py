@@ -164,7 +164,7 @@ class ControllerParams(Strict):
         "squeeze_min_object_length long (a standing car); a walker, two-wheeler or moving car inside the band keeps the "
         "full margin. Row 20's checkpoints hit a bike, a pedestrian and a car at the 2 m/s cap; with it on (rows 21, "
         "21b, docs/results/learner_ablation.md) those went, but two long routes ended blocked and pedestrians walked "
-        "into the standing car instead: long RC 84.91 -> 65.89, DS 43.29 -> 39.11, short 83.76 -> 83.36. Off"))
+        "into the standing car instead: long RC 84.91 -> 65.88, DS 43.29 -> 39.11, short 83.76 -> 83.36. Off"))
     squeeze_max_object_speed: float = Field(0.5, ge=0, description="m/s; see squeeze_standing_cars_only")
     squeeze_min_object_length: float = Field(3.0, ge=0, description="m; see squeeze_standing_cars_only")
     stop_margin_m: float = Field(3.0, ge=0, description="stop this far short of a conflict (at least InterFuser's 2.5 m)")
