@@ -90,9 +90,16 @@ def main(argv=None) -> None:
         if not town.routes.exists():
             raise SystemExit(f"turn_offsets: no town {d.parent.name!r} under {args.data}/towns (--data)")
         net, routes = read_net(town.net), {r.id: r for r in read_routes(town.routes)}
+
+        def plan_of(route_id: str):
+            if route_id not in routes:
+                raise SystemExit(f"turn_offsets: {d} holds route {route_id!r}, which {town.routes} does not have "
+                                 "(evaluated on other routes or another data directory: --data)")
+            return plan_route(net, routes[route_id])
+
         offsets = []
         for trace in sorted(d.glob("*/routes/*/trace.parquet")):
-            plan = plan_route(net, routes[trace.parent.name])
+            plan = plan_of(trace.parent.name)
             t = pl.read_parquet(trace, columns=["x", "y"])
             offsets += junction_offsets(plan, route_keypoints(plan, targets), t["x"].to_numpy(), t["y"].to_numpy())
         doc[str(d)] = summary(offsets)
@@ -109,7 +116,7 @@ def main(argv=None) -> None:
                     cause = rec["meta"].get("end_cause") or {}
                     if cause.get("end") not in ("vehicle_blocked", "route_timeout"):
                         continue
-                    plan = plan_route(net, routes[rec["route_id"]])
+                    plan = plan_of(rec["route_id"])
                     s, lat = plan.project(cause["x"], cause["y"])
                     span = plan.span_at(s)
                     print(f"  {rec['route_id']}: {cause['end']} under {(cause.get('agent_last') or {}).get('reason')!r}, "
