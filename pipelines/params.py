@@ -14,13 +14,13 @@ import os
 from pathlib import Path
 
 import yaml
-from pydantic import ValidationError, field_validator
+from pydantic import ValidationError, field_validator, model_validator
 
 from pipelines.base import ParamsError, Strict  # noqa: F401 - ParamsError is this module's error too
 from pipelines.collect.params import CollectParams
 from pipelines.counterfactual.params import CFParams
 from pipelines.expert.params import ExpertParams
-from pipelines.leaderboard.params import EvaluateParams
+from pipelines.leaderboard.params import EvaluateParams, control_period_steps
 from pipelines.learner.params import FinetuneParams, LearnerParams
 from pipelines.observe.params import ObserveParams
 from pipelines.report.params import ReportParams
@@ -60,6 +60,18 @@ class Params(Strict):
                     raise ValueError(f"profile {name!r} sets finetune.{key}: DVC expands the finetune stages from the "
                                      f"top-level finetune.{key}; set that instead (dvc exp run -S 'finetune.{key}=[...]')")
         return v
+
+    @model_validator(mode="after")
+    def _control_rates_divide_the_world_step(self):
+        # a rate the world's step cannot hold would fail every route of an evaluation, one by one
+        for name in ("control_hz", "learner_control_hz"):
+            hz = getattr(self.evaluate, name)
+            if hz is not None:
+                try:
+                    control_period_steps(hz, self.world.step_length)
+                except ValueError as e:
+                    raise ValueError(f"evaluate.{name}: {e}") from None
+        return self
 
 
 def deep_merge(base: dict, over: dict) -> dict:

@@ -43,6 +43,8 @@ def test_smoke_profile_overlays_only_what_it_names():
     (lambda d: d["collect"]["task_runner"].__setitem__("kind", "slurm"), "collect.task_runner.kind", "process"),
     (lambda d: d["learner"]["train"].__setitem__("device", "gpu"), "learner.train.device", "auto, cpu, cuda or cuda:N"),
     (lambda d: d["evaluate"].__setitem__("device", "cuda:one"), "evaluate.device", "not 'cuda:one'"),
+    (lambda d: d["evaluate"].__setitem__("learner_control_hz", 3.0), "evaluate.learner_control_hz", "does not divide"),
+    (lambda d: d["evaluate"].__setitem__("control_hz", 20.0), "evaluate.control_hz", "does not divide"),
 ])
 def test_bad_values_name_key_and_file(tmp_path, mutate, key, words):
     path = write(tmp_path, mutate)

@@ -52,6 +52,14 @@ class CriteriaParams(Strict):
     reference_step_s: float = Field(0.05, gt=0)
 
 
+def control_period_steps(control_hz: float, step_length: float) -> int:
+    """World steps per agent control step; an error when ``control_hz`` does not divide the step rate."""
+    k = 1.0 / (control_hz * step_length)
+    if k < 1.0 - 1e-9 or abs(k - round(k)) > 1e-6:
+        raise ValueError(f"a control rate of {control_hz:g} Hz does not divide the world's step rate {1.0 / step_length:g} Hz")
+    return int(round(k))
+
+
 class EvaluateParams(Strict):
     """Section ``evaluate``: which town, routes and agents are scored in closed loop, and how."""
 

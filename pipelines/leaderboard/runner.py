@@ -4,8 +4,8 @@ The world steps at its own step length; the agent is asked for a control every
 ``1 / control_hz`` seconds (a sensors agent, the learner: ``learner_control_hz`` when set, its sensors rendered
 only then) and the control is held in between. The criteria see every step. The route ends on completion,
 deviation, block or timeout; an agent that raises or returns a control that is not finite and in range ends it as
-"Agent crashed" with the reason, and the scores so far are kept (as the leaderboard does). Errors of the simulator itself are not caught here: the flow
-retries the route in a fresh process.
+"Agent crashed" with the reason, and the scores so far are kept (as the leaderboard does). Errors of the simulator
+itself are not caught here: the flow retries the route in a fresh process.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from pipelines.leaderboard.explain import DEBUG_WINDOW_S, collision_cause, decis
 from pipelines.leaderboard.lanes import LaneLocator
 from pipelines.leaderboard.outcome import END_AGENT_ERROR, END_BLOCKED, END_TIMEOUT, Infraction, RouteOutcome
 from pipelines.leaderboard.stop_lines import StopLine, town_stop_lines
-from pipelines.leaderboard.params import CriteriaParams, EvaluateParams
+from pipelines.leaderboard.params import CriteriaParams, EvaluateParams, control_period_steps
 from pipelines.sensors.params import TargetsParams
 from pipelines.sensors.targets import RouteKeypoints, route_keypoints
 from pipelines.world.route import RoutePlan
@@ -43,14 +43,6 @@ MAX_COLLISION_SNAPSHOTS = 3  # collisions of a route whose last seconds are kept
 
 class AgentError(RuntimeError):
     """The agent raised or returned an unusable control."""
-
-
-def control_period_steps(control_hz: float, step_length: float) -> int:
-    """World steps per agent control step; an error when ``control_hz`` does not divide the step rate."""
-    k = 1.0 / (control_hz * step_length)
-    if k < 1.0 - 1e-9 or abs(k - round(k)) > 1e-6:
-        raise ValueError(f"control_hz={control_hz} does not divide the world's step rate {1.0 / step_length:g} Hz")
-    return int(round(k))
 
 
 def checked_control(control) -> Control:
