@@ -52,7 +52,9 @@ def child(repo: Path, data: str, checkpoint: str, town: str, kind: str, routes: 
         params = params.model_copy(update={"evaluate": params.evaluate.model_copy(
             update={"learner_control_hz": learner_control_hz})})
     doc = measure.measure_closed_loop(params, Path(checkpoint), town, kind, routes)
-    return {**doc, "learner_control_hz": params.evaluate.control_hz_of("sensors")}
+    # a baseline checkout from before learner_control_hz calls its learner at control_hz
+    rate = getattr(params.evaluate, "learner_control_hz", None) or params.evaluate.control_hz
+    return {**doc, "learner_control_hz": rate}
 
 
 def run_child(repo: Path, args, learner_control_hz: float | None) -> dict:

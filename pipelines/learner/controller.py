@@ -332,7 +332,7 @@ class SafetyController:
         self.stop_sign_ignore_m = 0.0  # distance left to drive during which stop signs are ignored
         self.still_s = 0.0  # time stood still with no red light or stop sign predicted
         self.forced_s = 0.0  # time left of a forced creep forward
-        self.red_standing_s = 0.0  # time stood still for a predicted red light or for nothing
+        self.misread_wait_s = 0.0  # time stood still under a predicted red or for nothing (objects and stop signs pause it)
         self.red_ignore_m = 0.0  # distance left to drive during which the predicted light is taken as misread
         self.clock = 0.0  # time since the route started, by the steps' intervals
         self.tracker.reset()
@@ -402,11 +402,11 @@ class SafetyController:
         # a red predicted on and off while the waypoints stand counts whole (Town05_long_000 stood 180 s: red 47 s,
         # waypoints 130 s, each rule restarting the other's clock); a step an object or stop sign holds pauses it
         if not standing:
-            self.red_standing_s = 0.0
+            self.misread_wait_s = 0.0
         elif reason not in ("object", "stop_sign"):
-            self.red_standing_s += dt
-        if 0.0 < p.red_light_max_wait_s <= self.red_standing_s:  # longer than any red: taken as misread
-            self.red_ignore_m, self.red_standing_s = p.red_light_release_m, 0.0
+            self.misread_wait_s += dt
+        if 0.0 < p.red_light_max_wait_s <= self.misread_wait_s:  # longer than any red: taken as misread
+            self.red_ignore_m, self.misread_wait_s = p.red_light_release_m, 0.0
         if red_prob > p.light_threshold and self.red_ignore_m <= 0.0:
             desired, reason = 0.0, "red_light"
         # InterFuser's deadlock breaker: a learner that stood still with nothing predicted to stop for (its
