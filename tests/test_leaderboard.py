@@ -268,6 +268,15 @@ def test_red_light_crossed_at_red_counts_once():
     assert [i.kind for i in c.infractions] == ["red_light"]
 
 
+def test_a_line_the_plan_lists_twice_counts_once_per_crossing():
+    """A route through the same junction twice lists its line twice (fokr_bs_demo's long routes); one crossing of
+    it at red is one infraction, not one per step while the tail sweeps the line."""
+    line = PlannedControl(ControlKind.SIGNAL, 100.0, 100.0, 0.0, 0.0, "J1", "J1", 0, 3.2)
+    c = at(straight_plan(200.0, [line, line]), road_map(), 80.0)
+    drive(c, cruise(x0=80.0, speed=2.0, duration=20.0, tls={"J1": "r"}))
+    assert [i.kind for i in c.infractions] == ["red_light"]
+
+
 def test_red_light_turning_red_after_the_tail_passed_is_not_an_infraction():
     c = at(signal_plan(), road_map(), 90.0)
     # green until the ego's tail (centre - 3.3 m) is past the line at x=100, then red

@@ -142,7 +142,8 @@ class RedLightCriterion(Criterion):
 
     CARLA tests the tail segment (from 0.8 to 1 m beyond the half length behind the
     centre) against the stop line (0.4 lane width each side) of every red light
-    within 15 m, heading forward, and counts a light once in a row. At our 0.1 s
+    within 15 m, heading forward, and counts a light once in a row (a light is its place and
+    links: a route through the same junction twice lists that line twice). At our 0.1 s
     step a car at 15 m/s moves farther than that segment is long, so the segment
     is swept: from this step's far tail point back to the last step's close one.
     The route plan's stop lines are checked on the link the route takes; every
@@ -154,7 +155,7 @@ class RedLightCriterion(Criterion):
         self.p = p
         self.lines = signal_lines(plan, town_lines)
         self.xy = np.array([(x, y) for _, x, y, *_ in self.lines], np.float64).reshape(-1, 2)
-        self.last_light: str | None = None
+        self.last_light: tuple | None = None  # (tls id, links, x, y) of the last light run
         self.prev_tail_close: np.ndarray | None = None
 
     def update(self, state: WorldState, progress: RouteProgress) -> list[Infraction]:
@@ -170,7 +171,8 @@ class RedLightCriterion(Criterion):
         near = np.flatnonzero(np.hypot(self.xy[:, 0] - ego.x, self.xy[:, 1] - ego.y) <= self.p.red_light_distance_m)
         for i in near:
             key, x, y, yaw, width, tls_id, links = self.lines[i]
-            if self.last_light == key:
+            light = (tls_id, links, x, y)
+            if self.last_light == light:
                 continue
             states = state.tls_states.get(tls_id, "")
             if not all(0 <= k < len(states) and states[k] in ("r", "u") for k in links):  # SUMO red, red-yellow: CARLA's Red
@@ -179,7 +181,7 @@ class RedLightCriterion(Criterion):
                 continue
             a, b = stop_line_segment(x, y, yaw, 0.4 * width)
             if segments_intersect(start, tail_far, a, b) or segments_intersect(tail_close, tail_far, a, b):
-                self.last_light = key
+                self.last_light = light
                 where = "" if key.startswith("route:") else f" in lane {key[5:]}, off the route's lanes"
                 return [Infraction("red_light", state.time, state.step, x, y,
                                    f"Agent ran a red light {tls_id} at {_loc(x, y)}{where}",
