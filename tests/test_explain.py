@@ -203,8 +203,11 @@ def test_a_route_blocked_behind_a_held_red_says_so(mini_town, smoke_params):
     def has_tls(r, net):
         return r.kind in ("tiny", "short") and _first_tls_on(plan_route(net, r)) is not None
 
+    held_line = []
+
     def hold_red(ls, plan):
-        tls = _first_tls_on(plan).tls_id
+        held_line.append(_first_tls_on(plan))
+        tls = held_line[0].tls_id
         ls.trafficlight.setRedYellowGreenState(tls, "r" * len(ls.trafficlight.getRedYellowGreenState(tls)))
 
     outcome, rec = run_held(mini_town, smoke_params, hold_red, has_tls)
@@ -214,6 +217,9 @@ def test_a_route_blocked_behind_a_held_red_says_so(mini_town, smoke_params):
     q = e["queue"]
     w = q["head_waits_for"]
     assert w["what"] == "red_light" and w["program"] == "online" and set(w["signal_state"]) == {"r"}, q
+    # the ego's own light is read from its route's line, not from the route SUMO holds for it
+    assert w["seen_from"] == "route" and (w["tls"], w["link"]) == (held_line[0].tls_id, held_line[0].link_index)
+    assert -1.0 < w["distance_m"] < 5.0
     assert e["agent_last"]["hazard"] == "red_light" and e["agent_last"]["hazard_actor"] == w["tls"]
     held = e["agent_while_standing_s"]
     assert next(iter(held)) == "red_light" and held["red_light"] > 20.0 and "while standing: red_light" in e["summary"]

@@ -32,7 +32,7 @@ from pipelines.world.geometry import (
     Box, PolygonSet, box_contacts, points_in_polygon, segments_intersect, stop_line_segment,
 )
 from pipelines.world.route import RoutePlan
-from pipelines.world.state import ActorKind, WorldState
+from pipelines.world.state import RED_LIGHT_TAIL_SHARE, ActorKind, WorldState
 from pipelines.world.static_map import StaticMap
 
 _TYPE_OF_KIND = {
@@ -162,7 +162,7 @@ class RedLightCriterion(Criterion):
         ego = state.ego
         fx, fy = math.cos(ego.yaw), math.sin(ego.yaw)
         half = 0.5 * ego.length
-        tail_close = np.array([ego.x - 0.8 * half * fx, ego.y - 0.8 * half * fy])
+        tail_close = np.array([ego.x - RED_LIGHT_TAIL_SHARE * half * fx, ego.y - RED_LIGHT_TAIL_SHARE * half * fy])
         tail_far = np.array([ego.x - (half + 1.0) * fx, ego.y - (half + 1.0) * fy])
         start = self.prev_tail_close if self.prev_tail_close is not None else tail_close
         self.prev_tail_close = tail_close

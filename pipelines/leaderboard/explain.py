@@ -266,15 +266,19 @@ def _leader(ls, vid: str, dist: float):
     return lead[0], float(lead[1])
 
 
-def _waits_for(ls, head: str) -> dict:
-    """What the head of a queue (or the ego itself) waits for, as SUMO sees it."""
+def _waits_for(ls, head: str, route_signal: tuple | None = None) -> dict:
+    """What the head of a queue (or the ego itself) waits for, as SUMO sees it; the ego's own light is its route's
+    next signal (``route_signal``: tls id, link index, distance from its front, state) when given, for SUMO's
+    next light follows the route SUMO holds for the ego, which the ego's free placement can cut short
+    (``grid6_short_010``: the expert stood 180 s at a held red that ``getNextTLS`` did not return)."""
     now = ls.simulation.getTime()
-    for tls, link, dist, st in ls.vehicle.getNextTLS(head)[:1]:
+    for tls, link, dist, st in [route_signal] if route_signal else ls.vehicle.getNextTLS(head)[:1]:
         if dist <= RED_LIGHT_NEAR_M and st in "rRuyY":
             return {"what": "red_light", "tls": tls, "link": int(link), "state": st, "distance_m": _r(dist, 1),
                     "program": ls.trafficlight.getProgram(tls), "phase": int(ls.trafficlight.getPhase(tls)),
                     "signal_state": ls.trafficlight.getRedYellowGreenState(tls),
-                    "next_switch_s": _r(ls.trafficlight.getNextSwitch(tls) - now, 1)}
+                    "next_switch_s": _r(ls.trafficlight.getNextSwitch(tls) - now, 1),
+                    **({"seen_from": "route"} if route_signal else {})}
     if ls.vehicle.getStopState(head) & 1:
         return {"what": "scheduled_stop"}
     hx, hy = ls.vehicle.getPosition(head)
@@ -340,13 +344,14 @@ def _hazard_vehicle(ls, vid: str, ego_id: str, ttt: float | None) -> dict:
             "waits_on_ego": met == ego_id, "jammed": ttt is not None and ttt > 0 and head_wait >= ttt}
 
 
-def sumo_queue(ego_id: str = "ego", hazard_id: str = "") -> dict:
+def sumo_queue(ego_id: str = "ego", hazard_id: str = "", route_signal: tuple | None = None) -> dict:
     """The queue ahead of the ego: the chain of leaders (``vehicle.getLeader`` from the ego, then from each leader, each
     within ``QUEUE_GAP_M`` of the one behind, up to ``QUEUE_LOOKAHEAD_M``), what its head (the ego when none)
     waits for and whether SUMO deems it jammed: the head's waiting time reaches ``--time-to-teleport`` (SUMO's
     grid-lock rule) or vehicles were teleported so far. ``hazard_id``, the vehicle the agent last stood for (the
     expert's binding hazard), when it is a SUMO vehicle outside that chain: its own state and queue
-    (``hazard_vehicle``). Needs the running libsumo session."""
+    (``hazard_vehicle``). ``route_signal``: the ego's next signal on its route (:func:`_waits_for`). Needs the
+    running libsumo session."""
     from pipelines.world.sumo_import import libsumo
 
     ls = libsumo()
@@ -364,8 +369,8 @@ def sumo_queue(ego_id: str = "ego", hazard_id: str = "") -> dict:
     head_wait = float(ls.vehicle.getWaitingTime(head)) if chain else None
     jammed = bool(chain) and ttt is not None and ttt > 0 and head_wait is not None and head_wait >= ttt
     out = {"vehicles_ahead": len(chain), "chain": _short(chain),
-           "head": head if chain else "", "head_waits_for": _waits_for(ls, head),
-           **({"ego_waits_for": _waits_for(ls, ego_id)} if chain else {}),  # its own light or junction, behind the queue
+           "head": head if chain else "", "head_waits_for": _waits_for(ls, head, None if chain else route_signal),
+           **({"ego_waits_for": _waits_for(ls, ego_id, route_signal)} if chain else {}),  # its own light, behind the queue
            "jam": {"head_waiting_s": _r(head_wait, 1), "time_to_teleport_s": ttt, "teleports_so_far": teleports,
                    "jammed": jammed or bool(teleports)}}
     if hazard_id and hazard_id != ego_id and all(c["id"] != hazard_id for c in chain) \

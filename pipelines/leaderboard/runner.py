@@ -33,7 +33,7 @@ from pipelines.leaderboard.params import CriteriaParams, EvaluateParams, control
 from pipelines.sensors.params import TargetsParams
 from pipelines.sensors.targets import RouteKeypoints, route_keypoints
 from pipelines.world.route import RoutePlan
-from pipelines.world.state import Control, WorldState
+from pipelines.world.state import RED_LIGHT_TAIL_SHARE, Control, ControlKind, WorldState
 from pipelines.world.static_map import StaticMap
 
 TRACE_ACTOR_RADIUS_M = 45.0  # actors kept in the trace for replays
@@ -322,6 +322,18 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     return outcome, trace
 
 
+def route_signal(world) -> tuple[str, int, float, str] | None:
+    """The ego's next signal on its route whose line its tail point has not crossed: (tls id, link index, distance
+    from its front, state), None when none is near."""
+    e = world.ego
+    tail = e.route_s - RED_LIGHT_TAIL_SHARE * 0.5 * e.length
+    ahead = [c for c in world.controls_ahead(world.read_tls_states()) if c.kind == ControlKind.SIGNAL and c.s > tail]
+    if not ahead:
+        return None
+    c = min(ahead, key=lambda c: c.s)
+    return c.tls_id, c.link_index, float(c.s - (e.route_s + 0.5 * e.length)), c.state
+
+
 def world_queue(world, hazard_id: str = "") -> dict | None:
     """The SUMO queue ahead of the ego (:func:`pipelines.leaderboard.explain.sumo_queue`, with the vehicle the agent
     stood for, ``hazard_id``) when ``world`` is a running libsumo session; None for any other world, or with the SUMO
@@ -331,7 +343,7 @@ def world_queue(world, hazard_id: str = "") -> dict | None:
     if not isinstance(world, World) or not getattr(world, "_running", False):
         return None
     try:
-        return sumo_queue(EGO_ID, hazard_id)
+        return sumo_queue(EGO_ID, hazard_id, route_signal(world))
     except Exception as e:  # noqa: BLE001 - an explanation never fails a route
         return {"error": f"{type(e).__name__}: {e}"}
 

@@ -47,6 +47,11 @@ def wrap_angle(a):
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi) if isinstance(a, np.ndarray) else math.pi - (math.pi - a) % (2.0 * math.pi)
 
 
+# the point of the ego's tail the leaderboard tests against a red light's stop line, as a share of its half
+# length behind the centre (CARLA's tail segment starts there); the expert holds before it crosses
+RED_LIGHT_TAIL_SHARE = 0.8
+
+
 @dataclass(frozen=True)
 class EgoState:
     """The ego's state: pose, speed, acceleration, steering, size and its position along the route."""
