@@ -150,6 +150,26 @@ def test_red_turning_green_goes_and_green_does_not_stop(expert):
     assert all(a.hazard != Hazard.RED_LIGHT for _, _, a, _ in trace)
 
 
+def test_a_red_with_the_front_over_the_line_and_the_tail_not_holds_until_green(expert):
+    """fokr_bs_demo_long_000: the expert stood behind a leader with its front 1 m over the line, the light turned
+    red, and it drove on when the leader left: the tail crossed at red. It now holds while the tail point has not
+    crossed; at speed, when stopping before it would need more than ``red_commit_decel``, it goes on."""
+    plan = straight_plan()
+    line = 60.0
+    standing = ego_at(plan, line + 1.0 - 2.3, speed=0.0)  # front 1 m over the line (half length 2.3 m)
+    ego, trace = drive(expert, plan, standing, 10.0, controls_fn=lambda t, e: [signal(line, "r" if t < 6 else "G")])
+    held = [e for _, e, _, _ in trace[:60]]
+    assert max(e.route_s for e in held) - standing.route_s < 0.05
+    assert trace[10][2].hazard == Hazard.RED_LIGHT and trace[10][2].action_class == ActionClass.STOP
+    assert ego.route_s > standing.route_s + 3.0  # green: it goes
+    moving = ego_at(plan, line + 1.0 - 2.3, speed=8.0)  # 8 m/s, the tail point 3.1 m before the line: 10 m/s^2, goes
+    a, _ = expert.act(WorldState(0.0, 0, "Test", moving, Actors.empty(), (signal(line, "r"),)), plan)
+    assert a.hazard != Hazard.RED_LIGHT and a.action_class == ActionClass.GO
+    tail_over = ego_at(plan, line + 2.0, speed=0.0)  # the tail point is past the line: the red is behind it
+    a, _ = expert.act(WorldState(0.0, 0, "Test", tail_over, Actors.empty(), (signal(line, "r"),)), plan)
+    assert a.hazard != Hazard.RED_LIGHT
+
+
 def test_yellow_stops_when_comfortable_and_goes_when_too_close(expert):
     plan = straight_plan()
     far = WorldState(0.0, 0, "Test", ego_at(plan, 14.0, 8.0), Actors.empty(), (signal(30.0, "y"),))

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pipelines.expert.corridor import EgoOnRoute, Junction
 from pipelines.expert.decision import Constraint, Hazard
 from pipelines.expert.params import ExpertParams
-from pipelines.world.state import ControlKind, TrafficControl
+from pipelines.world.state import RED_LIGHT_TAIL_SHARE, ControlKind, TrafficControl
 
 PERMISSIVE_STATES = ("g", "m", "o", "=", "w")
 
@@ -38,7 +38,9 @@ def control_constraints(controls: Sequence[TrafficControl], ego: EgoOnRoute, ser
                         ) -> tuple[list[Constraint], float | None]:
     """Stops before red and yellow signals and unserved stop signs, in route order; and the gate.
 
-    * red: stop before the line unless that needs more than ``red_commit_decel``;
+    * red: stop before the line unless that needs more than ``red_commit_decel``; an ego whose front is over
+      the line but whose tail is not (it stood there behind a leader, ``fokr_bs_demo_long_000``) holds where it is
+      while that stop needs no more either: the leaderboard charges the red when the tail crosses;
     * yellow: stop only when it needs at most ``yellow_go_decel`` (otherwise go: it cannot stop comfortably);
     * stop sign: stop until the full stop was made (``served_s``), then the line is a yield.
 
@@ -49,6 +51,11 @@ def control_constraints(controls: Sequence[TrafficControl], ego: EgoOnRoute, ser
     gate_s = None
     for c in sorted(controls, key=lambda c: c.s):
         d_line = c.s - ego.front_s
+        if d_line < 0.0 and c.kind == ControlKind.SIGNAL and c.state in ("r", "u"):
+            d_tail = c.s - (ego.centre_s - RED_LIGHT_TAIL_SHARE * ego.half_length)  # the scorer's tail point to the line
+            if d_tail > 0.0 and v * v / (2.0 * d_tail) <= p.red_commit_decel:
+                constraints.append(Constraint(ego.front_s, 0.0, Hazard.RED_LIGHT, c.tls_id))
+            continue
         if d_line < 0.0 or d_line > p.corridor_length_m:
             continue  # passed (front over the line) or too far
         stop_s = c.s - p.stop_line_margin_m
