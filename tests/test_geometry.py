@@ -165,3 +165,29 @@ def test_stop_line_crossing_along_heading():
     assert not crosses_stop_line((10.0, 0.0), (11.0, 0.0), 10.0, 0.0, 0.0, 1.6)  # already past
     assert not crosses_stop_line((10.5, 0.0), (9.5, 0.0), 10.0, 0.0, 0.0, 1.6)  # backwards
     assert not crosses_stop_line((9.5, 3.0), (10.5, 3.0), 10.0, 0.0, 0.0, 1.6)  # next lane over
+
+
+def test_intrusion_measures_how_far_a_box_reaches_into_a_lane():
+    from pipelines.world.intrusion import intrusion, polyline_position
+
+    lane = np.array([[0.0, 0.0], [50.0, 0.0], [100.0, 0.0]])  # a lane along +x, 3.2 m wide
+    along, lat = polyline_position(lane, [30.0, 70.0, -5.0], [1.0, -2.0, 0.5])
+    assert along == pytest.approx([30.0, 70.0, -5.0]) and lat == pytest.approx([1.0, -2.0, 0.5])
+
+    def box(y, x=40.0):
+        return box_corners(x, y, 0.0, 4.6, 1.9)
+
+    assert intrusion(box(-3.2), lane, 1.6) == pytest.approx(1.6 - 2.25)  # centred in the next lane: clear
+    assert intrusion(box(-1.9), lane, 1.6) == pytest.approx(1.6 - 0.95)  # 1.3 m off that lane's centre: 0.65 m in
+    assert intrusion(box(0.3), lane, 1.6) == pytest.approx(3.2)  # astride the centre line: all of it
+    assert intrusion(box(-1.9, x=130.0), lane, 1.6) == -math.inf  # beyond the lane's end
+
+
+def test_the_krauss_safe_speed_lets_a_follower_stop_behind_its_leader():
+    from pipelines.world.intrusion import krauss_safe_speed
+
+    v = krauss_safe_speed(20.0, 5.0, 4.5, 1.0)
+    # reaction at v, then braking at 4.5 from v must end no farther than the leader's own stop, 20 m ahead
+    assert v * 1.0 + v * v / (2 * 4.5) == pytest.approx(20.0 + 5.0 ** 2 / (2 * 4.5))
+    assert krauss_safe_speed(0.0, 0.0, 4.5, 1.0) == 0.0 and krauss_safe_speed(-3.0, 0.0, 4.5, 1.0) == 0.0
+    assert krauss_safe_speed(1000.0, 5.0, 4.5, 1.0) > 80.0

@@ -309,3 +309,48 @@ def test_a_start_a_standing_truck_covers_is_refused_in_one_line(world_and_plan):
 
     crashed = {"route_id": "r", "meta": {"end_cause": {"end": "simulation_error", "message": str(refused.value)}}}
     assert scenario_block(crashed) == "the scenario's traffic covered the route's start for 2 s (truck)"
+
+
+@pytest.fixture(scope="module")
+def two_lane_town(tmp_path_factory, smoke_params):
+    """A 400 x 300 m ring of two car lanes and a sidewalk each way: (TownFiles, its one short route's plan)."""
+    from tests.conftest import build_net
+
+    from pipelines.world.town import TownFiles, build_town
+
+    d = tmp_path_factory.mktemp("ring")
+    nodes = '<nodes><node id="A" x="0" y="0"/><node id="B" x="400" y="0"/><node id="C" x="400" y="300"/>' \
+            '<node id="D" x="0" y="300"/></nodes>'
+    edges = "<edges>" + "".join(f'<edge id="{a}{b}" from="{a}" to="{b}" numLanes="2" speed="13.89" sidewalkWidth="2.0"/>'
+                                for a, b in ("AB", "BC", "CD", "DA")) + "</edges>"
+    build_town("Ring2", build_net(d, "Ring2", nodes, edges), smoke_params.towns, d / "Ring2")
+    files = TownFiles(d / "Ring2")
+    route = next(r for r in read_routes(files.routes) if r.kind == "short")
+    return files, plan_route(read_net(files.net), route)
+
+
+@pytest.mark.parametrize("see", [False, True])
+def test_followers_in_a_lane_the_egos_body_reaches_into_brake_for_it_with_the_option(two_lane_town, smoke_params, see):
+    """SUMO keeps the ego on the lane of its centre: a car coming up the next lane at 13 m/s drives through an ego
+    whose body reaches 0.65 m into that lane. With ``world.followers_see_intrusion`` it follows the ego instead."""
+    from dataclasses import replace
+
+    import libsumo
+
+    files, plan = two_lane_town
+    with World(files, smoke_params.world.model_copy(update={"followers_see_intrusion": see}), seed=1) as world:
+        world.start(plan)
+        x, y, _ = plan.point_at(150.0)  # on AB_1; AB_2 is 3.2 m to its left
+        world.ego = replace(world.ego, x=x, y=y + 1.3, yaw=0.0, speed=5.0, route_s=150.0)
+        libsumo.vehicle.add("f", "ego_route", depart="now", departLane="2", departPos="110", departSpeed="13")
+        gaps, speeds = [], []
+        for _ in range(60):
+            world.ego = replace(world.ego, y=y + 1.3, yaw=0.0, speed=5.0)
+            world.advance(Control())
+            assert libsumo.vehicle.getLaneID(EGO_ID) == "AB_1"
+            gaps.append(world.ego.x - 0.5 * world.ego.length - libsumo.vehicle.getPosition("f")[0])
+            speeds.append(libsumo.vehicle.getSpeed("f"))
+    if see:
+        assert min(gaps) > 8.0 and speeds[-1] < 8.0  # it closed to a safe gap and slowed towards the ego's 5 m/s
+    else:
+        assert min(gaps) < -5.0 and min(speeds[10:]) > 13.0  # it drove on through the ego's body

@@ -16,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pipelines.world.geometry import Box
+from pipelines.world.geometry import Box, box_corners
+from pipelines.world.intrusion import FOLLOWER_LOOK_M, INTRUSION_M, intrusion, krauss_safe_speed, polyline_position
 from pipelines.world.kinematics import VehicleModel
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import (
@@ -123,6 +124,7 @@ class World:
         self._actor_static: dict[str, tuple[int, float, float, float]] = {}
         self._tls_ids: tuple[str, ...] = ()
         self._edge_lanes: dict[str, list] = {}
+        self._braked: set[str] = set()  # vehicles slowed for the ego's body in their lane (world.followers_see_intrusion)
         self.ego_reinserted = 0  # times SUMO lost the ego and it was put back
         # live actor ids, kept from SUMO's departed/arrived lists: vehicle.getIDList costs ~0.5 ms per call
         # when thousands of vehicles are loaded (--route-steps 0), more than reading every actor
@@ -274,15 +276,20 @@ class World:
         ls.vehicle.setSpeedMode(EGO_ID, 0)
         ls.vehicle.setLaneChangeMode(EGO_ID, 0)
 
+    def _road_lanes(self, edge: str) -> list:
+        """The road lanes of ``edge`` in the static map (cached)."""
+        lanes = self._edge_lanes.get(edge)
+        if lanes is None:
+            lanes = [ln for ln in self.static_map.lanes if ln.edge == edge and ln.kind == "road"]
+            self._edge_lanes[edge] = lanes
+        return lanes
+
     def _lane_hint(self, sp) -> int:
         """Index of the lane of the span's edge the ego's centre is nearest to (during a lane change
         it is the lane the ego physically occupies, not the one the route is heading for)."""
         if sp.lane.startswith(":"):
             return sp.lane_index
-        lanes = self._edge_lanes.get(sp.edge)
-        if lanes is None:
-            lanes = [ln for ln in self.static_map.lanes if ln.edge == sp.edge and ln.kind == "road"]
-            self._edge_lanes[sp.edge] = lanes
+        lanes = self._road_lanes(sp.edge)
         if len(lanes) < 2:
             return sp.lane_index
         p = np.array([self.ego.x, self.ego.y])
@@ -345,8 +352,43 @@ class World:
         s, lat = self.plan.project(ego.x, ego.y, s_hint=self.ego.route_s)
         self.ego = replace(ego, route_s=s, lateral=lat)
         self._place_ego()
+        if self.params.followers_see_intrusion:
+            self._brake_followers()
         self._sumo_step()
         self.step_index += 1
+
+    def _brake_followers(self) -> None:
+        """The vehicles behind the ego on every other lane of its edge that its box reaches into get the speed
+        SUMO's Krauss model gives a follower of the ego, when slower than theirs; released once it is not
+        (:mod:`pipelines.world.intrusion`)."""
+        ls = _libsumo()
+        braked: set[str] = set()
+        sp = self.plan.span_at(self.ego.route_s)
+        lanes = [] if sp.lane.startswith(":") else self._road_lanes(sp.edge)
+        if len(lanes) > 1:
+            e = self.ego
+            corners = box_corners(e.x, e.y, e.yaw, e.length, e.width)
+            on = ls.vehicle.getLaneID(EGO_ID)
+            for ln in lanes:
+                if ln.id == on or intrusion(corners, ln.shape, 0.5 * ln.width) <= INTRUSION_M:
+                    continue
+                rear = float(polyline_position(ln.shape, corners[:, 0], corners[:, 1])[0].min())
+                for vid in ls.lane.getLastStepVehicleIDs(ln.id):
+                    if vid == EGO_ID:
+                        continue
+                    fx, fy = ls.vehicle.getPosition(vid)
+                    gap = rear - float(polyline_position(ln.shape, fx, fy)[0][0])
+                    if not 0.0 < gap <= FOLLOWER_LOOK_M:
+                        continue
+                    safe = krauss_safe_speed(gap - ls.vehicle.getMinGap(vid), e.speed, ls.vehicle.getDecel(vid),
+                                             ls.vehicle.getTau(vid))
+                    if safe < ls.vehicle.getSpeed(vid):
+                        ls.vehicle.setSpeed(vid, safe)
+                        braked.add(vid)
+        for vid in self._braked - braked:
+            if vid in self._live[False]:
+                ls.vehicle.setSpeed(vid, -1.0)  # SUMO drives it again
+        self._braked = braked
 
     # -- reading -----------------------------------------------------------
     def _static_of(self, vid: str, person: bool) -> tuple[int, float, float, float]:
@@ -453,6 +495,7 @@ class World:
             raise SimulationError(f"saved state {snap.sumo_state} does not exist")
         ls.simulation.loadState(str(snap.sumo_state))
         self._resync_live()
+        self._braked = set()
         self.ego = snap.ego
         self.step_index = snap.step
         self._apply_ego_modes()
