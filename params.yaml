@@ -9,7 +9,7 @@ world:
   ego_length: 4.6
   ego_width: 1.9
   state_radius_m: 150.0   # actors farther from the ego are not in the WorldState
-  followers_see_intrusion: false  # SUMO cars behind the ego in a lane its body reaches into brake for it (pipelines/world/intrusion.py)
+  followers_see_intrusion: true   # SUMO cars behind the ego in a lane its body reaches into brake for it (pipelines/world/intrusion.py)
 
 towns:
   train: [Town01, Town02, Town03, Town04]

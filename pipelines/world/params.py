@@ -75,7 +75,7 @@ class WorldParams(Strict):
     ego_width: float = Field(1.9, gt=0)
     state_radius_m: float = Field(150.0, gt=0, description="actors farther from the ego are left out of the WorldState "
                                   "(the LiDAR sees 85 m, the expert plans 45 m ahead)")
-    followers_see_intrusion: bool = Field(False, description="SUMO's vehicles behind the ego on a lane its body reaches "
+    followers_see_intrusion: bool = Field(True, description="SUMO's vehicles behind the ego on a lane its body reaches "
                                           "into brake for it as for a leader (SUMO sees the ego only on the lane of its "
                                           "centre; pipelines/world/intrusion.py)")
 
