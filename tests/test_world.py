@@ -354,3 +354,28 @@ def test_followers_in_a_lane_the_egos_body_reaches_into_brake_for_it_with_the_op
         assert min(gaps) > 8.0 and speeds[-1] < 8.0  # it closed to a safe gap and slowed towards the ego's 5 m/s
     else:
         assert min(gaps) < -5.0 and min(speeds[10:]) > 13.0  # it drove on through the ego's body
+
+
+def test_the_queue_ahead_of_the_ego_starts_at_the_car_ahead_on_its_route(two_lane_town, smoke_params):
+    """SUMO's getLeader for the freely placed ego returned a car far behind it (a negative gap) and missed one
+    standing on its lane 13 m ahead: the end cause's queue takes its first hop from the route instead."""
+    from dataclasses import replace
+
+    import libsumo
+
+    from pipelines.leaderboard.runner import route_leader, world_queue
+
+    files, plan = two_lane_town
+    with World(files, smoke_params.world, seed=1) as world:
+        world.start(plan)
+        x, y, _ = plan.point_at(300.0)
+        world.ego = replace(world.ego, x=x, y=y, yaw=0.0, speed=0.0, route_s=300.0)
+        libsumo.vehicle.add("lead", "ego_route", depart="now", departLane="1", departPos="320", departSpeed="0")
+        libsumo.vehicle.setSpeedMode("lead", 0)
+        libsumo.vehicle.setSpeed("lead", 0.0)
+        for _ in range(10):
+            world.advance(Control(brake=1.0))
+        lead, gap = route_leader(world)
+        assert lead == "lead" and 8.0 < gap < 16.0
+        q = world_queue(world)
+        assert q["vehicles_ahead"] >= 1 and q["chain"][0]["id"] == "lead" and q["chain"][0]["speed"] == 0.0, q

@@ -43,6 +43,8 @@ TURN_WINDOW_M = 10.0
 QUEUE_MAX_VEHICLES = 30
 QUEUE_LOOKAHEAD_M = 150.0
 QUEUE_GAP_M = 20.0  # a leader farther than this from the one behind it is not in the queue
+LEADER_OVERLAP_M = 1.0  # a leader's rear may overlap the front behind it by this much (a contact), no more
+ASK_SUMO = object()  # _chain's default: the first leader from SUMO's getLeader
 RED_LIGHT_NEAR_M = 30.0  # a red light this close ahead of the head of a queue is what it waits for
 LANE_END_NEAR_M = 15.0
 PEDESTRIAN_NEAR_M = 12.0
@@ -303,13 +305,14 @@ def _waits_for(ls, head: str, route_signal: tuple | None = None) -> dict:
     return {"what": "nothing_found"}
 
 
-def _chain(ls, start: str, seen: set[str]) -> tuple[list[dict], str | None]:
+def _chain(ls, start: str, seen: set[str], first=ASK_SUMO) -> tuple[list[dict], str | None]:
     """The leaders from ``start`` on, each within ``QUEUE_GAP_M`` of the one behind, up to ``QUEUE_LOOKAHEAD_M``; and
-    the vehicle of ``seen`` the chain ran into, if any (``seen`` grows by the chain)."""
+    the vehicle of ``seen`` the chain ran into, if any (``seen`` grows by the chain). ``first``: ``start``'s own
+    leader, (id, gap) or None, when known better than SUMO's ``getLeader`` (the ego's: :func:`sumo_queue`)."""
     chain, vid, ahead = [], start, 0.0
     while len(chain) < QUEUE_MAX_VEHICLES and ahead <= QUEUE_LOOKAHEAD_M:
-        lead = _leader(ls, vid, QUEUE_GAP_M)
-        if lead is None or lead[1] > QUEUE_GAP_M:
+        lead = first if vid == start and first is not ASK_SUMO else _leader(ls, vid, QUEUE_GAP_M)
+        if lead is None or not -LEADER_OVERLAP_M <= lead[1] <= QUEUE_GAP_M:  # a "leader" behind it is none
             break
         if lead[0] in seen:
             return chain, lead[0]
@@ -344,18 +347,21 @@ def _hazard_vehicle(ls, vid: str, ego_id: str, ttt: float | None) -> dict:
             "waits_on_ego": met == ego_id, "jammed": ttt is not None and ttt > 0 and head_wait >= ttt}
 
 
-def sumo_queue(ego_id: str = "ego", hazard_id: str = "", route_signal: tuple | None = None) -> dict:
+def sumo_queue(ego_id: str = "ego", hazard_id: str = "", route_signal: tuple | None = None,
+               ego_leader=ASK_SUMO) -> dict:
     """The queue ahead of the ego: the chain of leaders (``vehicle.getLeader`` from the ego, then from each leader, each
     within ``QUEUE_GAP_M`` of the one behind, up to ``QUEUE_LOOKAHEAD_M``), what its head (the ego when none)
     waits for and whether SUMO deems it jammed: the head's waiting time reaches ``--time-to-teleport`` (SUMO's
     grid-lock rule) or vehicles were teleported so far. ``hazard_id``, the vehicle the agent last stood for (the
     expert's binding hazard), when it is a SUMO vehicle outside that chain: its own state and queue
-    (``hazard_vehicle``). ``route_signal``: the ego's next signal on its route (:func:`_waits_for`). Needs the
+    (``hazard_vehicle``). ``route_signal``: the ego's next signal on its route (:func:`_waits_for`); ``ego_leader``:
+    the ego's leader, (id, gap) or None, from its route (``runner.route_leader``): SUMO's ``getLeader`` for the
+    freely placed ego returned a car 214 m behind it and missed one standing 23 m ahead on its lane. Needs the
     running libsumo session."""
     from pipelines.world.sumo_import import libsumo
 
     ls = libsumo()
-    chain, _ = _chain(ls, ego_id, {ego_id})
+    chain, _ = _chain(ls, ego_id, {ego_id}, ego_leader)
     head = chain[-1]["id"] if chain else ego_id
     try:
         ttt = float(ls.simulation.getOption("time-to-teleport"))

@@ -33,7 +33,7 @@ from pipelines.leaderboard.params import CriteriaParams, EvaluateParams, control
 from pipelines.sensors.params import TargetsParams
 from pipelines.sensors.targets import RouteKeypoints, route_keypoints
 from pipelines.world.route import RoutePlan
-from pipelines.world.state import RED_LIGHT_TAIL_SHARE, Control, ControlKind, WorldState
+from pipelines.world.state import RED_LIGHT_TAIL_SHARE, ActorKind, Control, ControlKind, WorldState
 from pipelines.world.static_map import StaticMap
 
 TRACE_ACTOR_RADIUS_M = 45.0  # actors kept in the trace for replays
@@ -334,6 +334,26 @@ def route_signal(world) -> tuple[str, int, float, str] | None:
     return c.tls_id, c.link_index, float(c.s - (e.route_s + 0.5 * e.length)), c.state
 
 
+def route_leader(world) -> tuple[str, float] | None:
+    """The nearest SUMO vehicle ahead of the ego on its route and within its lane, as (id, gap from the ego's front
+    to its rear), None when none is within ``QUEUE_GAP_M``: the first hop of the queue (:func:`sumo_queue`)."""
+    from pipelines.leaderboard.explain import LEADER_OVERLAP_M, QUEUE_GAP_M
+
+    e, plan = world.ego, world.plan
+    A = world.read_actors()
+    front, best = e.route_s + 0.5 * e.length, None
+    for i in range(len(A)):
+        if A.parked[i] or A.kind[i] == int(ActorKind.PEDESTRIAN) \
+                or (A.x[i] - e.x) ** 2 + (A.y[i] - e.y) ** 2 > (QUEUE_GAP_M + A.length[i] + e.length) ** 2:
+            continue
+        s, lat = plan.project(float(A.x[i]), float(A.y[i]), s_hint=e.route_s + 10.0)
+        gap = s - 0.5 * float(A.length[i]) - front
+        if abs(lat) <= 0.5 * plan.span_at(s).width and -LEADER_OVERLAP_M <= gap <= QUEUE_GAP_M \
+                and (best is None or gap < best[1]):
+            best = (str(A.ids[i]), float(gap))
+    return best
+
+
 def world_queue(world, hazard_id: str = "") -> dict | None:
     """The SUMO queue ahead of the ego (:func:`pipelines.leaderboard.explain.sumo_queue`, with the vehicle the agent
     stood for, ``hazard_id``) when ``world`` is a running libsumo session; None for any other world, or with the SUMO
@@ -343,7 +363,7 @@ def world_queue(world, hazard_id: str = "") -> dict | None:
     if not isinstance(world, World) or not getattr(world, "_running", False):
         return None
     try:
-        return sumo_queue(EGO_ID, hazard_id, route_signal(world))
+        return sumo_queue(EGO_ID, hazard_id, route_signal(world), route_leader(world))
     except Exception as e:  # noqa: BLE001 - an explanation never fails a route
         return {"error": f"{type(e).__name__}: {e}"}
 
