@@ -25,7 +25,9 @@ from pipelines.leaderboard.criteria import (
     BlockedCriterion, CollisionCriterion, Criterion, InRouteCriterion, OutsideRouteLanesCriterion, RedLightCriterion,
     RouteCompletionCriterion, RouteProgress, RouteTimeoutCriterion, StopSignCriterion,
 )
-from pipelines.leaderboard.explain import DEBUG_WINDOW_S, collision_cause, decision_summary, end_cause, sumo_queue
+from pipelines.leaderboard.explain import (
+    DEBUG_WINDOW_S, LEADER_OVERLAP_M, QUEUE_GAP_M, collision_cause, decision_summary, end_cause, sumo_queue,
+)
 from pipelines.leaderboard.lanes import LaneLocator
 from pipelines.leaderboard.outcome import END_AGENT_ERROR, END_BLOCKED, END_TIMEOUT, Infraction, RouteOutcome
 from pipelines.leaderboard.stop_lines import StopLine, town_stop_lines
@@ -337,8 +339,6 @@ def route_signal(world) -> tuple[str, int, float, str] | None:
 def route_leader(world) -> tuple[str, float] | None:
     """The nearest SUMO vehicle ahead of the ego on its route and within its lane, as (id, gap from the ego's front
     to its rear), None when none is within ``QUEUE_GAP_M``: the first hop of the queue (:func:`sumo_queue`)."""
-    from pipelines.leaderboard.explain import LEADER_OVERLAP_M, QUEUE_GAP_M
-
     e, plan = world.ego, world.plan
     A = world.read_actors()
     front, best = e.route_s + 0.5 * e.length, None

@@ -42,19 +42,26 @@ def polyline_position(shape: np.ndarray, x, y) -> tuple[np.ndarray, np.ndarray]:
     return along, lateral
 
 
-def intrusion(corners: np.ndarray, shape: np.ndarray, half_width: float) -> float:
-    """How far a box (its 4 corners) reaches into the lane of centreline ``shape``: the lane's half width less the
-    nearest corner's lateral distance from the centreline, or the whole width when corners lie on both sides of it
-    (negative: clear of the lane). Corners beyond the lane's ends do not count."""
+def lane_reach(corners: np.ndarray, shape: np.ndarray, half_width: float) -> tuple[float, float]:
+    """(how far a box, its 4 corners, reaches into the lane of centreline ``shape``; its rearmost point along that
+    lane), from one projection. The reach is the lane's half width less the nearest corner's lateral distance from
+    the centreline, or the whole width when corners lie on both sides of it (negative: clear of the lane); corners
+    beyond the lane's ends do not count (-inf when none is within them)."""
     along, lat = polyline_position(shape, corners[:, 0], corners[:, 1])
     length = float(np.sum(np.hypot(*np.diff(shape, axis=0).T)))
     inside = (along >= 0.0) & (along <= length)
+    rear = float(along.min())
     if not inside.any():
-        return -math.inf
+        return -math.inf, rear
     lat = lat[inside]
     if lat.min() < 0.0 < lat.max():
-        return 2.0 * half_width
-    return float(half_width - np.abs(lat).min())
+        return 2.0 * half_width, rear
+    return float(half_width - np.abs(lat).min()), rear
+
+
+def intrusion(corners: np.ndarray, shape: np.ndarray, half_width: float) -> float:
+    """How far a box reaches into a lane (:func:`lane_reach`'s first figure)."""
+    return lane_reach(corners, shape, half_width)[0]
 
 
 def krauss_safe_speed(gap: float, leader_speed: float, decel: float, tau: float) -> float:

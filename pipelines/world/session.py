@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from pipelines.world.geometry import Box, box_corners
-from pipelines.world.intrusion import FOLLOWER_LOOK_M, INTRUSION_M, intrusion, krauss_safe_speed, polyline_position
+from pipelines.world.intrusion import FOLLOWER_LOOK_M, INTRUSION_M, krauss_safe_speed, lane_reach, polyline_position
 from pipelines.world.kinematics import VehicleModel
 from pipelines.world.route import RoutePlan
 from pipelines.world.state import (
@@ -370,9 +370,11 @@ class World:
             corners = box_corners(e.x, e.y, e.yaw, e.length, e.width)
             on = ls.vehicle.getLaneID(EGO_ID)
             for ln in lanes:
-                if ln.id == on or intrusion(corners, ln.shape, 0.5 * ln.width) <= INTRUSION_M:
+                if ln.id == on:
                     continue
-                rear = float(polyline_position(ln.shape, corners[:, 0], corners[:, 1])[0].min())
+                reach, rear = lane_reach(corners, ln.shape, 0.5 * ln.width)
+                if reach <= INTRUSION_M:
+                    continue
                 for vid in ls.lane.getLastStepVehicleIDs(ln.id):
                     if vid == EGO_ID:
                         continue
