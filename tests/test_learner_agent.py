@@ -469,6 +469,35 @@ def test_a_learner_standing_with_nothing_to_stop_for_creeps_forward_but_not_at_a
     assert "unblock" not in reasons and reasons[-1] == "object"
 
 
+def test_interfusers_force_forward_drives_a_car_held_by_an_object_but_not_one_serving_a_stop_sign():
+    """force_forward_after_s standing, whatever holds it (here a car 2 m ahead, a red light), the controller drives
+    force_forward_for_s at force_forward_throttle with no brake, then the object holds it again; the count runs down
+    10x as fast while moving; a stop sign being served holds it; off (0), the object holds it for ever."""
+    p = P.model_copy(update={"force_forward_after_s": 5.0, "force_forward_for_s": 0.5, "red_light_max_wait_s": 0.0})
+    blocked = prediction(straight(0.0), model_map(car(5.0, 0.0)), light=RED_LIGHT)
+    steps = int(round(p.force_forward_after_s / DT))
+    controller = SafetyController(p, DT, GRID)
+    decisions = [controller.step(blocked, 0.0, DT) for _ in range(steps + 4)]
+    reasons = [why["reason"] for _, why in decisions]
+    assert set(reasons[:steps]) == {"red_light"}
+    forced = [i for i, r in enumerate(reasons) if r == "force_forward"]
+    assert forced == [steps, steps + 1]  # the count passes 5 s at step 21; 0.5 s = 2 steps of 0.25 s
+    for i in forced:
+        control = decisions[i][0]
+        assert control.throttle == p.force_forward_throttle and control.brake == 0.0
+    assert reasons[-1] == "red_light" and decisions[-1][0].brake == 1.0
+    # moving between stands runs the count down 10x as fast: 4 s standing, 0.5 s moving, 4 s standing is no 5 s
+    mover = SafetyController(p, DT, GRID)
+    seq = [0.0] * 16 + [1.0] * 2 + [0.0] * 16
+    assert "force_forward" not in [mover.step(blocked, v, DT)[1]["reason"] for v in seq]
+    # a stop sign being served wins
+    sign = SafetyController(p.model_copy(update={"stop_sign_hold_s": 100.0}), DT, GRID)
+    at_sign = prediction(straight(0.0), model_map(car(5.0, 0.0)), stop_sign=YES_LOGIT)
+    assert "force_forward" not in [sign.step(at_sign, 0.0, DT)[1]["reason"] for _ in range(steps + 4)]
+    off = SafetyController(P.model_copy(update={"force_forward_after_s": 0.0}), DT, GRID)
+    assert "force_forward" not in [off.step(blocked, 0.0, DT)[1]["reason"] for _ in range(steps * 3)]
+
+
 def test_a_red_held_longer_than_any_real_one_is_taken_as_misread_for_the_release_distance_but_objects_still_hold():
     """Standing red_light_max_wait_s under a predicted red (a phantom red held Town05_short_011 180 s), the controller
     creeps on and ignores the light until it has driven red_light_release_m; off (0), the red holds for ever."""

@@ -55,6 +55,10 @@ Decision rules (every constant is a field of :class:`~pipelines.learner.params.C
   Standing waypoints make a path of one point, which no object meets: a forced speed (unblock, depart) checks
   the objects along a straight path at that speed instead, and a conflict there caps it.
 
+* force forward (``force_forward_after_s``, InterFuser's own breaker; 0 = off): stood that long whatever held it (the
+  count runs down 10x as fast while moving), the controller drives ``force_forward_for_s`` at ``force_forward_throttle``
+  with no brake, overriding the map, the light and the waypoints; only a stop sign being served holds it.
+
 The reason of a decision is the binding rule: ``red_light``, then ``stop_sign``, then ``object``
 (the conflict cap is below the waypoint speed), then ``waypoints`` (the waypoints ask for less
 than ``max_speed``), else ``cruise``.
@@ -78,7 +82,7 @@ from pipelines.world.state import Control, wrap_angle
 
 _AIM_ANGLE_SCALE = math.pi / 2  # InterFuser feeds the aim angle in degrees / 90 to the turn PID
 
-REASONS = ("cruise", "waypoints", "unblock", "depart", "object", "stop_sign", "red_light")  # of SafetyController.step, least binding first
+REASONS = ("cruise", "waypoints", "unblock", "depart", "object", "stop_sign", "red_light", "force_forward")  # of SafetyController.step, least binding first
 
 
 def sigmoid(x):
@@ -335,6 +339,8 @@ class SafetyController:
         self.misread_wait_s = 0.0  # time stood still under a predicted red or for nothing (objects and stop signs pause it)
         self.red_ignore_m = 0.0  # distance left to drive during which the predicted light is taken as misread
         self.clock = 0.0  # time since the route started, by the steps' intervals
+        self.stopped_s = 0.0  # InterFuser's stop count: time stood, run down 10x as fast while moving
+        self.force_forward_s = 0.0  # time left of a forced drive
         self.tracker.reset()
 
     def _stop_sign(self, prob: float, speed: float, dt: float) -> bool:
@@ -363,6 +369,15 @@ class SafetyController:
         path = np.stack([floor * p.waypoint_dt * np.arange(1, n + 1), np.zeros(n)], 1)
         cap, _ = object_speed_cap(objects, path, p)
         return (floor, why) if cap >= floor else (max(desired, cap), "object")
+
+    def _force_forward(self, standing: bool, dt: float) -> bool:
+        """Advance InterFuser's stop count; True while a forced drive runs."""
+        p = self.params
+        self.stopped_s = self.stopped_s + dt if standing else max(0.0, self.stopped_s - 10.0 * dt)
+        self.force_forward_s = max(0.0, self.force_forward_s - dt)
+        if self.stopped_s > p.force_forward_after_s:
+            self.force_forward_s, self.stopped_s = p.force_forward_for_s, 0.0
+        return self.force_forward_s > 0.0
 
     def step(self, pred: dict, speed: float, dt_since_last: float | None = None,
              pose: tuple[float, float, float] | None = None) -> tuple[Control, dict]:
@@ -425,6 +440,8 @@ class SafetyController:
         delta = float(np.clip(desired - speed, 0.0, p.clip_delta))
         throttle = float(np.clip(self.speed_pid.step(delta), 0.0, p.max_throttle))
         brake = desired < p.brake_speed or speed > desired * p.brake_ratio
+        if p.force_forward_after_s > 0.0 and self._force_forward(standing, dt) and reason != "stop_sign":
+            throttle, brake, reason = p.force_forward_throttle, False, "force_forward"
         control = Control(steer=steer, throttle=0.0 if brake else throttle, brake=1.0 if brake else 0.0)
         debug = {"desired_speed": desired, "reason": reason, "waypoint_speed": waypoint_speed,
                  "conflict_distance": distance, "n_objects": len(objects), "aim_angle": aim_angle,

@@ -176,6 +176,13 @@ class ControllerParams(Strict):
                                    "it creeps forward (InterFuser's deadlock breaker)")
     unblock_for_s: float = Field(1.5, gt=0, description="length of the forced creep")
     creep_speed: float = Field(2.0, gt=0, description="m/s desired during the forced creep")
+    force_forward_after_s: float = Field(0.0, ge=0, description=(
+        "s; InterFuser's own deadlock breaker, which overrides every rule but a stop sign: standing this long (time "
+        "below standstill_speed, counted down 10x as fast while moving), the controller drives force_forward_for_s at "
+        "force_forward_throttle whatever the map, light or waypoints say (InterFuser: 1200 steps of 0.05 s, 60 s; "
+        "0 = off). The unblock rule above fires only with nothing predicted to stop for"))
+    force_forward_for_s: float = Field(0.6, gt=0, description="s of the forced drive (InterFuser: 12 steps, 0.6 s)")
+    force_forward_throttle: float = Field(0.8, gt=0, le=1, description="throttle of the forced drive (InterFuser: 0.8)")
     stop_sign_release_m: float = Field(8.0, ge=0, description=(
         "m; after serving a stop sign, ignore stop signs until the ego has driven this far (past the junction)"))
     stop_sign_depart_speed: float = Field(0.0, ge=0, description=(
