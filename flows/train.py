@@ -113,6 +113,14 @@ def run_meta(run_fp: str, mode: str, name: str, sources: list[str], init: str | 
             "parameters": count_parameters(model), "size": size, **({"arm": arm_meta} if arm_meta else {})}
 
 
+TIMING_KEYS = ("train_samples_per_s", "train_wall_s", "decode_s")  # wall-clock figures: differ run to run
+
+
+def without_timings(row: dict) -> dict:
+    """``row`` without the wall-clock figures of :data:`TIMING_KEYS`."""
+    return {k: v for k, v in row.items() if k not in TIMING_KEYS}
+
+
 def final_metrics(history: list[dict], trainer, meta: dict, wall: float, load_s: float, kept_epoch: int | None = None) -> dict:
     """metrics.json: the validation figures of the epoch kept in model.pt (``kept_epoch``, 1-based; default the
     last), the run's size and speed (an arm's design too)."""
@@ -242,8 +250,11 @@ def train_flow(mode: str = "pretrain", profile: str | None = None, init: str | N
         leave_ranks()
         if not writes:
             return metrics
+        # model.pt holds no wall-clock figure, so two trainings of the same weights are one file with one SHA-256
+        # (the results of every evaluation carry it); metrics.json, history.csv and last.pt keep the timings
         save_checkpoint(out / "model.pt", model, lp.size, sensors_json,
-                        {**meta, "history": history, "epoch": trainer.epoch, "step": trainer.step, "metrics": metrics})
+                        {**meta, "history": [without_timings(h) for h in history], "epoch": trainer.epoch,
+                         "step": trainer.step, "metrics": without_timings(metrics)})
         write_json(out / "metrics.json", metrics)
         write_csv(out / "history.csv", history)
         mlflow.log_metrics({f"final_{k}": float(v) for k, v in metrics.items() if isinstance(v, (int, float))})

@@ -167,3 +167,19 @@ def test_pretraining_keeps_its_best_epoch_by_driving_score(data, monkeypatch):
     assert m["epochs"] == len(history) >= 2 and m["kept_epoch"] == 1
     assert m["loss"] == history[0]["val_loss"] != history[-1]["val_loss"]
     assert any(not torch.equal(v, last["state_dict"][k]) for k, v in kept["state_dict"].items())
+
+
+def test_two_trainings_of_the_same_weights_are_one_file(data):
+    """model.pt carries no wall-clock figure: the same training twice gives the same bytes (one SHA-256 in every
+    evaluation's results), while metrics.json keeps the throughput."""
+    ft, learner = data
+    a = ft.train_flow.fn("finetune", arm="finetuned", seed=0)
+    first = file_sha256(learner / "finetuned_s0" / "model.pt")
+    (learner / "finetuned_s0" / "model.pt").rename(learner / "first.pt")
+    for leftover in (learner / "finetuned_s0").iterdir():
+        leftover.unlink()
+    b = ft.train_flow.fn("finetune", arm="finetuned", seed=0)
+    assert file_sha256(learner / "finetuned_s0" / "model.pt") == first
+    assert a["train_samples_per_s"] > 0 and b["train_samples_per_s"] > 0
+    meta = read_checkpoint(learner / "first.pt")["meta"]
+    assert "train_samples_per_s" not in meta["metrics"] and all("train_samples_per_s" not in h for h in meta["history"])
