@@ -359,25 +359,31 @@ def test_cf_source_joins_samples_to_their_edited_states():
         cf_frames_to_render(samples.drop("cf_frame"), frames, where="R")
 
 
-def test_every_signalled_approach_has_a_far_side_head_off_the_carriageway():
+@pytest.mark.parametrize("town", ["Town02", "Town03", "Town05"])
+def test_every_signalled_approach_has_a_far_side_head_off_the_carriageway(town, tmp_path):
     """Waiting at the stop line, the near head is beside the car; the far-side head stands across the junction,
-    ahead of the line, facing the approach, on no car lane."""
-    from tests.conftest import recipe_maps
+    ahead of the line and well inside the front camera's view, facing the approach, on no car lane. Where car lanes
+    fill the right of the road ahead (a T-junction's far kerb) it stands left of the approach lane's line: with the
+    right side alone 12 of Town02's 168 links, 29 of Town03's 188 and 19 of Town05's 137 had no head in view."""
+    from pipelines.world.maps import build_map
     from pipelines.world.network import read_net
+    from pipelines.world.recipes import TOWN_RECIPES
     from pipelines.world.static_map import _car_lane_segments, _on_car_lane, signal_heads_of
 
-    net = read_net(recipe_maps() / "Town02.net.xml")
+    net = read_net(build_map(TOWN_RECIPES[town], tmp_path / f"{town}.net.xml"))
     heads = signal_heads_of(net)
     near = [h for h in heads if not h.far_side]
     far = [h for h in heads if h.far_side]
-    assert near and len(far) >= 0.75 * len(near)
+    assert near and len(far) >= len(near) - 1  # Town03 keeps one link without: no free spot on either side
     lanes = _car_lane_segments(net)
     by_link = {(h.tls_id, h.link_index): h for h in near}
     for h in far:
         twin = by_link[(h.tls_id, h.link_index)]
         approach = twin.yaw - np.pi  # the heads face the traffic
         ahead = (h.x - twin.x) * np.cos(approach) + (h.y - twin.y) * np.sin(approach)
+        across = -(h.x - twin.x) * np.sin(approach) + (h.y - twin.y) * np.cos(approach)
         assert ahead > 5.0, (h, twin)
+        assert abs(np.degrees(np.arctan2(across, ahead))) < 30.0, (h, twin)  # the camera sees 50 degrees a side
         assert abs(np.sin(h.yaw - twin.yaw)) < 1e-9 and np.cos(h.yaw - twin.yaw) > 0  # both face the approach
         assert not _on_car_lane(lanes, h.x, h.y)
 

@@ -181,7 +181,9 @@ def _is_sidewalk(lane) -> bool:
 
 def far_side_spot(car_lanes: np.ndarray, in_lane, stop_xy, yaw: float) -> tuple[float, float] | None:
     """Where the far-side head of an approach stands: straight ahead past the junction, right of the approach
-    road's kerb line, off every car lane; None where no such spot is found within ``FAR_HEAD_MAX_SHIFT_M``."""
+    road's kerb line, off every car lane; where car lanes fill that side within ``FAR_HEAD_MAX_SHIFT_M`` (the far
+    kerb of a T-junction, a skewed exit: 60 of the recipe towns' links had no head a driver at the line could see),
+    left of the approach lane's line as far; None where neither side has such a spot."""
     node = in_lane.getEdge().getToNode()
     ux, uy = math.cos(yaw), math.sin(yaw)
     depth = _ray_exit(node.getShape(), stop_xy, (ux, uy))
@@ -190,12 +192,13 @@ def far_side_spot(car_lanes: np.ndarray, in_lane, stop_xy, yaw: float) -> tuple[
     lanes = in_lane.getEdge().getLanes()
     kerb = in_lane.getWidth() / 2.0 + sum(ln.getWidth() for ln in lanes[: in_lane.getIndex()])
     ax, ay = stop_xy[0] + ux * (depth + FAR_HEAD_BEYOND_M), stop_xy[1] + uy * (depth + FAR_HEAD_BEYOND_M)
-    shift = kerb + 0.5
-    while shift <= kerb + FAR_HEAD_MAX_SHIFT_M:
-        x, y = ax + shift * uy, ay - shift * ux  # to the right of the travel direction
-        if not _on_car_lane(car_lanes, x, y):
-            return x, y
-        shift += 0.5
+    for side, start in ((1.0, kerb), (-1.0, in_lane.getWidth() / 2.0)):  # right of the travel direction, then left
+        shift = start + 0.5
+        while shift <= start + FAR_HEAD_MAX_SHIFT_M:
+            x, y = ax + side * shift * uy, ay - side * shift * ux
+            if not _on_car_lane(car_lanes, x, y):
+                return x, y
+            shift += 0.5
     return None
 
 
