@@ -15,6 +15,7 @@ from pipelines.world.geometry import (
     footprint_on_drivable,
     footprint_outside_fraction,
     points_in_polygon,
+    reframe,
     segments_intersect,
     signed_distance_along,
 )
@@ -191,3 +192,20 @@ def test_the_krauss_safe_speed_lets_a_follower_stop_behind_its_leader():
     assert v * 1.0 + v * v / (2 * 4.5) == pytest.approx(20.0 + 5.0 ** 2 / (2 * 4.5))
     assert krauss_safe_speed(0.0, 0.0, 4.5, 1.0) == 0.0 and krauss_safe_speed(-3.0, 0.0, 4.5, 1.0) == 0.0
     assert krauss_safe_speed(1000.0, 5.0, 4.5, 1.0) > 80.0
+
+
+def test_reframe_keeps_a_point_where_it_is_in_the_world():
+    """A point 10 m ahead of an ego at (0, 0) heading east, seen after the ego drove 4 m and turned to face north:
+    6 m along its old heading is 6 m to its right now; and back again."""
+    from pipelines.world.state import EgoState
+
+    before, after = (0.0, 0.0, 0.0), (4.0, 0.0, math.pi / 2)
+    x, y = reframe(np.array([10.0]), np.array([0.0]), before, after)
+    assert np.allclose([x[0], y[0]], [0.0, -6.0])
+    bx, by = reframe(x, y, after, before)
+    assert np.allclose([bx[0], by[0]], [10.0, 0.0])
+    rng = np.random.default_rng(3)
+    pts, a, b = rng.normal(0, 20, (50, 2)), (3.0, -2.0, 0.7), (-5.0, 8.0, -2.9)
+    world_a = EgoState(x=a[0], y=a[1], yaw=a[2], speed=0.0).to_world(pts[:, 0], pts[:, 1])
+    world_b = EgoState(x=b[0], y=b[1], yaw=b[2], speed=0.0).to_world(*reframe(pts[:, 0], pts[:, 1], a, b))
+    assert np.allclose(world_a, world_b)

@@ -600,6 +600,44 @@ def test_the_learners_own_control_rate_calls_it_and_renders_its_sensors_only_eve
     assert len(rendered) > 20 and set(np.diff(rendered)) == {2}  # only the sensors agent renders
 
 
+class HoldingAgent(CountingAgent):
+    """A sensors agent that can decide on its last perception: it records which control steps brought a frame."""
+
+    holds_predictions = True
+
+    def run_step(self, obs):
+        self.fresh.append((obs.step, obs.fresh, bool(obs.sensors)))
+        return super().run_step(obs)
+
+
+def test_a_learner_perceiving_at_5_hz_is_controlled_every_step_and_rendered_every_other(tiny_route, smoke_params):
+    """learner_perception_hz 5 with the learner's control at 10 Hz: the agent is called every step, told which calls
+    bring a new frame; the sensors render only then, every 2nd step; an agent that cannot hold renders every call."""
+    from pipelines.leaderboard.runner import run_route
+    from pipelines.world.session import World
+
+    files, static_map, plan = tiny_route
+    ep = EvaluateParams(control_hz=10.0, learner_perception_hz=5.0)
+    assert ep.perception_period_steps(0.1) == 2 and EvaluateParams().perception_period_steps(0.1) == 1
+    for agent_type, render_gap in ((HoldingAgent, 2), (CountingAgent, 1)):
+        agent, rendered = agent_type("sensors"), []
+        agent.fresh = []
+        with World(files, smoke_params.world, seed=11, static_map=static_map) as world:
+            run_route(world, plan, agent, ep, smoke_params.world.step_length,
+                      sensor_suite=lambda state: rendered.append(state.step) or {"cam": np.zeros(1)})
+        assert len(agent.steps) > 20 and set(np.diff(agent.steps)) == {1}
+        assert len(rendered) > 10 and set(np.diff(rendered)) == {render_gap}, agent_type
+        if agent_type is HoldingAgent:
+            assert [s for s, fresh, _ in agent.fresh if fresh] == rendered
+            assert all(fresh == has_sensors for _, fresh, has_sensors in agent.fresh)
+
+
+def test_a_perception_rate_must_be_a_whole_fraction_of_the_control_rate():
+    with pytest.raises(ValueError, match="not a whole fraction of the learner's control rate 5 Hz"):
+        EvaluateParams(control_hz=10.0, learner_control_hz=5.0, learner_perception_hz=10.0 / 3).perception_period_steps(0.1)
+    assert EvaluateParams(learner_control_hz=5.0, learner_perception_hz=2.5).perception_period_steps(0.1) == 4
+
+
 def test_control_rate_must_divide_the_step_rate():
     from pipelines.leaderboard.runner import control_period_steps
 

@@ -80,6 +80,9 @@ class SensorObservation:
     command: RoadOption
     next_target_point: np.ndarray  # (2,) the one after, ego frame
     sensors: dict[str, np.ndarray] = field(default_factory=dict)
+    # False: no sensor frame this step (``sensors`` empty), for an agent whose perception runs slower than its control
+    # (``Agent.holds_predictions``, ``evaluate.learner_perception_hz``)
+    fresh: bool = True
 
 
 class Agent(ABC):
@@ -87,6 +90,8 @@ class Agent(ABC):
 
     name: str = "agent"
     track: str = "privileged"  # or "sensors"
+    # a sensors agent that can decide on its last perception: the runner then renders only every perception period
+    holds_predictions: bool = False
 
     def setup(self, route: RouteInfo) -> None:
         self.route = route
@@ -110,7 +115,7 @@ class Agent(ABC):
 
 # --------------------------------------------------------------------------- route for sensor agents
 def sensor_observation(state: WorldState, keypoints: RouteKeypoints, targets: TargetsParams,
-                       sensors: dict | None = None) -> SensorObservation:
+                       sensors: dict | None = None, fresh: bool = True) -> SensorObservation:
     """The measurements a SENSORS-track agent may read, from the privileged state (sensors rendered elsewhere).
 
     The target point and command come from :func:`pipelines.sensors.targets.route_target`, the very function
@@ -125,6 +130,7 @@ def sensor_observation(state: WorldState, keypoints: RouteKeypoints, targets: Ta
         time=state.time, step=state.step, gnss=np.array([ego.x, ego.y]), compass=ego.yaw, speed=ego.speed,
         imu_accel=ego.accel, imu_yaw_rate=ego.yaw_rate, target_point=tp.astype(np.float64),
         command=RoadOption(cmd), next_target_point=np.array([float(nx), float(ny)]), sensors=dict(sensors or {}),
+        fresh=fresh,
     )
 
 

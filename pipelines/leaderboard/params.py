@@ -56,7 +56,7 @@ def control_period_steps(control_hz: float, step_length: float) -> int:
     """World steps per agent control step; an error when ``control_hz`` does not divide the step rate."""
     k = 1.0 / (control_hz * step_length)
     if k < 1.0 - 1e-9 or abs(k - round(k)) > 1e-6:
-        raise ValueError(f"a control rate of {control_hz:g} Hz does not divide the world's step rate {1.0 / step_length:g} Hz")
+        raise ValueError(f"a rate of {control_hz:g} Hz does not divide the world's step rate {1.0 / step_length:g} Hz")
     return int(round(k))
 
 
@@ -90,6 +90,11 @@ class EvaluateParams(Strict):
     learner_control_hz: float | None = Field(None, gt=0, description=(
         "the learner's calls per simulated second (its sensors render and its model runs only then; the control holds "
         "in between, as InterFuser's skip_frames); null = control_hz. Must divide the world step rate"))
+    learner_perception_hz: float | None = Field(None, gt=0, description=(
+        "how often the learner's sensors render and its model runs; between, its controller still runs at "
+        "learner_control_hz on the last prediction moved into the ego's current frame by its own odometry (GNSS and "
+        "compass), with the current speed: perception slower than control, as a car's stack runs. null = every "
+        "control step. Must divide the world step rate and be no faster than the learner's control rate"))
     constant_speed_mps: float = Field(8.0, gt=0, description="speed of the constant-speed reference agent")
     seed: int = 5
     replay: bool = True
@@ -122,3 +127,14 @@ class EvaluateParams(Strict):
     def control_hz_of(self, track: str) -> float:
         """Agent calls per simulated second for an agent of ``track`` (``sensors``: the learner)."""
         return self.learner_control_hz if track == "sensors" and self.learner_control_hz else self.control_hz
+
+    def perception_period_steps(self, step_length: float) -> int:
+        """World steps between the learner's perceptions (sensors and model): a multiple of its control period."""
+        control = control_period_steps(self.control_hz_of("sensors"), step_length)
+        if self.learner_perception_hz is None:
+            return control
+        steps = control_period_steps(self.learner_perception_hz, step_length)
+        if steps % control:
+            raise ValueError(f"learner_perception_hz {self.learner_perception_hz:g} is not a whole fraction of the "
+                             f"learner's control rate {self.control_hz_of('sensors'):g} Hz")
+        return steps

@@ -2,7 +2,8 @@
 
 The world steps at its own step length; the agent is asked for a control every
 ``1 / control_hz`` seconds (a sensors agent, the learner: ``learner_control_hz`` when set, its sensors rendered
-only then) and the control is held in between. The criteria see every step. The route ends on completion,
+only then; an agent that ``holds_predictions`` has them rendered only every ``learner_perception_hz`` period and
+decides on its last perception in between) and the control is held in between. The criteria see every step. The route ends on completion,
 deviation, block or timeout; an agent that raises or returns a control that is not finite and in range ends it as
 "Agent crashed" with the reason, and the scores so far are kept (as the leaderboard does). Errors of the simulator
 itself are not caught here: the flow retries the route in a fresh process.
@@ -224,6 +225,9 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
     """
     control_hz = params.control_hz_of(agent.track)
     every = control_period_steps(control_hz, step_length)
+    # an agent that decides on its last perception renders its sensors only every perception period
+    perceive_every = params.perception_period_steps(step_length) if getattr(agent, "holds_predictions", False) else every
+    last_perceived: int | None = None
     t_wall = time.perf_counter()
     state = world.start(plan)
     static_map = world.static_map
@@ -264,10 +268,14 @@ def run_route(world, plan: RoutePlan, agent: Agent, params: EvaluateParams, step
                 if privileged:
                     obs = PrivilegedObservation(state, plan, static_map)
                 else:
-                    t = clock()
-                    rendered = sensor_suite(state) if sensor_suite else None
-                    timing["sensors"] += clock() - t
-                    obs = sensor_observation(state, keypoints, targets, rendered)
+                    fresh = last_perceived is None or state.step - last_perceived >= perceive_every
+                    rendered = None
+                    if fresh:
+                        t = clock()
+                        rendered = sensor_suite(state) if sensor_suite else None
+                        timing["sensors"] += clock() - t
+                        last_perceived = state.step
+                    obs = sensor_observation(state, keypoints, targets, rendered, fresh)
                 t = clock()
                 control = checked_control(agent.run_step(obs))
                 timing["agent"] += clock() - t

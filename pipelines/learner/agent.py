@@ -4,7 +4,10 @@ A SENSORS-track agent: it reads only a :class:`~pipelines.leaderboard.agents.Sen
 (its rendered sensors, the speedometer, the target point and command), never the world state.
 The observation goes through :func:`pipelines.learner.spec.model_inputs`, the transform training
 uses, so the model sees its training distribution. The model runs on the agent's device
-(``evaluate.device``, the CPU by default); the controller reads its outputs on the CPU.
+(``evaluate.device``, the CPU by default); the controller reads its outputs on the CPU. When the runner brings no
+new frame (``evaluate.learner_perception_hz`` slower than the control rate), the controller decides on the last
+perception: its waypoints and objects moved from the pose they were predicted at into the current ego frame by
+the GNSS and compass, its light and stop-sign reads as they were, the speed as measured now.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from pipelines.learner.model import traced_for_inference
 from pipelines.learner.params import ControllerParams
 from pipelines.learner.spec import SpecError, model_inputs
 from pipelines.sensors.params import SensorsParams
+from pipelines.world.geometry import reframe
 from pipelines.world.state import Control
 
 
@@ -31,6 +35,7 @@ class LearnerAgent(Agent):
 
     name = "learner"
     track = "sensors"
+    holds_predictions = True  # between perceptions it decides on the last one, moved by its odometry
 
     def __init__(self, checkpoint: Checkpoint, controller_params: ControllerParams | None = None, device: str = "cpu"):
         """``device``: where the model runs (a params device name: auto, cpu, cuda, cuda:N)."""
@@ -48,6 +53,7 @@ class LearnerAgent(Agent):
         self._forward = None  # the model traced on the first observation (same outputs, less Python per step)
         self.last_debug: dict = {}
         self._last_time: float | None = None
+        self._held: tuple | None = None  # the last perception: its predictions, the pose they were made at, its objects
         self.timings = {"model": 0.0, "controller": 0.0}  # wall seconds over the route, for the closed-loop bench
 
     @classmethod
@@ -66,6 +72,7 @@ class LearnerAgent(Agent):
         self.controller = SafetyController(self.controller_params, 1.0 / route.control_hz, self.grid)
         self.last_debug = {}
         self._last_time = None
+        self._held = None
         self.timings = {"model": 0.0, "controller": 0.0}
 
     def predict(self, obs: SensorObservation) -> dict[str, np.ndarray]:
@@ -90,16 +97,25 @@ class LearnerAgent(Agent):
             raise TypeError(f"the learner is a sensors-track agent: it takes a SensorObservation, not {type(obs).__name__}")
         if self.controller is None:
             raise RuntimeError("LearnerAgent.run_step before setup(route)")
+        pose = (float(obs.gnss[0]), float(obs.gnss[1]), float(obs.compass))
         t0 = time.perf_counter()
-        pred = self.predict(obs)
+        fresh = obs.fresh or self._held is None
+        if fresh:
+            pred, objects = self.predict(obs), None
+        else:  # no new frame: the last perception, moved into the current ego frame by the odometry
+            held_pred, held_pose, held_objects = self._held
+            wx, wy = reframe(held_pred["waypoints"][:, 0], held_pred["waypoints"][:, 1], held_pose, pose)
+            pred = {**held_pred, "waypoints": np.stack([wx, wy], 1)}
+            objects = held_objects.reframed(held_pose, pose)
         t1 = time.perf_counter()
         dt = None if self._last_time is None else obs.time - self._last_time
         self._last_time = obs.time
-        control, debug = self.controller.step(pred, float(obs.speed), dt,
-                                              pose=(float(obs.gnss[0]), float(obs.gnss[1]), float(obs.compass)))
+        control, debug = self.controller.step(pred, float(obs.speed), dt, pose=pose, objects=objects)
+        if fresh:
+            self._held = (pred, pose, self.controller.last_objects)
         self.timings["model"] += t1 - t0
         self.timings["controller"] += time.perf_counter() - t1
-        self.last_debug = {**debug, "waypoints": pred["waypoints"].copy()}
+        self.last_debug = {**debug, "waypoints": pred["waypoints"].copy(), "fresh": fresh}
         return control
 
     def debug_record(self) -> dict | None:

@@ -68,7 +68,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -77,6 +77,7 @@ from pipelines.learner.tracking import ObjectTracker
 from pipelines.sensors.params import TargetsParams
 from pipelines.sensors.targets import (ENC_HALF_LENGTH_SCALE, ENC_HALF_WIDTH_SCALE, ENC_OFFSET_SCALE, ENC_SPEED_SCALE,
                                        LIGHT_RED, grid_centres)
+from pipelines.world.geometry import reframe
 from pipelines.world.kinematics import VehicleModel
 from pipelines.world.state import Control, wrap_angle
 
@@ -152,6 +153,11 @@ class MapObjects:
     def select(self, mask) -> MapObjects:
         """The objects where ``mask`` holds."""
         return MapObjects(*(getattr(self, f)[mask] for f in ("x", "y", "yaw", "length", "width", "speed", "prob")))
+
+    def reframed(self, pose_from: tuple[float, float, float], pose_to: tuple[float, float, float]) -> MapObjects:
+        """The same objects, read in the ego frame of ``pose_to`` instead of ``pose_from`` (world x, y, yaw)."""
+        x, y = reframe(self.x, self.y, pose_from, pose_to)
+        return replace(self, x=x, y=y, yaw=wrap_angle(self.yaw + (pose_from[2] - pose_to[2])))
 
 
 def find_objects(physical: np.ndarray, threshold: float, grid: TargetsParams, merge_radius_m: float,
@@ -380,9 +386,10 @@ class SafetyController:
         return self.force_forward_s > 0.0
 
     def step(self, pred: dict, speed: float, dt_since_last: float | None = None,
-             pose: tuple[float, float, float] | None = None) -> tuple[Control, dict]:
+             pose: tuple[float, float, float] | None = None, objects: MapObjects | None = None) -> tuple[Control, dict]:
         """One decision from one sample's predictions (numpy; see the module docstring), the ego's speed (m/s) and,
-        for ``track_objects``, its pose (GNSS x, y and compass yaw)."""
+        for ``track_objects``, its pose (GNSS x, y and compass yaw). ``objects`` (ego frame): the objects to brake
+        for instead of those of ``pred``'s density map (a held perception's, moved into the current frame)."""
         p = self.params
         dt = self.step_dt if dt_since_last is None else float(dt_since_last)
         self.clock += dt
@@ -401,9 +408,10 @@ class SafetyController:
 
         waypoint_speed = float(np.hypot(*(waypoints[1] - waypoints[0]))) / p.waypoint_dt if ahead else 0.0
         desired, reason = (waypoint_speed, "waypoints") if waypoint_speed < p.max_speed else (p.max_speed, "cruise")
-        objects = controller_objects(pred["density_map"], p, self.grid)
-        if p.track_objects and pose is not None:
-            objects = self.tracker.update(objects, pose, self.clock)
+        if objects is None:
+            objects = controller_objects(pred["density_map"], p, self.grid)
+            if p.track_objects and pose is not None:
+                objects = self.tracker.update(objects, pose, self.clock)
         cap, distance = object_speed_cap(objects, waypoints, p)
         if cap < desired:
             desired, reason = cap, "object"
