@@ -424,24 +424,27 @@ def test_the_agents_traced_model_predicts_bit_for_bit_what_the_module_does():
 
 def test_between_perceptions_the_agent_decides_on_its_last_one_moved_into_the_current_frame():
     """A step without a new frame runs no model: the controller gets the last prediction's waypoints and objects
-    where they are in the world, seen from the ego's pose now (it drove 0.5 m on), and the ego's speed now."""
+    where they are in the world, seen from the ego's pose now (it drove 0.5 m on), each object moved on 0.1 s at its
+    own speed, and the ego's speed now."""
     agent = tiny_agent()
     agent.setup(route_info(straight_plan()))
+    seen = prediction(straight(5.0), model_map(car(14.0, 0.0), car(10.0, 4.0, yaw=-np.pi / 2, speed=3.0)))
+    calls = []
+    agent.predict = lambda obs: calls.append(obs.step) or seen
     first = runner_observation(0.0)
     agent.run_step(first)
-    pred, pose, objects = agent._held
-    calls = []
-    agent.predict = lambda obs: calls.append(obs) or pytest.fail("the model ran without a new frame")
+    _, _, objects, _ = agent._held
     held = dataclasses.replace(runner_observation(0.1, seed=1), sensors={}, fresh=False)
     agent.run_step(held)
     moved = float(held.gnss[0] - first.gnss[0])
-    assert moved == pytest.approx(0.5) and agent.last_debug["fresh"] is False
-    np.testing.assert_allclose(agent.last_debug["waypoints"], pred["waypoints"] - [moved, 0.0], atol=1e-6)
+    assert moved == pytest.approx(0.5) and calls == [first.step] and agent.last_debug["fresh"] is False
+    np.testing.assert_allclose(agent.last_debug["waypoints"], seen["waypoints"] - [moved, 0.0], atol=1e-9)
     shown = agent.controller.last_objects
-    assert len(shown) == len(objects)
-    np.testing.assert_allclose(shown.x, objects.x - moved)
-    np.testing.assert_allclose(shown.y, objects.y)
-    assert not calls
+    assert len(shown) == len(objects) == 2
+    np.testing.assert_allclose(shown.x, objects.x + 0.1 * objects.speed * np.cos(objects.yaw) - moved, atol=1e-9)
+    np.testing.assert_allclose(shown.y, objects.y + 0.1 * objects.speed * np.sin(objects.yaw), atol=1e-9)
+    crossing = int(np.argmax(objects.speed))
+    assert shown.y[crossing] < objects.y[crossing] - 0.2  # the crossing car came 0.3 m nearer the ego's lane
 
 
 def test_the_agent_refuses_privileged_observations_and_missing_sensors():

@@ -7,7 +7,8 @@ uses, so the model sees its training distribution. The model runs on the agent's
 (``evaluate.device``, the CPU by default); the controller reads its outputs on the CPU. When the runner brings no
 new frame (``evaluate.learner_perception_hz`` slower than the control rate), the controller decides on the last
 perception: its waypoints and objects moved from the pose they were predicted at into the current ego frame by
-the GNSS and compass, its light and stop-sign reads as they were, the speed as measured now.
+the GNSS and compass (each object first moved on at its own predicted speed), its light and stop-sign reads as they
+were, the speed as measured now.
 """
 
 from __future__ import annotations
@@ -103,16 +104,16 @@ class LearnerAgent(Agent):
         if fresh:
             pred, objects = self.predict(obs), None
         else:  # no new frame: the last perception, moved into the current ego frame by the odometry
-            held_pred, held_pose, held_objects = self._held
+            held_pred, held_pose, held_objects, held_time = self._held
             wx, wy = reframe(held_pred["waypoints"][:, 0], held_pred["waypoints"][:, 1], held_pose, pose)
             pred = {**held_pred, "waypoints": np.stack([wx, wy], 1)}
-            objects = held_objects.reframed(held_pose, pose)
+            objects = held_objects.reframed(held_pose, pose, obs.time - held_time)
         t1 = time.perf_counter()
         dt = None if self._last_time is None else obs.time - self._last_time
         self._last_time = obs.time
         control, debug = self.controller.step(pred, float(obs.speed), dt, pose=pose, objects=objects)
         if fresh:
-            self._held = (pred, pose, self.controller.last_objects)
+            self._held = (pred, pose, self.controller.last_objects, obs.time)
         self.timings["model"] += t1 - t0
         self.timings["controller"] += time.perf_counter() - t1
         self.last_debug = {**debug, "waypoints": pred["waypoints"].copy(), "fresh": fresh}

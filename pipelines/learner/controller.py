@@ -154,9 +154,12 @@ class MapObjects:
         """The objects where ``mask`` holds."""
         return MapObjects(*(getattr(self, f)[mask] for f in ("x", "y", "yaw", "length", "width", "speed", "prob")))
 
-    def reframed(self, pose_from: tuple[float, float, float], pose_to: tuple[float, float, float]) -> MapObjects:
-        """The same objects, read in the ego frame of ``pose_to`` instead of ``pose_from`` (world x, y, yaw)."""
-        x, y = reframe(self.x, self.y, pose_from, pose_to)
+    def reframed(self, pose_from: tuple[float, float, float], pose_to: tuple[float, float, float],
+                 age_s: float = 0.0) -> MapObjects:
+        """The objects ``age_s`` later, each moved on at its speed and heading (as the controller's rollout moves
+        them), read in the ego frame of ``pose_to`` instead of ``pose_from`` (world x, y, yaw)."""
+        x, y = reframe(self.x + self.speed * np.cos(self.yaw) * age_s, self.y + self.speed * np.sin(self.yaw) * age_s,
+                       pose_from, pose_to)
         return replace(self, x=x, y=y, yaw=wrap_angle(self.yaw + (pose_from[2] - pose_to[2])))
 
 
