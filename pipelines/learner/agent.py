@@ -54,7 +54,7 @@ class LearnerAgent(Agent):
         self._forward = None  # the model traced on the first observation (same outputs, less Python per step)
         self.last_debug: dict = {}
         self._last_time: float | None = None
-        self._held: tuple | None = None  # the last perception: its predictions, the pose they were made at, its objects
+        self._held: tuple | None = None  # the last perception: predictions, the pose and time they were made at, objects
         self.timings = {"model": 0.0, "controller": 0.0}  # wall seconds over the route, for the closed-loop bench
 
     @classmethod
