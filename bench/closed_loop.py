@@ -76,7 +76,7 @@ def parse_sets(pairs: list[str]) -> dict:
 def run_child(repo: Path, args, overrides: dict) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", str(repo), "--data", args.data,
            "--checkpoint", args.checkpoint, "--town", args.town, "--kind", args.kind, "--routes", str(args.routes)]
-    cmd += [f"--set={k}={v}" for k, v in overrides.items()]
+    cmd += [f"--set={k}={json.dumps(v)}" for k, v in overrides.items()]  # JSON is YAML: null, numbers, lists
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     doc = json.loads(out.strip().splitlines()[-1])
     return {**doc, "checkpoint": shown_path(doc["checkpoint"])}
