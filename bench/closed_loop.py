@@ -15,7 +15,7 @@ checkout (the baseline is then this checkout with them). Wall-clock figures (``x
 the loop) swing with the other jobs on the cores; ``x_real_time_cpu_with_start`` (per CPU second of the process,
 the world's start included) swings less.
 
-Prints and writes bench/results/closed_loop.json.
+Prints and writes bench/results/closed_loop.json (or ``--out``).
 """
 
 from __future__ import annotations
@@ -125,8 +125,11 @@ def main() -> None:
                     help="an evaluate field of this checkout's runs (repeatable; default: the params')")
     ap.add_argument("--baseline-set", action="append", default=[], metavar="FIELD=VALUE",
                     help="an evaluate field of the baseline's runs; without --baseline, the baseline is this checkout so")
+    ap.add_argument("--out", type=Path, default=REPO / "bench" / "results" / "closed_loop.json",
+                    help="the JSON written (default bench/results/closed_loop.json)")
     ap.add_argument("--child", type=Path, default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    os.environ["CFD_DATA"] = args.data  # committed paths name the data root as data/ (bench.host.shown_path)
     args.checkpoint = args.checkpoint or str(Path(args.data) / "learner" / "pretrained" / "model.pt")
     if args.child is not None:
         print(json.dumps(child(args.child, args.data, args.checkpoint, args.town, args.kind, args.routes,
@@ -156,7 +159,7 @@ def main() -> None:
         print(describe(f"baseline ({rates_text(result['baseline'])})", result["baseline"]))
         print("this / baseline (median of paired ratios): " + ", ".join(f"{k} {v:.2f}" for k, v in result["ratio"].items()))
     result["meets_target"] = result["this"]["x_real_time"] >= TARGET_X_REAL_TIME
-    save(REPO / "bench" / "results" / "closed_loop.json", result)
+    save(args.out, result)
 
 
 if __name__ == "__main__":
