@@ -250,9 +250,7 @@ def traced_for_inference(model: LearnerModel, example: dict[str, Tensor]) -> tor
     """``model`` (in eval mode) traced on ``example`` for inference at its batch size and image shapes.
 
     The trace runs the same aten ops in the same order, so its outputs are bit-identical to the module's; it only
-    drops Python's per-module dispatch (about a third of a batch-1 forward on one CPU thread). Frozen, its weights
-    are constants and the attribute lookups of every call are gone (same ops, same outputs; about a fifth less
-    again: bench/closed_loop.py). The checks of
+    drops Python's per-module dispatch (about a third of a batch-1 forward on one CPU thread). The checks of
     ``_check_inputs`` run once, on ``example``: callers keep passing inputs of that shape (model_inputs checks them).
     Call it, and the trace, under ``torch.inference_mode()``.
     """
@@ -261,8 +259,7 @@ def traced_for_inference(model: LearnerModel, example: dict[str, Tensor]) -> tor
     with warnings.catch_warnings():  # the deprecation notice of torch.jit, and the shape checks frozen as constants
         warnings.simplefilter("ignore", DeprecationWarning)
         warnings.simplefilter("ignore", torch.jit.TracerWarning)
-        return torch.jit.freeze(torch.jit.trace(model, (example,), strict=False, check_trace=False),
-                                optimize_numerics=False)
+        return torch.jit.trace(model, (example,), strict=False, check_trace=False)
 
 
 def count_parameters(model: nn.Module) -> int:
