@@ -163,7 +163,7 @@ evaluate:                 # closed loop on the held-out town (pipelines/leaderbo
   agents: [expert, constant_speed, standstill]
   control_hz: 10.0
   learner_control_hz: null   # the learner's own rate (its sensors and model run only then; the control holds between); null = control_hz
-  learner_perception_hz: null   # its sensors and model this often, its controller still every control step on the last perception moved by odometry; null = every control step
+  learner_perceive_every: 1   # its sensors and model on every Nth control step; between, its controller still decides every step on the last perception moved by odometry
   constant_speed_mps: 8.0
   seed: 5
   replay: true

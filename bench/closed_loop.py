@@ -10,7 +10,7 @@ route. With ``--baseline`` the same measurement runs on the code of another chec
 branch), alternating with this one ``--repeats`` times, so a comparison holds while the shared machine's speed
 drifts: each figure is the median over repeats and routes, and ``ratio`` the median of the paired ratios
 (this / baseline, same route and repeat). ``--set`` sets an ``evaluate`` field of this checkout's runs (e.g.
-``learner_perception_hz=5``, ``learner_control_hz=5``); ``--baseline-set`` alone compares two settings on this
+``learner_perceive_every=3``, ``learner_control_hz=5``); ``--baseline-set`` alone compares two settings on this
 checkout (the baseline is then this checkout with them). Wall-clock figures (``x_real_time``: simulated seconds per second of
 the loop) swing with the other jobs on the cores; ``x_real_time_cpu_with_start`` (per CPU second of the process,
 the world's start included) swings less.
@@ -37,7 +37,7 @@ TARGET_X_REAL_TIME = 20.0  # issue 20: at least x20 real time per route process
 FIGURES = ("x_real_time", "x_real_time_with_start", "x_real_time_cpu_with_start")
 
 
-RATES = ("learner_control_hz", "learner_perception_hz")
+RATES = ("learner_control_hz", "learner_perception_hz")  # perception: the control rate / learner_perceive_every
 
 
 def child(repo: Path, data: str, checkpoint: str, town: str, kind: str, routes: int, overrides: dict) -> dict:
@@ -57,7 +57,7 @@ def child(repo: Path, data: str, checkpoint: str, town: str, kind: str, routes: 
     # the rates that ran (a baseline checkout from before a field runs its learner at control_hz)
     control = getattr(params.evaluate, "learner_control_hz", None) or params.evaluate.control_hz
     return {**doc, "learner_control_hz": control,
-            "learner_perception_hz": getattr(params.evaluate, "learner_perception_hz", None) or control}
+            "learner_perception_hz": control / getattr(params.evaluate, "learner_perceive_every", 1)}
 
 
 def parse_sets(pairs: list[str]) -> dict:
@@ -68,7 +68,7 @@ def parse_sets(pairs: list[str]) -> dict:
     for pair in pairs:
         name, sep, value = pair.partition("=")
         if not sep:
-            raise SystemExit(f"--set {pair!r}: expected FIELD=VALUE (an evaluate field, e.g. learner_perception_hz=5)")
+            raise SystemExit(f"--set {pair!r}: expected FIELD=VALUE (an evaluate field, e.g. learner_perceive_every=3)")
         out[name.strip()] = yaml.safe_load(value)
     return out
 

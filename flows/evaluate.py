@@ -107,7 +107,7 @@ def route_fingerprint(route, agent: str, params, ep, ckpt_sha: str | None) -> st
     scored = ep.model_dump(mode="json", include={"control_hz", "constant_speed_mps", "seed", "criteria", "trace_every_steps"})
     expert = params.expert.model_dump(mode="json") if agent == "expert" else None
     learner = (ckpt_sha, params.learner.controller.model_dump(mode="json"), code_fingerprint("pipelines/learner"),
-               ep.device, ep.learner_control_hz, ep.learner_perception_hz) if agent == "learner" else None
+               ep.device, ep.learner_control_hz, ep.learner_perceive_every) if agent == "learner" else None
     return fingerprint(route.to_json(), agent, params.world.model_dump(mode="json"), scored, expert, learner,
                        code_fingerprint(*stage_code("evaluate")))
 

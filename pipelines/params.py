@@ -71,10 +71,6 @@ class Params(Strict):
                     control_period_steps(hz, self.world.step_length)
                 except ValueError as e:
                     raise ValueError(f"evaluate.{name}: {e}") from None
-        try:
-            self.evaluate.perception_period_steps(self.world.step_length)
-        except ValueError as e:
-            raise ValueError(f"evaluate.learner_perception_hz: {e}") from None
         return self
 
 

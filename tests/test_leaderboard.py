@@ -611,13 +611,13 @@ class HoldingAgent(CountingAgent):
 
 
 def test_a_learner_perceiving_at_5_hz_is_controlled_every_step_and_rendered_every_other(tiny_route, smoke_params):
-    """learner_perception_hz 5 with the learner's control at 10 Hz: the agent is called every step, told which calls
+    """learner_perceive_every 2 with the learner's control at 10 Hz: the agent is called every step, told which calls
     bring a new frame; the sensors render only then, every 2nd step; an agent that cannot hold renders every call."""
     from pipelines.leaderboard.runner import run_route
     from pipelines.world.session import World
 
     files, static_map, plan = tiny_route
-    ep = EvaluateParams(control_hz=10.0, learner_perception_hz=5.0)
+    ep = EvaluateParams(control_hz=10.0, learner_perceive_every=2)
     assert ep.perception_period_steps(0.1) == 2 and EvaluateParams().perception_period_steps(0.1) == 1
     for agent_type, render_gap in ((HoldingAgent, 2), (CountingAgent, 1)):
         agent, rendered = agent_type("sensors"), []
@@ -632,10 +632,9 @@ def test_a_learner_perceiving_at_5_hz_is_controlled_every_step_and_rendered_ever
             assert all(fresh == has_sensors for _, fresh, has_sensors in agent.fresh)
 
 
-def test_a_perception_rate_must_be_a_whole_fraction_of_the_control_rate():
-    with pytest.raises(ValueError, match="not a whole fraction of the learner's control rate 5 Hz"):
-        EvaluateParams(control_hz=10.0, learner_control_hz=5.0, learner_perception_hz=10.0 / 3).perception_period_steps(0.1)
-    assert EvaluateParams(learner_control_hz=5.0, learner_perception_hz=2.5).perception_period_steps(0.1) == 4
+def test_the_perception_period_counts_the_learners_own_control_steps():
+    assert EvaluateParams(learner_control_hz=5.0, learner_perceive_every=2).perception_period_steps(0.1) == 4
+    assert EvaluateParams(learner_perceive_every=3).perception_period_steps(0.1) == 3
 
 
 def test_control_rate_must_divide_the_step_rate():

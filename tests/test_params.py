@@ -45,9 +45,8 @@ def test_smoke_profile_overlays_only_what_it_names():
     (lambda d: d["evaluate"].__setitem__("device", "cuda:one"), "evaluate.device", "not 'cuda:one'"),
     (lambda d: d["evaluate"].__setitem__("learner_control_hz", 3.0), "evaluate.learner_control_hz", "does not divide"),
     (lambda d: d["evaluate"].__setitem__("control_hz", 20.0), "evaluate.control_hz", "does not divide"),
-    (lambda d: d["evaluate"].__setitem__("learner_perception_hz", 3.0), "evaluate.learner_perception_hz", "does not divide"),
-    (lambda d: d["evaluate"].update(learner_control_hz=5.0, learner_perception_hz=10.0 / 3),
-     "evaluate.learner_perception_hz", "not a whole fraction"),
+    (lambda d: d["evaluate"].__setitem__("learner_perceive_every", 0), "evaluate.learner_perceive_every",
+     "greater than or equal to 1"),
 ])
 def test_bad_values_name_key_and_file(tmp_path, mutate, key, words):
     path = write(tmp_path, mutate)

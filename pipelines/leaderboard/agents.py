@@ -81,7 +81,7 @@ class SensorObservation:
     next_target_point: np.ndarray  # (2,) the one after, ego frame
     sensors: dict[str, np.ndarray] = field(default_factory=dict)
     # False: no sensor frame this step (``sensors`` empty), for an agent whose perception runs slower than its control
-    # (``Agent.holds_predictions``, ``evaluate.learner_perception_hz``)
+    # (``Agent.holds_predictions``, ``evaluate.learner_perceive_every``)
     fresh: bool = True
 
 

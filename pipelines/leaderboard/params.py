@@ -90,11 +90,11 @@ class EvaluateParams(Strict):
     learner_control_hz: float | None = Field(None, gt=0, description=(
         "the learner's calls per simulated second (its sensors render and its model runs only then; the control holds "
         "in between, as InterFuser's skip_frames); null = control_hz. Must divide the world step rate"))
-    learner_perception_hz: float | None = Field(None, gt=0, description=(
-        "how often the learner's sensors render and its model runs; between, its controller still runs at "
-        "learner_control_hz on the last prediction moved into the ego's current frame by its own odometry (GNSS and "
-        "compass), with the current speed: perception slower than control, as a car's stack runs. null = every "
-        "control step. Must divide the world step rate and be no faster than the learner's control rate"))
+    learner_perceive_every: int = Field(1, ge=1, description=(
+        "the learner's sensors render and its model runs on every Nth of its control steps (1: every one); between, "
+        "its controller still decides every control step on the last prediction moved into the ego's current frame "
+        "by its own odometry (GNSS and compass), with the speed measured now: perception slower than control, as a "
+        "car's stack runs"))
     constant_speed_mps: float = Field(8.0, gt=0, description="speed of the constant-speed reference agent")
     seed: int = 5
     replay: bool = True
@@ -129,12 +129,5 @@ class EvaluateParams(Strict):
         return self.learner_control_hz if track == "sensors" and self.learner_control_hz else self.control_hz
 
     def perception_period_steps(self, step_length: float) -> int:
-        """World steps between the learner's perceptions (sensors and model): a multiple of its control period."""
-        control = control_period_steps(self.control_hz_of("sensors"), step_length)
-        if self.learner_perception_hz is None:
-            return control
-        steps = control_period_steps(self.learner_perception_hz, step_length)
-        if steps % control:
-            raise ValueError(f"learner_perception_hz {self.learner_perception_hz:g} is not a whole fraction of the "
-                             f"learner's control rate {self.control_hz_of('sensors'):g} Hz")
-        return steps
+        """World steps between the learner's perceptions (sensors and model): ``learner_perceive_every`` control periods."""
+        return control_period_steps(self.control_hz_of("sensors"), step_length) * self.learner_perceive_every

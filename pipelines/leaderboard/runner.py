@@ -2,7 +2,7 @@
 
 The world steps at its own step length; the agent is asked for a control every
 ``1 / control_hz`` seconds (a sensors agent, the learner: ``learner_control_hz`` when set, its sensors rendered
-only then; an agent that ``holds_predictions`` has them rendered only every ``learner_perception_hz`` period and
+only then; an agent that ``holds_predictions`` has them rendered only every ``learner_perceive_every`` control steps and
 decides on its last perception in between) and the control is held in between. The criteria see every step. The
 route ends on completion, deviation, block or timeout; an agent that raises or returns a control that is not finite and in range ends it as
 "Agent crashed" with the reason, and the scores so far are kept (as the leaderboard does). Errors of the simulator

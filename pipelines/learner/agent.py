@@ -5,7 +5,7 @@ A SENSORS-track agent: it reads only a :class:`~pipelines.leaderboard.agents.Sen
 The observation goes through :func:`pipelines.learner.spec.model_inputs`, the transform training
 uses, so the model sees its training distribution. The model runs on the agent's device
 (``evaluate.device``, the CPU by default); the controller reads its outputs on the CPU. When the runner brings no
-new frame (``evaluate.learner_perception_hz`` slower than the control rate), the controller decides on the last
+new frame (``evaluate.learner_perceive_every`` above 1), the controller decides on the last
 perception: its waypoints and objects moved from the pose they were predicted at into the current ego frame by
 the GNSS and compass (each object first moved on at its own predicted speed), its light and stop-sign reads as they
 were, the speed as measured now.
