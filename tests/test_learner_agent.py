@@ -438,13 +438,26 @@ def test_between_perceptions_the_agent_decides_on_its_last_one_moved_into_the_cu
     agent.run_step(held)
     moved = float(held.gnss[0] - first.gnss[0])
     assert moved == pytest.approx(0.5) and calls == [first.step] and agent.last_debug["fresh"] is False
-    np.testing.assert_allclose(agent.last_debug["waypoints"], seen["waypoints"] - [moved, 0.0], atol=1e-9)
+    # waypoints 2.5 m apart every 0.5 s: 0.1 s later each is 0.5 m on along the path (the last one held at the
+    # path's end), seen from 0.5 m further on
+    on = seen["waypoints"] + [0.5, 0.0]
+    on[-1] = seen["waypoints"][-1]
+    np.testing.assert_allclose(agent.last_debug["waypoints"], on - [moved, 0.0], atol=1e-9)
     shown = agent.controller.last_objects
     assert len(shown) == len(objects) == 2
     np.testing.assert_allclose(shown.x, objects.x + 0.1 * objects.speed * np.cos(objects.yaw) - moved, atol=1e-9)
     np.testing.assert_allclose(shown.y, objects.y + 0.1 * objects.speed * np.sin(objects.yaw), atol=1e-9)
     crossing = int(np.argmax(objects.speed))
     assert shown.y[crossing] < objects.y[crossing] - 0.2  # the crossing car came 0.3 m nearer the ego's lane
+
+
+def test_held_waypoints_advance_along_their_path_and_stop_at_its_end():
+    from pipelines.learner.agent import advance_waypoints
+
+    turn = np.array([[2.0, 0.0], [4.0, 0.0], [4.0, 2.0], [4.0, 4.0]])  # 0.5 s apart: 4 m/s, a right angle at 4 m
+    np.testing.assert_allclose(advance_waypoints(turn, 0.5, 0.0), turn)
+    np.testing.assert_allclose(advance_waypoints(turn, 0.5, 0.25), [[3.0, 0.0], [4.0, 1.0], [4.0, 3.0], [4.0, 4.0]])
+    np.testing.assert_allclose(advance_waypoints(turn, 0.5, 5.0), np.tile([4.0, 4.0], (4, 1)))
 
 
 def test_the_agent_refuses_privileged_observations_and_missing_sensors():

@@ -6,9 +6,9 @@ The observation goes through :func:`pipelines.learner.spec.model_inputs`, the tr
 uses, so the model sees its training distribution. The model runs on the agent's device
 (``evaluate.device``, the CPU by default); the controller reads its outputs on the CPU. When the runner brings no
 new frame (``evaluate.learner_perceive_every`` above 1), the controller decides on the last
-perception: its waypoints and objects moved from the pose they were predicted at into the current ego frame by
-the GNSS and compass (each object first moved on at its own predicted speed), its light and stop-sign reads as they
-were, the speed as measured now.
+perception: its waypoints taken that much later along their path (:func:`advance_waypoints`) and its objects moved
+on at their own predicted speed, both moved from the pose they were predicted at into the current ego frame by the
+GNSS and compass, its light and stop-sign reads as they were, the speed as measured now.
 """
 
 from __future__ import annotations
@@ -29,6 +29,17 @@ from pipelines.learner.spec import SpecError, model_inputs
 from pipelines.sensors.params import SensorsParams
 from pipelines.world.geometry import reframe
 from pipelines.world.state import Control
+
+
+def advance_waypoints(waypoints: np.ndarray, waypoint_dt: float, age_s: float) -> np.ndarray:
+    """Waypoints predicted ``age_s`` ago (waypoint k at ``(k + 1) * waypoint_dt`` from the ego then, at the origin)
+    as the points of that path at those times from now: linear along it, the last one held beyond its end. So a
+    held prediction keeps its look-ahead (the aim between the first two) and its speeds (their spacing)."""
+    wp = np.asarray(waypoints, np.float64)
+    times = waypoint_dt * np.arange(len(wp) + 1)
+    path = np.concatenate([np.zeros((1, 2)), wp])
+    later = times[1:] + age_s
+    return np.stack([np.interp(later, times, path[:, 0]), np.interp(later, times, path[:, 1])], 1)
 
 
 class LearnerAgent(Agent):
@@ -105,9 +116,11 @@ class LearnerAgent(Agent):
             pred, objects = self.predict(obs), None
         else:  # no new frame: the last perception, moved into the current ego frame by the odometry
             held_pred, held_pose, held_objects, held_time = self._held
-            wx, wy = reframe(held_pred["waypoints"][:, 0], held_pred["waypoints"][:, 1], held_pose, pose)
+            age = obs.time - held_time
+            ahead = advance_waypoints(held_pred["waypoints"], self.controller_params.waypoint_dt, age)
+            wx, wy = reframe(ahead[:, 0], ahead[:, 1], held_pose, pose)
             pred = {**held_pred, "waypoints": np.stack([wx, wy], 1)}
-            objects = held_objects.reframed(held_pose, pose, obs.time - held_time)
+            objects = held_objects.reframed(held_pose, pose, age)
         t1 = time.perf_counter()
         dt = None if self._last_time is None else obs.time - self._last_time
         self._last_time = obs.time
