@@ -144,7 +144,7 @@ learner:                  # the InterFuser-style learner (pipelines/learner/para
 finetune:                 # the experiment: each arm fine-tuned from the pre-trained learner at an equal budget (FinetuneParams)
   arms: [finetuned, cfdriver, cfdriver_matched, random]   # DVC's finetune stages read these lists here, never from a profile (dvc.yaml)
   cf_arms: [cfdriver, cfdriver_matched, random]           # the arms but finetuned (its own stage depends on no CF and not on cf_share)
-  seeds: [0, 1, 2, 3, 4]   # the route is the test's unit: results.md says how many routes and seeds 80 % power for 11 DS needs
+  seeds: [0, 1]           # 2 seeds x 4 arms: 9 learner evaluations of long + short routes, sized for the default run's 150 min; the route is the test's unit and results.md says how many routes and seeds 80 % power for 11 DS needs
   budget: 8000            # frames per arm (null = every step-2 original of the training routes); 500 steps of 32 = 2 epochs of it
   cf_share: 0.122         # share of the budget replaced by CFs (random: by random edits): the paper's 12.2 %, capped by the valid CFs (data_sizes.json cf_use); null = the data's share
   steps: 500              # optimiser steps of every arm (pre-training ran at 158 samples/s: ~2 min each)
@@ -163,7 +163,7 @@ evaluate:                 # closed loop on the held-out town (pipelines/leaderbo
   agents: [expert, constant_speed, standstill]
   control_hz: 10.0
   learner_control_hz: null   # the learner's own rate (its sensors and model run only then; the control holds between); null = control_hz
-  learner_perceive_every: 1   # its sensors and model on every Nth control step; between, its controller still decides every step on the last perception moved by odometry
+  learner_perceive_every: 3   # its sensors and model on every 3rd control step (3.3 Hz); between, its controller decides every step on the last perception moved by odometry: 1.72x the closed loop's speed (bench/results/closed_loop.json), and over two trainings long DS 48.78 -> 64.59, short 84.17 -> 93.32 (docs/results/learner_ablation.md rows 27, 29, 30, 30b)
   constant_speed_mps: 8.0
   seed: 5
   replay: true
