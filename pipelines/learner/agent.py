@@ -21,7 +21,7 @@ import torch
 
 from pipelines.leaderboard.agents import Agent, RouteInfo, SensorObservation
 from pipelines.learner.checkpoint import Checkpoint, load_checkpoint
-from pipelines.learner.controller import SafetyController
+from pipelines.learner.controller import SafetyController, ego_path
 from pipelines.learner.device import resolve_device, to_device
 from pipelines.learner.model import traced_for_inference
 from pipelines.learner.params import ControllerParams
@@ -35,11 +35,8 @@ def advance_waypoints(waypoints: np.ndarray, waypoint_dt: float, age_s: float) -
     """Waypoints predicted ``age_s`` ago (waypoint k at ``(k + 1) * waypoint_dt`` from the ego then, at the origin)
     as the points of that path at those times from now: linear along it, the last one held beyond its end. So a
     held prediction keeps its look-ahead (the aim between the first two) and its speeds (their spacing)."""
-    wp = np.asarray(waypoints, np.float64)
-    times = waypoint_dt * np.arange(len(wp) + 1)
-    path = np.concatenate([np.zeros((1, 2)), wp])
-    later = times[1:] + age_s
-    return np.stack([np.interp(later, times, path[:, 0]), np.interp(later, times, path[:, 1])], 1)
+    path = ego_path(waypoints, waypoint_dt * np.arange(1, len(waypoints) + 1) + age_s, waypoint_dt, 0.0)
+    return np.stack([path.x, path.y], 1)
 
 
 class LearnerAgent(Agent):
