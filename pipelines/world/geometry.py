@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pipelines.world.state import EgoState
+
 # corners in box units, counter-clockwise from front-left: (+x forward, +y left)
 _UNIT_CORNERS = np.array([[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5], [0.5, -0.5]])
 
@@ -262,12 +264,5 @@ def crosses_stop_line(p_from, p_to, x0: float, y0: float, yaw0: float, half_widt
 def reframe(x, y, pose_from: tuple[float, float, float], pose_to: tuple[float, float, float]):
     """Points (arrays) in the body frame of ``pose_from`` (x forward, y left) -> the body frame of ``pose_to``;
     poses are world (x, y, yaw). Add ``pose_from[2] - pose_to[2]`` to a heading given in the first frame."""
-    x0, y0, yaw0 = pose_from
-    x1, y1, yaw1 = pose_to
-    c0, s0 = math.cos(yaw0), math.sin(yaw0)
-    x = np.asarray(x, dtype=np.float64)
-    y = np.asarray(y, dtype=np.float64)
-    dx = x0 + c0 * x - s0 * y - x1
-    dy = y0 + s0 * x + c0 * y - y1
-    c1, s1 = math.cos(yaw1), math.sin(yaw1)
-    return c1 * dx + s1 * dy, -s1 * dx + c1 * dy
+    wx, wy = EgoState(*pose_from, speed=0.0).to_world(x, y)
+    return EgoState(*pose_to, speed=0.0).to_ego(wx, wy)
