@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import functools
 import hashlib
 import json
 import os
 import shutil
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -76,11 +78,8 @@ def run_isolated(fn, *args, **kwargs):
 
     with tempfile.TemporaryDirectory(prefix="cfd-worker-") as tmp:
         call, result = Path(tmp) / "call.pkl", Path(tmp) / "result.pkl"
-        module = fn.__module__
-        if module == "__main__":  # `python -m flows.collect`: the worker imports it by its real name
-            module = sys.modules["__main__"].__spec__.name
         with open(call, "wb") as f:
-            pickle.dump((module, fn.__qualname__, args, kwargs), f)
+            pickle.dump((_module_name(fn), fn.__qualname__, args, kwargs), f)
         proc = subprocess.run([sys.executable, "-m", "flows.isolated", str(call), str(result)], cwd=REPO)
         if not result.exists():
             raise WorkerDied(f"worker process for {fn.__qualname__} died (exit code {proc.returncode})")
@@ -89,6 +88,89 @@ def run_isolated(fn, *args, **kwargs):
     if not ok:
         raise WorkerFailed(value)
     return value
+
+
+class ReusedWorker:
+    """A worker interpreter that runs calls one after another (``python -m flows.isolated --serve``), so that a
+    stage of many short routes imports torch, SUMO and the pipelines once per worker, not once per route. Each call
+    still drives its own world: the route's results are the same as in a fresh interpreter (tests/test_isolated.py).
+    A worker that died, or whose call raised, is not used again."""
+
+    def __init__(self):
+        import subprocess
+        import sys
+
+        child_reads, self._calls = os.pipe()
+        self._results, child_writes = os.pipe()
+        self.proc = subprocess.Popen([sys.executable, "-m", "flows.isolated", "--serve", str(child_reads), str(child_writes)],
+                                     cwd=REPO, pass_fds=(child_reads, child_writes))
+        os.close(child_reads)
+        os.close(child_writes)
+        self._out, self._in = os.fdopen(self._calls, "wb"), os.fdopen(self._results, "rb")
+        self.calls = 0
+
+    @property
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def call(self, fn, *args, **kwargs):
+        from flows.isolated import read_frame, write_frame
+
+        self.calls += 1
+        try:
+            write_frame(self._out, (_module_name(fn), fn.__qualname__, args, kwargs))
+        except BrokenPipeError:
+            outcome = None
+        else:
+            outcome = read_frame(self._in)
+        if outcome is None:
+            self.close()
+            raise WorkerDied(f"reused worker process for {fn.__qualname__} died (exit code {self.proc.returncode})")
+        ok, value = outcome
+        if not ok:
+            self.close()
+            raise WorkerFailed(value)
+        return value
+
+    def close(self) -> None:
+        """End the worker (its input closes; it exits after the call it runs)."""
+        for f in (self._out, self._in):
+            with contextlib.suppress(OSError):
+                f.close()
+        with contextlib.suppress(Exception):
+            self.proc.wait(timeout=60)
+
+
+_REUSED = threading.local()  # each task-runner thread its own worker: its calls run one at a time
+_ALL_REUSED: list[ReusedWorker] = []
+CALLS_PER_WORKER = 32  # then a fresh one: a Town05 route leaves ~10 MB behind in it (bench/results/route_workers.json)
+
+
+def run_reused(fn, *args, **kwargs):
+    """:func:`run_isolated`, in this thread's :class:`ReusedWorker` (a new one when there is none alive, or it has
+    run ``CALLS_PER_WORKER`` calls)."""
+    worker = getattr(_REUSED, "worker", None)
+    if worker is not None and worker.calls >= CALLS_PER_WORKER:
+        worker.close()
+    if worker is None or not worker.alive:
+        worker = _REUSED.worker = ReusedWorker()
+        _ALL_REUSED.append(worker)
+        _ALL_REUSED[:] = [w for w in _ALL_REUSED if w.alive]
+    return worker.call(fn, *args, **kwargs)
+
+
+@atexit.register
+def _close_reused() -> None:
+    for w in _ALL_REUSED:
+        w.close()
+
+
+def _module_name(fn) -> str:
+    """The module a worker imports ``fn`` from (``python -m flows.collect``: by its real name, not ``__main__``)."""
+    import sys
+
+    module = fn.__module__
+    return sys.modules["__main__"].__spec__.name if module == "__main__" else module
 
 
 class RetriesExhausted(RuntimeError):
@@ -310,15 +392,21 @@ class Job:
         return all(self.complete(s, self.fp) for s in self.shards)
 
 
-def isolated_task(name: str, worker, on_exhausted=None):
+def isolated_task(name: str, worker, on_exhausted=None, reuse_process: bool = False):
     """The Prefect task ``name``: ``worker(*args)`` in its own process (:func:`run_isolated`, a crashed SUMO takes only
     that process down), tried ``retries`` more times; when every attempt failed, ``on_exhausted(errors, *args)`` is
-    its result if given (evaluate records the route as crashed), else the task fails with :class:`RetriesExhausted`."""
+    its result if given (evaluate records the route as crashed), else the task fails with :class:`RetriesExhausted`.
+    With ``reuse_process`` the first attempt runs in the thread's :class:`ReusedWorker` and retries in fresh ones."""
     from prefect import task
 
     def run(retries: int, *args) -> dict:
+        first = [run_reused if reuse_process else run_isolated]
+
+        def attempt(*a):  # any retry in a fresh interpreter
+            return (first.pop() if first else run_isolated)(*a)
+
         try:
-            return retrying(run_isolated, retries, worker, *args)
+            return retrying(attempt, retries, worker, *args)
         except RetriesExhausted as e:
             if on_exhausted is None:
                 raise

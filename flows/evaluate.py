@@ -94,8 +94,9 @@ def checkpoint_sha(ep) -> str | None:
     return file_sha256(Path(ep.checkpoint))
 
 
-# one route in its own process; a dead SUMO (or worker) is retried, then recorded as failed
-evaluate_route = isolated_task("evaluate-route", evaluate_route_worker, on_exhausted=record_crash)
+# routes one after another in a reused worker process (its imports paid once, not per route; the same results:
+# tests/test_isolated.py); a dead SUMO (or worker) is retried in a fresh process, then recorded as failed
+evaluate_route = isolated_task("evaluate-route", evaluate_route_worker, on_exhausted=record_crash, reuse_process=True)
 
 
 # --------------------------------------------------------------------------- the flow

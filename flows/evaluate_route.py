@@ -1,6 +1,6 @@
-"""One route of ``flows.evaluate`` in its isolated process (``flows.common.run_isolated``): the world, the agent and
-the route's shard. Kept free of Prefect, so that each route's fresh interpreter does not import it (about 2 s of
-CPU a process here, and an evaluation starts one per route and agent)."""
+"""One route of ``flows.evaluate`` in an isolated worker process (``flows.common.ReusedWorker``: the routes of one
+task-runner thread run one after another in it): the world, the agent and the route's shard. Kept free of Prefect,
+so that a worker does not import it (about 2 s of CPU a process here)."""
 
 from __future__ import annotations
 
