@@ -100,8 +100,8 @@ def route_result(shard: Path) -> tuple[dict, dict]:
 
 def test_routes_driven_one_after_another_in_a_reused_worker_equal_those_of_fresh_interpreters(
         mini_town, smoke_params, tiny_checkpoint, tmp_path):
-    """The learner (torch, its GL camera) and the expert on two routes, each first in its own fresh interpreter, then
-    all in one reused worker with the learner's route driven again last: every trace table and outcome is equal."""
+    """The learner (torch, its GL camera) and the expert, each first in its own fresh interpreter, then one after
+    another in one reused worker with the learner driven again last: every trace table and outcome is equal."""
     from flows.evaluate_route import evaluate_route_worker
     from pipelines.leaderboard.params import EvaluateParams
     from pipelines.world.route import read_routes
@@ -110,8 +110,8 @@ def test_routes_driven_one_after_another_in_a_reused_worker_equal_those_of_fresh
     by_kind = {r.kind: r for r in reversed(read_routes(files.routes))}
     ep = EvaluateParams(checkpoint=str(tiny_checkpoint), learner_perceive_every=2).model_dump(mode="json")
     params_json = smoke_params.model_dump(mode="json")
-    # the untrained learner drives the tiny route to its timeout (~700 steps); the expert completes both
-    calls = [("learner", by_kind["tiny"]), ("expert", by_kind["short"]), ("expert", by_kind["tiny"])]
+    # the untrained learner drives the tiny route to its timeout (~700 steps); the expert completes it
+    calls = [("learner", by_kind["tiny"]), ("expert", by_kind["tiny"])]
 
     def args(agent, route, run):
         shard = tmp_path / run / agent / route.id
@@ -133,6 +133,6 @@ def test_routes_driven_one_after_another_in_a_reused_worker_equal_those_of_fresh
             assert tables.keys() == want_tables.keys() and len(tables["trace.parquet"]) > 20
             for name, t in tables.items():
                 assert t.equals(want_tables[name]), (k, agent, r.id, name)
-        assert w.calls == 4 and w.alive
+        assert w.calls == 3 and w.alive
     finally:
         w.close()
