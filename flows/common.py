@@ -143,7 +143,7 @@ class ReusedWorker:
 
 _REUSED = threading.local()  # each task-runner thread its own worker: its calls run one at a time
 _ALL_REUSED: list[ReusedWorker] = []
-CALLS_PER_WORKER = 32  # then a fresh one: a Town05 route leaves ~10 MB behind in it (bench/results/route_workers.json)
+CALLS_PER_WORKER = 16  # then a fresh one: a learner's Town05 route leaves ~35 MB behind in it (bench/results/route_workers.json)
 
 
 def run_reused(fn, *args, **kwargs):
