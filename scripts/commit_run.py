@@ -3,7 +3,7 @@
     python scripts/commit_run.py RUN --clone DIR [--log DIR/pipeline.log]
 
 ``DIR`` is the clone the run ran in (``make pipeline``). Copied: everything ``flows.report`` wrote under
-``data/report/`` (``results.md``, the page the README links to, the tables, ``comparisons.*``,
+``data/report/`` (``results.md``, the page the README links to, the tables, ``what_it_hits.md``, ``comparisons.*``,
 ``data_sizes.json``, ``metrics.json``, ``policies.csv``, ``figures/*.png``), the pre-trained learner's
 ``metrics.json``, the run's ``dvc.lock`` (as ``run_dvc_lock.yaml``) and, from the run's log (``make pipeline
 2>&1 | tee pipeline.log``), ``stage_seconds.json``: wall seconds per stage (``bench/smoke.py``'s parser of
@@ -23,7 +23,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-REPORT_FILES = ("results.md", "table1.md", "table2.md", "comparisons.md", "comparisons.json", "data_sizes.json",
+REPORT_FILES = ("results.md", "table1.md", "table2.md", "what_it_hits.md", "comparisons.md", "comparisons.json", "data_sizes.json",
                 "metrics.json", "policies.csv")
 
 
