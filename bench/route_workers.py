@@ -16,7 +16,6 @@ Prints and writes bench/results/route_workers.json (or ``--out``).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import sys
@@ -27,9 +26,6 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 from bench.host import save, shown_path  # noqa: E402
-
-WALL_CLOCK = ("duration_system", "timing_s", "replay_s")  # the fields two runs of a route may differ in
-
 
 def proc_cpu_s(pid: int) -> float:
     """User + system CPU seconds of a live process (/proc/PID/stat)."""
@@ -42,17 +38,6 @@ def proc_rss_mb(pid: int) -> float:
         if line.startswith("VmRSS:"):
             return int(line.split()[1]) / 1024
     return float("nan")
-
-
-def route_result(shard: Path) -> tuple[dict, dict]:
-    """(the outcome without its wall-clock fields, every table of the shard as a polars DataFrame)."""
-    import polars as pl
-
-    outcome = json.loads((shard / "meta.json").read_text())["outcome"]
-    for k in WALL_CLOCK:
-        outcome.pop(k, None)
-        outcome.get("meta", {}).pop(k, None)
-    return outcome, {p.name: pl.read_parquet(p) for p in sorted(shard.glob("*.parquet"))}
 
 
 def same_result(a: tuple[dict, dict], b: tuple[dict, dict]) -> bool:
@@ -72,7 +57,7 @@ def main() -> None:
     args = ap.parse_args()
     os.environ["CFD_DATA"] = args.data  # committed paths name the data root as data/
     from flows.common import ReusedWorker, load, route_seed, run_isolated
-    from flows.evaluate_route import evaluate_route_worker
+    from flows.evaluate_route import comparable_result, evaluate_route_worker
     from pipelines.world.route import read_routes
 
     params = load()
@@ -120,7 +105,7 @@ def main() -> None:
                 finally:
                     if worker is not None:
                         worker.close()
-        equal = all(same_result(route_result(Path(tmp) / f"{k}-fresh" / r.id), route_result(Path(tmp) / f"{k}-reused" / r.id))
+        equal = all(same_result(comparable_result(Path(tmp) / f"{k}-fresh" / r.id), comparable_result(Path(tmp) / f"{k}-reused" / r.id))
                     for k in range(args.repeats) for r in routes)
 
     def pick(mode, key):

@@ -95,3 +95,20 @@ def record_crash(errors: list[str], town_dir: str, route_json: dict, agent_name:
     meta = {"fingerprint": fp, "outcome": outcome.to_json(), "agent": agent_name, "seed": seed}
     write_shard(Path(shard), {}, meta)
     return meta
+
+
+WALL_CLOCK = ("duration_system", "timing_s", "replay_s")  # the only fields two runs of a route differ in
+
+
+def comparable_result(shard: Path) -> tuple[dict, dict]:
+    """A route shard as two runs of it are compared: (its outcome without the wall-clock fields, every table of it as
+    a polars DataFrame by file name)."""
+    import json
+
+    import polars as pl
+
+    outcome = json.loads((Path(shard) / "meta.json").read_text())["outcome"]
+    for k in WALL_CLOCK:
+        outcome.pop(k, None)
+        outcome.get("meta", {}).pop(k, None)
+    return outcome, {p.name: pl.read_parquet(p) for p in sorted(Path(shard).glob("*.parquet"))}

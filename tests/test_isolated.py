@@ -3,7 +3,6 @@ fresh interpreter per route; a worker that dies or raises is never used again, a
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 from pathlib import Path
@@ -12,10 +11,6 @@ import pytest
 
 # workers import this module to run its functions: it imports nothing heavy at its top
 from flows.common import ReusedWorker, WorkerDied, WorkerFailed, isolated_task, run_isolated
-
-# the seconds a route took: the only fields that differ between two runs of it
-WALL_CLOCK = ("duration_system", "timing_s", "replay_s")
-
 
 def worker_pid() -> tuple[int, bool]:
     """(the worker's pid, whether it is a reused worker)."""
@@ -86,22 +81,11 @@ def tiny_checkpoint(tmp_path_factory, smoke_params) -> Path:
                            smoke_params.sensors.model_dump(mode="json"), {})
 
 
-def route_result(shard: Path) -> tuple[dict, dict]:
-    """(the outcome without its wall-clock fields, every table of the shard)."""
-    import polars as pl
-
-    meta = json.loads((shard / "meta.json").read_text())
-    outcome = meta["outcome"]
-    for k in WALL_CLOCK:
-        outcome.pop(k, None)
-        outcome.get("meta", {}).pop(k, None)
-    return outcome, {p.name: pl.read_parquet(p) for p in sorted(shard.glob("*.parquet"))}
-
-
 def test_routes_driven_one_after_another_in_a_reused_worker_equal_those_of_fresh_interpreters(
         mini_town, smoke_params, tiny_checkpoint, tmp_path):
     """The learner (torch, its GL camera) and the expert, each first in its own fresh interpreter, then one after
     another in one reused worker with the learner driven again last: every trace table and outcome is equal."""
+    from flows.evaluate_route import comparable_result
     from flows.evaluate_route import evaluate_route_worker
     from pipelines.leaderboard.params import EvaluateParams
     from pipelines.world.route import read_routes
@@ -121,13 +105,13 @@ def test_routes_driven_one_after_another_in_a_reused_worker_equal_those_of_fresh
     for agent, r in calls:
         a, shard = args(agent, r, "fresh")
         run_isolated(evaluate_route_worker, *a)
-        fresh[agent, r.id] = route_result(shard)
+        fresh[agent, r.id] = comparable_result(shard)
     w = ReusedWorker()
     try:
         for k, (agent, r) in enumerate([*calls, calls[0]]):
             a, shard = args(agent, r, f"reused{k}")
             w.call(evaluate_route_worker, *a)
-            outcome, tables = route_result(shard)
+            outcome, tables = comparable_result(shard)
             want_outcome, want_tables = fresh[agent, r.id]
             assert outcome == want_outcome, (k, agent, r.id)
             assert tables.keys() == want_tables.keys() and len(tables["trace.parquet"]) > 20
